@@ -1,0 +1,16 @@
+//! acroboter: planning for the ACROBOTER ceiling service robot.
+//!
+//! The flow (see README.md): a [`scene::Scene`] and a [`moves::MovePath`] go into
+//! [`plan::plan`], which builds a smooth SU path ([`trajectory`]), solves the
+//! closed-form inverse model at every sample ([`inverse`], on [`jet`]s for exact
+//! derivatives) and checks every limit ([`feasibility`]). [`export`] writes the
+//! plan as CSV and its summary as JSON.
+
+pub mod export;
+pub mod feasibility;
+pub mod inverse;
+pub mod jet;
+pub mod moves;
+pub mod plan;
+pub mod scene;
+pub mod trajectory;

@@ -1,0 +1,266 @@
+//! The `acroboter` command line.
+
+use acroboter::export;
+use acroboter::inverse::Model;
+use acroboter::moves::MovePath;
+use acroboter::plan::{self, DurationOverride, PlanOptions};
+use acroboter::scene::Scene;
+use anyhow::{Context, Result};
+use clap::{Args, Parser, Subcommand};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Exit code of a plan that breaks a limit (without --allow-infeasible).
+const EXIT_INFEASIBLE: u8 = 3;
+
+#[derive(Parser)]
+#[command(
+    name = "acroboter",
+    version,
+    about = "Plan moves of the ACROBOTER ceiling service robot"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Plan a move: SU path, CU/winch/cable trajectories, feasibility.
+    Plan(PlanArgs),
+    /// Validate a scene (with overrides) and print it, or list the fields --set takes.
+    Scene(SceneArgs),
+}
+
+#[derive(Args)]
+struct SceneSource {
+    /// Scene file (RON); the embedded prototype scene when absent.
+    #[arg(long, value_name = "FILE")]
+    scene: Option<PathBuf>,
+    /// Override a scene field by its dotted name, e.g. `su.mass_kg=3.0` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+impl SceneSource {
+    fn load(&self) -> Result<Scene> {
+        let mut scene = match &self.scene {
+            Some(p) => Scene::load(p)?,
+            None => Scene::prototype(),
+        };
+        for kv in &self.set {
+            let (k, v) = kv.split_once('=').with_context(|| {
+                format!("--set {kv}: expected KEY=VALUE, e.g. --set su.mass_kg=3.0")
+            })?;
+            scene.set(k.trim(), v.trim())?;
+        }
+        Ok(scene)
+    }
+}
+
+#[derive(Args)]
+struct SceneArgs {
+    #[command(flatten)]
+    source: SceneSource,
+    /// List the numeric fields that --set accepts, with their current values.
+    #[arg(long)]
+    fields: bool,
+}
+
+#[derive(Args)]
+struct PlanArgs {
+    #[command(flatten)]
+    source: SceneSource,
+    /// Waypoints "x,y,z;x,y,z;…" (m, world frame); the first is the start, at rest.
+    #[arg(long, conflicts_with = "path", required_unless_present = "path")]
+    waypoints: Option<String>,
+    /// Move file (RON), e.g. assets/moves/paper_rectangle.ron.
+    #[arg(long, value_name = "FILE")]
+    path: Option<PathBuf>,
+    /// Every segment this long, s (overrides the move file).
+    #[arg(long, value_name = "S", conflicts_with = "auto_duration")]
+    segment_duration: Option<f64>,
+    /// Every segment as short as the scene's limits allow (the default for --waypoints).
+    #[arg(long)]
+    auto_duration: bool,
+    /// Inverse model.
+    #[arg(long, value_enum, default_value_t = Model::Spatial)]
+    model: Model,
+    /// Smoothness order k (polynomial degree 2k+1); default: the move file's, else 4 for
+    /// single and 6 for the others.
+    #[arg(long, value_name = "K")]
+    smoothness: Option<usize>,
+    /// Sample rate, Hz (default: the scene's planner.rate_hz).
+    #[arg(long, value_name = "HZ")]
+    rate: Option<f64>,
+    /// Use the paper's 6th-order least-squares segments (not C⁴ at the joins).
+    #[arg(long)]
+    paper_fit: bool,
+    /// Write the samples as CSV.
+    #[arg(long, value_name = "FILE.csv")]
+    out: Option<PathBuf>,
+    /// Write the summary as JSON.
+    #[arg(long, value_name = "FILE.json")]
+    summary: Option<PathBuf>,
+    /// Exit 0 even when the move breaks a limit.
+    #[arg(long)]
+    allow_infeasible: bool,
+    /// Print nothing on success.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Plan(a) => run_plan(a),
+        Command::Scene(a) => run_scene(a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            // One line: the chain of causes joined.
+            let msg: Vec<String> = e.chain().map(|c| c.to_string()).collect();
+            eprintln!("error: {}", msg.join(": "));
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// Write through a temporary file in the same folder, so a failure never leaves half a file.
+fn write_atomic(
+    path: &Path,
+    f: impl FnOnce(&mut std::fs::File) -> std::io::Result<()>,
+) -> Result<()> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path.file_name().context("output path has no file name")?;
+    let tmp = dir.join(format!(
+        ".{}.tmp{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let mut file =
+        std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+    f(&mut file).with_context(|| format!("cannot write {}", path.display()))?;
+    drop(file);
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(())
+}
+
+fn run_scene(a: SceneArgs) -> Result<ExitCode> {
+    let scene = a.source.load()?;
+    if a.fields {
+        let tree = serde_json::to_value(&scene)?;
+        for name in Scene::field_names() {
+            let mut node = &tree;
+            for part in name.split('.') {
+                node = &node[part];
+            }
+            println!("{name} = {node}");
+        }
+        for (alias, path) in acroboter::scene::SET_ALIASES {
+            println!("# alias {alias} = {path}");
+        }
+    } else {
+        println!("{}", scene.to_ron_string());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn run_plan(a: PlanArgs) -> Result<ExitCode> {
+    let scene = a.source.load()?;
+    let moves = match (&a.path, &a.waypoints) {
+        (Some(p), _) => MovePath::load(p)?,
+        (None, Some(w)) => MovePath::from_waypoint_list(w)?,
+        (None, None) => anyhow::bail!("give --waypoints or --path"),
+    };
+    let mut opts = PlanOptions::new(a.model);
+    opts.smoothness = a.smoothness;
+    opts.rate_hz = a.rate;
+    opts.paper_fit = a.paper_fit;
+    opts.durations = match (a.segment_duration, a.auto_duration) {
+        (Some(s), _) => Some(DurationOverride::Seconds(s)),
+        (None, true) => Some(DurationOverride::Auto),
+        (None, false) => None,
+    };
+    let started = std::time::Instant::now();
+    let plan = plan::plan(&scene, &moves, &opts)?;
+    let plan_time_s = started.elapsed().as_secs_f64();
+
+    if let Some(out) = &a.out {
+        write_atomic(out, |f| export::write_csv(&plan, f))?;
+    }
+    if let Some(path) = &a.summary {
+        let context = serde_json::json!({
+            "scene": scene.name,
+            "move": moves.name,
+            "paper_fit": a.paper_fit,
+            "overrides": a.source.set,
+            "plan_time_s": plan_time_s,
+        });
+        let json = export::summary_json(&plan, context);
+        write_atomic(path, |f| {
+            serde_json::to_writer_pretty(&mut *f, &json)?;
+            use std::io::Write;
+            writeln!(f)
+        })?;
+    }
+
+    if !a.quiet || !plan.feasible() {
+        let st = &plan.stats;
+        println!(
+            "plan: model {}, k = {}, {} segments, {:.3} s, {} samples at {} Hz ({:.1} ms to plan)",
+            plan.model,
+            plan.smoothness,
+            plan.segments.len(),
+            st.duration_s,
+            st.samples,
+            plan.rate_hz,
+            plan_time_s * 1e3
+        );
+        for s in &plan.segments {
+            let how = match (&s.auto, &s.limited_by) {
+                (true, Some(r)) => format!(" (auto, limited by {r})"),
+                (true, None) => " (auto, shortest allowed)".to_string(),
+                _ => String::new(),
+            };
+            println!(
+                "  segment {} {}: {:?} → {:?} m, {:.3} s{how}",
+                s.index + 1,
+                s.name,
+                s.from_m,
+                s.to_m,
+                s.duration_s
+            );
+        }
+        println!(
+            "  max swing {:.3}°, CU speed ≤ {:.4} m/s, CU accel ≤ {:.4} m/s², winch ≤ {:.4} m/s, MC {:.4}–{:.4} m, MC tension {:.2}–{:.2} N",
+            st.max_swing_rad.to_degrees(),
+            st.max_cu_speed_mps,
+            st.max_cu_accel_mps2,
+            st.max_winch_speed_mps,
+            st.mc_length_min_m,
+            st.mc_length_max_m,
+            st.mc_tension_min_n,
+            st.mc_tension_max_n
+        );
+        for w in plan.warnings() {
+            println!("  warning: {w}");
+        }
+        if plan.feasible() {
+            println!("  feasible: every limit of scene `{}` holds", scene.name);
+        } else {
+            println!("  INFEASIBLE: {} rule(s) broken", plan.violations.len());
+            for v in &plan.violations {
+                println!("  - {v}");
+            }
+        }
+    }
+    if !plan.feasible() && !a.allow_infeasible {
+        return Ok(ExitCode::from(EXIT_INFEASIBLE));
+    }
+    Ok(ExitCode::SUCCESS)
+}

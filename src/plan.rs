@@ -1,0 +1,461 @@
+//! The plan: the SU's path, what the CU, winch and cables must do along it, and whether they can.
+//!
+//! [`plan`] turns a [`MovePath`] into a [`Path`] of segments (choosing automatic
+//! durations by time scaling where asked), samples it at the plan rate, solves
+//! the inverse model at every sample and checks every limit. [`evaluate_path`]
+//! does the last two for any path, for example one replanned mid-move with
+//! [`Path::replanned`].
+//!
+//! Automatic duration: a rest-to-rest segment starts and ends at rest, so its
+//! feasibility does not depend on its neighbours, and slowing it down by a factor
+//! σ scales every derivative of order n by σ⁻ⁿ. The shortest duration in
+//! `[auto_duration_min_s, auto_duration_max_s]` at which no time-scalable rule
+//! (speeds, accelerations, tensions, swing) is broken is found by bisection to
+//! 1 ms on a coarse sampling, then confirmed at the full plan rate (and lengthened
+//! by 1% steps if the full rate finds a peak the coarse one missed).
+
+use crate::feasibility::{Checker, Violation};
+use crate::inverse::{self, Model, ModelParams, Sample};
+use crate::moves::{Duration, MovePath};
+use crate::scene::Scene;
+use crate::trajectory::{Path, Segment, SegmentKind, TrajectoryError, MAX_SMOOTHNESS};
+use serde::Serialize;
+
+/// Errors making a plan (bad requests; infeasible moves are not errors, they are reported).
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum PlanError {
+    #[error("--smoothness {k}: must be between 1 and {MAX_SMOOTHNESS}")]
+    Smoothness { k: usize },
+    #[error("--rate {rate_hz}: must be a finite number of hertz > 0")]
+    Rate { rate_hz: f64 },
+    #[error("--segment-duration {duration_s}: must be a finite number of seconds > 0")]
+    SegmentDuration { duration_s: f64 },
+    #[error(transparent)]
+    Trajectory(#[from] TrajectoryError),
+}
+
+/// How segment durations are chosen, overriding the move file.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DurationOverride {
+    /// Every segment this long, s.
+    Seconds(f64),
+    /// Every segment automatic.
+    Auto,
+}
+
+/// Options of a plan.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanOptions {
+    pub model: Model,
+    /// Smoothness `k`; `None`: the move file's, else what the model needs (4 single, 6 others).
+    pub smoothness: Option<usize>,
+    /// Sample rate, Hz; `None`: the scene's.
+    pub rate_hz: Option<f64>,
+    /// Use the paper's degree-6 least-squares segments instead of rest-to-rest polynomials.
+    pub paper_fit: bool,
+    pub durations: Option<DurationOverride>,
+}
+
+impl PlanOptions {
+    pub fn new(model: Model) -> PlanOptions {
+        PlanOptions {
+            model,
+            smoothness: None,
+            rate_hz: None,
+            paper_fit: false,
+            durations: None,
+        }
+    }
+}
+
+/// One segment of the plan, as reported.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SegmentReport {
+    pub index: usize,
+    pub name: String,
+    pub kind: SegmentKind,
+    pub from_m: [f64; 3],
+    pub to_m: [f64; 3],
+    pub t0_s: f64,
+    pub duration_s: f64,
+    /// Whether the duration was chosen automatically.
+    pub auto: bool,
+    /// For automatic durations: the rule that stops the segment from being shorter
+    /// (`None` when the shortest allowed duration already satisfies every rule).
+    pub limited_by: Option<String>,
+    pub dwell_s: f64,
+}
+
+/// What happens to the CU at a join between two segments (zero when the path is
+/// smooth enough for the model).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct JoinReport {
+    pub t_s: f64,
+    pub cu_position_jump_m: f64,
+    pub cu_velocity_jump_mps: f64,
+    pub cu_accel_jump_mps2: f64,
+}
+
+/// Extremes over a plan.
+#[derive(Clone, Debug, PartialEq, Serialize, Default)]
+pub struct PlanStats {
+    pub duration_s: f64,
+    pub samples: usize,
+    pub max_swing_rad: f64,
+    pub max_mc_swing_rad: f64,
+    pub max_cu_speed_mps: f64,
+    pub max_cu_accel_mps2: f64,
+    pub max_winch_speed_mps: f64,
+    /// Largest horizontal distance between the CU and the SU, m.
+    pub max_cu_lead_m: f64,
+    pub mc_length_min_m: f64,
+    pub mc_length_max_m: f64,
+    pub mc_tension_min_n: f64,
+    pub mc_tension_max_n: f64,
+    /// Smallest orienting-cable (or, in `double`, link) tension, N (`None` in `single`).
+    pub cable_tension_min_n: Option<f64>,
+    pub min_tension_margin_mps2: f64,
+}
+
+/// A complete plan.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    pub model: Model,
+    pub smoothness: usize,
+    pub rate_hz: f64,
+    pub path: Path,
+    pub samples: Vec<Sample>,
+    pub segments: Vec<SegmentReport>,
+    pub joins: Vec<JoinReport>,
+    pub violations: Vec<Violation>,
+    pub stats: PlanStats,
+}
+
+/// Jumps smaller than this are rounding, not discontinuities.
+const JUMP_TOLERANCE: f64 = 1e-9;
+
+impl Plan {
+    pub fn feasible(&self) -> bool {
+        self.violations.is_empty()
+    }
+
+    /// Things that are not limits but that an operator should know: CU jumps at
+    /// joins, where the path is less smooth than the model needs.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut w = Vec::new();
+        for j in &self.joins {
+            for (what, v, unit) in [
+                ("position", j.cu_position_jump_m, "m"),
+                ("velocity", j.cu_velocity_jump_mps, "m/s"),
+                ("acceleration", j.cu_accel_jump_mps2, "m/s²"),
+            ] {
+                if v > JUMP_TOLERANCE {
+                    w.push(format!(
+                        "CU {what} jumps by {v:.6} {unit} at t = {:.3} s: the path (k = {}) is less smooth than the {} model needs (k = {})",
+                        j.t_s,
+                        self.smoothness,
+                        self.model,
+                        self.model.required_smoothness()
+                    ));
+                }
+            }
+        }
+        w
+    }
+}
+
+/// Sample times `i / rate` over `[t0, t1]`, with `t1` itself always included.
+fn sample_times(t0: f64, t1: f64, rate_hz: f64) -> impl Iterator<Item = f64> {
+    let n = ((t1 - t0) * rate_hz + 1e-9).floor() as usize;
+    let last_on_grid = t0 + n as f64 / rate_hz;
+    let extra = (t1 - last_on_grid) > 1e-9;
+    (0..=n)
+        .map(move |i| t0 + i as f64 / rate_hz)
+        .chain(extra.then_some(t1))
+}
+
+/// Solve and check every sample of `path`.
+pub fn evaluate_path(
+    scene: &Scene,
+    path: Path,
+    model: Model,
+    smoothness: usize,
+    rate_hz: f64,
+) -> Plan {
+    let params = ModelParams::from_scene(scene);
+    let mut checker = Checker::new(scene, model);
+    let duration = path.duration_s();
+    let mut samples = Vec::with_capacity((duration * rate_hz) as usize + 2);
+    let mut seg = 0usize;
+    for t in sample_times(0.0, duration, rate_hz) {
+        while seg + 1 < path.segments.len() && path.segments[seg].t1_s() < t {
+            seg += 1;
+        }
+        let d = path.segments[seg].eval(t);
+        let s = inverse::solve(model, &params, t, &d);
+        checker.see(&s);
+        samples.push(s);
+    }
+    // Joins: the start (from rest), every join between segments, the end (to rest).
+    let rest = |d: crate::trajectory::Derivs| {
+        let mut r = [[0.0; crate::trajectory::NDERIV]; 3];
+        for a in 0..3 {
+            r[a][0] = d[a][0];
+        }
+        r
+    };
+    let mut boundaries = Vec::new();
+    if let (Some(first), Some(last)) = (path.segments.first(), path.segments.last()) {
+        let d0 = first.eval(first.t0_s);
+        boundaries.push((first.t0_s, rest(d0), d0));
+        for j in 0..path.segments.len() - 1 {
+            let (before, after) = path.eval_at_join(j);
+            boundaries.push((path.segments[j + 1].t0_s, before, after));
+        }
+        let d1 = last.eval(last.t1_s());
+        boundaries.push((last.t1_s(), d1, rest(d1)));
+    }
+    let joins = boundaries
+        .into_iter()
+        .map(|(t, before, after)| {
+            let a = inverse::solve(model, &params, t, &before);
+            let b = inverse::solve(model, &params, t, &after);
+            let jump = |p: [f64; 2], q: [f64; 2]| (p[0] - q[0]).hypot(p[1] - q[1]);
+            JoinReport {
+                t_s: t,
+                cu_position_jump_m: jump(a.cu_m, b.cu_m),
+                cu_velocity_jump_mps: jump(a.cu_vel_mps, b.cu_vel_mps),
+                cu_accel_jump_mps2: jump(a.cu_acc_mps2, b.cu_acc_mps2),
+            }
+        })
+        .collect();
+    let stats = stats_of(&samples, model, duration);
+    Plan {
+        model,
+        smoothness,
+        rate_hz,
+        path,
+        samples,
+        segments: Vec::new(),
+        joins,
+        violations: checker.violations(),
+        stats,
+    }
+}
+
+fn stats_of(samples: &[Sample], model: Model, duration_s: f64) -> PlanStats {
+    let mut st = PlanStats {
+        duration_s,
+        samples: samples.len(),
+        mc_length_min_m: f64::INFINITY,
+        mc_length_max_m: f64::NEG_INFINITY,
+        mc_tension_min_n: f64::INFINITY,
+        mc_tension_max_n: f64::NEG_INFINITY,
+        min_tension_margin_mps2: f64::INFINITY,
+        ..Default::default()
+    };
+    let mut cable_min = f64::INFINITY;
+    for s in samples {
+        st.max_swing_rad = st.max_swing_rad.max(s.swing_rad);
+        st.max_mc_swing_rad = st.max_mc_swing_rad.max(s.mc_swing_rad);
+        st.max_cu_speed_mps = st
+            .max_cu_speed_mps
+            .max(s.cu_vel_mps[0].hypot(s.cu_vel_mps[1]));
+        st.max_cu_accel_mps2 = st
+            .max_cu_accel_mps2
+            .max(s.cu_acc_mps2[0].hypot(s.cu_acc_mps2[1]));
+        st.max_winch_speed_mps = st.max_winch_speed_mps.max(s.mc_rate_mps.abs());
+        st.max_cu_lead_m = st
+            .max_cu_lead_m
+            .max((s.cu_m[0] - s.su_m[0]).hypot(s.cu_m[1] - s.su_m[1]));
+        st.mc_length_min_m = st.mc_length_min_m.min(s.mc_length_m);
+        st.mc_length_max_m = st.mc_length_max_m.max(s.mc_length_m);
+        st.mc_tension_min_n = st.mc_tension_min_n.min(s.mc_tension_n);
+        st.mc_tension_max_n = st.mc_tension_max_n.max(s.mc_tension_n);
+        st.min_tension_margin_mps2 = st.min_tension_margin_mps2.min(s.tension_margin_mps2);
+        match model {
+            Model::Single => {}
+            Model::Double => cable_min = cable_min.min(s.link_tension_n),
+            _ => {
+                for k in 0..model.orienting_cables() {
+                    cable_min = cable_min.min(s.oc_tension_n[k]);
+                }
+            }
+        }
+    }
+    st.cable_tension_min_n = (model != Model::Single).then_some(cable_min);
+    st
+}
+
+/// The smoothness a plan uses: the option, else the move file's, else the model's need.
+pub fn effective_smoothness(moves: &MovePath, opts: &PlanOptions) -> usize {
+    opts.smoothness
+        .or(moves.smoothness.map(|k| k as usize))
+        .unwrap_or_else(|| opts.model.required_smoothness())
+}
+
+fn make_segment(
+    paper_fit: bool,
+    t0: f64,
+    duration: f64,
+    from: [f64; 3],
+    to: [f64; 3],
+    k: usize,
+) -> Result<Segment, TrajectoryError> {
+    if paper_fit {
+        Ok(Segment::paper_fit(t0, duration, from, to))
+    } else {
+        Segment::rest_to_rest(t0, duration, from, to, k)
+    }
+}
+
+/// Check one segment alone at `rate_hz`; returns the first time-scalable rule broken.
+fn segment_scalable_violation(
+    scene: &Scene,
+    params: &ModelParams,
+    model: Model,
+    seg: &Segment,
+    rate_hz: f64,
+) -> Option<String> {
+    let mut checker = Checker::new(scene, model);
+    for t in sample_times(seg.t0_s, seg.t1_s(), rate_hz) {
+        checker.see(&inverse::solve(model, params, t, &seg.eval(t)));
+    }
+    checker
+        .violations()
+        .into_iter()
+        .find(|v| v.time_scalable)
+        .map(|v| v.rule)
+}
+
+/// The shortest duration of the segment `from → to` that breaks no time-scalable rule.
+/// Returns the duration and the rule that binds (if any).
+pub fn auto_duration(
+    scene: &Scene,
+    model: Model,
+    from: [f64; 3],
+    to: [f64; 3],
+    k: usize,
+    paper_fit: bool,
+    rate_hz: f64,
+) -> Result<(f64, Option<String>), TrajectoryError> {
+    let params = ModelParams::from_scene(scene);
+    let (t_min, t_max) = (
+        scene.planner.auto_duration_min_s,
+        scene.planner.auto_duration_max_s,
+    );
+    let check = |t: f64, rate: f64| -> Result<Option<String>, TrajectoryError> {
+        let seg = make_segment(paper_fit, 0.0, t, from, to, k)?;
+        Ok(segment_scalable_violation(
+            scene, &params, model, &seg, rate,
+        ))
+    };
+    // Coarse: about 400 samples per segment, at most the plan rate.
+    let coarse = |t: f64| (400.0 / t).min(rate_hz);
+    if check(t_min, coarse(t_min))?.is_none() && check(t_min, rate_hz)?.is_none() {
+        return Ok((t_min, None));
+    }
+    if let Some(rule) = check(t_max, rate_hz)? {
+        // Even the slowest allowed move breaks a rule: report it, keep the slowest.
+        return Ok((t_max, Some(rule)));
+    }
+    let (mut lo, mut hi) = (t_min, t_max);
+    let mut binding = check(lo, coarse(lo))?;
+    while hi - lo > 1e-3 {
+        let mid = 0.5 * (lo + hi);
+        match check(mid, coarse(mid))? {
+            Some(rule) => {
+                lo = mid;
+                binding = Some(rule);
+            }
+            None => hi = mid,
+        }
+    }
+    let mut t = (hi * 1000.0).ceil() / 1000.0;
+    for _ in 0..100 {
+        match check(t, rate_hz)? {
+            None => break,
+            Some(rule) => {
+                binding = Some(rule);
+                t = ((t * 1.01) * 1000.0).ceil() / 1000.0;
+            }
+        }
+    }
+    Ok((t.min(t_max), binding))
+}
+
+/// Plan a move: segments, samples, inverse model, feasibility.
+pub fn plan(scene: &Scene, moves: &MovePath, opts: &PlanOptions) -> Result<Plan, PlanError> {
+    let k = effective_smoothness(moves, opts);
+    if k == 0 || k > MAX_SMOOTHNESS {
+        return Err(PlanError::Smoothness { k });
+    }
+    let rate_hz = opts.rate_hz.unwrap_or(scene.planner.rate_hz);
+    if !(rate_hz.is_finite() && rate_hz > 0.0) {
+        return Err(PlanError::Rate { rate_hz });
+    }
+    if let Some(DurationOverride::Seconds(s)) = opts.durations {
+        if !(s.is_finite() && s > 0.0) {
+            return Err(PlanError::SegmentDuration { duration_s: s });
+        }
+    }
+    let mut path = Path::new();
+    let mut reports = Vec::new();
+    let mut from = moves.start;
+    let mut t0 = 0.0;
+    for (index, wp) in moves.waypoints.iter().enumerate() {
+        let duration = match opts.durations {
+            Some(DurationOverride::Seconds(s)) => Duration::Seconds(s),
+            Some(DurationOverride::Auto) => Duration::Auto,
+            None => wp.duration,
+        };
+        let (dur_s, auto, limited_by) = match duration {
+            Duration::Seconds(s) => (s, false, None),
+            Duration::Auto => {
+                let (s, rule) = auto_duration(
+                    scene,
+                    opts.model,
+                    from,
+                    wp.position_m,
+                    k,
+                    opts.paper_fit,
+                    rate_hz,
+                )?;
+                (s, true, rule)
+            }
+        };
+        path.push(make_segment(
+            opts.paper_fit,
+            t0,
+            dur_s,
+            from,
+            wp.position_m,
+            k,
+        )?);
+        reports.push(SegmentReport {
+            index,
+            name: wp.name.clone(),
+            kind: if opts.paper_fit {
+                SegmentKind::PaperFit
+            } else {
+                SegmentKind::RestToRest
+            },
+            from_m: from,
+            to_m: wp.position_m,
+            t0_s: t0,
+            duration_s: dur_s,
+            auto,
+            limited_by,
+            dwell_s: wp.dwell_s,
+        });
+        t0 += dur_s;
+        if wp.dwell_s > 0.0 {
+            path.push(Segment::dwell(t0, wp.dwell_s, wp.position_m));
+            t0 += wp.dwell_s;
+        }
+        from = wp.position_m;
+    }
+    let mut plan = evaluate_path(scene, path, opts.model, k, rate_hz);
+    plan.segments = reports;
+    Ok(plan)
+}
