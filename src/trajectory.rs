@@ -40,42 +40,101 @@ pub enum TrajectoryError {
     NotFinite { what: String, value: f64 },
 }
 
-/// The coefficient table of one polynomial: `table[n][j]` multiplies `τʲ` in `dⁿp/dtⁿ`.
+/// One polynomial, kept twice: expanded about τ = 0 and about τ = 1 (in σ = 1 − τ).
+/// Each half of the segment is evaluated from the expansion about its own end, so
+/// the values at the ends are the boundary data themselves, not a sum of large
+/// alternating coefficients (for k = 7 those reach 10⁵ and would cost 1e-10 m).
+/// `fwd[n][j]` multiplies `τʲ` in `dⁿp/dtⁿ`; `bwd[n][j]` multiplies `σʲ` in
+/// `(−1)ⁿ dⁿp/dtⁿ`.
 #[derive(Clone, Debug, PartialEq)]
 struct PolyTable {
     degree: usize,
-    table: [[f64; NCOEF]; NDERIV],
+    fwd: [[f64; NCOEF]; NDERIV],
+    bwd: [[f64; NCOEF]; NDERIV],
+}
+
+fn derivative_table(coeffs: &[f64], duration_s: f64) -> [[f64; NCOEF]; NDERIV] {
+    let degree = coeffs.len() - 1;
+    let mut table = [[0.0; NCOEF]; NDERIV];
+    table[0][..coeffs.len()].copy_from_slice(coeffs);
+    let inv_t = 1.0 / duration_s;
+    for n in 1..NDERIV {
+        for j in 0..degree {
+            table[n][j] = table[n - 1][j + 1] * (j + 1) as f64 * inv_t;
+        }
+    }
+    table
+}
+
+/// `(−1)ⁿ dⁿ`: the derivatives of the time-reversed motion.
+fn time_reversed(d: &[f64]) -> [f64; NDERIV] {
+    let mut r = [0.0; NDERIV];
+    for (n, v) in d.iter().enumerate().take(NDERIV) {
+        r[n] = if n % 2 == 0 { *v } else { -*v };
+    }
+    r
 }
 
 impl PolyTable {
-    /// From coefficients `a_j` of `p(τ)` and the duration `T` that maps t to τ.
-    fn new(coeffs: &[f64], duration_s: f64) -> PolyTable {
+    /// From coefficients `a_j` of `p(τ)`; the expansion about τ = 1 by Taylor shift.
+    fn from_coefficients(coeffs: &[f64], duration_s: f64) -> PolyTable {
         let degree = coeffs.len() - 1;
-        let mut table = [[0.0; NCOEF]; NDERIV];
-        table[0][..coeffs.len()].copy_from_slice(coeffs);
-        let inv_t = 1.0 / duration_s;
-        for n in 1..NDERIV {
-            for j in 0..degree {
-                table[n][j] = table[n - 1][j + 1] * (j + 1) as f64 * inv_t;
+        // q(σ) = p(1 − σ) = Σ_j a_j (1 − σ)^j → b_m = (−1)^m Σ_{j≥m} a_j C(j, m)
+        let mut b = vec![0.0; degree + 1];
+        for (m, bm) in b.iter_mut().enumerate() {
+            let mut sum = 0.0;
+            let mut binom = 1.0; // C(j, m) for j = m
+            for j in m..=degree {
+                if j > m {
+                    binom = binom * j as f64 / (j - m) as f64;
+                }
+                sum += coeffs[j] * binom;
             }
+            *bm = if m % 2 == 0 { sum } else { -sum };
         }
-        PolyTable { degree, table }
+        PolyTable {
+            degree,
+            fwd: derivative_table(coeffs, duration_s),
+            bwd: derivative_table(&b, duration_s),
+        }
+    }
+
+    /// The Hermite polynomial of degree `2k + 1` with time derivatives `0..=k`
+    /// equal to `start` at τ = 0 and `end` at τ = 1; both expansions solved directly.
+    fn hermite(k: usize, start: &[f64], end: &[f64], duration_s: f64) -> PolyTable {
+        let a = hermite_coefficients(k, start, end, duration_s);
+        let b = hermite_coefficients(k, &time_reversed(end), &time_reversed(start), duration_s);
+        PolyTable {
+            degree: 2 * k + 1,
+            fwd: derivative_table(&a, duration_s),
+            bwd: derivative_table(&b, duration_s),
+        }
+    }
+
+    /// The coefficients about τ = 0.
+    fn coefficients(&self) -> &[f64] {
+        &self.fwd[0][..=self.degree]
     }
 
     /// `dⁿp/dtⁿ` for n in 0..NDERIV at τ.
     #[inline]
     fn eval(&self, tau: f64, out: &mut [f64; NDERIV]) {
+        let (table, x, flip) = if tau <= 0.5 {
+            (&self.fwd, tau, false)
+        } else {
+            (&self.bwd, 1.0 - tau, true)
+        };
         for (n, o) in out.iter_mut().enumerate() {
             if n > self.degree {
                 *o = 0.0;
                 continue;
             }
-            let row = &self.table[n];
+            let row = &table[n];
             let mut acc = row[self.degree - n];
             for j in (0..self.degree - n).rev() {
-                acc = acc * tau + row[j];
+                acc = acc * x + row[j];
             }
-            *o = acc;
+            *o = if flip && n % 2 == 1 { -acc } else { acc };
         }
     }
 }
@@ -132,37 +191,74 @@ pub fn rest_to_rest_coefficients(k: usize) -> Result<Vec<f64>, TrajectoryError> 
 
 /// The degree-`2k + 1` polynomial in τ whose derivatives `0..=k` (in time, with
 /// `t = T·τ`) are `start` at τ = 0 and `end` at τ = 1.
+///
+/// Built from the closed-form two-point Hermite basis (no linear solve):
+/// `p(τ) = Σₙ [ p⁽ⁿ⁾(0) τⁿ/n! (1−τ)^{k+1} Σ_{j≤k−n} C(k+j, j) τʲ
+///            + (−1)ⁿ p⁽ⁿ⁾(1) (1−τ)ⁿ/n! τ^{k+1} Σ_{j≤k−n} C(k+j, j) (1−τ)ʲ ]`,
+/// whose monomial coefficients are integers over `n!`, so a rest-to-rest step is exact.
 fn hermite_coefficients(k: usize, start: &[f64], end: &[f64], duration_s: f64) -> Vec<f64> {
+    fn mul(a: &[f64], b: &[f64]) -> Vec<f64> {
+        let mut r = vec![0.0; a.len() + b.len() - 1];
+        for (i, x) in a.iter().enumerate() {
+            for (j, y) in b.iter().enumerate() {
+                r[i + j] += x * y;
+            }
+        }
+        r
+    }
+    fn pow(a: &[f64], n: usize) -> Vec<f64> {
+        (0..n).fold(vec![1.0], |acc, _| mul(&acc, a))
+    }
+    let binom = |n: usize, r: usize| -> f64 {
+        (1..=r).fold(1.0, |acc, i| acc * (n + 1 - i) as f64 / i as f64)
+    };
+    let one_minus = [1.0, -1.0];
     let ncoef = 2 * k + 2;
-    let mut a = vec![0.0; ncoef];
-    // Falling factorial j!/(j−n)!.
-    let ff = |j: usize, n: usize| -> f64 { ((j - n + 1)..=j).map(|v| v as f64).product() };
+    let mut p = vec![0.0; ncoef];
     let mut t_pow = 1.0;
     for n in 0..=k {
-        a[n] = start[n] * t_pow / crate::jet::FACTORIAL[n];
+        let (d0, d1) = (start[n] * t_pow, end[n] * t_pow);
         t_pow *= duration_s;
-    }
-    // (k+1) equations for a_{k+1..=2k+1}.
-    let m = k + 1;
-    let mut mat = vec![vec![0.0; m + 1]; m];
-    let mut t_pow = 1.0;
-    for n in 0..=k {
-        let mut rhs = end[n] * t_pow;
-        for (j, aj) in a.iter().enumerate().take(k + 1).skip(n) {
-            rhs -= aj * ff(j, n);
+        let inv_fact = 1.0 / crate::jet::FACTORIAL[n];
+        if d0 != 0.0 {
+            // τⁿ (1−τ)^{k+1} Σ_j C(k+j, j) τʲ
+            let series: Vec<f64> = (0..=k - n).map(|j| binom(k + j, j)).collect();
+            let mut mono = vec![0.0; n + 1];
+            mono[n] = 1.0;
+            let h = mul(&mul(&mono, &pow(&one_minus, k + 1)), &series);
+            for (c, v) in p.iter_mut().zip(&h) {
+                *c += d0 * inv_fact * v;
+            }
         }
-        for c in 0..m {
-            mat[n][c] = ff(k + 1 + c, n);
+        if d1 != 0.0 {
+            // (1−τ)ⁿ τ^{k+1} Σ_j C(k+j, j) (1−τ)ʲ
+            let mut series = vec![0.0];
+            for j in 0..=k - n {
+                let term: Vec<f64> = pow(&one_minus, j)
+                    .iter()
+                    .map(|v| v * binom(k + j, j))
+                    .collect();
+                if series.len() < term.len() {
+                    series.resize(term.len(), 0.0);
+                }
+                for (s, t) in series.iter_mut().zip(&term) {
+                    *s += t;
+                }
+            }
+            let mut mono = vec![0.0; k + 2];
+            mono[k + 1] = 1.0;
+            let h = mul(&mul(&pow(&one_minus, n), &mono), &series);
+            let sign = if n % 2 == 0 { 1.0 } else { -1.0 };
+            for (c, v) in p.iter_mut().zip(&h) {
+                *c += sign * d1 * inv_fact * v;
+            }
         }
-        mat[n][m] = rhs;
-        t_pow *= duration_s;
     }
-    let x = solve_dense(mat);
-    a[(k + 1)..].copy_from_slice(&x);
-    a
+    p
 }
 
-/// Gaussian elimination with partial pivoting on an augmented matrix `[A | b]`.
+/// Gaussian elimination with partial pivoting on an augmented matrix `[A | b]`
+/// (the paper fit's 5×5 normal equations).
 fn solve_dense(mut m: Vec<Vec<f64>>) -> Vec<f64> {
     let n = m.len();
     for col in 0..n {
@@ -173,10 +269,8 @@ fn solve_dense(mut m: Vec<Vec<f64>>) -> Vec<f64> {
         let p = m[col][col];
         for r in (col + 1)..n {
             let f = m[r][col] / p;
-            if f != 0.0 {
-                for c in col..=n {
-                    m[r][c] -= f * m[col][c];
-                }
+            for c in col..=n {
+                m[r][c] -= f * m[col][c];
             }
         }
     }
@@ -245,27 +339,26 @@ impl Segment {
         end: [f64; 3],
         k: usize,
     ) -> Result<Segment, TrajectoryError> {
-        let s = rest_to_rest_coefficients(k)?;
+        if k == 0 || k > MAX_SMOOTHNESS {
+            return Err(TrajectoryError::Smoothness(k));
+        }
+        let mut s1 = [0.0; NDERIV];
+        s1[0] = 1.0;
+        let s = PolyTable::hermite(k, &[0.0; NDERIV], &s1, duration_s);
         Ok(Segment::scalar(
             t0_s,
             duration_s,
             start,
             end,
-            &s,
+            s,
             SegmentKind::RestToRest,
         ))
     }
 
     /// The paper's degree-6 least-squares fit from `start` to `end`.
     pub fn paper_fit(t0_s: f64, duration_s: f64, start: [f64; 3], end: [f64; 3]) -> Segment {
-        Segment::scalar(
-            t0_s,
-            duration_s,
-            start,
-            end,
-            &paper_fit_coefficients(),
-            SegmentKind::PaperFit,
-        )
+        let s = PolyTable::from_coefficients(&paper_fit_coefficients(), duration_s);
+        Segment::scalar(t0_s, duration_s, start, end, s, SegmentKind::PaperFit)
     }
 
     fn scalar(
@@ -273,7 +366,7 @@ impl Segment {
         duration_s: f64,
         start: [f64; 3],
         end: [f64; 3],
-        s: &[f64],
+        s: PolyTable,
         kind: SegmentKind,
     ) -> Segment {
         let delta = [end[0] - start[0], end[1] - start[1], end[2] - start[2]];
@@ -282,11 +375,7 @@ impl Segment {
             duration_s,
             end_m: end,
             kind,
-            shape: Shape::Scalar {
-                s: PolyTable::new(s, duration_s),
-                start,
-                delta,
-            },
+            shape: Shape::Scalar { s, start, delta },
         }
     }
 
@@ -304,8 +393,7 @@ impl Segment {
         let axes: [PolyTable; 3] = std::array::from_fn(|axis| {
             let mut target = [0.0; NDERIV];
             target[0] = end[axis];
-            let c = hermite_coefficients(k, &state[axis], &target, duration_s);
-            PolyTable::new(&c, duration_s)
+            PolyTable::hermite(k, &state[axis], &target, duration_s)
         });
         Ok(Segment {
             t0_s,
@@ -476,26 +564,39 @@ impl Default for Path {
     }
 }
 
-/// A segment cut to end at `t_end_s`: the same polynomial, restated over the shorter
-/// interval (its coefficients rescaled so τ' = (t − t₀)/T' spans [0, 1]).
+/// A segment cut to end at `t_end_s`: the same polynomial restated over the shorter
+/// interval. An odd-degree Hermite polynomial is rebuilt from its own derivatives at
+/// the two new ends (the same polynomial, well conditioned at both); others by
+/// rescaling their coefficients.
 fn truncate(seg: &Segment, t_end_s: f64) -> Segment {
     let new_t = t_end_s - seg.t0_s;
     let r = new_t / seg.duration_s;
-    let rescale = |p: &PolyTable| -> PolyTable {
-        // p(τ) = Σ a_j τʲ with τ = r τ' → coefficients a_j rʲ, new duration T' = r T.
-        let coeffs: Vec<f64> = (0..=p.degree)
-            .map(|j| p.table[0][j] * r.powi(j as i32))
-            .collect();
-        PolyTable::new(&coeffs, new_t)
+    let restate = |p: &PolyTable| -> PolyTable {
+        if p.degree % 2 == 1 && p.degree < NDERIV {
+            let k = (p.degree - 1) / 2;
+            let mut a = [0.0; NDERIV];
+            let mut b = [0.0; NDERIV];
+            p.eval(0.0, &mut a);
+            p.eval(r, &mut b);
+            PolyTable::hermite(k, &a, &b, new_t)
+        } else {
+            let coeffs: Vec<f64> = p
+                .coefficients()
+                .iter()
+                .enumerate()
+                .map(|(j, a)| a * r.powi(j as i32))
+                .collect();
+            PolyTable::from_coefficients(&coeffs, new_t)
+        }
     };
     let shape = match &seg.shape {
         Shape::Scalar { s, start, delta } => Shape::Scalar {
-            s: rescale(s),
+            s: restate(s),
             start: *start,
             delta: *delta,
         },
         Shape::PerAxis { axes } => Shape::PerAxis {
-            axes: Box::new([rescale(&axes[0]), rescale(&axes[1]), rescale(&axes[2])]),
+            axes: Box::new([restate(&axes[0]), restate(&axes[1]), restate(&axes[2])]),
         },
         Shape::Hold { at } => Shape::Hold { at: *at },
     };
