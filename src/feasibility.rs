@@ -14,7 +14,7 @@
 //! two intervals combine as `√(h² + v²)`, since both shapes are products of a
 //! planar set and an interval.
 
-use crate::inverse::{Model, Sample};
+use crate::inverse::{norm2, Model, Sample};
 use crate::scene::Scene;
 use serde::Serialize;
 
@@ -333,8 +333,8 @@ impl Checker {
         tr[T_MC_TENSION].see(t, s.mc_tension_n, su);
         tr[T_SWING].see(t, s.swing_rad, su);
         tr[T_MC_SWING].see(t, s.mc_swing_rad, su);
-        tr[T_CU_SPEED].see(t, s.cu_vel_mps[0].hypot(s.cu_vel_mps[1]), su);
-        tr[T_CU_ACCEL].see(t, s.cu_acc_mps2[0].hypot(s.cu_acc_mps2[1]), su);
+        tr[T_CU_SPEED].see(t, norm2(s.cu_vel_mps[0], s.cu_vel_mps[1]), su);
+        tr[T_CU_ACCEL].see(t, norm2(s.cu_acc_mps2[0], s.cu_acc_mps2[1]), su);
         tr[T_WINCH].see(t, s.mc_rate_mps.abs(), su);
         tr[T_MC_MIN].see(t, s.mc_length_m, su);
         tr[T_MC_MAX].see(t, s.mc_length_m, su);
@@ -386,9 +386,9 @@ impl Checker {
 pub fn cylinder_box_distance_m(c: [f64; 3], r: f64, ht: f64, lo: &[f64; 3], hi: &[f64; 3]) -> f64 {
     let dx = (lo[0] - c[0]).max(0.0).max(c[0] - hi[0]);
     let dy = (lo[1] - c[1]).max(0.0).max(c[1] - hi[1]);
-    let horiz = (dx.hypot(dy) - r).max(0.0);
+    let horiz = (norm2(dx, dy) - r).max(0.0);
     let vert = (lo[2] - (c[2] + ht)).max(0.0).max((c[2] - ht) - hi[2]);
-    horiz.hypot(vert)
+    norm2(horiz, vert)
 }
 
 /// Where the crawler can put the winch: for a gripped anchor A, the bar's midpoint
@@ -433,12 +433,25 @@ impl Reach {
     }
 
     /// How far (m) the point is from the reachable set: 0 when reachable.
+    #[inline]
     pub fn deficit_m(&self, x: f64, y: f64) -> f64 {
         let outside_room = (self.room_min[0] - x)
             .max(x - self.room_max[0])
             .max(self.room_min[1] - y)
             .max(y - self.room_max[1])
             .max(0.0);
+        // Fast path: the nearest anchor usually reaches the point.
+        let near = |v: f64, n: i64| ((v / self.d).round() as i64).clamp(0, n - 1);
+        let (ni, nj) = (near(x, self.nx), near(y, self.ny));
+        if self.present[(nj * self.nx + ni) as usize] {
+            let r2 = (x - ni as f64 * self.d).powi(2) + (y - nj as f64 * self.d).powi(2);
+            if r2 <= self.r_out * self.r_out
+                && r2 >= self.r_in * self.r_in
+                && self.arm_min <= 0.5 * self.d
+            {
+                return outside_room;
+            }
+        }
         let idx = |v: f64, n: i64| ((v / self.d).floor() as i64).clamp(0, n - 1);
         let span = (self.r_out / self.d).ceil() as i64 + 1;
         let (ci, cj) = (idx(x, self.nx), idx(y, self.ny));
@@ -448,7 +461,7 @@ impl Reach {
                 if !self.present[(j * self.nx + i) as usize] {
                     continue;
                 }
-                let r = (x - i as f64 * self.d).hypot(y - j as f64 * self.d);
+                let r = norm2(x - i as f64 * self.d, y - j as f64 * self.d);
                 let def = (r - self.r_out)
                     .max(self.r_in - r)
                     .max(self.arm_min - (r + 0.5 * self.d))

@@ -195,7 +195,7 @@ fn solve_single(p: &ModelParams, t_s: f64, d: &Derivs) -> Sample {
     let lambda = -p.m_su_kg * w.value() / z.value();
     let cu_x = jet::<3>(dx, 0) + ox;
     let cu_y = jet::<3>(dy, 0) + oy;
-    let swing = dx[2].hypot(dy[2]).atan2(w.value());
+    let swing = norm2(dx[2], dy[2]).atan2(w.value());
     Sample {
         t_s,
         su_m: [dx[0], dy[0], dz[0]],
@@ -213,7 +213,7 @@ fn solve_single(p: &ModelParams, t_s: f64, d: &Derivs) -> Sample {
         cc_m: NAN3,
         cc_acc_mps2: NAN3,
         swing_rad: swing,
-        mc_swing_rad: ox.value().hypot(oy.value()).atan2(-z.value()),
+        mc_swing_rad: norm2(ox.value(), oy.value()).atan2(-z.value()),
         tension_margin_mps2: w.value(),
         link_length_m: f64::NAN,
         link_tension_n: f64::NAN,
@@ -270,8 +270,8 @@ fn solve_with_cc(model: Model, p: &ModelParams, t_s: f64, d: &Derivs) -> Sample 
         mc_force_on_cu_n: [-fxv, -fyv, -fzv],
         cc_m: cc,
         cc_acc_mps2: [acc_x.value(), acc_y.value(), dz[2]],
-        swing_rad: ax.hypot(ay).atan2(w),
-        mc_swing_rad: fxv.hypot(fyv).atan2(fzv),
+        swing_rad: norm2(ax, ay).atan2(w),
+        mc_swing_rad: norm2(fxv, fyv).atan2(fzv),
         tension_margin_mps2: w,
         link_length_m: f64::NAN,
         link_tension_n: f64::NAN,
@@ -329,6 +329,13 @@ fn solve_with_cc(model: Model, p: &ModelParams, t_s: f64, d: &Derivs) -> Sample 
         Model::Single => unreachable!("single has no CC"),
     }
     out
+}
+
+/// `√(x² + y²)` without `hypot`'s overflow care (5× faster; the plan's values are
+/// far from overflow).
+#[inline]
+pub fn norm2(x: f64, y: f64) -> f64 {
+    (x * x + y * y).sqrt()
 }
 
 /// Solve `Σ_k x_k · cols[k] = b` (3×3, Cramer's rule).

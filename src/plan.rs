@@ -15,7 +15,7 @@
 //! by 1% steps if the full rate finds a peak the coarse one missed).
 
 use crate::feasibility::{Checker, Violation};
-use crate::inverse::{self, Model, ModelParams, Sample};
+use crate::inverse::{self, norm2, Model, ModelParams, Sample};
 use crate::moves::{Duration, MovePath};
 use crate::scene::Scene;
 use crate::trajectory::{Path, Segment, SegmentKind, TrajectoryError, MAX_SMOOTHNESS};
@@ -220,7 +220,7 @@ pub fn evaluate_path(
         .map(|(t, before, after)| {
             let a = inverse::solve(model, &params, t, &before);
             let b = inverse::solve(model, &params, t, &after);
-            let jump = |p: [f64; 2], q: [f64; 2]| (p[0] - q[0]).hypot(p[1] - q[1]);
+            let jump = |p: [f64; 2], q: [f64; 2]| norm2(p[0] - q[0], p[1] - q[1]);
             JoinReport {
                 t_s: t,
                 cu_position_jump_m: jump(a.cu_m, b.cu_m),
@@ -260,14 +260,14 @@ fn stats_of(samples: &[Sample], model: Model, duration_s: f64) -> PlanStats {
         st.max_mc_swing_rad = st.max_mc_swing_rad.max(s.mc_swing_rad);
         st.max_cu_speed_mps = st
             .max_cu_speed_mps
-            .max(s.cu_vel_mps[0].hypot(s.cu_vel_mps[1]));
+            .max(norm2(s.cu_vel_mps[0], s.cu_vel_mps[1]));
         st.max_cu_accel_mps2 = st
             .max_cu_accel_mps2
-            .max(s.cu_acc_mps2[0].hypot(s.cu_acc_mps2[1]));
+            .max(norm2(s.cu_acc_mps2[0], s.cu_acc_mps2[1]));
         st.max_winch_speed_mps = st.max_winch_speed_mps.max(s.mc_rate_mps.abs());
         st.max_cu_lead_m = st
             .max_cu_lead_m
-            .max((s.cu_m[0] - s.su_m[0]).hypot(s.cu_m[1] - s.su_m[1]));
+            .max(norm2(s.cu_m[0] - s.su_m[0], s.cu_m[1] - s.su_m[1]));
         st.mc_length_min_m = st.mc_length_min_m.min(s.mc_length_m);
         st.mc_length_max_m = st.mc_length_max_m.max(s.mc_length_m);
         st.mc_tension_min_n = st.mc_tension_min_n.min(s.mc_tension_n);

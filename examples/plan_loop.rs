@@ -1,0 +1,24 @@
+//! Plans the paper's rectangle (spatial, 1 kHz) in a loop; for profiling with perf.
+use acroboter::inverse::Model;
+use acroboter::moves::MovePath;
+use acroboter::plan::{plan, PlanOptions};
+use acroboter::scene::Scene;
+
+fn main() {
+    let scene = Scene::prototype();
+    let moves =
+        MovePath::from_ron_str(include_str!("../assets/moves/paper_rectangle.ron"), "r").unwrap();
+    let mut opts = PlanOptions::new(Model::Spatial);
+    opts.smoothness = Some(6);
+    opts.rate_hz = Some(1000.0);
+    let n = 300;
+    let t = std::time::Instant::now();
+    let mut acc = 0.0;
+    for _ in 0..n {
+        acc += plan(&scene, &moves, &opts).unwrap().stats.max_cu_speed_mps;
+    }
+    println!(
+        "{:.1} µs per plan ({acc})",
+        t.elapsed().as_secs_f64() / n as f64 * 1e6
+    );
+}

@@ -1,0 +1,260 @@
+//! `acroboter plan` end to end: files written, columns, exit codes, one-line errors.
+
+use std::process::Command;
+
+fn acroboter() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_acroboter"))
+}
+
+fn read_csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn plan_writes_csv_and_summary_for_the_paper_rectangle() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("plan.csv");
+    let json = dir.path().join("plan.json");
+    let out = acroboter()
+        .args([
+            "plan",
+            "--path",
+            "assets/moves/paper_rectangle.ron",
+            "--model",
+            "spatial",
+            "--rate",
+            "100",
+        ])
+        .arg("--out")
+        .arg(&csv)
+        .arg("--summary")
+        .arg(&json)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (header, rows) = read_csv(&csv);
+    for col in [
+        "t",
+        "su_x",
+        "su_y",
+        "su_z",
+        "cu_x",
+        "cu_y",
+        "mc_length",
+        "mc_tension",
+        "swing_rad",
+        "cc_x",
+        "cc_y",
+        "cc_z",
+        "oc1_length",
+        "oc1_tension",
+        "oc3_tension",
+    ] {
+        assert!(
+            header.iter().any(|h| h == col),
+            "missing column {col} in {header:?}"
+        );
+    }
+    assert_eq!(rows.len(), 801, "8 s at 100 Hz plus t = 0");
+    assert!(rows.iter().all(|r| r.len() == header.len()));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(summary["duration_s"], 8.0);
+    assert_eq!(summary["feasible"], true);
+    assert_eq!(summary["model"], "spatial");
+    assert!(summary["max_swing_rad"].as_f64().unwrap() > 0.05);
+    assert!(summary["max_cu_speed_mps"].as_f64().unwrap() > 0.2);
+    assert!(summary["max_cu_accel_mps2"].as_f64().unwrap() > 0.5);
+    assert!(summary["violations"].as_array().unwrap().is_empty());
+    assert_eq!(summary["segments"].as_array().unwrap().len(), 4);
+}
+
+#[test]
+fn single_model_csv_has_no_cc_columns_and_full_precision() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("p.csv");
+    let out = acroboter()
+        .args([
+            "plan",
+            "--waypoints",
+            "0,0,-0.82;0.3,0,-0.82",
+            "--segment-duration",
+            "2",
+            "--model",
+            "single",
+            "--rate",
+            "50",
+        ])
+        .arg("--out")
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (header, rows) = read_csv(&csv);
+    assert!(!header.iter().any(|h| h.starts_with("cc_")));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    // shortest round-trip f64: some values carry 15+ significant digits
+    assert!(text
+        .lines()
+        .nth(10)
+        .unwrap()
+        .split(',')
+        .any(|v| v.len() > 15));
+    let last = rows.last().unwrap();
+    assert_eq!(last[0], 2.0);
+    assert!((last[1] - 0.3).abs() < 1e-12, "ends at the target");
+}
+
+#[test]
+fn infeasible_move_exits_3_unless_allowed() {
+    let args = [
+        "plan",
+        "--waypoints",
+        "0,0,-0.9;2,0,-0.9",
+        "--segment-duration",
+        "0.5",
+        "--model",
+        "single",
+    ];
+    let out = acroboter().args(args).output().unwrap();
+    assert_eq!(out.status.code(), Some(3));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("INFEASIBLE") && stdout.contains("CU speed"),
+        "{stdout}"
+    );
+    let out = acroboter()
+        .args(args)
+        .arg("--allow-infeasible")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+}
+
+fn one_line_error(args: &[&str]) -> String {
+    let out = acroboter().args(args).output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "args {args:?}: {}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+    assert!(err.starts_with("error: "), "{err}");
+    err
+}
+
+#[test]
+fn bad_input_gives_one_line_errors_that_name_the_field() {
+    let e = one_line_error(&["plan", "--waypoints", "0,0,-0.8;1,x,-0.8"]);
+    assert!(e.contains("point 2 y") && e.contains("\"x\""), "{e}");
+    let e = one_line_error(&["plan", "--waypoints", "0,0,-0.8"]);
+    assert!(e.contains("at least two points"), "{e}");
+    let e = one_line_error(&["plan", "--waypoints", "0,0,-0.8;1,0,0.2"]);
+    assert!(e.contains("z must be < 0"), "{e}");
+    let e = one_line_error(&[
+        "plan",
+        "--waypoints",
+        "0,0,-0.8;1,0,-0.8",
+        "--set",
+        "su.mass_kg=-3",
+    ]);
+    assert!(e.contains("su.mass_kg") && e.contains("-3"), "{e}");
+    let e = one_line_error(&[
+        "plan",
+        "--waypoints",
+        "0,0,-0.8;1,0,-0.8",
+        "--set",
+        "nonsense=1",
+    ]);
+    assert!(e.contains("nonsense"), "{e}");
+    let e = one_line_error(&[
+        "plan",
+        "--waypoints",
+        "0,0,-0.8;1,0,-0.8",
+        "--smoothness",
+        "9",
+    ]);
+    assert!(e.contains("--smoothness 9"), "{e}");
+    let e = one_line_error(&["plan", "--waypoints", "0,0,-0.8;1,0,-0.8", "--rate", "0"]);
+    assert!(e.contains("--rate 0"), "{e}");
+    let e = one_line_error(&["plan", "--path", "/nonexistent/move.ron"]);
+    assert!(e.contains("/nonexistent/move.ron"), "{e}");
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad_scene.ron");
+    std::fs::write(&bad, "Scene(\n  name: \"x\",\n  gravity_mps2: ,\n)").unwrap();
+    let e = one_line_error(&[
+        "plan",
+        "--waypoints",
+        "0,0,-0.8;1,0,-0.8",
+        "--scene",
+        bad.to_str().unwrap(),
+    ]);
+    assert!(e.contains("bad_scene.ron:3:"), "{e}");
+}
+
+#[test]
+fn set_changes_the_plan() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |extra: &[&str], name: &str| {
+        let csv = dir.path().join(name);
+        let out = acroboter()
+            .args([
+                "plan",
+                "--path",
+                "assets/moves/paper_rectangle.ron",
+                "--model",
+                "double",
+                "--rate",
+                "10",
+            ])
+            .args(extra)
+            .arg("--out")
+            .arg(&csv)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        read_csv(&csv)
+    };
+    let (h, base) = run(&[], "a.csv");
+    let (_, heavy) = run(&["--set", "su.mass_kg=3.5", "--set", "h=0.4"], "b.csv");
+    let tension = h.iter().position(|c| c == "mc_tension").unwrap();
+    let cc_z = h.iter().position(|c| c == "cc_z").unwrap();
+    assert!((base[0][tension] - 3.1 * 9.81).abs() < 1e-9);
+    assert!((heavy[0][tension] - 3.8 * 9.81).abs() < 1e-9);
+    assert!((heavy[0][cc_z] - (-0.82 + 0.4)).abs() < 1e-12);
+}
+
+#[test]
+fn scene_subcommand_prints_a_scene_that_loads_back() {
+    let out = acroboter()
+        .args(["scene", "--set", "m_su=3.0"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let scene = acroboter::scene::Scene::from_ron_str(&text, "printed").unwrap();
+    assert_eq!(scene.su.mass_kg, 3.0);
+    let out = acroboter().args(["scene", "--fields"]).output().unwrap();
+    let fields = String::from_utf8(out.stdout).unwrap();
+    assert!(fields.contains("cc.elevation_m = 0.5"), "{fields}");
+}

@@ -1,0 +1,193 @@
+//! Feasibility and automatic duration: every violation names the rule, the first
+//! time, the worst value and the limit; automatic durations are the shortest that
+//! hold; random waypoint paths plan without panics and satisfy the models.
+
+mod common;
+use acroboter::inverse::Model;
+use acroboter::moves::MovePath;
+use acroboter::plan::{auto_duration, plan, DurationOverride, PlanOptions};
+use acroboter::scene::Scene;
+use common::*;
+use proptest::prelude::*;
+
+fn plan_waypoints(w: &str, model: Model, dur: Option<DurationOverride>) -> acroboter::plan::Plan {
+    let mut opts = PlanOptions::new(model);
+    opts.durations = dur;
+    opts.rate_hz = Some(500.0);
+    plan(
+        &Scene::prototype(),
+        &MovePath::from_waypoint_list(w).unwrap(),
+        &opts,
+    )
+    .unwrap()
+}
+
+#[test]
+fn a_rushed_move_reports_each_limit_with_time_worst_value_and_limit() {
+    let p = plan_waypoints(
+        "0,0,-0.9;1.5,0,-0.9",
+        Model::Single,
+        Some(DurationOverride::Seconds(0.8)),
+    );
+    assert!(!p.feasible());
+    let speed = p
+        .violations
+        .iter()
+        .find(|v| v.rule == "cu_speed")
+        .expect("CU speed broken");
+    assert!(speed.worst_value > 1.0 && speed.limit == 1.0, "{speed}");
+    assert!(
+        speed.first_t_s > 0.0
+            && speed.first_t_s < speed.worst_t_s
+            && speed.worst_t_s <= speed.last_t_s
+    );
+    let text = speed.to_string();
+    assert!(
+        text.contains("CU speed") && text.contains("first at t =") && text.contains("worst"),
+        "{text}"
+    );
+    assert!(p.violations.iter().any(|v| v.rule == "cu_accel"));
+}
+
+#[test]
+fn automatic_duration_is_the_shortest_that_holds() {
+    let scene = Scene::prototype();
+    for model in [Model::Single, Model::Spatial] {
+        let k = model.required_smoothness();
+        let (from, to) = ([0.3, 0.3, -0.9], [2.1, 1.5, -1.2]);
+        let (t, rule) = auto_duration(&scene, model, from, to, k, false, 1000.0).unwrap();
+        assert!(rule.is_some(), "some limit binds");
+        let p = plan_waypoints(
+            "0.3,0.3,-0.9;2.1,1.5,-1.2",
+            model,
+            Some(DurationOverride::Seconds(t)),
+        );
+        assert!(
+            p.feasible(),
+            "{model} at the automatic {t} s: {:?}",
+            p.violations
+        );
+        let faster = plan_waypoints(
+            "0.3,0.3,-0.9;2.1,1.5,-1.2",
+            model,
+            Some(DurationOverride::Seconds(t * 0.97)),
+        );
+        assert!(
+            !faster.feasible(),
+            "{model}: 3% faster than {t} s should break {rule:?}"
+        );
+        let auto = plan_waypoints("0.3,0.3,-0.9;2.1,1.5,-1.2", model, None);
+        assert!(auto.segments[0].auto && (auto.segments[0].duration_s - t).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn a_move_through_the_table_names_the_obstacle() {
+    // the table spans x 1.6–2.8, y 2.4–3.2, top at z = −1.83
+    let p = plan_waypoints(
+        "1.0,2.8,-2.0;3.4,2.8,-2.0",
+        Model::Single,
+        Some(DurationOverride::Seconds(6.0)),
+    );
+    let v = p
+        .violations
+        .iter()
+        .find(|v| v.rule == "obstacle:table")
+        .expect("table hit");
+    assert_eq!(v.worst_value, 0.0);
+    assert!(!v.time_scalable);
+    assert!(v.first_t_s > 0.0 && v.last_t_s < 6.0);
+    assert!(v.to_string().contains("table"));
+}
+
+#[test]
+fn a_target_beyond_the_wall_is_reported_with_time() {
+    let p = plan_waypoints(
+        "3.0,1.0,-1.0;3.8,1.0,-1.0",
+        Model::Single,
+        Some(DurationOverride::Seconds(4.0)),
+    );
+    let room = p
+        .violations
+        .iter()
+        .find(|v| v.rule == "room_clearance")
+        .expect("wall");
+    assert!(room.worst_value < 0.0, "{room}");
+    assert!(room.first_t_s > 0.5, "{room}");
+}
+
+#[test]
+fn a_cu_path_off_the_grid_is_reported_as_out_of_reach() {
+    let mut scene = Scene::prototype();
+    scene.set("crawler.arm_max_m", "0.31").unwrap();
+    // the CU must reach beyond the last column x = 3.6 by more than d/2 + arm = 0.61 m
+    scene.set("room.size_x_m", "5.0").unwrap();
+    let mut opts = PlanOptions::new(Model::Single);
+    opts.durations = Some(DurationOverride::Seconds(4.0));
+    let m = MovePath::from_waypoint_list("3.0,1.0,-1.0;4.35,1.0,-1.0").unwrap();
+    let p = plan(&scene, &m, &opts).unwrap();
+    let v = p
+        .violations
+        .iter()
+        .find(|v| v.rule == "cu_reach")
+        .expect("reach");
+    assert!(v.worst_value > 0.1 && v.worst_value < 0.2, "{v}");
+}
+
+#[test]
+fn a_fall_faster_than_gravity_is_reported_as_slack() {
+    let p = plan_waypoints(
+        "1,1,-0.6;1,1,-2.2",
+        Model::Single,
+        Some(DurationOverride::Seconds(0.6)),
+    );
+    let v = p
+        .violations
+        .iter()
+        .find(|v| v.rule == "tension_margin")
+        .expect("slack MC");
+    assert!(v.worst_value < 2.0);
+}
+
+#[test]
+fn paper_fit_reproduces_the_rectangle_and_shows_its_cost() {
+    let mut opts = PlanOptions::new(Model::Single);
+    opts.paper_fit = true;
+    let p = plan(&Scene::prototype(), &rectangle(), &opts).unwrap();
+    // the fit is not at rest at the corners: the CU jumps there
+    let worst = p
+        .joins
+        .iter()
+        .map(|j| j.cu_position_jump_m)
+        .fold(0.0, f64::max);
+    assert!(worst > 1e-3, "paper fit CU jump {worst} m");
+    assert!(!p.warnings().is_empty());
+    let smooth = rectangle_plan(Model::Single, 4, 1000.0);
+    assert!(smooth.joins.iter().all(|j| j.cu_position_jump_m < 1e-9));
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// Random waypoint paths in the room, automatic durations: every sample is
+    /// finite, the CU is at rest above the SU at each waypoint, and the spatial
+    /// force balance holds.
+    #[test]
+    fn random_waypoint_plans_are_consistent(
+        pts in proptest::collection::vec((0.0f64..3.6, 0.0f64..4.2, -2.0f64..-0.75), 2..5),
+    ) {
+        let w: Vec<String> = pts.iter().map(|(x, y, z)| format!("{x},{y},{z}")).collect();
+        let p = plan_waypoints(&w.join(";"), Model::Spatial, None);
+        for s in &p.samples {
+            prop_assert!(s.cu_m[0].is_finite() && s.mc_length_m.is_finite() && s.oc_tension_n[2].is_finite());
+        }
+        for seg in &p.segments {
+            let t1 = seg.t0_s + seg.duration_s;
+            let params = acroboter::inverse::ModelParams::from_scene(&Scene::prototype());
+            let s = acroboter::inverse::solve(Model::Spatial, &params, t1, &p.path.eval(t1));
+            prop_assert!((s.cu_m[0] - seg.to_m[0]).abs() < 1e-9 && (s.cu_m[1] - seg.to_m[1]).abs() < 1e-9);
+        }
+        let ts: Vec<bool> = p.violations.iter().map(|v| v.time_scalable).collect();
+        prop_assert!(ts.iter().all(|t| !t), "auto durations leave no dynamic violation: {:?}", p.violations);
+    }
+}
