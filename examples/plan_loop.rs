@@ -1,7 +1,7 @@
 //! Plans the paper's rectangle (spatial, 1 kHz) in a loop; for profiling with perf.
 use acroboter::inverse::Model;
 use acroboter::moves::MovePath;
-use acroboter::plan::{plan, PlanOptions};
+use acroboter::plan::{plan, plan_reusing, PlanOptions};
 use acroboter::scene::Scene;
 
 fn main() {
@@ -11,14 +11,28 @@ fn main() {
     let mut opts = PlanOptions::new(Model::Spatial);
     opts.smoothness = Some(6);
     opts.rate_hz = Some(1000.0);
-    let n = 300;
+    let n: usize = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(300);
     let t = std::time::Instant::now();
     let mut acc = 0.0;
     for _ in 0..n {
         acc += plan(&scene, &moves, &opts).unwrap().stats.max_cu_speed_mps;
     }
     println!(
-        "{:.1} µs per plan ({acc})",
+        "{:.1} µs per plan, fresh ({acc})",
+        t.elapsed().as_secs_f64() / n as f64 * 1e6
+    );
+    let mut buf = Vec::new();
+    let t = std::time::Instant::now();
+    for _ in 0..n {
+        let p = plan_reusing(&scene, &moves, &opts, buf).unwrap();
+        acc += p.stats.max_cu_speed_mps;
+        buf = p.samples;
+    }
+    println!(
+        "{:.1} µs per plan, reused buffer ({acc})",
         t.elapsed().as_secs_f64() / n as f64 * 1e6
     );
 }

@@ -72,8 +72,8 @@ fn row_values(model: Model, s: &Sample, out: &mut Vec<f64>) {
         s.mc_force_on_cu_n[0],
         s.mc_force_on_cu_n[1],
         s.mc_force_on_cu_n[2],
-        s.swing_rad,
-        s.mc_swing_rad,
+        s.swing_rad(),
+        s.mc_swing_rad(),
         s.tension_margin_mps2,
     ]);
     if model.has_cc() {

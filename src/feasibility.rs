@@ -103,16 +103,21 @@ impl Track {
     }
 
     /// Record `value` at `t`; NaN counts as broken (the model has no valid answer there).
-    #[inline]
+    #[inline(always)]
     fn see(&mut self, t: f64, value: f64, su: [f64; 3]) {
         let ok = if self.is_max {
             value <= self.limit
         } else {
             value >= self.limit
         };
-        if ok {
-            return;
+        if !ok {
+            self.broken(t, value, su);
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn broken(&mut self, t: f64, value: f64, su: [f64; 3]) {
         match &mut self.hit {
             None => {
                 self.hit = Some(Violation {
@@ -161,6 +166,7 @@ pub struct Checker {
     plate_half_t: f64,
     obstacles: Vec<([f64; 3], [f64; 3])>,
     reach: Reach,
+    tan_swing_max: f64,
 }
 
 // Fixed track order.
@@ -320,6 +326,7 @@ impl Checker {
             plate_half_t: 0.5 * scene.su.plate_thickness_m,
             obstacles: scene.obstacles.iter().map(|o| (o.min_m, o.max_m)).collect(),
             reach: Reach::from_scene(scene),
+            tan_swing_max: scene.limits.swing_max_rad.tan(),
         }
     }
 
@@ -331,8 +338,18 @@ impl Checker {
         let tr = &mut self.tracks;
         tr[T_MARGIN].see(t, s.tension_margin_mps2, su);
         tr[T_MC_TENSION].see(t, s.mc_tension_n, su);
-        tr[T_SWING].see(t, s.swing_rad, su);
-        tr[T_MC_SWING].see(t, s.mc_swing_rad, su);
+        // Swing: compare tangents (no atan2 unless broken; NaN counts as broken).
+        let a = s.su_acc_mps2;
+        if !at_most(
+            norm2(a[0], a[1]),
+            s.tension_margin_mps2 * self.tan_swing_max,
+        ) {
+            tr[T_SWING].see(t, s.swing_rad(), su);
+        }
+        let f = s.mc_force_on_cu_n;
+        if !at_most(norm2(f[0], f[1]), -f[2] * self.tan_swing_max) {
+            tr[T_MC_SWING].see(t, s.mc_swing_rad(), su);
+        }
         tr[T_CU_SPEED].see(t, norm2(s.cu_vel_mps[0], s.cu_vel_mps[1]), su);
         tr[T_CU_ACCEL].see(t, norm2(s.cu_acc_mps2[0], s.cu_acc_mps2[1]), su);
         tr[T_WINCH].see(t, s.mc_rate_mps.abs(), su);
@@ -363,6 +380,30 @@ impl Checker {
         }
     }
 
+    /// Fold in the findings of a checker that saw the samples right after this one's.
+    pub fn merge_later(&mut self, later: Checker) {
+        for (mine, theirs) in self.tracks.iter_mut().zip(later.tracks) {
+            let Some(b) = theirs.hit else { continue };
+            match &mut mine.hit {
+                None => mine.hit = Some(b),
+                Some(a) => {
+                    a.last_t_s = b.last_t_s;
+                    a.samples += b.samples;
+                    let worse = if mine.is_max {
+                        b.worst_value > a.worst_value
+                    } else {
+                        b.worst_value < a.worst_value
+                    };
+                    if !a.worst_value.is_nan() && (worse || b.worst_value.is_nan()) {
+                        a.worst_value = b.worst_value;
+                        a.worst_t_s = b.worst_t_s;
+                        a.su_at_worst_m = b.su_at_worst_m;
+                    }
+                }
+            }
+        }
+    }
+
     /// The violations found so far, in rule order.
     pub fn violations(&self) -> Vec<Violation> {
         self.tracks.iter().filter_map(|t| t.hit.clone()).collect()
@@ -379,6 +420,12 @@ impl Checker {
             .iter()
             .any(|t| t.time_scalable && t.hit.is_some())
     }
+}
+
+/// `v ≤ limit`, false for NaN.
+#[inline(always)]
+fn at_most(v: f64, limit: f64) -> bool {
+    v <= limit
 }
 
 /// Distance between a vertical cylinder (centre `c`, radius `r`, half height `ht`)
@@ -441,7 +488,8 @@ impl Reach {
             .max(y - self.room_max[1])
             .max(0.0);
         // Fast path: the nearest anchor usually reaches the point.
-        let near = |v: f64, n: i64| ((v / self.d).round() as i64).clamp(0, n - 1);
+        // (truncation of v/d + ½ rounds every value that the clamp keeps)
+        let near = |v: f64, n: i64| ((v / self.d + 0.5) as i64).clamp(0, n - 1);
         let (ni, nj) = (near(x, self.nx), near(y, self.ny));
         if self.present[(nj * self.nx + ni) as usize] {
             let r2 = (x - ni as f64 * self.d).powi(2) + (y - nj as f64 * self.d).powi(2);

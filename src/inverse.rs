@@ -149,10 +149,8 @@ pub struct Sample {
     /// Cable connector position and acceleration.
     pub cc_m: [f64; 3],
     pub cc_acc_mps2: [f64; 3],
-    /// Angle of the SU's load line (`r̈ + g ẑ`) from the vertical, rad.
-    pub swing_rad: f64,
-    /// Angle of the MC from the vertical, rad.
-    pub mc_swing_rad: f64,
+    /// SU acceleration (from the path), m/s².
+    pub su_acc_mps2: [f64; 3],
     /// `z̈ + g` of the SU, m/s²: the MC is taut while it is positive.
     pub tension_margin_mps2: f64,
     /// `double`: CC-to-SU link length and tension.
@@ -166,6 +164,22 @@ pub struct Sample {
 }
 
 const NAN3: [f64; 3] = [f64::NAN; 3];
+
+impl Sample {
+    /// Angle of the SU's load line (`r̈ + g ẑ`) from the vertical, rad: the angle the
+    /// SU hangs at (the cable's in `single`, the CC-to-SU line's otherwise).
+    #[inline]
+    pub fn swing_rad(&self) -> f64 {
+        norm2(self.su_acc_mps2[0], self.su_acc_mps2[1]).atan2(self.tension_margin_mps2)
+    }
+
+    /// Angle of the main cable from the vertical, rad.
+    #[inline]
+    pub fn mc_swing_rad(&self) -> f64 {
+        let f = self.mc_force_on_cu_n;
+        norm2(f[0], f[1]).atan2(-f[2])
+    }
+}
 
 #[inline]
 fn jet<const N: usize>(d: &[f64], from: usize) -> Jet<N> {
@@ -195,7 +209,6 @@ fn solve_single(p: &ModelParams, t_s: f64, d: &Derivs) -> Sample {
     let lambda = -p.m_su_kg * w.value() / z.value();
     let cu_x = jet::<3>(dx, 0) + ox;
     let cu_y = jet::<3>(dy, 0) + oy;
-    let swing = norm2(dx[2], dy[2]).atan2(w.value());
     Sample {
         t_s,
         su_m: [dx[0], dy[0], dz[0]],
@@ -212,8 +225,7 @@ fn solve_single(p: &ModelParams, t_s: f64, d: &Derivs) -> Sample {
         ],
         cc_m: NAN3,
         cc_acc_mps2: NAN3,
-        swing_rad: swing,
-        mc_swing_rad: norm2(ox.value(), oy.value()).atan2(-z.value()),
+        su_acc_mps2: [dx[2], dy[2], dz[2]],
         tension_margin_mps2: w.value(),
         link_length_m: f64::NAN,
         link_tension_n: f64::NAN,
@@ -270,8 +282,7 @@ fn solve_with_cc(model: Model, p: &ModelParams, t_s: f64, d: &Derivs) -> Sample 
         mc_force_on_cu_n: [-fxv, -fyv, -fzv],
         cc_m: cc,
         cc_acc_mps2: [acc_x.value(), acc_y.value(), dz[2]],
-        swing_rad: norm2(ax, ay).atan2(w),
-        mc_swing_rad: norm2(fxv, fyv).atan2(fzv),
+        su_acc_mps2: [ax, ay, dz[2]],
         tension_margin_mps2: w,
         link_length_m: f64::NAN,
         link_tension_n: f64::NAN,

@@ -27,6 +27,23 @@ pub const FACTORIAL: [f64; 13] = [
     479001600.0,
 ];
 
+/// `1 / k!` for `k ≤ 12` (multiplying is much cheaper than dividing in the hot loop).
+pub const INV_FACTORIAL: [f64; 13] = [
+    1.0,
+    1.0,
+    1.0 / 2.0,
+    1.0 / 6.0,
+    1.0 / 24.0,
+    1.0 / 120.0,
+    1.0 / 720.0,
+    1.0 / 5040.0,
+    1.0 / 40320.0,
+    1.0 / 362880.0,
+    1.0 / 3628800.0,
+    1.0 / 39916800.0,
+    1.0 / 479001600.0,
+];
+
 /// Taylor coefficients of a scalar function of time, orders `0..N`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Jet<const N: usize>(pub [f64; N]);
@@ -45,7 +62,7 @@ impl<const N: usize> Jet<N> {
     pub fn from_derivatives(d: &[f64]) -> Self {
         let mut c = [0.0; N];
         for k in 0..N {
-            c[k] = d[k] / FACTORIAL[k];
+            c[k] = d[k] * INV_FACTORIAL[k];
         }
         Jet(c)
     }

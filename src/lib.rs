@@ -6,6 +6,9 @@
 //! derivatives) and checks every limit ([`feasibility`]). [`export`] writes the
 //! plan as CSV and its summary as JSON.
 
+// Index loops read like the equations they implement (rows, axes, cables).
+#![allow(clippy::needless_range_loop)]
+
 pub mod export;
 pub mod feasibility;
 pub mod inverse;

@@ -19,6 +19,7 @@ use crate::inverse::{self, norm2, Model, ModelParams, Sample};
 use crate::moves::{Duration, MovePath};
 use crate::scene::Scene;
 use crate::trajectory::{Path, Segment, SegmentKind, TrajectoryError, MAX_SMOOTHNESS};
+use rayon::prelude::*;
 use serde::Serialize;
 
 /// Errors making a plan (bad requests; infeasible moves are not errors, they are reported).
@@ -182,20 +183,52 @@ pub fn evaluate_path(
     smoothness: usize,
     rate_hz: f64,
 ) -> Plan {
+    evaluate_path_reusing(scene, path, model, smoothness, rate_hz, Vec::new())
+}
+
+/// [`evaluate_path`] writing into `buffer` (cleared first): pass the previous plan's
+/// `samples` back when replanning every frame, so its memory is reused instead of
+/// being allocated (and faulted in) again.
+pub fn evaluate_path_reusing(
+    scene: &Scene,
+    path: Path,
+    model: Model,
+    smoothness: usize,
+    rate_hz: f64,
+    buffer: Vec<Sample>,
+) -> Plan {
     let params = ModelParams::from_scene(scene);
-    let mut checker = Checker::new(scene, model);
     let duration = path.duration_s();
-    let mut samples = Vec::with_capacity((duration * rate_hz) as usize + 2);
-    let mut seg = 0usize;
-    for t in sample_times(0.0, duration, rate_hz) {
-        while seg + 1 < path.segments.len() && path.segments[seg].t1_s() < t {
-            seg += 1;
-        }
-        let d = path.segments[seg].eval(t);
-        let s = inverse::solve(model, &params, t, &d);
-        checker.see(&s);
-        samples.push(s);
-    }
+    let mut samples = buffer;
+    // The orders the model reads (DESIGN.md, "Smoothness").
+    let order = model.required_smoothness();
+    let times: Vec<f64> = sample_times(0.0, duration, rate_hz).collect();
+    // Samples are independent: solve them in parallel, in blocks large enough to
+    // amortise the hand-off; then check them in order-preserving blocks whose
+    // findings merge (earliest first time, latest last time, worst of both).
+    const BLOCK: usize = 1024;
+    times
+        .par_iter()
+        .with_min_len(BLOCK)
+        .map(|&t| {
+            let seg = &path.segments[path.segment_index_before(t)];
+            inverse::solve(model, &params, t, &seg.eval_upto(t, order))
+        })
+        .collect_into_vec(&mut samples);
+    let checker = samples
+        .par_chunks(BLOCK)
+        .map(|block| {
+            let mut c = Checker::new(scene, model);
+            for s in block {
+                c.see(s);
+            }
+            c
+        })
+        .reduce_with(|mut a, b| {
+            a.merge_later(b);
+            a
+        })
+        .unwrap_or_else(|| Checker::new(scene, model));
     // Joins: the start (from rest), every join between segments, the end (to rest).
     let rest = |d: crate::trajectory::Derivs| {
         let mut r = [[0.0; crate::trajectory::NDERIV]; 3];
@@ -255,9 +288,22 @@ fn stats_of(samples: &[Sample], model: Model, duration_s: f64) -> PlanStats {
         ..Default::default()
     };
     let mut cable_min = f64::INFINITY;
+    let (mut tan_swing, mut tan_mc_swing) = (0.0f64, 0.0f64);
     for s in samples {
-        st.max_swing_rad = st.max_swing_rad.max(s.swing_rad);
-        st.max_mc_swing_rad = st.max_mc_swing_rad.max(s.mc_swing_rad);
+        // Largest swing by its tangent; atan only where the load line is not below
+        // horizontal-up (w ≤ 0), and once at the end.
+        let a = s.su_acc_mps2;
+        if s.tension_margin_mps2 > 0.0 {
+            tan_swing = tan_swing.max(norm2(a[0], a[1]) / s.tension_margin_mps2);
+        } else {
+            st.max_swing_rad = st.max_swing_rad.max(s.swing_rad());
+        }
+        let f = s.mc_force_on_cu_n;
+        if f[2] < 0.0 {
+            tan_mc_swing = tan_mc_swing.max(norm2(f[0], f[1]) / -f[2]);
+        } else {
+            st.max_mc_swing_rad = st.max_mc_swing_rad.max(s.mc_swing_rad());
+        }
         st.max_cu_speed_mps = st
             .max_cu_speed_mps
             .max(norm2(s.cu_vel_mps[0], s.cu_vel_mps[1]));
@@ -283,6 +329,8 @@ fn stats_of(samples: &[Sample], model: Model, duration_s: f64) -> PlanStats {
             }
         }
     }
+    st.max_swing_rad = st.max_swing_rad.max(tan_swing.atan());
+    st.max_mc_swing_rad = st.max_mc_swing_rad.max(tan_mc_swing.atan());
     st.cable_tension_min_n = (model != Model::Single).then_some(cable_min);
     st
 }
@@ -318,8 +366,13 @@ fn segment_scalable_violation(
     rate_hz: f64,
 ) -> Option<String> {
     let mut checker = Checker::new(scene, model);
-    for t in sample_times(seg.t0_s, seg.t1_s(), rate_hz) {
-        checker.see(&inverse::solve(model, params, t, &seg.eval(t)));
+    let order = model.required_smoothness();
+    for (i, t) in sample_times(seg.t0_s, seg.t1_s(), rate_hz).enumerate() {
+        checker.see(&inverse::solve(model, params, t, &seg.eval_upto(t, order)));
+        // The search only needs to know whether a rule breaks: stop at the first.
+        if i % 16 == 15 && checker.any_time_scalable() {
+            break;
+        }
     }
     checker
         .violations()
@@ -386,6 +439,16 @@ pub fn auto_duration(
 
 /// Plan a move: segments, samples, inverse model, feasibility.
 pub fn plan(scene: &Scene, moves: &MovePath, opts: &PlanOptions) -> Result<Plan, PlanError> {
+    plan_reusing(scene, moves, opts, Vec::new())
+}
+
+/// [`plan`] reusing `buffer`'s memory for the samples (see [`evaluate_path_reusing`]).
+pub fn plan_reusing(
+    scene: &Scene,
+    moves: &MovePath,
+    opts: &PlanOptions,
+    buffer: Vec<Sample>,
+) -> Result<Plan, PlanError> {
     let k = effective_smoothness(moves, opts);
     if k == 0 || k > MAX_SMOOTHNESS {
         return Err(PlanError::Smoothness { k });
@@ -455,7 +518,7 @@ pub fn plan(scene: &Scene, moves: &MovePath, opts: &PlanOptions) -> Result<Plan,
         }
         from = wp.position_m;
     }
-    let mut plan = evaluate_path(scene, path, opts.model, k, rate_hz);
+    let mut plan = evaluate_path_reusing(scene, path, opts.model, k, rate_hz, buffer);
     plan.segments = reports;
     Ok(plan)
 }

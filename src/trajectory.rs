@@ -119,22 +119,38 @@ impl PolyTable {
     /// `dⁿp/dtⁿ` for n in 0..NDERIV at τ.
     #[inline]
     fn eval(&self, tau: f64, out: &mut [f64; NDERIV]) {
+        self.eval_upto(tau, MAX_ORDER, out)
+    }
+
+    /// `dⁿp/dtⁿ` for n in 0..=max_order at τ (higher orders are computed too when
+    /// it costs nothing). The powers of the local variable are formed once and each
+    /// order is a fixed-length dot product with them (the tables are zero-padded), so
+    /// the loops have constant trip counts and vectorise.
+    #[inline]
+    fn eval_upto(&self, tau: f64, max_order: usize, out: &mut [f64; NDERIV]) {
         let (table, x, flip) = if tau <= 0.5 {
             (&self.fwd, tau, false)
         } else {
             (&self.bwd, 1.0 - tau, true)
         };
-        for (n, o) in out.iter_mut().enumerate() {
-            if n > self.degree {
-                *o = 0.0;
-                continue;
+        let mut pw = [1.0; NCOEF];
+        for j in 1..NCOEF {
+            pw[j] = pw[j - 1] * x;
+        }
+        let orders = (max_order + 1).min(NDERIV);
+        for (o, row) in out.iter_mut().zip(table.iter()).take(orders) {
+            let mut acc = [0.0; 4];
+            for (r, p) in row.chunks_exact(4).zip(pw.chunks_exact(4)) {
+                for l in 0..4 {
+                    acc[l] += r[l] * p[l];
+                }
             }
-            let row = &table[n];
-            let mut acc = row[self.degree - n];
-            for j in (0..self.degree - n).rev() {
-                acc = acc * x + row[j];
+            *o = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+        }
+        if flip {
+            for o in out.iter_mut().take(orders).skip(1).step_by(2) {
+                *o = -*o;
             }
-            *o = if flip && n % 2 == 1 { -acc } else { acc };
         }
     }
 }
@@ -143,7 +159,7 @@ impl PolyTable {
 enum Shape {
     /// `p = start + delta·s(τ)`.
     Scalar {
-        s: PolyTable,
+        s: Box<PolyTable>,
         start: [f64; 3],
         delta: [f64; 3],
     },
@@ -375,7 +391,11 @@ impl Segment {
             duration_s,
             end_m: end,
             kind,
-            shape: Shape::Scalar { s, start, delta },
+            shape: Shape::Scalar {
+                s: Box::new(s),
+                start,
+                delta,
+            },
         }
     }
 
@@ -431,14 +451,20 @@ impl Segment {
     /// Position and derivatives at time `t` (τ clamped to [0, 1]).
     #[inline]
     pub fn eval(&self, t_s: f64) -> Derivs {
+        self.eval_upto(t_s, MAX_ORDER)
+    }
+
+    /// Position and derivatives `0..=max_order` at time `t`; higher orders are zero.
+    #[inline]
+    pub fn eval_upto(&self, t_s: f64, max_order: usize) -> Derivs {
         let mut d = [[0.0; NDERIV]; 3];
         let tau = ((t_s - self.t0_s) / self.duration_s).clamp(0.0, 1.0);
         match &self.shape {
             Shape::Scalar { s, start, delta } => {
                 let mut sd = [0.0; NDERIV];
-                s.eval(tau, &mut sd);
+                s.eval_upto(tau, max_order, &mut sd);
                 for axis in 0..3 {
-                    for n in 0..NDERIV {
+                    for n in 0..=max_order {
                         d[axis][n] = delta[axis] * sd[n];
                     }
                     d[axis][0] += start[axis];
@@ -446,7 +472,7 @@ impl Segment {
             }
             Shape::PerAxis { axes } => {
                 for axis in 0..3 {
-                    axes[axis].eval(tau, &mut d[axis]);
+                    axes[axis].eval_upto(tau, max_order, &mut d[axis]);
                 }
             }
             Shape::Hold { at } => {
@@ -489,6 +515,14 @@ impl Path {
         let idx = self.segments.partition_point(|s| s.t0_s <= t_s);
         idx.saturating_sub(1)
             .min(self.segments.len().saturating_sub(1))
+    }
+
+    /// Index of the segment that holds `t`, the earlier one at a join (so a sample
+    /// at a segment's end time is evaluated on that segment).
+    #[inline]
+    pub fn segment_index_before(&self, t_s: f64) -> usize {
+        let idx = self.segments.partition_point(|s| s.t1_s() < t_s);
+        idx.min(self.segments.len().saturating_sub(1))
     }
 
     /// Position and derivatives at `t`; before the start and after the end the SU is at rest there.
@@ -591,7 +625,7 @@ fn truncate(seg: &Segment, t_end_s: f64) -> Segment {
     };
     let shape = match &seg.shape {
         Shape::Scalar { s, start, delta } => Shape::Scalar {
-            s: restate(s),
+            s: Box::new(restate(s)),
             start: *start,
             delta: *delta,
         },

@@ -1,4 +1,5 @@
 //! The inverse models: each plan satisfies its model's own equations of motion
+#![allow(clippy::needless_range_loop)]
 //! and constraints (paper eq. 1–3, 8–10, the spatial force and moment balance) to
 //! 1e-9 at every sample; its derivatives agree with finite differences of its
 //! positions; and the paper's rectangle reproduces DESIGN.md's check figures.
@@ -42,7 +43,8 @@ fn at_rest_the_cu_is_above_the_su_and_the_cable_hangs_straight() {
             "{model}: {}",
             s.mc_length_m
         );
-        assert_eq!(s.swing_rad, 0.0);
+        assert_eq!(s.swing_rad(), 0.0);
+        assert_eq!(s.mc_swing_rad(), 0.0);
         let weight = match model {
             Model::Single => 2.8 * G,
             _ => 3.1 * G,

@@ -49,6 +49,24 @@ fn a_rushed_move_reports_each_limit_with_time_worst_value_and_limit() {
     assert!(p.violations.iter().any(|v| v.rule == "cu_accel"));
 }
 
+/// The plan checks its samples in parallel blocks and merges the findings; the
+/// merged report must equal one sequential pass over the same samples.
+#[test]
+fn parallel_feasibility_equals_a_sequential_pass() {
+    let p = plan_waypoints(
+        "0,0,-0.9;2.5,1.0,-0.9;0.5,3.0,-1.5",
+        Model::Spatial,
+        Some(DurationOverride::Seconds(2.5)),
+    );
+    assert!(p.samples.len() > 2048, "spans several blocks");
+    let mut c = acroboter::feasibility::Checker::new(&Scene::prototype(), Model::Spatial);
+    for s in &p.samples {
+        c.see(s);
+    }
+    assert!(!p.violations.is_empty());
+    assert_eq!(c.violations(), p.violations);
+}
+
 #[test]
 fn automatic_duration_is_the_shortest_that_holds() {
     let scene = Scene::prototype();

@@ -1,4 +1,5 @@
 //! Trajectories: exact derivatives (against finite differences computed here),
+#![allow(clippy::needless_range_loop)]
 //! continuity at joins and replans up to order k, rest at both ends.
 
 use acroboter::trajectory::{
