@@ -258,3 +258,29 @@ fn scene_subcommand_prints_a_scene_that_loads_back() {
     let fields = String::from_utf8(out.stdout).unwrap();
     assert!(fields.contains("cc.elevation_m = 0.5"), "{fields}");
 }
+
+#[test]
+fn move_file_errors_name_line_column_and_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("m.ron");
+    std::fs::write(&bad, "MovePath(\n  start: (0.0, 0.0, -0.8),\n  waypoints: [\n    (position_m: (1.0, 0.0 -0.8)),\n  ],\n)").unwrap();
+    let e = one_line_error(&["plan", "--path", bad.to_str().unwrap()]);
+    assert!(e.contains("m.ron:4:"), "{e}");
+    std::fs::write(&bad, "MovePath(start: (0.0, 0.0, -0.8), waypoints: [(position_m: (1.0, 0.0, -0.8), duration: Seconds(-2.0))])").unwrap();
+    let e = one_line_error(&["plan", "--path", bad.to_str().unwrap()]);
+    assert!(
+        e.contains("waypoints[0].duration") && e.contains("-2"),
+        "{e}"
+    );
+    std::fs::write(&bad, "MovePath(start: (0.0, 0.0, -0.8), waypoints: [(position_m: (1.0, 0.0, -0.8), dwell_s: -1.0)])").unwrap();
+    let e = one_line_error(&["plan", "--path", bad.to_str().unwrap()]);
+    assert!(e.contains("waypoints[0].dwell_s"), "{e}");
+    let e = one_line_error(&[
+        "plan",
+        "--waypoints",
+        "0,0,-0.8;1,0,-0.8",
+        "--segment-duration",
+        "0",
+    ]);
+    assert!(e.contains("--segment-duration 0"), "{e}");
+}

@@ -1,8 +1,8 @@
 //! The inverse models: each plan satisfies its model's own equations of motion
-#![allow(clippy::needless_range_loop)]
 //! and constraints (paper eq. 1–3, 8–10, the spatial force and moment balance) to
 //! 1e-9 at every sample; its derivatives agree with finite differences of its
 //! positions; and the paper's rectangle reproduces DESIGN.md's check figures.
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 use acroboter::inverse::{solve, Model, ModelParams, Sample};

@@ -1,6 +1,6 @@
 //! Trajectories: exact derivatives (against finite differences computed here),
-#![allow(clippy::needless_range_loop)]
 //! continuity at joins and replans up to order k, rest at both ends.
+#![allow(clippy::needless_range_loop)]
 
 use acroboter::trajectory::{
     paper_fit_coefficients, rest_to_rest_coefficients, Derivs, Path, Segment, NDERIV,
