@@ -30,6 +30,11 @@ pub fn csv_columns(model: Model) -> Vec<String> {
         "swing_rad",
         "mc_swing_rad",
         "tension_margin",
+        "cu_q1",
+        "cu_q2",
+        "cu_q3",
+        "anchor_i",
+        "anchor_j",
     ]
     .iter()
     .map(|s| s.to_string())
@@ -53,7 +58,11 @@ pub fn csv_columns(model: Model) -> Vec<String> {
     c
 }
 
-fn row_values(model: Model, s: &Sample, out: &mut Vec<f64>) {
+fn row_values(plan: &Plan, s: &Sample, out: &mut Vec<f64>) {
+    let model = plan.model;
+    let j = plan
+        .gait
+        .joints_at(s.t_s, s.cu_m, s.cu_vel_mps, s.cu_acc_mps2);
     out.clear();
     out.extend_from_slice(&[
         s.t_s,
@@ -75,6 +84,11 @@ fn row_values(model: Model, s: &Sample, out: &mut Vec<f64>) {
         s.swing_rad(),
         s.mc_swing_rad(),
         s.tension_margin_mps2,
+        j.q[0],
+        j.q[1],
+        j.q[2],
+        j.anchor.0 as f64,
+        j.anchor.1 as f64,
     ]);
     if model.has_cc() {
         out.extend_from_slice(&s.cc_m);
@@ -99,7 +113,7 @@ pub fn write_csv(plan: &Plan, w: impl Write) -> std::io::Result<()> {
     writeln!(w, "{}", csv_columns(plan.model).join(","))?;
     let mut vals = Vec::new();
     for s in &plan.samples {
-        row_values(plan.model, s, &mut vals);
+        row_values(plan, s, &mut vals);
         for (i, v) in vals.iter().enumerate() {
             if i > 0 {
                 w.write_all(b",")?;
@@ -129,6 +143,8 @@ pub fn summary_json(plan: &Plan, context: serde_json::Value) -> serde_json::Valu
         "joins": plan.joins,
         "violations": plan.violations,
         "warnings": plan.warnings(),
+        "swaps": plan.gait.swaps,
+        "gait_rotations": plan.gait.phases.iter().filter(|p| p.is_rotation()).count(),
         "violation_messages": plan.violations.iter().map(|v| v.to_string()).collect::<Vec<_>>(),
     });
     if let (Some(obj), serde_json::Value::Object(extra)) = (v.as_object_mut(), context) {

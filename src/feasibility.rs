@@ -42,8 +42,10 @@ pub struct Violation {
     pub samples: usize,
     /// Whether slowing the move down can cure it.
     pub time_scalable: bool,
-    /// Where the SU was at the worst instant, m.
+    /// Where the SU (or, for crawler rules, the CU point) was at the worst instant, m.
     pub su_at_worst_m: [f64; 3],
+    /// Whose position `su_at_worst_m` is: "SU" or "CU".
+    pub subject: &'static str,
 }
 
 impl std::fmt::Display for Violation {
@@ -55,7 +57,7 @@ impl std::fmt::Display for Violation {
         };
         write!(
             f,
-            "{} {rel} {} {}: first at t = {:.3} s, worst {:.6} {} at t = {:.3} s (SU at {:.3}, {:.3}, {:.3} m), last at t = {:.3} s",
+            "{} {rel} {} {}: first at t = {:.3} s, worst {:.6} {} at t = {:.3} s ({} at {:.3}, {:.3}, {:.3} m), last at t = {:.3} s",
             self.what,
             self.limit,
             self.unit,
@@ -63,6 +65,7 @@ impl std::fmt::Display for Violation {
             self.worst_value,
             self.unit,
             self.worst_t_s,
+            self.subject,
             self.su_at_worst_m[0],
             self.su_at_worst_m[1],
             self.su_at_worst_m[2],
@@ -71,8 +74,10 @@ impl std::fmt::Display for Violation {
     }
 }
 
+/// One rule tracked over a time series: `see` each value in time order, then
+/// `violation()` says whether, when and how badly it was broken.
 #[derive(Clone, Debug)]
-struct Track {
+pub struct Track {
     rule: String,
     what: String,
     limit: f64,
@@ -80,10 +85,14 @@ struct Track {
     unit: &'static str,
     time_scalable: bool,
     hit: Option<Violation>,
+    /// Whose position is recorded with the worst value ("SU" or "CU").
+    pub subject: &'static str,
 }
 
 impl Track {
-    fn new(
+    /// `is_max`: the value must not exceed `limit` (else: must not fall under it).
+    /// `ts`: whether slowing the move down can cure it.
+    pub fn new(
         rule: &str,
         what: &str,
         limit: f64,
@@ -99,12 +108,13 @@ impl Track {
             unit,
             time_scalable: ts,
             hit: None,
+            subject: "SU",
         }
     }
 
     /// Record `value` at `t`; NaN counts as broken (the model has no valid answer there).
     #[inline(always)]
-    fn see(&mut self, t: f64, value: f64, su: [f64; 3]) {
+    pub fn see(&mut self, t: f64, value: f64, su: [f64; 3]) {
         let ok = if self.is_max {
             value <= self.limit
         } else {
@@ -113,6 +123,11 @@ impl Track {
         if !ok {
             self.broken(t, value, su);
         }
+    }
+
+    /// The violation, if the rule was broken.
+    pub fn violation(&self) -> Option<Violation> {
+        self.hit.clone()
     }
 
     #[cold]
@@ -133,6 +148,7 @@ impl Track {
                     samples: 1,
                     time_scalable: self.time_scalable,
                     su_at_worst_m: su,
+                    subject: self.subject,
                 })
             }
             Some(v) => {

@@ -9,6 +9,7 @@
 // Index loops read like the equations they implement (rows, axes, cables).
 #![allow(clippy::needless_range_loop)]
 
+pub mod crawler;
 pub mod export;
 pub mod feasibility;
 pub mod inverse;

@@ -14,6 +14,7 @@
 //! 1 ms on a coarse sampling, then confirmed at the full plan rate (and lengthened
 //! by 1% steps if the full rate finds a peak the coarse one missed).
 
+use crate::crawler::Gait;
 use crate::feasibility::{Checker, Violation};
 use crate::inverse::{self, norm2, Model, ModelParams, Sample};
 use crate::moves::{Duration, MovePath};
@@ -130,6 +131,8 @@ pub struct Plan {
     pub joins: Vec<JoinReport>,
     pub violations: Vec<Violation>,
     pub stats: PlanStats,
+    /// The crawler's gait along the CU path (its violations are in `violations` too).
+    pub gait: Gait,
 }
 
 /// Jumps smaller than this are rounding, not discontinuities.
@@ -263,6 +266,9 @@ pub fn evaluate_path_reusing(
         })
         .collect();
     let stats = stats_of(&samples, model, duration);
+    let gait = Gait::plan(scene, &samples[..]);
+    let mut violations = checker.violations();
+    violations.extend(gait.violations.iter().cloned());
     Plan {
         model,
         smoothness,
@@ -271,8 +277,9 @@ pub fn evaluate_path_reusing(
         samples,
         segments: Vec::new(),
         joins,
-        violations: checker.violations(),
+        violations,
         stats,
+        gait,
     }
 }
 
@@ -462,17 +469,16 @@ pub fn plan_reusing(
             return Err(PlanError::SegmentDuration { duration_s: s });
         }
     }
-    let mut path = Path::new();
-    let mut reports = Vec::new();
+    // Durations first: given, or the shortest the scene's limits allow.
+    let mut durations: Vec<(f64, bool, Option<String>)> = Vec::new();
     let mut from = moves.start;
-    let mut t0 = 0.0;
-    for (index, wp) in moves.waypoints.iter().enumerate() {
+    for wp in &moves.waypoints {
         let duration = match opts.durations {
             Some(DurationOverride::Seconds(s)) => Duration::Seconds(s),
             Some(DurationOverride::Auto) => Duration::Auto,
             None => wp.duration,
         };
-        let (dur_s, auto, limited_by) = match duration {
+        durations.push(match duration {
             Duration::Seconds(s) => (s, false, None),
             Duration::Auto => {
                 let (s, rule) = auto_duration(
@@ -486,11 +492,59 @@ pub fn plan_reusing(
                 )?;
                 (s, true, rule)
             }
-        };
+        });
+        from = wp.position_m;
+    }
+    // The crawler may not keep up with the fastest move the cables allow: lengthen
+    // the automatic segments during which the gait breaks a limit, 20% at a time.
+    let mut buffer = buffer;
+    for attempt in 0.. {
+        let (path, reports) = build_path(moves, opts, k, &durations)?;
+        let mut plan = evaluate_path_reusing(scene, path, opts.model, k, rate_hz, buffer);
+        plan.segments = reports;
+        let gait_trouble: Vec<(f64, f64)> = plan
+            .gait
+            .violations
+            .iter()
+            .map(|v| (v.first_t_s, v.last_t_s))
+            .collect();
+        let mut lengthened = false;
+        if attempt < 12 {
+            for (seg, d) in plan.segments.iter().zip(durations.iter_mut()) {
+                let (t0, t1) = (seg.t0_s, seg.t0_s + seg.duration_s + seg.dwell_s);
+                if d.1 && gait_trouble.iter().any(|&(a, b)| a <= t1 && b >= t0) {
+                    d.0 = (d.0 * 1.2 * 1000.0).ceil() / 1000.0;
+                    d.2 = Some("crawler gait".into());
+                    lengthened = true;
+                }
+            }
+        }
+        if !lengthened {
+            return Ok(plan);
+        }
+        buffer = plan.samples;
+    }
+    unreachable!("the loop returns by its 13th attempt")
+}
+
+/// The path and its segment reports for the given `(duration, auto, limited_by)`s.
+fn build_path(
+    moves: &MovePath,
+    opts: &PlanOptions,
+    k: usize,
+    durations: &[(f64, bool, Option<String>)],
+) -> Result<(Path, Vec<SegmentReport>), PlanError> {
+    let mut path = Path::new();
+    let mut reports = Vec::new();
+    let mut from = moves.start;
+    let mut t0 = 0.0;
+    for (index, (wp, (dur_s, auto, limited_by))) in
+        moves.waypoints.iter().zip(durations).enumerate()
+    {
         path.push(make_segment(
             opts.paper_fit,
             t0,
-            dur_s,
+            *dur_s,
             from,
             wp.position_m,
             k,
@@ -506,9 +560,9 @@ pub fn plan_reusing(
             from_m: from,
             to_m: wp.position_m,
             t0_s: t0,
-            duration_s: dur_s,
-            auto,
-            limited_by,
+            duration_s: *dur_s,
+            auto: *auto,
+            limited_by: limited_by.clone(),
             dwell_s: wp.dwell_s,
         });
         t0 += dur_s;
@@ -518,7 +572,5 @@ pub fn plan_reusing(
         }
         from = wp.position_m;
     }
-    let mut plan = evaluate_path_reusing(scene, path, opts.model, k, rate_hz, buffer);
-    plan.segments = reports;
-    Ok(plan)
+    Ok((path, reports))
 }

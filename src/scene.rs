@@ -98,6 +98,20 @@ pub struct Crawler {
     pub arm_max_m: f64,
     /// Mass of the crawler, kg (drawn and simulated; not in the inverse models).
     pub mass_kg: f64,
+    /// Largest bar angular speed about the gripped anchor (q1), rad/s.
+    pub bar_speed_max_radps: f64,
+    /// Largest bar angular acceleration (q1), rad/s².
+    pub bar_accel_max_radps2: f64,
+    /// Largest arm angular speed relative to the bar (q2), rad/s.
+    pub arm_turn_speed_max_radps: f64,
+    /// Largest arm angular acceleration (q2), rad/s².
+    pub arm_turn_accel_max_radps2: f64,
+    /// Largest telescopic arm speed (q3), m/s.
+    pub arm_extension_speed_max_mps: f64,
+    /// Largest telescopic arm acceleration (q3), m/s².
+    pub arm_extension_accel_max_mps2: f64,
+    /// Margin the gait planner keeps from both ends of the arm's range, m.
+    pub arm_margin_m: f64,
 }
 
 /// The cable connector and the cable geometry.
@@ -480,6 +494,35 @@ impl Scene {
             ));
         }
         positive("crawler.mass_kg", c.mass_kg)?;
+        positive("crawler.bar_speed_max_radps", c.bar_speed_max_radps)?;
+        positive("crawler.bar_accel_max_radps2", c.bar_accel_max_radps2)?;
+        positive(
+            "crawler.arm_turn_speed_max_radps",
+            c.arm_turn_speed_max_radps,
+        )?;
+        positive(
+            "crawler.arm_turn_accel_max_radps2",
+            c.arm_turn_accel_max_radps2,
+        )?;
+        positive(
+            "crawler.arm_extension_speed_max_mps",
+            c.arm_extension_speed_max_mps,
+        )?;
+        positive(
+            "crawler.arm_extension_accel_max_mps2",
+            c.arm_extension_accel_max_mps2,
+        )?;
+        non_negative("crawler.arm_margin_m", c.arm_margin_m)?;
+        if 2.0 * c.arm_margin_m >= c.arm_max_m - c.arm_min_m {
+            return Err(bad(
+                "crawler.arm_margin_m",
+                fmt_f(c.arm_margin_m),
+                &format!(
+                    "twice the margin must be less than the arm's range ({} m)",
+                    fmt_f(c.arm_max_m - c.arm_min_m)
+                ),
+            ));
+        }
 
         positive("cc.mass_kg", self.cc.mass_kg)?;
         positive("cc.elevation_m", self.cc.elevation_m)?;

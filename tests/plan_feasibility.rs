@@ -63,8 +63,9 @@ fn parallel_feasibility_equals_a_sequential_pass() {
     for s in &p.samples {
         c.see(s);
     }
-    assert!(!p.violations.is_empty());
-    assert_eq!(c.violations(), p.violations);
+    assert!(!c.violations().is_empty());
+    // the plan lists the checker's findings first, then the crawler's
+    assert_eq!(c.violations(), p.violations[..c.violations().len()]);
 }
 
 #[test]
@@ -80,10 +81,11 @@ fn automatic_duration_is_the_shortest_that_holds() {
             model,
             Some(DurationOverride::Seconds(t)),
         );
+        // The cables' limits hold (the crawler may need longer: see below).
+        let cable_rules: Vec<_> = p.violations.iter().filter(|v| v.subject == "SU").collect();
         assert!(
-            p.feasible(),
-            "{model} at the automatic {t} s: {:?}",
-            p.violations
+            cable_rules.is_empty(),
+            "{model} at the automatic {t} s: {cable_rules:?}"
         );
         let faster = plan_waypoints(
             "0.3,0.3,-0.9;2.1,1.5,-1.2",
@@ -94,8 +96,21 @@ fn automatic_duration_is_the_shortest_that_holds() {
             !faster.feasible(),
             "{model}: 3% faster than {t} s should break {rule:?}"
         );
+        // The whole automatic plan, crawler included, is feasible: as short as the
+        // cables allow, or lengthened for the gait (and then said so).
         let auto = plan_waypoints("0.3,0.3,-0.9;2.1,1.5,-1.2", model, None);
-        assert!(auto.segments[0].auto && (auto.segments[0].duration_s - t).abs() < 1e-9);
+        let seg = &auto.segments[0];
+        assert!(
+            seg.auto && auto.feasible(),
+            "{model}: {:?}",
+            auto.violations
+        );
+        if (seg.duration_s - t).abs() > 1e-9 {
+            assert!(
+                seg.duration_s > t && seg.limited_by.as_deref() == Some("crawler gait"),
+                "{seg:?}"
+            );
+        }
     }
 }
 

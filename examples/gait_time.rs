@@ -1,0 +1,22 @@
+use acroboter::crawler::Gait;
+use acroboter::inverse::Model;
+use acroboter::moves::MovePath;
+use acroboter::plan::{plan, PlanOptions};
+use acroboter::scene::Scene;
+fn main() {
+    let scene = Scene::prototype();
+    let moves =
+        MovePath::from_ron_str(include_str!("../assets/moves/paper_rectangle.ron"), "r").unwrap();
+    let mut opts = PlanOptions::new(Model::Spatial);
+    opts.smoothness = Some(6);
+    let p = plan(&scene, &moves, &opts).unwrap();
+    let n = 200;
+    let t = std::time::Instant::now();
+    for _ in 0..n {
+        std::hint::black_box(Gait::plan(&scene, &p.samples[..]));
+    }
+    println!(
+        "{:.1} µs per gait",
+        t.elapsed().as_secs_f64() / n as f64 * 1e6
+    );
+}
