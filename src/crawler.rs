@@ -182,6 +182,9 @@ pub struct Gait {
 /// Position, velocity and acceleration of the CU point at sample times.
 pub trait CuPath {
     fn len(&self) -> usize;
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
     fn t_s(&self, i: usize) -> f64;
     fn p(&self, i: usize) -> [f64; 2];
     fn v(&self, i: usize) -> [f64; 2];
@@ -294,7 +297,7 @@ impl Gait {
             swaps: Vec::new(),
             violations: Vec::new(),
         };
-        if cu.len() == 0 {
+        if cu.is_empty() {
             return gait;
         }
         let search = Search::new(&geo, cu);
@@ -607,6 +610,13 @@ struct Step {
     delta: f64,
 }
 
+/// How a label was reached: previous decision step, previous state index, and the
+/// rotation if any (pivot end, index into [`DELTAS`]).
+type Back = (usize, usize, Option<(usize, usize)>);
+
+/// Where a rotation leads: (edge index, gripped end), per (edge, pivot end, delta).
+type Neighbours = Vec<[[Option<(usize, usize)>; 4]; 2]>;
+
 /// Best way found to a state, and how. Ranked by `deficit` (the integral over time
 /// of how far the winch is outside the arm's range, m·s: zero for a sound gait),
 /// then `slack` (the worst arm slack, clipped at the margin), then `cost`.
@@ -615,8 +625,7 @@ struct Label {
     deficit: f64,
     slack: f64,
     cost: u32,
-    /// (previous decision step, previous state index, rotation if any)
-    back: Option<(usize, usize, Option<(usize, usize)>)>,
+    back: Option<Back>,
 }
 
 impl Label {
@@ -777,7 +786,7 @@ impl<'g> Search<'g> {
         let n_states = 2 * n_edges;
         let mut labels = vec![Label::NONE; (n_dec + 1) * n_states];
         // Neighbours: per (edge, pivot end, delta) → (new edge index, new end).
-        let neighbours: Vec<[[Option<(usize, usize)>; 4]; 2]> = self
+        let neighbours: Neighbours = self
             .edges
             .iter()
             .map(|e| {
