@@ -1,8 +1,10 @@
-//! Plan latency: path + inverse model + feasibility of the paper's rectangle
-//! (four 2 s segments) sampled at 1 kHz, for each model; and with automatic durations.
+//! Plan latency: path + inverse model + feasibility + crawler gait of the paper's
+//! rectangle (four 2 s segments) sampled at 1 kHz, for each model; with automatic
+//! durations; and the gait planner alone.
 //!
 //! Run: `cargo bench --bench plan`.
 
+use acroboter::crawler::Gait;
 use acroboter::inverse::Model;
 use acroboter::moves::MovePath;
 use acroboter::plan::{plan, DurationOverride, PlanOptions};
@@ -27,6 +29,20 @@ fn bench_plan(c: &mut Criterion) {
     opts.durations = Some(DurationOverride::Auto);
     c.bench_function("plan_rectangle_1khz_spatial_auto_duration", |b| {
         b.iter(|| black_box(plan(&scene, black_box(&moves), &opts).unwrap()))
+    });
+    // The gait alone, on the spatial plan's CU path.
+    let mut opts = PlanOptions::new(Model::Spatial);
+    opts.rate_hz = Some(1000.0);
+    let p = plan(&scene, &moves, &opts).unwrap();
+    c.bench_function("gait_rectangle_1khz", |b| {
+        b.iter(|| black_box(Gait::plan(&scene, black_box(&p.samples[..]))))
+    });
+    let across =
+        MovePath::from_waypoint_list("0.3,0.3,-0.9;3.3,3.9,-1.2;0.3,3.9,-1.0;0.3,0.3,-0.9")
+            .unwrap();
+    let p = plan(&scene, &across, &opts).unwrap();
+    c.bench_function("gait_across_room_4_segments_1khz", |b| {
+        b.iter(|| black_box(Gait::plan(&scene, black_box(&p.samples[..]))))
     });
 }
 

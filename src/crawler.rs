@@ -801,8 +801,13 @@ impl<'g> Search<'g> {
                 })
             })
             .collect();
+        // Start at nodes that reach the start (all near ones if none does).
+        let any_reaches = self
+            .hold_fine
+            .iter()
+            .any(|h| h.first().is_some_and(|&s| s >= 0.0));
         for (ei, h) in self.hold.iter().enumerate() {
-            if h.is_empty() {
+            if h.is_empty() || (any_reaches && self.hold_fine[ei][0] < 0.0) {
                 continue;
             }
             for end in 0..2 {
@@ -846,14 +851,18 @@ impl<'g> Search<'g> {
                 .filter(|&si| labels[k * n_states + si].reached())
                 .collect();
             // A total order close to `better_than` (without its tolerances).
-            ranked.sort_by(|a, b| {
+            let order = |a: &usize, b: &usize| {
                 let (la, lb) = (&labels[k * n_states + *a], &labels[k * n_states + *b]);
                 la.deficit
                     .total_cmp(&lb.deficit)
                     .then(lb.slack.total_cmp(&la.slack))
                     .then(la.cost.cmp(&lb.cost))
-            });
-            ranked.truncate(BEAM);
+            };
+            if ranked.len() > BEAM {
+                ranked.select_nth_unstable_by(BEAM - 1, order);
+                ranked.truncate(BEAM);
+            }
+            ranked.sort_by(order);
             let best_here = ranked.first().copied();
             for si in 0..n_states {
                 let cur = labels[k * n_states + si];
