@@ -142,6 +142,8 @@ pub struct Sample {
     pub mc_length_m: f64,
     /// Winch rate `dl/dt`, m/s (positive pays out).
     pub mc_rate_mps: f64,
+    /// Winch acceleration `d²l/dt²`, m/s².
+    pub mc_acc_mps2: f64,
     /// Main cable tension, N.
     pub mc_tension_n: f64,
     /// Force the MC exerts on the CU, N (pulls towards the load; z < 0).
@@ -153,8 +155,11 @@ pub struct Sample {
     pub su_acc_mps2: [f64; 3],
     /// `z̈ + g` of the SU, m/s²: the MC is taut while it is positive.
     pub tension_margin_mps2: f64,
-    /// `double`: CC-to-SU link length and tension.
+    /// CC to SU centre of mass distance, its rate and acceleration (the rigid link
+    /// in `double`; NaN in `single`), and the link's tension (`double` only).
     pub link_length_m: f64,
+    pub link_rate_mps: f64,
+    pub link_acc_mps2: f64,
     pub link_tension_n: f64,
     /// Orienting cables (planar: 2, spatial: 3), CC to attachment point.
     pub oc_length_m: [f64; 3],
@@ -217,6 +222,7 @@ fn solve_single(p: &ModelParams, t_s: f64, d: &Derivs) -> Sample {
         cu_acc_mps2: [cu_x.derivative(2), cu_y.derivative(2)],
         mc_length_m: l.value(),
         mc_rate_mps: l.derivative(1),
+        mc_acc_mps2: l.derivative(2),
         mc_tension_n: lambda * l.value(),
         mc_force_on_cu_n: [
             -lambda * ox.value(),
@@ -228,6 +234,8 @@ fn solve_single(p: &ModelParams, t_s: f64, d: &Derivs) -> Sample {
         su_acc_mps2: [dx[2], dy[2], dz[2]],
         tension_margin_mps2: w.value(),
         link_length_m: f64::NAN,
+        link_rate_mps: f64::NAN,
+        link_acc_mps2: f64::NAN,
         link_tension_n: f64::NAN,
         oc_length_m: NAN3,
         oc_tension_n: NAN3,
@@ -278,6 +286,7 @@ fn solve_with_cc(model: Model, p: &ModelParams, t_s: f64, d: &Derivs) -> Sample 
         cu_acc_mps2: [cu_x.derivative(2), cu_y.derivative(2)],
         mc_length_m: l.value(),
         mc_rate_mps: l.derivative(1),
+        mc_acc_mps2: l.derivative(2),
         mc_tension_n: f_mag,
         mc_force_on_cu_n: [-fxv, -fyv, -fzv],
         cc_m: cc,
@@ -285,15 +294,23 @@ fn solve_with_cc(model: Model, p: &ModelParams, t_s: f64, d: &Derivs) -> Sample 
         su_acc_mps2: [ax, ay, dz[2]],
         tension_margin_mps2: w,
         link_length_m: f64::NAN,
+        link_rate_mps: f64::NAN,
+        link_acc_mps2: f64::NAN,
         link_tension_n: f64::NAN,
         oc_length_m: NAN3,
         oc_tension_n: NAN3,
         planar_residual_n: f64::NAN,
     };
+    // CC to SU distance (the rigid link in `double`), with its rate and acceleration.
+    let ax3: Jet<3> = jet(dx, 2);
+    let ay3: Jet<3> = jet(dy, 2);
+    let link = (ax3 * ax3 + ay3 * ay3 + w3 * w3).sqrt().div(&w3).scale(he);
+    out.link_length_m = link.value();
+    out.link_rate_mps = link.derivative(1);
+    out.link_acc_mps2 = link.derivative(2);
     let load = [p.m_su_kg * ax, p.m_su_kg * ay, p.m_su_kg * w];
     match model {
         Model::Double => {
-            out.link_length_m = he * ag_mag / w;
             out.link_tension_n = p.m_su_kg * ag_mag;
         }
         Model::Planar => {

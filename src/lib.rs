@@ -17,4 +17,5 @@ pub mod jet;
 pub mod moves;
 pub mod plan;
 pub mod scene;
+pub mod sim;
 pub mod trajectory;

@@ -5,6 +5,7 @@ use acroboter::inverse::Model;
 use acroboter::moves::MovePath;
 use acroboter::plan::{self, DurationOverride, PlanOptions};
 use acroboter::scene::Scene;
+use acroboter::sim::{self, Disturbance, Integrator, PlantKind, SimOptions};
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
@@ -30,6 +31,79 @@ enum Command {
     Plan(PlanArgs),
     /// Validate a scene (with overrides) and print it, or list the fields --set takes.
     Scene(SceneArgs),
+    /// Plan a move and simulate the platform's response on a reference plant.
+    Simulate(SimulateArgs),
+}
+
+#[derive(Args)]
+struct SimulateArgs {
+    #[command(flatten)]
+    source: SceneSource,
+    /// Waypoints "x,y,z;x,y,z;…" (m, world frame); the first is the start, at rest.
+    #[arg(long, conflicts_with = "path", required_unless_present = "path")]
+    waypoints: Option<String>,
+    /// Move file (RON).
+    #[arg(long, value_name = "FILE")]
+    path: Option<PathBuf>,
+    /// Every segment this long, s.
+    #[arg(long, value_name = "S", conflicts_with = "auto_duration")]
+    segment_duration: Option<f64>,
+    /// Every segment as short as the limits allow (the default for --waypoints).
+    #[arg(long)]
+    auto_duration: bool,
+    /// The plant.
+    #[arg(long, value_enum, default_value_t = PlantKind::Double)]
+    plant: PlantKind,
+    /// The model the plan is made with (default: the plant's own).
+    #[arg(long, value_enum)]
+    plan_model: Option<Model>,
+    /// Smoothness order k of the plan (default as for `plan`).
+    #[arg(long, value_name = "K")]
+    smoothness: Option<usize>,
+    /// Run the fan stabiliser.
+    #[arg(long, overrides_with = "no_stabilise")]
+    stabilise: bool,
+    /// Run open loop (the default).
+    #[arg(long)]
+    no_stabilise: bool,
+    /// A force on the SU over an interval, "t=1.0,dur=0.1,fx=5,fy=0,fz=0" (N; repeatable).
+    #[arg(long, value_name = "SPEC")]
+    disturb: Vec<String>,
+    /// A fan that gives no thrust, 1-based (repeatable).
+    #[arg(long, value_name = "N")]
+    fail_fan: Vec<usize>,
+    /// The plant's SU mass when it differs from the planner's, kg.
+    #[arg(long, value_name = "KG")]
+    plant_su_mass: Option<f64>,
+    /// Added to every cable length the winches realise, m.
+    #[arg(
+        long,
+        value_name = "M",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    cable_bias: f64,
+    /// Integrator of the reference plant.
+    #[arg(long, value_enum, default_value_t = Integrator::Rk4)]
+    integrator: Integrator,
+    /// Plant step, s (default: the scene's sim.step_s).
+    #[arg(long, value_name = "S")]
+    step: Option<f64>,
+    /// Total simulated time, s (default: the plan plus the scene's sim.settle_window_s).
+    #[arg(long, value_name = "S")]
+    duration: Option<f64>,
+    /// Output rate of the CSV, Hz (default: every step).
+    #[arg(long, value_name = "HZ")]
+    rate: Option<f64>,
+    /// Write the simulated samples as CSV.
+    #[arg(long, value_name = "FILE.csv")]
+    out: Option<PathBuf>,
+    /// Write the metrics as JSON.
+    #[arg(long, value_name = "FILE.json")]
+    summary: Option<PathBuf>,
+    /// Print nothing on success.
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 #[derive(Args)]
@@ -115,6 +189,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Plan(a) => run_plan(a),
         Command::Scene(a) => run_scene(a),
+        Command::Simulate(a) => run_simulate(a),
     };
     match result {
         Ok(code) => code,
@@ -172,11 +247,7 @@ fn run_scene(a: SceneArgs) -> Result<ExitCode> {
 
 fn run_plan(a: PlanArgs) -> Result<ExitCode> {
     let scene = a.source.load()?;
-    let moves = match (&a.path, &a.waypoints) {
-        (Some(p), _) => MovePath::load(p)?,
-        (None, Some(w)) => MovePath::from_waypoint_list(w)?,
-        (None, None) => anyhow::bail!("give --waypoints or --path"),
-    };
+    let moves = load_moves(&a.path, &a.waypoints)?;
     let mut opts = PlanOptions::new(a.model);
     opts.smoothness = a.smoothness;
     opts.rate_hz = a.rate;
@@ -261,6 +332,139 @@ fn run_plan(a: PlanArgs) -> Result<ExitCode> {
     }
     if !plan.feasible() && !a.allow_infeasible {
         return Ok(ExitCode::from(EXIT_INFEASIBLE));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn load_moves(path: &Option<PathBuf>, waypoints: &Option<String>) -> Result<MovePath> {
+    Ok(match (path, waypoints) {
+        (Some(p), _) => MovePath::load(p)?,
+        (None, Some(w)) => MovePath::from_waypoint_list(w)?,
+        (None, None) => anyhow::bail!("give --waypoints or --path"),
+    })
+}
+
+fn run_simulate(a: SimulateArgs) -> Result<ExitCode> {
+    let scene = a.source.load()?;
+    let moves = load_moves(&a.path, &a.waypoints)?;
+    let model = a.plan_model.unwrap_or(match a.plant {
+        PlantKind::Single => Model::Single,
+        PlantKind::Double => Model::Double,
+    });
+    let mut opts = PlanOptions::new(model);
+    opts.smoothness = a.smoothness;
+    opts.durations = match (a.segment_duration, a.auto_duration) {
+        (Some(s), _) => Some(DurationOverride::Seconds(s)),
+        (None, true) => Some(DurationOverride::Auto),
+        (None, false) => None,
+    };
+    let plan = plan::plan(&scene, &moves, &opts)?;
+    let mut so = SimOptions::new(&scene, a.plant);
+    so.integrator = a.integrator;
+    if let Some(step) = a.step {
+        so.step_s = step;
+    }
+    if let Some(d) = a.duration {
+        if !(d.is_finite() && d > 0.0) {
+            anyhow::bail!("--duration {d}: must be a number of seconds > 0");
+        }
+        so.settle_window_s = (d - plan.stats.duration_s).max(0.0);
+    }
+    so.stabilise = a.stabilise && !a.no_stabilise;
+    so.disturbances = a
+        .disturb
+        .iter()
+        .map(|d| Disturbance::parse(d))
+        .collect::<Result<_, _>>()?;
+    for &f in &a.fail_fan {
+        if f == 0 {
+            anyhow::bail!("--fail-fan 0: fans are numbered from 1");
+        }
+        so.failed_fans.push(f - 1);
+    }
+    if let Some(m) = a.plant_su_mass {
+        if !(m.is_finite() && m > 0.0) {
+            anyhow::bail!("--plant-su-mass {m}: must be a mass in kg > 0");
+        }
+        so.plant_su_mass_kg = Some(m);
+    }
+    if !a.cable_bias.is_finite() {
+        anyhow::bail!(
+            "--cable-bias {}: must be a finite length in m",
+            a.cable_bias
+        );
+    }
+    so.cable_length_bias_m = a.cable_bias;
+    if let Some(r) = a.rate {
+        if !(r.is_finite() && r > 0.0) {
+            anyhow::bail!("--rate {r}: must be a number of hertz > 0");
+        }
+        so.output_every = ((1.0 / r) / so.step_s).round().max(1.0) as usize;
+    }
+    let run = sim::simulate(&scene, &plan, &so)?;
+    if let Some(out) = &a.out {
+        write_atomic(out, |f| sim::write_csv(&run, a.plant, f))?;
+    }
+    let m = &run.metrics;
+    if let Some(path) = &a.summary {
+        let json = serde_json::json!({
+            "plant": a.plant,
+            "plan_model": model.name(),
+            "smoothness": plan.smoothness,
+            "plan_feasible": plan.feasible(),
+            "plan_violations": plan.violations.iter().map(|v| v.to_string()).collect::<Vec<_>>(),
+            "options": so,
+            "metrics": m,
+            "max_err_m": m.max_err_m,
+            "rms_err_m": m.rms_err_m,
+            "residual_swing_m": m.residual_swing_m,
+            "residual_swing_deg": m.residual_swing_deg,
+            "settle_s": m.settle_s,
+            "real_time_factor": m.real_time_factor,
+            "slack": run.slack,
+            "fan_saturation": run.saturation,
+            "scene": scene.name,
+            "move": moves.name,
+        });
+        write_atomic(path, |f| {
+            serde_json::to_writer_pretty(&mut *f, &json)?;
+            use std::io::Write;
+            writeln!(f)
+        })?;
+    }
+    if !a.quiet {
+        println!(
+            "simulate: plant {:?}, plan {} (k = {}), {}, {:.3} s simulated in {:.3} s ({:.0}× real time)",
+            a.plant,
+            model,
+            plan.smoothness,
+            if so.stabilise { "fan-stabilised" } else { "open loop" },
+            m.simulated_s,
+            m.wall_s,
+            m.real_time_factor
+        );
+        println!(
+            "  SU error: max {:.3e} m, RMS {:.3e} m; residual swing {:.3} mm ({:.3}°); settled {:.3} s after the end (to {} mm)",
+            m.max_err_m,
+            m.rms_err_m,
+            m.residual_swing_m * 1e3,
+            m.residual_swing_deg,
+            m.settle_s,
+            m.settle_tol_m * 1e3
+        );
+        println!(
+            "  peak MC tension {:.2} N; fans saturated {:.3} s",
+            m.peak_mc_tension_n, m.fan_saturation_s
+        );
+        for iv in &run.slack {
+            println!("  warning: a cable would be slack from t = {:.3} s to {:.3} s (the reference plant holds it taut)", iv.t0_s, iv.t1_s);
+        }
+        if !plan.feasible() {
+            println!(
+                "  note: the plan breaks {} limit(s); see `acroboter plan`",
+                plan.violations.len()
+            );
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -199,6 +199,22 @@ pub struct PlannerDefaults {
     pub auto_duration_max_s: f64,
 }
 
+/// Simulation defaults and the fan stabiliser's gains.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimDefaults {
+    /// Plant step, s.
+    pub step_s: f64,
+    /// Simulated time after the plan ends, to measure the residual swing, s.
+    pub settle_window_s: f64,
+    /// The SU counts as settled once its error stays below this, m.
+    pub settle_tol_m: f64,
+    /// Stabiliser: horizontal force per metre of position error, N/m.
+    pub kp_n_per_m: f64,
+    /// Stabiliser: horizontal force per m/s of velocity error, N·s/m.
+    pub kd_ns_per_m: f64,
+}
+
 /// A whole scene.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -215,6 +231,7 @@ pub struct Scene {
     pub fans: Fans,
     pub limits: Limits,
     pub planner: PlannerDefaults,
+    pub sim: SimDefaults,
     /// Obstacles in the room (axis-aligned boxes).
     #[serde(default)]
     pub obstacles: Vec<Obstacle>,
@@ -636,6 +653,16 @@ impl Scene {
                 ),
             ));
         }
+
+        let sd = &self.sim;
+        positive("sim.step_s", sd.step_s)?;
+        if sd.step_s > 0.1 {
+            return Err(bad("sim.step_s", fmt_f(sd.step_s), "must be at most 0.1 s"));
+        }
+        non_negative("sim.settle_window_s", sd.settle_window_s)?;
+        positive("sim.settle_tol_m", sd.settle_tol_m)?;
+        non_negative("sim.kp_n_per_m", sd.kp_n_per_m)?;
+        non_negative("sim.kd_ns_per_m", sd.kd_ns_per_m)?;
 
         for (k, o) in self.obstacles.iter().enumerate() {
             for axis in 0..3 {

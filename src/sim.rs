@@ -1,0 +1,976 @@
+//! The simulated response: reference plants driven by the plan, a fan stabiliser,
+//! disturbances and faults, and the metrics of a run.
+//!
+//! The plan is a feedforward; what the SU does depends on the dynamics. The
+//! reference plants integrate the exact equations of motion in minimal
+//! coordinates (no constraint drift), in f64:
+//! - [`PlantKind::Single`]: the SU a point mass on a cable of prescribed length
+//!   `l(t)` from the moving CU point `S(t)`. The cable's direction is
+//!   `u(α, β) = (sin β, −sin α cos β, −cos α cos β)` (singular only when the
+//!   cable is horizontal); `r = S + l u`. Projecting Newton's law on `∂u/∂α` and
+//!   `∂u/∂β` (both ⟂ u) removes the tension (Kane's method):
+//!   `l cos²β α̈ = (g + F/m − S̈ − l̈u − 2l̇u̇ − l h)·u_α`,
+//!   `l β̈ = (…)·u_β`, with `h` the velocity-product terms of `ü`.
+//! - [`PlantKind::Double`]: CU → MC of length `l₁(t)` → CC point mass →
+//!   link of length `l₂(t)` → SU point mass, four angles, a 4×4 mass matrix
+//!   from the same projection.
+//!
+//! Cable tensions follow from the motion; a negative tension means the real
+//! cable would be slack there: the reference plant keeps it taut and the run
+//! reports when. Integration is fixed-step RK4 or adaptive Dormand–Prince 5(4).
+//!
+//! The stabiliser is a PD law on the SU's horizontal error from the plan,
+//! allocated to the fans (tangential thrusts at radius R) by the least-norm
+//! pseudo-inverse, each fan clipped at its limit; a failed fan is left out of
+//! the allocation.
+
+use crate::inverse::{self, ModelParams};
+use crate::plan::Plan;
+use crate::scene::Scene;
+use nalgebra::{Matrix4, Vector4};
+use serde::Serialize;
+
+/// Which plant to simulate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum PlantKind {
+    Single,
+    Double,
+}
+
+/// Which integrator drives a reference plant.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum Integrator {
+    /// Fixed-step classical Runge–Kutta, one step per plant step.
+    Rk4,
+    /// Adaptive Dormand–Prince 5(4) within each plant step.
+    Dopri5,
+}
+
+/// Errors in a simulation request.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SimError {
+    #[error("--disturb \"{text}\": {message} (expected e.g. \"t=1.0,dur=0.1,fx=5,fy=0\")")]
+    Disturbance { text: String, message: String },
+    #[error("--fail-fan {index}: the scene has fans 1 … {count}")]
+    Fan { index: usize, count: usize },
+    #[error("{field} = {value}: {rule}")]
+    Option {
+        field: &'static str,
+        value: f64,
+        rule: &'static str,
+    },
+}
+
+/// A force on the SU over a time interval (world frame).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Disturbance {
+    pub t_s: f64,
+    pub duration_s: f64,
+    pub force_n: [f64; 3],
+}
+
+impl Disturbance {
+    /// Parse `"t=1.0,dur=0.1,fx=5,fy=0,fz=0"` (missing force components are 0).
+    pub fn parse(text: &str) -> Result<Disturbance, SimError> {
+        let err = |message: String| SimError::Disturbance {
+            text: text.to_string(),
+            message,
+        };
+        let mut d = Disturbance {
+            t_s: f64::NAN,
+            duration_s: f64::NAN,
+            force_n: [0.0; 3],
+        };
+        for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+            let (k, v) = part
+                .split_once('=')
+                .ok_or_else(|| err(format!("`{part}` is not key=value")))?;
+            let v: f64 = v
+                .trim()
+                .parse()
+                .map_err(|_| err(format!("`{}` of {k} is not a number", v.trim())))?;
+            if !v.is_finite() {
+                return Err(err(format!("{k} = {v} must be finite")));
+            }
+            match k.trim() {
+                "t" => d.t_s = v,
+                "dur" => d.duration_s = v,
+                "fx" => d.force_n[0] = v,
+                "fy" => d.force_n[1] = v,
+                "fz" => d.force_n[2] = v,
+                other => return Err(err(format!("unknown key `{other}` (t, dur, fx, fy, fz)"))),
+            }
+        }
+        if d.t_s.is_nan() || d.t_s < 0.0 {
+            return Err(err("t (start, s) must be given and ≥ 0".into()));
+        }
+        if d.duration_s.is_nan() || d.duration_s <= 0.0 {
+            return Err(err("dur (s) must be given and > 0".into()));
+        }
+        Ok(d)
+    }
+
+    fn force_at(&self, t: f64) -> [f64; 3] {
+        if t >= self.t_s && t < self.t_s + self.duration_s {
+            self.force_n
+        } else {
+            [0.0; 3]
+        }
+    }
+}
+
+/// What the run changes from the plan's world.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SimOptions {
+    pub plant: PlantKind,
+    pub integrator: Integrator,
+    /// Plant step, s (the scene's `sim.step_s` by default).
+    pub step_s: f64,
+    /// Simulated time after the plan ends, to see the residual swing, s.
+    pub settle_window_s: f64,
+    pub stabilise: bool,
+    pub disturbances: Vec<Disturbance>,
+    /// Fans that produce no thrust (0-based).
+    pub failed_fans: Vec<usize>,
+    /// The plant's SU mass, when it differs from the planner's, kg.
+    pub plant_su_mass_kg: Option<f64>,
+    /// Added to every cable length the winches realise, m.
+    pub cable_length_bias_m: f64,
+    /// Output every this many steps.
+    pub output_every: usize,
+}
+
+impl SimOptions {
+    pub fn new(scene: &Scene, plant: PlantKind) -> SimOptions {
+        SimOptions {
+            plant,
+            integrator: Integrator::Rk4,
+            step_s: scene.sim.step_s,
+            settle_window_s: scene.sim.settle_window_s,
+            stabilise: false,
+            disturbances: Vec::new(),
+            failed_fans: Vec::new(),
+            plant_su_mass_kg: None,
+            cable_length_bias_m: 0.0,
+            output_every: 1,
+        }
+    }
+}
+
+/// A plain snapshot of the simulated platform at one instant (no solver types).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SimSample {
+    pub t_s: f64,
+    pub su_m: [f64; 3],
+    pub su_vel_mps: [f64; 3],
+    pub su_des_m: [f64; 3],
+    /// Distance between the SU and where the plan wants it, m.
+    pub err_m: f64,
+    /// Cable connector (`double`), NaN otherwise.
+    pub cc_m: [f64; 3],
+    pub cu_m: [f64; 2],
+    pub mc_length_m: f64,
+    pub mc_tension_n: f64,
+    /// CC–SU link tension (`double`), NaN otherwise.
+    pub link_tension_n: f64,
+    pub fan_thrust_n: [f64; 6],
+    pub fans_saturated: bool,
+}
+
+/// A stretch of time during which something held (a slack cable, saturated fans).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Interval {
+    pub t0_s: f64,
+    pub t1_s: f64,
+}
+
+/// Figures of a run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SimMetrics {
+    pub max_err_m: f64,
+    pub rms_err_m: f64,
+    /// Largest horizontal distance from the final target after the plan ends, m.
+    pub residual_swing_m: f64,
+    /// The same as an angle of the cable from the vertical, degrees.
+    pub residual_swing_deg: f64,
+    /// Time after the plan's end until the error stays under `settle_tol_m`, s
+    /// (the whole window when it never does).
+    pub settle_s: f64,
+    pub settle_tol_m: f64,
+    pub peak_mc_tension_n: f64,
+    pub peak_link_tension_n: Option<f64>,
+    pub fan_saturation_s: f64,
+    pub real_time_factor: f64,
+    pub wall_s: f64,
+    pub simulated_s: f64,
+}
+
+/// A finished run.
+#[derive(Clone, Debug)]
+pub struct SimRun {
+    pub samples: Vec<SimSample>,
+    pub metrics: SimMetrics,
+    pub slack: Vec<Interval>,
+    pub saturation: Vec<Interval>,
+}
+
+/// The fan array on the SU plate: tangential unit thrust directions (SU frame
+/// = world at the plan's yaw), the lever arm, the limit, and the allocation.
+#[derive(Clone, Debug)]
+pub struct FanArray {
+    dirs: Vec<[f64; 2]>,
+    radius_m: f64,
+    thrust_max_n: f64,
+    active: Vec<bool>,
+    /// Pseudo-inverse rows: thrust_i = pinv[i] · (Fx, Fy, Mz).
+    pinv: Vec<[f64; 3]>,
+}
+
+impl FanArray {
+    pub fn from_scene(scene: &Scene, failed: &[usize]) -> FanArray {
+        let f = &scene.fans;
+        let n = f.count as usize;
+        let yaw = scene.su.yaw_rad;
+        let dirs: Vec<[f64; 2]> = (0..n)
+            .map(|i| {
+                let a = f.first_angle_rad + yaw + i as f64 * 2.0 * std::f64::consts::PI / n as f64;
+                [-a.sin(), a.cos()]
+            })
+            .collect();
+        let active: Vec<bool> = (0..n).map(|i| !failed.contains(&i)).collect();
+        // A = [t_x; t_y; R] (3 × n) over active fans; pinv = Aᵀ (A Aᵀ)⁻¹.
+        let mut aat = nalgebra::Matrix3::<f64>::zeros();
+        let col = |i: usize| nalgebra::Vector3::new(dirs[i][0], dirs[i][1], f.radius_m);
+        for i in (0..n).filter(|&i| active[i]) {
+            aat += col(i) * col(i).transpose();
+        }
+        let inv = aat.try_inverse().unwrap_or_else(nalgebra::Matrix3::zeros);
+        let pinv = (0..n)
+            .map(|i| {
+                if active[i] {
+                    let r = inv * col(i);
+                    [r[0], r[1], r[2]]
+                } else {
+                    [0.0; 3]
+                }
+            })
+            .collect();
+        FanArray {
+            dirs,
+            radius_m: f.radius_m,
+            thrust_max_n: f.thrust_max_n,
+            active,
+            pinv,
+        }
+    }
+
+    /// Thrusts for the wanted horizontal force and yaw moment, clipped; whether any clipped.
+    pub fn allocate(&self, force_n: [f64; 2], moment_nm: f64) -> ([f64; 6], bool) {
+        let mut out = [0.0; 6];
+        let mut saturated = false;
+        for (i, row) in self.pinv.iter().enumerate().take(6) {
+            let f = row[0] * force_n[0] + row[1] * force_n[1] + row[2] * moment_nm;
+            let c = f.clamp(-self.thrust_max_n, self.thrust_max_n);
+            saturated |= (c - f).abs() > 1e-12;
+            out[i] = if self.active[i] { c } else { 0.0 };
+        }
+        (out, saturated)
+    }
+
+    /// Net horizontal force and yaw moment of the thrusts.
+    pub fn wrench(&self, thrust: &[f64; 6]) -> ([f64; 2], f64) {
+        let mut f = [0.0; 2];
+        let mut m = 0.0;
+        for (i, d) in self.dirs.iter().enumerate().take(6) {
+            f[0] += thrust[i] * d[0];
+            f[1] += thrust[i] * d[1];
+            m += thrust[i] * self.radius_m;
+        }
+        (f, m)
+    }
+}
+
+/// What the plant is told to do at time `t`: the plan solved there.
+struct Commands<'p> {
+    plan: &'p Plan,
+    params: ModelParams,
+    end_s: f64,
+    bias_m: f64,
+    /// For a plan without a CC (`single`) driving the double plant: the link is
+    /// held at `h` and the MC pays out the rest.
+    split_h_m: Option<f64>,
+    /// For a plan with a CC driving the single plant: one cable from the CU to the SU.
+    join_cables: bool,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Command {
+    s: [f64; 3],
+    s_vel: [f64; 3],
+    s_acc: [f64; 3],
+    /// MC length, rate, acceleration.
+    l1: [f64; 3],
+    /// Link length, rate, acceleration (double).
+    l2: [f64; 3],
+    su_des: [f64; 3],
+}
+
+impl Commands<'_> {
+    fn at(&self, t: f64) -> Command {
+        let t = t.clamp(0.0, self.end_s);
+        let mut d = self.plan.path.eval(t);
+        if t >= self.end_s {
+            for axis in d.iter_mut() {
+                for v in axis.iter_mut().skip(1) {
+                    *v = 0.0;
+                }
+            }
+        }
+        let s = inverse::solve(self.plan.model, &self.params, t, &d);
+        let (l1, l2) = match self.split_h_m {
+            _ if self.join_cables => {
+                // The distance CU–SU and its derivatives, from the two paths.
+                let w = [s.cu_m[0] - d[0][0], s.cu_m[1] - d[1][0], -d[2][0]];
+                let wd = [
+                    s.cu_vel_mps[0] - d[0][1],
+                    s.cu_vel_mps[1] - d[1][1],
+                    -d[2][1],
+                ];
+                let wdd = [
+                    s.cu_acc_mps2[0] - d[0][2],
+                    s.cu_acc_mps2[1] - d[1][2],
+                    -d[2][2],
+                ];
+                let l = dot(w, w).sqrt();
+                let lr = dot(w, wd) / l;
+                let la = (dot(wd, wd) + dot(w, wdd) - lr * lr) / l;
+                ([l + self.bias_m, lr, la], [f64::NAN; 3])
+            }
+            Some(h) => (
+                [
+                    s.mc_length_m - h + self.bias_m,
+                    s.mc_rate_mps,
+                    s.mc_acc_mps2,
+                ],
+                [h, 0.0, 0.0],
+            ),
+            None => (
+                [s.mc_length_m + self.bias_m, s.mc_rate_mps, s.mc_acc_mps2],
+                [s.link_length_m, s.link_rate_mps, s.link_acc_mps2],
+            ),
+        };
+        Command {
+            s: [s.cu_m[0], s.cu_m[1], 0.0],
+            s_vel: [s.cu_vel_mps[0], s.cu_vel_mps[1], 0.0],
+            s_acc: [s.cu_acc_mps2[0], s.cu_acc_mps2[1], 0.0],
+            l1,
+            l2,
+            su_des: s.su_m,
+        }
+    }
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Direction `u(α, β)` and its partial derivatives up to second order.
+struct Dir {
+    u: [f64; 3],
+    ua: [f64; 3],
+    ub: [f64; 3],
+    uaa: [f64; 3],
+    uab: [f64; 3],
+    ubb: [f64; 3],
+}
+
+fn dir(a: f64, b: f64) -> Dir {
+    let (sa, ca) = a.sin_cos();
+    let (sb, cb) = b.sin_cos();
+    Dir {
+        u: [sb, -sa * cb, -ca * cb],
+        ua: [0.0, -ca * cb, sa * cb],
+        ub: [cb, sa * sb, ca * sb],
+        uaa: [0.0, sa * cb, ca * cb],
+        uab: [0.0, ca * sb, -sa * sb],
+        ubb: [-sb, sa * cb, ca * cb],
+    }
+}
+
+/// Angles of a unit direction `u` (inverse of [`dir`]).
+fn angles_of(u: [f64; 3]) -> (f64, f64) {
+    let b = u[0].clamp(-1.0, 1.0).asin();
+    let a = (-u[1]).atan2(-u[2]);
+    (a, b)
+}
+
+impl Dir {
+    /// `u̇` and the velocity-product part of `ü` for angle rates `(ad, bd)`.
+    fn rates(&self, ad: f64, bd: f64) -> ([f64; 3], [f64; 3]) {
+        let mut ud = [0.0; 3];
+        let mut h = [0.0; 3];
+        for k in 0..3 {
+            ud[k] = self.ua[k] * ad + self.ub[k] * bd;
+            h[k] = self.uaa[k] * ad * ad + 2.0 * self.uab[k] * ad * bd + self.ubb[k] * bd * bd;
+        }
+        (ud, h)
+    }
+}
+
+/// The reference plants' state: angles then rates. Single uses the first 2 + 2.
+type State = [f64; 8];
+
+struct Dyn {
+    kind: PlantKind,
+    m_su: f64,
+    m_cc: f64,
+    g: [f64; 3],
+}
+
+struct Out {
+    su: [f64; 3],
+    su_vel: [f64; 3],
+    cc: [f64; 3],
+    mc_tension: f64,
+    link_tension: f64,
+}
+
+impl Dyn {
+    /// State derivative for commands `c` and external force on the SU `f_su`.
+    fn deriv(&self, c: &Command, x: &State, f_su: [f64; 3]) -> State {
+        let mut dx = [0.0; 8];
+        match self.kind {
+            PlantKind::Single => {
+                let (a, b, ad, bd) = (x[0], x[1], x[2], x[3]);
+                let d = dir(a, b);
+                let (ud, h) = d.rates(ad, bd);
+                let [l, lr, la] = c.l1;
+                let mut rhs = [0.0; 3];
+                for k in 0..3 {
+                    rhs[k] = self.g[k] + f_su[k] / self.m_su
+                        - c.s_acc[k]
+                        - la * d.u[k]
+                        - 2.0 * lr * ud[k]
+                        - l * h[k];
+                }
+                let cb2 = d.ub[0] * d.ub[0]; // cos²β
+                dx[0] = ad;
+                dx[1] = bd;
+                dx[2] = dot(rhs, d.ua) / (l * cb2);
+                dx[3] = dot(rhs, d.ub) / l;
+            }
+            PlantKind::Double => {
+                let d1 = dir(x[0], x[1]);
+                let d2 = dir(x[2], x[3]);
+                let (q1d, q2d) = ([x[4], x[5]], [x[6], x[7]]);
+                let (u1d, h1) = d1.rates(q1d[0], q1d[1]);
+                let (u2d, h2) = d2.rates(q2d[0], q2d[1]);
+                let [l1, l1r, l1a] = c.l1;
+                let [l2, l2r, l2a] = c.l2;
+                let mt = self.m_su + self.m_cc;
+                let mut a_cc0 = [0.0; 3];
+                let mut a2 = [0.0; 3];
+                for k in 0..3 {
+                    a_cc0[k] = c.s_acc[k] + l1a * d1.u[k] + 2.0 * l1r * u1d[k] + l1 * h1[k];
+                    a2[k] = l2a * d2.u[k] + 2.0 * l2r * u2d[k] + l2 * h2[k];
+                }
+                let j1 = [d1.ua, d1.ub];
+                let j2 = [d2.ua, d2.ub];
+                let mut m = Matrix4::<f64>::zeros();
+                let mut rhs = Vector4::<f64>::zeros();
+                let mut r1 = [0.0; 3];
+                let mut r2 = [0.0; 3];
+                for k in 0..3 {
+                    r1[k] = mt * self.g[k] + f_su[k] - mt * a_cc0[k] - self.m_su * a2[k];
+                    r2[k] = self.m_su * self.g[k] + f_su[k] - self.m_su * (a_cc0[k] + a2[k]);
+                }
+                for i in 0..2 {
+                    for j in 0..2 {
+                        m[(i, j)] = mt * l1 * dot(j1[i], j1[j]);
+                        m[(i, 2 + j)] = self.m_su * l2 * dot(j1[i], j2[j]);
+                        m[(2 + i, j)] = self.m_su * l1 * dot(j2[i], j1[j]);
+                        m[(2 + i, 2 + j)] = self.m_su * l2 * dot(j2[i], j2[j]);
+                    }
+                    rhs[i] = dot(j1[i], r1);
+                    rhs[2 + i] = dot(j2[i], r2);
+                }
+                let qdd = m.lu().solve(&rhs).unwrap_or_else(Vector4::zeros);
+                dx[0] = q1d[0];
+                dx[1] = q1d[1];
+                dx[2] = q2d[0];
+                dx[3] = q2d[1];
+                for k in 0..4 {
+                    dx[4 + k] = qdd[k];
+                }
+            }
+        }
+        dx
+    }
+
+    /// Positions, velocities and cable tensions of state `x` under commands `c`.
+    fn output(&self, c: &Command, x: &State, f_su: [f64; 3]) -> Out {
+        let dx = self.deriv(c, x, f_su);
+        match self.kind {
+            PlantKind::Single => {
+                let d = dir(x[0], x[1]);
+                let (ud, h) = d.rates(x[2], x[3]);
+                let [l, lr, la] = c.l1;
+                let mut su = [0.0; 3];
+                let mut v = [0.0; 3];
+                let mut acc = [0.0; 3];
+                for k in 0..3 {
+                    su[k] = c.s[k] + l * d.u[k];
+                    v[k] = c.s_vel[k] + lr * d.u[k] + l * ud[k];
+                    acc[k] = c.s_acc[k]
+                        + la * d.u[k]
+                        + 2.0 * lr * ud[k]
+                        + l * (h[k] + d.ua[k] * dx[2] + d.ub[k] * dx[3]);
+                }
+                // The cable pulls the SU along −u with tension T: m r̈ = m g + F − T u.
+                let t = dot(
+                    [
+                        self.m_su * (self.g[0] - acc[0]) + f_su[0],
+                        self.m_su * (self.g[1] - acc[1]) + f_su[1],
+                        self.m_su * (self.g[2] - acc[2]) + f_su[2],
+                    ],
+                    d.u,
+                );
+                Out {
+                    su,
+                    su_vel: v,
+                    cc: [f64::NAN; 3],
+                    mc_tension: t,
+                    link_tension: f64::NAN,
+                }
+            }
+            PlantKind::Double => {
+                let d1 = dir(x[0], x[1]);
+                let d2 = dir(x[2], x[3]);
+                let (u1d, h1) = d1.rates(x[4], x[5]);
+                let (u2d, h2) = d2.rates(x[6], x[7]);
+                let [l1, l1r, l1a] = c.l1;
+                let [l2, l2r, l2a] = c.l2;
+                let mut cc = [0.0; 3];
+                let mut su = [0.0; 3];
+                let mut v = [0.0; 3];
+                let mut a_cc = [0.0; 3];
+                let mut a_su = [0.0; 3];
+                for k in 0..3 {
+                    cc[k] = c.s[k] + l1 * d1.u[k];
+                    su[k] = cc[k] + l2 * d2.u[k];
+                    let v_cc = c.s_vel[k] + l1r * d1.u[k] + l1 * u1d[k];
+                    v[k] = v_cc + l2r * d2.u[k] + l2 * u2d[k];
+                    a_cc[k] = c.s_acc[k]
+                        + l1a * d1.u[k]
+                        + 2.0 * l1r * u1d[k]
+                        + l1 * (h1[k] + d1.ua[k] * dx[4] + d1.ub[k] * dx[5]);
+                    a_su[k] = a_cc[k]
+                        + l2a * d2.u[k]
+                        + 2.0 * l2r * u2d[k]
+                        + l2 * (h2[k] + d2.ua[k] * dx[6] + d2.ub[k] * dx[7]);
+                }
+                let f_link: [f64; 3] =
+                    std::array::from_fn(|k| self.m_su * (self.g[k] - a_su[k]) + f_su[k]);
+                let link_t = dot(f_link, d2.u);
+                // The MC carries the CC and what the link pulls on it.
+                let f_mc: [f64; 3] =
+                    std::array::from_fn(|k| self.m_cc * (self.g[k] - a_cc[k]) + f_link[k]);
+                Out {
+                    su,
+                    su_vel: v,
+                    cc,
+                    mc_tension: dot(f_mc, d1.u),
+                    link_tension: link_t,
+                }
+            }
+        }
+    }
+}
+
+fn rk4(f: &impl Fn(f64, &State) -> State, t: f64, x: &State, h: f64) -> State {
+    let add = |x: &State, k: &State, s: f64| -> State { std::array::from_fn(|i| x[i] + s * k[i]) };
+    let k1 = f(t, x);
+    let k2 = f(t + 0.5 * h, &add(x, &k1, 0.5 * h));
+    let k3 = f(t + 0.5 * h, &add(x, &k2, 0.5 * h));
+    let k4 = f(t + h, &add(x, &k3, h));
+    std::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+}
+
+/// Dormand–Prince 5(4) from `t` to `t + span`, adapting its own steps to `tol`
+/// (mixed absolute/relative); `h` carries the step size between calls.
+fn dopri5(
+    f: &impl Fn(f64, &State) -> State,
+    t: f64,
+    x: &State,
+    span: f64,
+    h: &mut f64,
+    tol: f64,
+) -> State {
+    const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
+    const A: [[f64; 6]; 7] = [
+        [0.0; 6],
+        [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+        [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+        [
+            19372.0 / 6561.0,
+            -25360.0 / 2187.0,
+            64448.0 / 6561.0,
+            -212.0 / 729.0,
+            0.0,
+            0.0,
+        ],
+        [
+            9017.0 / 3168.0,
+            -355.0 / 33.0,
+            46732.0 / 5247.0,
+            49.0 / 176.0,
+            -5103.0 / 18656.0,
+            0.0,
+        ],
+        [
+            35.0 / 384.0,
+            0.0,
+            500.0 / 1113.0,
+            125.0 / 192.0,
+            -2187.0 / 6784.0,
+            11.0 / 84.0,
+        ],
+    ];
+    const B5: [f64; 7] = [
+        35.0 / 384.0,
+        0.0,
+        500.0 / 1113.0,
+        125.0 / 192.0,
+        -2187.0 / 6784.0,
+        11.0 / 84.0,
+        0.0,
+    ];
+    const B4: [f64; 7] = [
+        5179.0 / 57600.0,
+        0.0,
+        7571.0 / 16695.0,
+        393.0 / 640.0,
+        -92097.0 / 339200.0,
+        187.0 / 2100.0,
+        1.0 / 40.0,
+    ];
+    let mut x = *x;
+    let mut tc = t;
+    let t_end = t + span;
+    let mut guard = 0;
+    while tc < t_end - 1e-15 && guard < 10_000 {
+        guard += 1;
+        let step = h.min(t_end - tc);
+        let mut k = [[0.0; 8]; 7];
+        for s in 0..7 {
+            let xs: State = std::array::from_fn(|i| {
+                x[i] + step * (0..s).map(|j| A[s][j] * k[j][i]).sum::<f64>()
+            });
+            k[s] = f(tc + C[s] * step, &xs);
+        }
+        let x5: State =
+            std::array::from_fn(|i| x[i] + step * (0..7).map(|s| B5[s] * k[s][i]).sum::<f64>());
+        let x4: State =
+            std::array::from_fn(|i| x[i] + step * (0..7).map(|s| B4[s] * k[s][i]).sum::<f64>());
+        let err = (0..8)
+            .map(|i| ((x5[i] - x4[i]) / (tol * (1.0 + x[i].abs().max(x5[i].abs())))).powi(2))
+            .sum::<f64>()
+            .sqrt()
+            / (8f64).sqrt();
+        if err <= 1.0 {
+            tc += step;
+            x = x5;
+        }
+        let factor = if err == 0.0 {
+            5.0
+        } else {
+            (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+        };
+        *h = (step * factor).max(1e-9);
+    }
+    x
+}
+
+/// Simulate the plan on a reference plant.
+pub fn simulate(scene: &Scene, plan: &Plan, opts: &SimOptions) -> Result<SimRun, SimError> {
+    if !(opts.step_s.is_finite() && opts.step_s > 0.0 && opts.step_s <= 0.1) {
+        return Err(SimError::Option {
+            field: "step_s",
+            value: opts.step_s,
+            rule: "must be a number of seconds in (0, 0.1]",
+        });
+    }
+    if !(opts.settle_window_s.is_finite() && opts.settle_window_s >= 0.0) {
+        return Err(SimError::Option {
+            field: "settle_window_s",
+            value: opts.settle_window_s,
+            rule: "must be a number of seconds ≥ 0",
+        });
+    }
+    let n_fans = scene.fans.count as usize;
+    for &i in &opts.failed_fans {
+        if i >= n_fans {
+            return Err(SimError::Fan {
+                index: i + 1,
+                count: n_fans,
+            });
+        }
+    }
+    let started = std::time::Instant::now();
+    let params = ModelParams::from_scene(scene);
+    let end_s = plan.path.duration_s();
+    let split_h_m =
+        (opts.plant == PlantKind::Double && !plan.model.has_cc()).then_some(scene.cc.elevation_m);
+    let cmds = Commands {
+        plan,
+        params,
+        end_s,
+        bias_m: opts.cable_length_bias_m,
+        split_h_m,
+        join_cables: opts.plant == PlantKind::Single && plan.model.has_cc(),
+    };
+    let g = scene.gravity_mps2;
+    let dynamics = Dyn {
+        kind: opts.plant,
+        m_su: opts.plant_su_mass_kg.unwrap_or(scene.su.mass_kg),
+        m_cc: scene.cc.mass_kg,
+        g: [0.0, 0.0, -g],
+    };
+    let fans = FanArray::from_scene(scene, &opts.failed_fans);
+    let gains = &scene.sim;
+
+    // Start at rest where the plan starts, the cables hanging straight.
+    let c0 = cmds.at(0.0);
+    let mut x: State = [0.0; 8];
+    let su0 = c0.su_des;
+    match opts.plant {
+        PlantKind::Single => {
+            let v = [su0[0] - c0.s[0], su0[1] - c0.s[1], su0[2] - c0.s[2]];
+            let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            let (a, b) = angles_of([v[0] / n, v[1] / n, v[2] / n]);
+            x[0] = a;
+            x[1] = b;
+        }
+        PlantKind::Double => {
+            // both straight down at rest
+            x = [0.0; 8];
+        }
+    }
+
+    let total = end_s + opts.settle_window_s;
+    let steps = (total / opts.step_s).ceil() as usize;
+    let mut samples = Vec::with_capacity(steps / opts.output_every.max(1) + 2);
+    let (mut sum2, mut n_err, mut max_err) = (0.0, 0usize, 0.0f64);
+    let (mut peak_t, mut peak_link) = (0.0f64, 0.0f64);
+    let mut slack = Vec::<Interval>::new();
+    let mut saturation = Vec::<Interval>::new();
+    let mut sat_time = 0.0;
+    let target = plan.path.eval(end_s);
+    let target = [target[0][0], target[1][0], target[2][0]];
+    let (mut residual, mut last_over) = (0.0f64, None::<f64>);
+    let mut h_adapt = opts.step_s;
+    let mut thrust = [0.0; 6];
+    let mut saturated = false;
+    for i in 0..=steps {
+        let t = i as f64 * opts.step_s;
+        let c = cmds.at(t);
+        // Fans: PD on the horizontal error, held over the step.
+        let dist: [f64; 3] = opts.disturbances.iter().fold([0.0; 3], |a, d| {
+            let f = d.force_at(t);
+            [a[0] + f[0], a[1] + f[1], a[2] + f[2]]
+        });
+        let (fan_f, _) = fans.wrench(&thrust);
+        let f_su = [dist[0] + fan_f[0], dist[1] + fan_f[1], dist[2]];
+        let out = dynamics.output(&c, &x, f_su);
+        if opts.stabilise {
+            // The plan's desired velocity, from the path.
+            let d = plan.path.eval(t.min(end_s));
+            let v_des = if t < end_s {
+                [d[0][1], d[1][1]]
+            } else {
+                [0.0, 0.0]
+            };
+            let e = [out.su[0] - c.su_des[0], out.su[1] - c.su_des[1]];
+            let ev = [out.su_vel[0] - v_des[0], out.su_vel[1] - v_des[1]];
+            let want = [
+                -gains.kp_n_per_m * e[0] - gains.kd_ns_per_m * ev[0],
+                -gains.kp_n_per_m * e[1] - gains.kd_ns_per_m * ev[1],
+            ];
+            (thrust, saturated) = fans.allocate(want, 0.0);
+        }
+        let err = ((out.su[0] - c.su_des[0]).powi(2)
+            + (out.su[1] - c.su_des[1]).powi(2)
+            + (out.su[2] - c.su_des[2]).powi(2))
+        .sqrt();
+        max_err = max_err.max(err);
+        sum2 += err * err;
+        n_err += 1;
+        peak_t = peak_t.max(out.mc_tension);
+        if out.link_tension.is_finite() {
+            peak_link = peak_link.max(out.link_tension);
+        }
+        let is_slack = out.mc_tension < 0.0 || out.link_tension < 0.0;
+        track_interval(&mut slack, is_slack, t, opts.step_s);
+        track_interval(&mut saturation, saturated, t, opts.step_s);
+        if saturated {
+            sat_time += opts.step_s;
+        }
+        if t >= end_s {
+            let r = ((out.su[0] - target[0]).powi(2) + (out.su[1] - target[1]).powi(2)).sqrt();
+            residual = residual.max(r);
+        }
+        if err > gains.settle_tol_m {
+            last_over = Some(t);
+        }
+        if i % opts.output_every.max(1) == 0 || i == steps {
+            samples.push(SimSample {
+                t_s: t,
+                su_m: out.su,
+                su_vel_mps: out.su_vel,
+                su_des_m: c.su_des,
+                err_m: err,
+                cc_m: out.cc,
+                cu_m: [c.s[0], c.s[1]],
+                mc_length_m: c.l1[0],
+                mc_tension_n: out.mc_tension,
+                link_tension_n: out.link_tension,
+                fan_thrust_n: thrust,
+                fans_saturated: saturated,
+            });
+        }
+        if i == steps {
+            break;
+        }
+        // The fans' new thrusts act over this step.
+        let (fan_f, _) = fans.wrench(&thrust);
+        let f_su = [dist[0] + fan_f[0], dist[1] + fan_f[1], dist[2]];
+        x = match opts.integrator {
+            Integrator::Rk4 => {
+                // Commands at the step's start, middle and end (the end is the next start).
+                let h = opts.step_s;
+                let c_mid = cmds.at(t + 0.5 * h);
+                let c_end = cmds.at(t + h);
+                let f = |tt: f64, xx: &State| {
+                    let cc = if tt <= t {
+                        &c
+                    } else if tt < t + h {
+                        &c_mid
+                    } else {
+                        &c_end
+                    };
+                    dynamics.deriv(cc, xx, f_su)
+                };
+                rk4(&f, t, &x, h)
+            }
+            Integrator::Dopri5 => {
+                let f = |tt: f64, xx: &State| dynamics.deriv(&cmds.at(tt), xx, f_su);
+                dopri5(&f, t, &x, opts.step_s, &mut h_adapt, 1e-10)
+            }
+        };
+    }
+    let wall_s = started.elapsed().as_secs_f64();
+    let l_end = cmds.at(end_s).l1[0]
+        + if opts.plant == PlantKind::Double {
+            cmds.at(end_s).l2[0]
+        } else {
+            0.0
+        };
+    let settle_s = match last_over {
+        None => 0.0,
+        Some(t) if t < end_s => 0.0,
+        Some(t) => (t + opts.step_s - end_s).min(opts.settle_window_s),
+    };
+    Ok(SimRun {
+        samples,
+        metrics: SimMetrics {
+            max_err_m: max_err,
+            rms_err_m: (sum2 / n_err.max(1) as f64).sqrt(),
+            residual_swing_m: residual,
+            residual_swing_deg: (residual / l_end.max(1e-9)).atan().to_degrees(),
+            settle_s,
+            settle_tol_m: gains.settle_tol_m,
+            peak_mc_tension_n: peak_t,
+            peak_link_tension_n: (opts.plant == PlantKind::Double).then_some(peak_link),
+            fan_saturation_s: sat_time,
+            real_time_factor: total / wall_s.max(1e-12),
+            wall_s,
+            simulated_s: total,
+        },
+        slack,
+        saturation,
+    })
+}
+
+fn track_interval(list: &mut Vec<Interval>, on: bool, t: f64, dt: f64) {
+    if !on {
+        return;
+    }
+    match list.last_mut() {
+        Some(iv) if (t - iv.t1_s) <= 1.5 * dt => iv.t1_s = t,
+        _ => list.push(Interval { t0_s: t, t1_s: t }),
+    }
+}
+
+/// Total energy of a point mass at `r` with velocity `v`, J (for drift checks).
+pub fn point_mass_energy_j(m: f64, g: f64, r: [f64; 3], v: [f64; 3]) -> f64 {
+    0.5 * m * dot(v, v) + m * g * r[2]
+}
+
+/// Write a run's samples as CSV (SI units, shortest exact floats).
+pub fn write_csv(run: &SimRun, plant: PlantKind, w: impl std::io::Write) -> std::io::Result<()> {
+    use std::io::Write;
+    let mut w = std::io::BufWriter::new(w);
+    let mut header = vec![
+        "t",
+        "su_x",
+        "su_y",
+        "su_z",
+        "su_des_x",
+        "su_des_y",
+        "su_des_z",
+        "err",
+        "cu_x",
+        "cu_y",
+        "mc_length",
+        "mc_tension",
+        "fan1",
+        "fan2",
+        "fan3",
+        "fan4",
+        "fan5",
+        "fan6",
+        "fans_saturated",
+    ];
+    if plant == PlantKind::Double {
+        header.extend(["cc_x", "cc_y", "cc_z", "link_tension"]);
+    }
+    writeln!(w, "{}", header.join(","))?;
+    for s in &run.samples {
+        let mut v = vec![
+            s.t_s,
+            s.su_m[0],
+            s.su_m[1],
+            s.su_m[2],
+            s.su_des_m[0],
+            s.su_des_m[1],
+            s.su_des_m[2],
+            s.err_m,
+            s.cu_m[0],
+            s.cu_m[1],
+            s.mc_length_m,
+            s.mc_tension_n,
+        ];
+        v.extend_from_slice(&s.fan_thrust_n);
+        v.push(if s.fans_saturated { 1.0 } else { 0.0 });
+        if plant == PlantKind::Double {
+            v.extend_from_slice(&s.cc_m);
+            v.push(s.link_tension_n);
+        }
+        let line: Vec<String> = v.iter().map(|x| format!("{x}")).collect();
+        writeln!(w, "{}", line.join(","))?;
+    }
+    w.flush()
+}
