@@ -1,0 +1,320 @@
+//! The simulated response on the reference plants: each plant reproduces its own
+//! plan; DESIGN.md's cross-model figure; energy conservation; slack; the fan
+//! stabiliser against open loop; a failed fan; model mismatch.
+
+use acroboter::inverse::Model;
+use acroboter::moves::MovePath;
+use acroboter::plan::{plan, DurationOverride, Plan, PlanOptions};
+use acroboter::scene::Scene;
+use acroboter::sim::{simulate, Disturbance, Integrator, PlantKind, SimOptions};
+
+const RECTANGLE: &str = include_str!("../assets/moves/paper_rectangle.ron");
+
+fn rectangle(model: Model, k: usize) -> Plan {
+    let mut opts = PlanOptions::new(model);
+    opts.smoothness = Some(k);
+    plan(
+        &Scene::prototype(),
+        &MovePath::from_ron_str(RECTANGLE, "r").unwrap(),
+        &opts,
+    )
+    .unwrap()
+}
+
+#[test]
+fn each_reference_plant_tracks_its_own_plan_within_1e_5() {
+    let scene = Scene::prototype();
+    for (plant, model, k) in [
+        (PlantKind::Single, Model::Single, 4),
+        (PlantKind::Double, Model::Double, 6),
+        (PlantKind::Double, Model::Spatial, 6),
+    ] {
+        for integrator in [Integrator::Rk4, Integrator::Dopri5] {
+            let mut o = SimOptions::new(&scene, plant);
+            o.integrator = integrator;
+            let run = simulate(&scene, &rectangle(model, k), &o).unwrap();
+            let m = &run.metrics;
+            assert!(
+                m.max_err_m < 1e-5,
+                "{plant:?} plant, {model} plan, {integrator:?}: max error {} m",
+                m.max_err_m
+            );
+            assert!(m.residual_swing_m < 1e-5);
+            assert!(run.slack.is_empty());
+            assert!(
+                m.peak_mc_tension_n > 28.0 && m.peak_mc_tension_n < 33.0,
+                "{}",
+                m.peak_mc_tension_n
+            );
+        }
+    }
+}
+
+/// DESIGN.md: "A forward simulation of the exact double pendulum driven by the
+/// `single` plan misses the path by about 10 mm." (It would miss by far more with
+/// the printed eq. 7, and by nothing if the plant ignored the CC's mass.)
+#[test]
+fn the_double_plant_driven_by_the_single_plan_misses_by_about_10_mm() {
+    let scene = Scene::prototype();
+    let run = simulate(
+        &scene,
+        &rectangle(Model::Single, 4),
+        &SimOptions::new(&scene, PlantKind::Double),
+    )
+    .unwrap();
+    let e = run.metrics.max_err_m * 1e3;
+    assert!((9.0..=11.0).contains(&e), "max error {e} mm");
+    // and with k = 4 the double plan's own corner jumps cost about as much
+    let run = simulate(
+        &scene,
+        &rectangle(Model::Double, 4),
+        &SimOptions::new(&scene, PlantKind::Double),
+    )
+    .unwrap();
+    assert!(
+        run.metrics.max_err_m > 5e-3,
+        "k = 4 double plan: {}",
+        run.metrics.max_err_m
+    );
+}
+
+fn hold_plan(scene: &Scene, at: &str, seconds: f64) -> Plan {
+    let mut opts = PlanOptions::new(Model::Single);
+    opts.durations = Some(DurationOverride::Seconds(seconds));
+    plan(
+        scene,
+        &MovePath::from_waypoint_list(&format!("{at};{at}")).unwrap(),
+        &opts,
+    )
+    .unwrap()
+}
+
+/// A pendulum pushed once and then left alone for 60 s keeps its energy: RK4 at
+/// 1 kHz drifts by less than 1e-9 of the swing's energy (stated bound).
+#[test]
+fn passive_pendulum_energy_drift_over_60_s_is_bounded() {
+    let scene = Scene::prototype();
+    let p = hold_plan(&scene, "1.5,1.5,-0.82", 0.5);
+    for plant in [PlantKind::Single, PlantKind::Double] {
+        let mut o = SimOptions::new(&scene, plant);
+        o.settle_window_s = 60.0;
+        o.disturbances
+            .push(Disturbance::parse("t=0.0,dur=0.2,fx=4,fy=2").unwrap());
+        let run = simulate(&scene, &p, &o).unwrap();
+        let m = scene.su.mass_kg;
+        let g = scene.gravity_mps2;
+        let energy = |s: &acroboter::sim::SimSample| {
+            acroboter::sim::point_mass_energy_j(m, g, s.su_m, s.su_vel_mps)
+        };
+        let after: Vec<_> = run.samples.iter().filter(|s| s.t_s >= 0.3).collect();
+        let e0 = energy(after[0]);
+        let bottom = m * g * -0.82;
+        let swing = e0 - bottom;
+        assert!(swing > 1e-3, "the push must set it swinging ({swing} J)");
+        if plant == PlantKind::Single {
+            let drift = after
+                .iter()
+                .map(|s| (energy(s) - e0).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                drift < 1e-9 * swing.max(1.0),
+                "energy drift {drift} J of {swing} J"
+            );
+        } else {
+            // the CC's energy is not in the SU's: check the swing does not grow
+            let amp = after
+                .iter()
+                .map(|s| (s.su_m[0] - 1.5).hypot(s.su_m[1] - 1.5))
+                .fold(0.0, f64::max);
+            assert!(amp < 0.2, "swing amplitude {amp} m");
+        }
+    }
+}
+
+#[test]
+fn a_winch_paying_out_faster_than_the_su_can_fall_goes_slack() {
+    let scene = Scene::prototype();
+    let mut opts = PlanOptions::new(Model::Single);
+    opts.durations = Some(DurationOverride::Seconds(0.6));
+    let p = plan(
+        &scene,
+        &MovePath::from_waypoint_list("1.5,1.5,-0.6;1.5,1.5,-2.0").unwrap(),
+        &opts,
+    )
+    .unwrap();
+    assert!(
+        p.violations.iter().any(|v| v.rule == "tension_margin"),
+        "the plan itself says so"
+    );
+    let run = simulate(&scene, &p, &SimOptions::new(&scene, PlantKind::Single)).unwrap();
+    assert!(!run.slack.is_empty(), "slack must be reported");
+    let iv = run.slack[0];
+    assert!(
+        iv.t0_s > 0.0 && iv.t1_s < 0.6 && iv.t1_s > iv.t0_s,
+        "{iv:?}"
+    );
+}
+
+#[test]
+fn the_stabiliser_removes_the_swing_a_push_leaves() {
+    let scene = Scene::prototype();
+    let p = rectangle(Model::Double, 6);
+    let push = Disturbance::parse("t=3.0,dur=0.2,fx=6,fy=-3").unwrap();
+    let mut open = SimOptions::new(&scene, PlantKind::Double);
+    open.disturbances.push(push);
+    let mut closed = open.clone();
+    closed.stabilise = true;
+    let a = simulate(&scene, &p, &open).unwrap().metrics;
+    let b = simulate(&scene, &p, &closed).unwrap().metrics;
+    assert!(
+        a.residual_swing_m > 0.05,
+        "the push leaves {} m of swing open loop",
+        a.residual_swing_m
+    );
+    // Stated factor: at least 100× less residual swing with the fans.
+    assert!(
+        b.residual_swing_m * 100.0 < a.residual_swing_m,
+        "open {} m, stabilised {} m",
+        a.residual_swing_m,
+        b.residual_swing_m
+    );
+    assert!(b.max_err_m < a.max_err_m && b.settle_s < a.settle_s);
+}
+
+#[test]
+fn a_failed_fan_degrades_but_does_not_break_the_run() {
+    let scene = Scene::prototype();
+    let p = rectangle(Model::Double, 6);
+    let mut o = SimOptions::new(&scene, PlantKind::Double);
+    o.stabilise = true;
+    o.disturbances
+        .push(Disturbance::parse("t=3.0,dur=0.2,fx=6,fy=-3").unwrap());
+    let healthy = simulate(&scene, &p, &o).unwrap();
+    o.failed_fans = vec![1];
+    let failed = simulate(&scene, &p, &o).unwrap();
+    assert!(
+        failed.samples.iter().all(|s| s.fan_thrust_n[1] == 0.0),
+        "fan 2 gives nothing"
+    );
+    assert!(failed.samples.iter().any(|s| s.fan_thrust_n[0] != 0.0));
+    assert!(failed.metrics.max_err_m >= healthy.metrics.max_err_m * 0.999);
+    assert!(
+        failed.metrics.residual_swing_m < 0.01,
+        "still recovers: {}",
+        failed.metrics.residual_swing_m
+    );
+    o.failed_fans = vec![7];
+    assert!(
+        simulate(&scene, &p, &o).is_err(),
+        "a fan the scene does not have"
+    );
+}
+
+#[test]
+fn model_mismatch_shows_in_the_error() {
+    let scene = Scene::prototype();
+    let p = rectangle(Model::Double, 6);
+    let mut o = SimOptions::new(&scene, PlantKind::Double);
+    o.plant_su_mass_kg = Some(3.4);
+    let heavy = simulate(&scene, &p, &o).unwrap();
+    assert!(
+        heavy.metrics.max_err_m > 1e-4,
+        "SU mass mismatch: {}",
+        heavy.metrics.max_err_m
+    );
+    let mut o = SimOptions::new(&scene, PlantKind::Single);
+    o.cable_length_bias_m = 0.01;
+    let biased = simulate(&scene, &rectangle(Model::Single, 4), &o).unwrap();
+    // 1 cm lower at rest, and a longer pendulum than the plan expects swings a little
+    let e = biased.metrics.max_err_m;
+    assert!((0.0099..0.015).contains(&e), "1 cm longer cable: {e}");
+}
+
+#[test]
+fn disturbance_specs_are_checked() {
+    assert!(Disturbance::parse("t=1,dur=0.1,fx=5").is_ok());
+    let e = Disturbance::parse("t=1,fx=5").unwrap_err().to_string();
+    assert!(e.contains("dur"), "{e}");
+    let e = Disturbance::parse("t=1,dur=0.1,fq=5")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("fq"), "{e}");
+    let e = Disturbance::parse("t=1,dur=x").unwrap_err().to_string();
+    assert!(e.contains("`x`"), "{e}");
+}
+
+#[test]
+fn simulate_command_writes_csv_and_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("sim.csv");
+    let json = dir.path().join("sim.json");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_acroboter"))
+        .args([
+            "simulate",
+            "--path",
+            "assets/moves/paper_rectangle.ron",
+            "--plant",
+            "double",
+            "--smoothness",
+            "6",
+        ])
+        .args([
+            "--stabilise",
+            "--disturb",
+            "t=3,dur=0.2,fx=5",
+            "--rate",
+            "100",
+        ])
+        .arg("--out")
+        .arg(&csv)
+        .arg("--summary")
+        .arg(&json)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let header = text.lines().next().unwrap();
+    for c in [
+        "t",
+        "su_x",
+        "su_y",
+        "su_z",
+        "su_des_x",
+        "su_des_y",
+        "su_des_z",
+        "err",
+        "mc_tension",
+        "fan1",
+        "fan6",
+    ] {
+        assert!(header.split(',').any(|h| h == c), "{c} in {header}");
+    }
+    assert_eq!(text.lines().count(), 1 + 1101, "11 s at 100 Hz");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    for k in [
+        "max_err_m",
+        "rms_err_m",
+        "residual_swing_m",
+        "settle_s",
+        "real_time_factor",
+    ] {
+        assert!(s[k].is_number(), "{k}: {}", s[k]);
+    }
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_acroboter"))
+        .args([
+            "simulate",
+            "--path",
+            "assets/moves/paper_rectangle.ron",
+            "--disturb",
+            "t=1",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("dur"));
+}
