@@ -163,6 +163,8 @@ pub struct Sample {
     pub link_tension_n: f64,
     /// Orienting cables (planar: 2, spatial: 3), CC to attachment point.
     pub oc_length_m: [f64; 3],
+    /// Orienting cable rates `d/dt` of their lengths, m/s.
+    pub oc_rate_mps: [f64; 3],
     pub oc_tension_n: [f64; 3],
     /// `planar`: out-of-plane force the rod's two cables cannot supply, N.
     pub planar_residual_n: f64,
@@ -238,6 +240,7 @@ fn solve_single(p: &ModelParams, t_s: f64, d: &Derivs) -> Sample {
         link_acc_mps2: f64::NAN,
         link_tension_n: f64::NAN,
         oc_length_m: NAN3,
+        oc_rate_mps: NAN3,
         oc_tension_n: NAN3,
         planar_residual_n: f64::NAN,
     }
@@ -298,6 +301,7 @@ fn solve_with_cc(model: Model, p: &ModelParams, t_s: f64, d: &Derivs) -> Sample 
         link_acc_mps2: f64::NAN,
         link_tension_n: f64::NAN,
         oc_length_m: NAN3,
+        oc_rate_mps: NAN3,
         oc_tension_n: NAN3,
         planar_residual_n: f64::NAN,
     };
@@ -341,6 +345,8 @@ fn solve_with_cc(model: Model, p: &ModelParams, t_s: f64, d: &Derivs) -> Sample 
         }
         Model::Spatial => {
             let mut u = [[0.0; 3]; 3];
+            // CC minus centre of mass, as jets: (he·q, he).
+            let (qx3, qy3): (Jet<3>, Jet<3>) = (qx.truncate(), qy.truncate());
             for k in 0..3 {
                 let a = p.attach_from_com_m[k];
                 let v = [
@@ -351,6 +357,10 @@ fn solve_with_cc(model: Model, p: &ModelParams, t_s: f64, d: &Derivs) -> Sample 
                 let len = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
                 out.oc_length_m[k] = len;
                 u[k] = [v[0] / len, v[1] / len, v[2] / len];
+                let jx = qx3.scale(he).offset(-a[0]);
+                let jy = qy3.scale(he).offset(-a[1]);
+                let jz = Jet::<3>::constant(he - a[2]);
+                out.oc_rate_mps[k] = (jx * jx + jy * jy + jz * jz).sqrt().derivative(1);
             }
             out.oc_tension_n = solve3_columns(&u, &load);
         }

@@ -16,6 +16,7 @@ pub mod inverse;
 pub mod jet;
 pub mod moves;
 pub mod plan;
+pub mod platform;
 pub mod scene;
 pub mod sim;
 pub mod trajectory;

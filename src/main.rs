@@ -350,6 +350,7 @@ fn run_simulate(a: SimulateArgs) -> Result<ExitCode> {
     let model = a.plan_model.unwrap_or(match a.plant {
         PlantKind::Single => Model::Single,
         PlantKind::Double => Model::Double,
+        PlantKind::Rapier => Model::Spatial,
     });
     let mut opts = PlanOptions::new(model);
     opts.smoothness = a.smoothness;
@@ -401,7 +402,11 @@ fn run_simulate(a: SimulateArgs) -> Result<ExitCode> {
         }
         so.output_every = ((1.0 / r) / so.step_s).round().max(1.0) as usize;
     }
-    let run = sim::simulate(&scene, &plan, &so)?;
+    let (run, contacts) = if a.plant == PlantKind::Rapier {
+        acroboter::platform::simulate_with_contacts(&scene, &plan, &so)?
+    } else {
+        (sim::simulate(&scene, &plan, &so)?, Vec::new())
+    };
     if let Some(out) = &a.out {
         write_atomic(out, |f| sim::write_csv(&run, a.plant, f))?;
     }
@@ -423,6 +428,7 @@ fn run_simulate(a: SimulateArgs) -> Result<ExitCode> {
             "real_time_factor": m.real_time_factor,
             "slack": run.slack,
             "fan_saturation": run.saturation,
+            "contacts": contacts,
             "scene": scene.name,
             "move": moves.name,
         });
@@ -457,7 +463,26 @@ fn run_simulate(a: SimulateArgs) -> Result<ExitCode> {
             m.peak_mc_tension_n, m.fan_saturation_s
         );
         for iv in &run.slack {
-            println!("  warning: a cable would be slack from t = {:.3} s to {:.3} s (the reference plant holds it taut)", iv.t0_s, iv.t1_s);
+            if a.plant == PlantKind::Rapier {
+                println!(
+                    "  warning: a cable is slack from t = {:.3} s to {:.3} s",
+                    iv.t0_s, iv.t1_s
+                );
+            } else {
+                println!("  warning: a cable would be slack from t = {:.3} s to {:.3} s (the reference plant holds it taut)", iv.t0_s, iv.t1_s);
+            }
+        }
+        for iv in &run.saturation {
+            println!(
+                "  warning: fans saturated from t = {:.3} s to {:.3} s",
+                iv.t0_s, iv.t1_s
+            );
+        }
+        for c in &contacts {
+            println!(
+                "  warning: the SU touches {} from t = {:.3} s to {:.3} s",
+                c.with, c.interval.t0_s, c.interval.t1_s
+            );
         }
         if !plan.feasible() {
             println!(

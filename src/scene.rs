@@ -213,6 +213,14 @@ pub struct SimDefaults {
     pub kp_n_per_m: f64,
     /// Stabiliser: horizontal force per m/s of velocity error, N·s/m.
     pub kd_ns_per_m: f64,
+    /// Stabiliser: yaw moment per radian of yaw error (rapier plant), N·m/rad.
+    pub kp_yaw_nm_per_rad: f64,
+    /// Stabiliser: yaw moment per rad/s of yaw rate (rapier plant), N·m·s/rad.
+    pub kd_yaw_nms_per_rad: f64,
+    /// rapier plant: constraint solver iterations per step.
+    pub rapier_solver_iterations: u32,
+    /// rapier plant: gain of the rope motors that drive each winch at its planned rate.
+    pub rapier_winch_motor_factor: f64,
 }
 
 /// A whole scene.
@@ -663,6 +671,19 @@ impl Scene {
         positive("sim.settle_tol_m", sd.settle_tol_m)?;
         non_negative("sim.kp_n_per_m", sd.kp_n_per_m)?;
         non_negative("sim.kd_ns_per_m", sd.kd_ns_per_m)?;
+        non_negative("sim.kp_yaw_nm_per_rad", sd.kp_yaw_nm_per_rad)?;
+        non_negative("sim.kd_yaw_nms_per_rad", sd.kd_yaw_nms_per_rad)?;
+        if sd.rapier_solver_iterations == 0 {
+            return Err(bad(
+                "sim.rapier_solver_iterations",
+                "0".into(),
+                "must be at least 1",
+            ));
+        }
+        non_negative(
+            "sim.rapier_winch_motor_factor",
+            sd.rapier_winch_motor_factor,
+        )?;
 
         for (k, o) in self.obstacles.iter().enumerate() {
             for axis in 0..3 {

@@ -34,8 +34,12 @@ use serde::Serialize;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum PlantKind {
+    /// The reference single pendulum (f64, minimal coordinates).
     Single,
+    /// The reference double pendulum (f64, minimal coordinates).
     Double,
+    /// The whole platform in rapier3d: CU, MC, CC, three orienting ropes, the SU plate, fans, room.
+    Rapier,
 }
 
 /// Which integrator drives a reference plant.
@@ -112,7 +116,7 @@ impl Disturbance {
         Ok(d)
     }
 
-    fn force_at(&self, t: f64) -> [f64; 3] {
+    pub(crate) fn force_at(&self, t: f64) -> [f64; 3] {
         if t >= self.t_s && t < self.t_s + self.duration_s {
             self.force_n
         } else {
@@ -422,8 +426,15 @@ impl Dir {
 /// The reference plants' state: angles then rates. Single uses the first 2 + 2.
 type State = [f64; 8];
 
+/// The two reference plants.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Reference {
+    Single,
+    Double,
+}
+
 struct Dyn {
-    kind: PlantKind,
+    kind: Reference,
     m_su: f64,
     m_cc: f64,
     g: [f64; 3],
@@ -442,7 +453,7 @@ impl Dyn {
     fn deriv(&self, c: &Command, x: &State, f_su: [f64; 3]) -> State {
         let mut dx = [0.0; 8];
         match self.kind {
-            PlantKind::Single => {
+            Reference::Single => {
                 let (a, b, ad, bd) = (x[0], x[1], x[2], x[3]);
                 let d = dir(a, b);
                 let (ud, h) = d.rates(ad, bd);
@@ -461,7 +472,7 @@ impl Dyn {
                 dx[2] = dot(rhs, d.ua) / (l * cb2);
                 dx[3] = dot(rhs, d.ub) / l;
             }
-            PlantKind::Double => {
+            Reference::Double => {
                 let d1 = dir(x[0], x[1]);
                 let d2 = dir(x[2], x[3]);
                 let (q1d, q2d) = ([x[4], x[5]], [x[6], x[7]]);
@@ -513,7 +524,7 @@ impl Dyn {
     fn output(&self, c: &Command, x: &State, f_su: [f64; 3]) -> Out {
         let dx = self.deriv(c, x, f_su);
         match self.kind {
-            PlantKind::Single => {
+            Reference::Single => {
                 let d = dir(x[0], x[1]);
                 let (ud, h) = d.rates(x[2], x[3]);
                 let [l, lr, la] = c.l1;
@@ -545,7 +556,7 @@ impl Dyn {
                     link_tension: f64::NAN,
                 }
             }
-            PlantKind::Double => {
+            Reference::Double => {
                 let d1 = dir(x[0], x[1]);
                 let d2 = dir(x[2], x[3]);
                 let (u1d, h1) = d1.rates(x[4], x[5]);
@@ -694,8 +705,8 @@ fn dopri5(
     x
 }
 
-/// Simulate the plan on a reference plant.
-pub fn simulate(scene: &Scene, plan: &Plan, opts: &SimOptions) -> Result<SimRun, SimError> {
+/// Check the options that every plant shares.
+fn check_options(scene: &Scene, opts: &SimOptions) -> Result<(), SimError> {
     if !(opts.step_s.is_finite() && opts.step_s > 0.0 && opts.step_s <= 0.1) {
         return Err(SimError::Option {
             field: "step_s",
@@ -719,7 +730,167 @@ pub fn simulate(scene: &Scene, plan: &Plan, opts: &SimOptions) -> Result<SimRun,
             });
         }
     }
-    let started = std::time::Instant::now();
+    Ok(())
+}
+
+/// The sum of the disturbances acting at `t`, N.
+pub(crate) fn disturbance_at(opts: &SimOptions, t: f64) -> [f64; 3] {
+    opts.disturbances.iter().fold([0.0; 3], |a, d| {
+        let f = d.force_at(t);
+        [a[0] + f[0], a[1] + f[1], a[2] + f[2]]
+    })
+}
+
+/// The stabiliser's wanted horizontal force for the SU at `su` moving at `su_vel`
+/// when the plan wants `su_des` moving at `v_des`.
+pub(crate) fn stabiliser_force(
+    scene: &Scene,
+    su: [f64; 3],
+    su_vel: [f64; 3],
+    su_des: [f64; 3],
+    v_des: [f64; 2],
+) -> [f64; 2] {
+    let g = &scene.sim;
+    [
+        -g.kp_n_per_m * (su[0] - su_des[0]) - g.kd_ns_per_m * (su_vel[0] - v_des[0]),
+        -g.kp_n_per_m * (su[1] - su_des[1]) - g.kd_ns_per_m * (su_vel[1] - v_des[1]),
+    ]
+}
+
+/// The plan's SU velocity at `t` (zero after the end).
+pub(crate) fn desired_velocity(plan: &Plan, t: f64) -> [f64; 2] {
+    let end = plan.path.duration_s();
+    if t >= end {
+        return [0.0, 0.0];
+    }
+    let d = plan.path.eval(t);
+    [d[0][1], d[1][1]]
+}
+
+/// Collects the samples and the metrics of a run, plant by plant alike.
+pub(crate) struct Recorder {
+    opts: SimOptions,
+    end_s: f64,
+    target: [f64; 3],
+    samples: Vec<SimSample>,
+    sum2: f64,
+    n: usize,
+    max_err: f64,
+    peak_t: f64,
+    peak_link: Option<f64>,
+    slack: Vec<Interval>,
+    saturation: Vec<Interval>,
+    sat_time: f64,
+    residual: f64,
+    last_over: Option<f64>,
+    settle_tol: f64,
+    started: std::time::Instant,
+    step: usize,
+}
+
+impl Recorder {
+    pub(crate) fn new(scene: &Scene, plan: &Plan, opts: &SimOptions) -> Recorder {
+        let end_s = plan.path.duration_s();
+        let d = plan.path.eval(end_s);
+        Recorder {
+            opts: opts.clone(),
+            end_s,
+            target: [d[0][0], d[1][0], d[2][0]],
+            samples: Vec::new(),
+            sum2: 0.0,
+            n: 0,
+            max_err: 0.0,
+            peak_t: 0.0,
+            peak_link: None,
+            slack: Vec::new(),
+            saturation: Vec::new(),
+            sat_time: 0.0,
+            residual: 0.0,
+            last_over: None,
+            settle_tol: scene.sim.settle_tol_m,
+            started: std::time::Instant::now(),
+            step: 0,
+        }
+    }
+
+    /// Steps of the whole run (the plan and the settle window).
+    pub(crate) fn steps(&self) -> usize {
+        ((self.end_s + self.opts.settle_window_s) / self.opts.step_s).ceil() as usize
+    }
+
+    /// Record one step's state; `slack` says whether a cable is slack now.
+    pub(crate) fn record(&mut self, mut s: SimSample, slack: bool, last: bool) {
+        let dt = self.opts.step_s;
+        let t = s.t_s;
+        let e = [
+            s.su_m[0] - s.su_des_m[0],
+            s.su_m[1] - s.su_des_m[1],
+            s.su_m[2] - s.su_des_m[2],
+        ];
+        s.err_m = dot(e, e).sqrt();
+        self.max_err = self.max_err.max(s.err_m);
+        self.sum2 += s.err_m * s.err_m;
+        self.n += 1;
+        self.peak_t = self.peak_t.max(s.mc_tension_n);
+        if s.link_tension_n.is_finite() {
+            self.peak_link = Some(self.peak_link.unwrap_or(0.0).max(s.link_tension_n));
+        }
+        track_interval(&mut self.slack, slack, t, dt);
+        track_interval(&mut self.saturation, s.fans_saturated, t, dt);
+        if s.fans_saturated {
+            self.sat_time += dt;
+        }
+        if t >= self.end_s {
+            let r = ((s.su_m[0] - self.target[0]).powi(2) + (s.su_m[1] - self.target[1]).powi(2))
+                .sqrt();
+            self.residual = self.residual.max(r);
+        }
+        if s.err_m > self.settle_tol {
+            self.last_over = Some(t);
+        }
+        if self.step.is_multiple_of(self.opts.output_every.max(1)) || last {
+            self.samples.push(s);
+        }
+        self.step += 1;
+    }
+
+    /// The run, with `hang_m` the final cable length (for the swing angle).
+    pub(crate) fn finish(self, hang_m: f64) -> SimRun {
+        let wall_s = self.started.elapsed().as_secs_f64();
+        let total = self.end_s + self.opts.settle_window_s;
+        let settle_s = match self.last_over {
+            None => 0.0,
+            Some(t) if t < self.end_s => 0.0,
+            Some(t) => (t + self.opts.step_s - self.end_s).min(self.opts.settle_window_s),
+        };
+        SimRun {
+            samples: self.samples,
+            metrics: SimMetrics {
+                max_err_m: self.max_err,
+                rms_err_m: (self.sum2 / self.n.max(1) as f64).sqrt(),
+                residual_swing_m: self.residual,
+                residual_swing_deg: (self.residual / hang_m.max(1e-9)).atan().to_degrees(),
+                settle_s,
+                settle_tol_m: self.settle_tol,
+                peak_mc_tension_n: self.peak_t,
+                peak_link_tension_n: self.peak_link,
+                fan_saturation_s: self.sat_time,
+                real_time_factor: total / wall_s.max(1e-12),
+                wall_s,
+                simulated_s: total,
+            },
+            slack: self.slack,
+            saturation: self.saturation,
+        }
+    }
+}
+
+/// Simulate the plan on the chosen plant.
+pub fn simulate(scene: &Scene, plan: &Plan, opts: &SimOptions) -> Result<SimRun, SimError> {
+    check_options(scene, opts)?;
+    if opts.plant == PlantKind::Rapier {
+        return crate::platform::simulate(scene, plan, opts);
+    }
     let params = ModelParams::from_scene(scene);
     let end_s = plan.path.duration_s();
     let split_h_m =
@@ -732,106 +903,60 @@ pub fn simulate(scene: &Scene, plan: &Plan, opts: &SimOptions) -> Result<SimRun,
         split_h_m,
         join_cables: opts.plant == PlantKind::Single && plan.model.has_cc(),
     };
-    let g = scene.gravity_mps2;
     let dynamics = Dyn {
-        kind: opts.plant,
+        kind: if opts.plant == PlantKind::Single {
+            Reference::Single
+        } else {
+            Reference::Double
+        },
         m_su: opts.plant_su_mass_kg.unwrap_or(scene.su.mass_kg),
         m_cc: scene.cc.mass_kg,
-        g: [0.0, 0.0, -g],
+        g: [0.0, 0.0, -scene.gravity_mps2],
     };
     let fans = FanArray::from_scene(scene, &opts.failed_fans);
-    let gains = &scene.sim;
 
     // Start at rest where the plan starts, the cables hanging straight.
     let c0 = cmds.at(0.0);
     let mut x: State = [0.0; 8];
-    let su0 = c0.su_des;
-    match opts.plant {
-        PlantKind::Single => {
-            let v = [su0[0] - c0.s[0], su0[1] - c0.s[1], su0[2] - c0.s[2]];
-            let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-            let (a, b) = angles_of([v[0] / n, v[1] / n, v[2] / n]);
-            x[0] = a;
-            x[1] = b;
-        }
-        PlantKind::Double => {
-            // both straight down at rest
-            x = [0.0; 8];
-        }
+    if opts.plant == PlantKind::Single {
+        let v = [
+            c0.su_des[0] - c0.s[0],
+            c0.su_des[1] - c0.s[1],
+            c0.su_des[2] - c0.s[2],
+        ];
+        let n = dot(v, v).sqrt();
+        let (a, b) = angles_of([v[0] / n, v[1] / n, v[2] / n]);
+        x[0] = a;
+        x[1] = b;
     }
-
-    let total = end_s + opts.settle_window_s;
-    let steps = (total / opts.step_s).ceil() as usize;
-    let mut samples = Vec::with_capacity(steps / opts.output_every.max(1) + 2);
-    let (mut sum2, mut n_err, mut max_err) = (0.0, 0usize, 0.0f64);
-    let (mut peak_t, mut peak_link) = (0.0f64, 0.0f64);
-    let mut slack = Vec::<Interval>::new();
-    let mut saturation = Vec::<Interval>::new();
-    let mut sat_time = 0.0;
-    let target = plan.path.eval(end_s);
-    let target = [target[0][0], target[1][0], target[2][0]];
-    let (mut residual, mut last_over) = (0.0f64, None::<f64>);
+    let mut rec = Recorder::new(scene, plan, opts);
+    let steps = rec.steps();
     let mut h_adapt = opts.step_s;
     let mut thrust = [0.0; 6];
     let mut saturated = false;
     for i in 0..=steps {
         let t = i as f64 * opts.step_s;
         let c = cmds.at(t);
-        // Fans: PD on the horizontal error, held over the step.
-        let dist: [f64; 3] = opts.disturbances.iter().fold([0.0; 3], |a, d| {
-            let f = d.force_at(t);
-            [a[0] + f[0], a[1] + f[1], a[2] + f[2]]
-        });
+        let dist = disturbance_at(opts, t);
         let (fan_f, _) = fans.wrench(&thrust);
-        let f_su = [dist[0] + fan_f[0], dist[1] + fan_f[1], dist[2]];
-        let out = dynamics.output(&c, &x, f_su);
+        let out = dynamics.output(&c, &x, [dist[0] + fan_f[0], dist[1] + fan_f[1], dist[2]]);
         if opts.stabilise {
-            // The plan's desired velocity, from the path.
-            let d = plan.path.eval(t.min(end_s));
-            let v_des = if t < end_s {
-                [d[0][1], d[1][1]]
-            } else {
-                [0.0, 0.0]
-            };
-            let e = [out.su[0] - c.su_des[0], out.su[1] - c.su_des[1]];
-            let ev = [out.su_vel[0] - v_des[0], out.su_vel[1] - v_des[1]];
-            let want = [
-                -gains.kp_n_per_m * e[0] - gains.kd_ns_per_m * ev[0],
-                -gains.kp_n_per_m * e[1] - gains.kd_ns_per_m * ev[1],
-            ];
+            let want = stabiliser_force(
+                scene,
+                out.su,
+                out.su_vel,
+                c.su_des,
+                desired_velocity(plan, t),
+            );
             (thrust, saturated) = fans.allocate(want, 0.0);
         }
-        let err = ((out.su[0] - c.su_des[0]).powi(2)
-            + (out.su[1] - c.su_des[1]).powi(2)
-            + (out.su[2] - c.su_des[2]).powi(2))
-        .sqrt();
-        max_err = max_err.max(err);
-        sum2 += err * err;
-        n_err += 1;
-        peak_t = peak_t.max(out.mc_tension);
-        if out.link_tension.is_finite() {
-            peak_link = peak_link.max(out.link_tension);
-        }
-        let is_slack = out.mc_tension < 0.0 || out.link_tension < 0.0;
-        track_interval(&mut slack, is_slack, t, opts.step_s);
-        track_interval(&mut saturation, saturated, t, opts.step_s);
-        if saturated {
-            sat_time += opts.step_s;
-        }
-        if t >= end_s {
-            let r = ((out.su[0] - target[0]).powi(2) + (out.su[1] - target[1]).powi(2)).sqrt();
-            residual = residual.max(r);
-        }
-        if err > gains.settle_tol_m {
-            last_over = Some(t);
-        }
-        if i % opts.output_every.max(1) == 0 || i == steps {
-            samples.push(SimSample {
+        rec.record(
+            SimSample {
                 t_s: t,
                 su_m: out.su,
                 su_vel_mps: out.su_vel,
                 su_des_m: c.su_des,
-                err_m: err,
+                err_m: 0.0,
                 cc_m: out.cc,
                 cu_m: [c.s[0], c.s[1]],
                 mc_length_m: c.l1[0],
@@ -839,8 +964,10 @@ pub fn simulate(scene: &Scene, plan: &Plan, opts: &SimOptions) -> Result<SimRun,
                 link_tension_n: out.link_tension,
                 fan_thrust_n: thrust,
                 fans_saturated: saturated,
-            });
-        }
+            },
+            out.mc_tension < 0.0 || out.link_tension < 0.0,
+            i == steps,
+        );
         if i == steps {
             break;
         }
@@ -849,7 +976,7 @@ pub fn simulate(scene: &Scene, plan: &Plan, opts: &SimOptions) -> Result<SimRun,
         let f_su = [dist[0] + fan_f[0], dist[1] + fan_f[1], dist[2]];
         x = match opts.integrator {
             Integrator::Rk4 => {
-                // Commands at the step's start, middle and end (the end is the next start).
+                // Commands at the step's start, middle and end.
                 let h = opts.step_s;
                 let c_mid = cmds.at(t + 0.5 * h);
                 let c_end = cmds.at(t + h);
@@ -871,37 +998,14 @@ pub fn simulate(scene: &Scene, plan: &Plan, opts: &SimOptions) -> Result<SimRun,
             }
         };
     }
-    let wall_s = started.elapsed().as_secs_f64();
-    let l_end = cmds.at(end_s).l1[0]
+    let c_end = cmds.at(end_s);
+    let hang = c_end.l1[0]
         + if opts.plant == PlantKind::Double {
-            cmds.at(end_s).l2[0]
+            c_end.l2[0]
         } else {
             0.0
         };
-    let settle_s = match last_over {
-        None => 0.0,
-        Some(t) if t < end_s => 0.0,
-        Some(t) => (t + opts.step_s - end_s).min(opts.settle_window_s),
-    };
-    Ok(SimRun {
-        samples,
-        metrics: SimMetrics {
-            max_err_m: max_err,
-            rms_err_m: (sum2 / n_err.max(1) as f64).sqrt(),
-            residual_swing_m: residual,
-            residual_swing_deg: (residual / l_end.max(1e-9)).atan().to_degrees(),
-            settle_s,
-            settle_tol_m: gains.settle_tol_m,
-            peak_mc_tension_n: peak_t,
-            peak_link_tension_n: (opts.plant == PlantKind::Double).then_some(peak_link),
-            fan_saturation_s: sat_time,
-            real_time_factor: total / wall_s.max(1e-12),
-            wall_s,
-            simulated_s: total,
-        },
-        slack,
-        saturation,
-    })
+    Ok(rec.finish(hang))
 }
 
 fn track_interval(list: &mut Vec<Interval>, on: bool, t: f64, dt: f64) {
@@ -944,8 +1048,11 @@ pub fn write_csv(run: &SimRun, plant: PlantKind, w: impl std::io::Write) -> std:
         "fan6",
         "fans_saturated",
     ];
+    if plant != PlantKind::Single {
+        header.extend(["cc_x", "cc_y", "cc_z"]);
+    }
     if plant == PlantKind::Double {
-        header.extend(["cc_x", "cc_y", "cc_z", "link_tension"]);
+        header.push("link_tension");
     }
     writeln!(w, "{}", header.join(","))?;
     for s in &run.samples {
@@ -965,8 +1072,10 @@ pub fn write_csv(run: &SimRun, plant: PlantKind, w: impl std::io::Write) -> std:
         ];
         v.extend_from_slice(&s.fan_thrust_n);
         v.push(if s.fans_saturated { 1.0 } else { 0.0 });
-        if plant == PlantKind::Double {
+        if plant != PlantKind::Single {
             v.extend_from_slice(&s.cc_m);
+        }
+        if plant == PlantKind::Double {
             v.push(s.link_tension_n);
         }
         let line: Vec<String> = v.iter().map(|x| format!("{x}")).collect();

@@ -1,0 +1,130 @@
+//! The rapier3d platform: it tracks the spatial plan within 2 mm, its ropes go
+//! slack as real cables do, it reports the SU's contacts, and the fans recover a
+//! push.
+
+use acroboter::inverse::Model;
+use acroboter::moves::MovePath;
+use acroboter::plan::{plan, DurationOverride, Plan, PlanOptions};
+use acroboter::platform::simulate_with_contacts;
+use acroboter::scene::Scene;
+use acroboter::sim::{simulate, Disturbance, PlantKind, SimOptions};
+
+const RECTANGLE: &str = include_str!("../assets/moves/paper_rectangle.ron");
+
+fn spatial_rectangle() -> Plan {
+    let mut opts = PlanOptions::new(Model::Spatial);
+    opts.smoothness = Some(6);
+    plan(
+        &Scene::prototype(),
+        &MovePath::from_ron_str(RECTANGLE, "r").unwrap(),
+        &opts,
+    )
+    .unwrap()
+}
+
+/// What limits the tracking: the ropes' iterated, slightly soft constraint solver
+/// in f32 (the plan itself is exact: the reference plants follow it to 1e-11 m).
+#[test]
+fn rapier_platform_tracks_the_spatial_plan_within_2_mm() {
+    let scene = Scene::prototype();
+    let run = simulate(
+        &scene,
+        &spatial_rectangle(),
+        &SimOptions::new(&scene, PlantKind::Rapier),
+    )
+    .unwrap();
+    let m = &run.metrics;
+    assert!(m.max_err_m < 2e-3, "max error {} m", m.max_err_m);
+    assert!(
+        m.residual_swing_m < 2e-3,
+        "residual swing {} m",
+        m.residual_swing_m
+    );
+    assert!(run.slack.is_empty(), "{:?}", run.slack);
+    assert!(m.real_time_factor > 1.0);
+}
+
+#[test]
+fn a_spatial_plan_is_required() {
+    let scene = Scene::prototype();
+    let mut opts = PlanOptions::new(Model::Single);
+    opts.smoothness = Some(4);
+    let p = plan(
+        &scene,
+        &MovePath::from_ron_str(RECTANGLE, "r").unwrap(),
+        &opts,
+    )
+    .unwrap();
+    let e = simulate(&scene, &p, &SimOptions::new(&scene, PlantKind::Rapier))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("spatial"), "{e}");
+}
+
+#[test]
+fn rapier_ropes_go_slack_when_the_winch_pays_out_too_fast() {
+    let scene = Scene::prototype();
+    let mut opts = PlanOptions::new(Model::Spatial);
+    opts.durations = Some(DurationOverride::Seconds(0.6));
+    let p = plan(
+        &scene,
+        &MovePath::from_waypoint_list("1.5,1.5,-0.8;1.5,1.5,-2.0").unwrap(),
+        &opts,
+    )
+    .unwrap();
+    let run = simulate(&scene, &p, &SimOptions::new(&scene, PlantKind::Rapier)).unwrap();
+    assert!(!run.slack.is_empty(), "a rope must go slack");
+    assert!(run.slack[0].t0_s < 0.6, "{:?}", run.slack);
+}
+
+#[test]
+fn contacts_with_obstacles_are_reported() {
+    let scene = Scene::prototype();
+    // Lower the SU onto the table (top at z = −1.83 m) and hold it there.
+    let mut opts = PlanOptions::new(Model::Spatial);
+    opts.durations = Some(DurationOverride::Seconds(4.0));
+    let p = plan(
+        &scene,
+        &MovePath::from_waypoint_list("2.2,2.8,-1.2;2.2,2.8,-1.85").unwrap(),
+        &opts,
+    )
+    .unwrap();
+    assert!(
+        p.violations.iter().any(|v| v.rule == "obstacle:table"),
+        "the plan warns first"
+    );
+    let (_, contacts) =
+        simulate_with_contacts(&scene, &p, &SimOptions::new(&scene, PlantKind::Rapier)).unwrap();
+    let c = contacts
+        .iter()
+        .find(|c| c.with == "table")
+        .expect("contact with the table");
+    assert!(c.interval.t0_s > 2.0 && c.interval.t0_s < 4.5, "{c:?}");
+}
+
+#[test]
+fn fans_recover_a_push_on_the_rapier_platform() {
+    let scene = Scene::prototype();
+    let p = spatial_rectangle();
+    let mut open = SimOptions::new(&scene, PlantKind::Rapier);
+    open.disturbances
+        .push(Disturbance::parse("t=3.0,dur=0.2,fx=6,fy=-3").unwrap());
+    let mut closed = open.clone();
+    closed.stabilise = true;
+    let a = simulate(&scene, &p, &open).unwrap().metrics;
+    let b = simulate(&scene, &p, &closed).unwrap().metrics;
+    // Stated factor: at least 50× less residual swing with the fans.
+    assert!(
+        b.residual_swing_m * 50.0 < a.residual_swing_m,
+        "open {} m, stabilised {} m",
+        a.residual_swing_m,
+        b.residual_swing_m
+    );
+    closed.failed_fans = vec![4];
+    let c = simulate(&scene, &p, &closed).unwrap().metrics;
+    assert!(
+        c.residual_swing_m * 20.0 < a.residual_swing_m,
+        "with a failed fan: {} m",
+        c.residual_swing_m
+    );
+}
