@@ -92,7 +92,7 @@ struct SimulateArgs {
     /// Total simulated time, s (default: the plan plus the scene's sim.settle_window_s).
     #[arg(long, value_name = "S")]
     duration: Option<f64>,
-    /// Output rate of the CSV, Hz (default: every step).
+    /// Output rate of the CSV, Hz (default 100 Hz; the metrics use every step).
     #[arg(long, value_name = "HZ")]
     rate: Option<f64>,
     /// Write the simulated samples as CSV.

@@ -142,7 +142,7 @@ pub struct SimOptions {
     pub plant_su_mass_kg: Option<f64>,
     /// Added to every cable length the winches realise, m.
     pub cable_length_bias_m: f64,
-    /// Output every this many steps.
+    /// Keep a sample every this many steps (default: every 10 ms).
     pub output_every: usize,
 }
 
@@ -158,7 +158,7 @@ impl SimOptions {
             failed_fans: Vec::new(),
             plant_su_mass_kg: None,
             cable_length_bias_m: 0.0,
-            output_every: 1,
+            output_every: ((0.01 / scene.sim.step_s).round() as usize).max(1),
         }
     }
 }
@@ -324,7 +324,10 @@ struct Command {
 impl Commands<'_> {
     fn at(&self, t: f64) -> Command {
         let t = t.clamp(0.0, self.end_s);
-        let mut d = self.plan.path.eval(t);
+        let mut d = self
+            .plan
+            .path
+            .eval_upto(t, self.plan.model.required_smoothness());
         if t >= self.end_s {
             for axis in d.iter_mut() {
                 for v in axis.iter_mut().skip(1) {
@@ -934,9 +937,11 @@ pub fn simulate(scene: &Scene, plan: &Plan, opts: &SimOptions) -> Result<SimRun,
     let mut h_adapt = opts.step_s;
     let mut thrust = [0.0; 6];
     let mut saturated = false;
+    // The commands at a step's end are the next step's start: computed once.
+    let mut c_next: Option<Command> = None;
     for i in 0..=steps {
         let t = i as f64 * opts.step_s;
-        let c = cmds.at(t);
+        let c = c_next.take().unwrap_or_else(|| cmds.at(t));
         let dist = disturbance_at(opts, t);
         let (fan_f, _) = fans.wrench(&thrust);
         let out = dynamics.output(&c, &x, [dist[0] + fan_f[0], dist[1] + fan_f[1], dist[2]]);
@@ -990,7 +995,9 @@ pub fn simulate(scene: &Scene, plan: &Plan, opts: &SimOptions) -> Result<SimRun,
                     };
                     dynamics.deriv(cc, xx, f_su)
                 };
-                rk4(&f, t, &x, h)
+                let next = rk4(&f, t, &x, h);
+                c_next = Some(c_end);
+                next
             }
             Integrator::Dopri5 => {
                 let f = |tt: f64, xx: &State| dynamics.deriv(&cmds.at(tt), xx, f_su);

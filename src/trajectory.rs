@@ -527,13 +527,18 @@ impl Path {
 
     /// Position and derivatives at `t`; before the start and after the end the SU is at rest there.
     pub fn eval(&self, t_s: f64) -> Derivs {
+        self.eval_upto(t_s, MAX_ORDER)
+    }
+
+    /// [`Path::eval`] for orders `0..=max_order` only (higher ones are zero).
+    pub fn eval_upto(&self, t_s: f64, max_order: usize) -> Derivs {
         if self.segments.is_empty() {
             return [[0.0; NDERIV]; 3];
         }
         let i = self.segment_index(t_s);
         let seg = &self.segments[i];
         if t_s > seg.t1_s() || t_s < seg.t0_s {
-            let mut d = seg.eval(t_s.clamp(seg.t0_s, seg.t1_s()));
+            let mut d = seg.eval_upto(t_s.clamp(seg.t0_s, seg.t1_s()), max_order);
             for axis in d.iter_mut() {
                 for v in axis.iter_mut().skip(1) {
                     *v = 0.0;
@@ -541,7 +546,7 @@ impl Path {
             }
             return d;
         }
-        seg.eval(t_s)
+        seg.eval_upto(t_s, max_order)
     }
 
     /// Start time of each join between segments, s.
