@@ -402,11 +402,7 @@ fn run_simulate(a: SimulateArgs) -> Result<ExitCode> {
         }
         so.output_every = ((1.0 / r) / so.step_s).round().max(1.0) as usize;
     }
-    let (run, contacts) = if a.plant == PlantKind::Rapier {
-        acroboter::platform::simulate_with_contacts(&scene, &plan, &so)?
-    } else {
-        (sim::simulate(&scene, &plan, &so)?, Vec::new())
-    };
+    let (run, contacts) = sim::simulate_with_contacts(&scene, &plan, &so)?;
     if let Some(out) = &a.out {
         write_atomic(out, |f| sim::write_csv(&run, a.plant, f))?;
     }

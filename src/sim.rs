@@ -297,7 +297,7 @@ impl FanArray {
 }
 
 /// What the plant is told to do at time `t`: the plan solved there.
-struct Commands<'p> {
+pub struct PlanCommands<'p> {
     plan: &'p Plan,
     params: ModelParams,
     end_s: f64,
@@ -307,23 +307,71 @@ struct Commands<'p> {
     split_h_m: Option<f64>,
     /// For a plan with a CC driving the single plant: one cable from the CU to the SU.
     join_cables: bool,
+    /// The last two commands computed (a plant step asks for its end, and the
+    /// next step for the same instant as its start).
+    memo: std::cell::RefCell<[Option<ActuatorCommand>; 2]>,
 }
 
-#[derive(Clone, Copy, Debug)]
-struct Command {
-    s: [f64; 3],
-    s_vel: [f64; 3],
-    s_acc: [f64; 3],
-    /// MC length, rate, acceleration.
-    l1: [f64; 3],
-    /// Link length, rate, acceleration (double).
-    l2: [f64; 3],
-    su_des: [f64; 3],
+impl<'p> PlanCommands<'p> {
+    /// Commands that carry out `plan` on the plant of `opts`.
+    pub fn new(scene: &Scene, plan: &'p Plan, opts: &SimOptions) -> PlanCommands<'p> {
+        PlanCommands {
+            plan,
+            params: ModelParams::from_scene(scene),
+            end_s: plan.path.duration_s(),
+            bias_m: opts.cable_length_bias_m,
+            split_h_m: (opts.plant == PlantKind::Double && !plan.model.has_cc())
+                .then_some(scene.cc.elevation_m),
+            join_cables: opts.plant == PlantKind::Single && plan.model.has_cc(),
+            memo: std::cell::RefCell::new([None, None]),
+        }
+    }
 }
 
-impl Commands<'_> {
-    fn at(&self, t: f64) -> Command {
-        let t = t.clamp(0.0, self.end_s);
+impl CommandSource for PlanCommands<'_> {
+    fn at(&self, t_s: f64) -> ActuatorCommand {
+        let mut memo = self.memo.borrow_mut();
+        if let Some(c) = memo.iter().flatten().find(|c| c.t_s == t_s) {
+            return *c;
+        }
+        let c = self.compute(t_s);
+        memo[1] = memo[0];
+        memo[0] = Some(c);
+        c
+    }
+}
+
+/// What the actuators are told at one instant, from the plan: where the winch
+/// point is and how it moves (the crawler's joints put it there: see
+/// [`crate::crawler::Gait`]), the cable lengths with their rates and
+/// accelerations, and, for the record, where the plan wants the SU.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ActuatorCommand {
+    pub t_s: f64,
+    /// Winch point (z = 0), its velocity and acceleration, world frame.
+    pub s: [f64; 3],
+    pub s_vel: [f64; 3],
+    pub s_acc: [f64; 3],
+    /// Main cable: length m, rate m/s, acceleration m/s².
+    pub l1: [f64; 3],
+    /// CC to SU link: length, rate, acceleration (the `double` plant).
+    pub l2: [f64; 3],
+    /// Orienting cables: lengths and rates (the `rapier` plant).
+    pub oc_length_m: [f64; 3],
+    pub oc_rate_mps: [f64; 3],
+    /// The plan's SU position and horizontal velocity.
+    pub su_des: [f64; 3],
+    pub su_des_vel: [f64; 2],
+}
+
+/// Where a plant's actuator commands come from.
+pub trait CommandSource {
+    fn at(&self, t_s: f64) -> ActuatorCommand;
+}
+
+impl PlanCommands<'_> {
+    fn compute(&self, t_query: f64) -> ActuatorCommand {
+        let t = t_query.clamp(0.0, self.end_s);
         let mut d = self
             .plan
             .path
@@ -368,13 +416,18 @@ impl Commands<'_> {
                 [s.link_length_m, s.link_rate_mps, s.link_acc_mps2],
             ),
         };
-        Command {
+        let after = |v: f64| if t_query >= self.end_s { 0.0 } else { v };
+        ActuatorCommand {
+            t_s: t_query,
             s: [s.cu_m[0], s.cu_m[1], 0.0],
             s_vel: [s.cu_vel_mps[0], s.cu_vel_mps[1], 0.0],
             s_acc: [s.cu_acc_mps2[0], s.cu_acc_mps2[1], 0.0],
             l1,
             l2,
+            oc_length_m: s.oc_length_m.map(|l| l + self.bias_m),
+            oc_rate_mps: s.oc_rate_mps.map(after),
             su_des: s.su_m,
+            su_des_vel: [d[0][1], d[1][1]],
         }
     }
 }
@@ -453,7 +506,7 @@ struct Out {
 
 impl Dyn {
     /// State derivative for commands `c` and external force on the SU `f_su`.
-    fn deriv(&self, c: &Command, x: &State, f_su: [f64; 3]) -> State {
+    fn deriv(&self, c: &ActuatorCommand, x: &State, f_su: [f64; 3]) -> State {
         let mut dx = [0.0; 8];
         match self.kind {
             Reference::Single => {
@@ -524,7 +577,7 @@ impl Dyn {
     }
 
     /// Positions, velocities and cable tensions of state `x` under commands `c`.
-    fn output(&self, c: &Command, x: &State, f_su: [f64; 3]) -> Out {
+    fn output(&self, c: &ActuatorCommand, x: &State, f_su: [f64; 3]) -> Out {
         let dx = self.deriv(c, x, f_su);
         match self.kind {
             Reference::Single => {
@@ -760,16 +813,6 @@ pub(crate) fn stabiliser_force(
     ]
 }
 
-/// The plan's SU velocity at `t` (zero after the end).
-pub(crate) fn desired_velocity(plan: &Plan, t: f64) -> [f64; 2] {
-    let end = plan.path.duration_s();
-    if t >= end {
-        return [0.0, 0.0];
-    }
-    let d = plan.path.eval(t);
-    [d[0][1], d[1][1]]
-}
-
 /// Collects the samples and the metrics of a run, plant by plant alike.
 pub(crate) struct Recorder {
     opts: SimOptions,
@@ -888,131 +931,209 @@ impl Recorder {
     }
 }
 
-/// Simulate the plan on the chosen plant.
-pub fn simulate(scene: &Scene, plan: &Plan, opts: &SimOptions) -> Result<SimRun, SimError> {
-    check_options(scene, opts)?;
-    if opts.plant == PlantKind::Rapier {
-        return crate::platform::simulate(scene, plan, opts);
+/// A plant's state at one instant, as plain data.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlantState {
+    pub su_m: [f64; 3],
+    pub su_vel_mps: [f64; 3],
+    /// SU yaw and its rate (0 for the point-mass plants).
+    pub su_yaw_rad: f64,
+    pub su_yaw_rate_radps: f64,
+    /// The CC (NaN for `single`).
+    pub cc_m: [f64; 3],
+    pub mc_tension_n: f64,
+    /// The CC–SU link's tension (`double`; NaN otherwise).
+    pub link_tension_n: f64,
+    /// Whether a cable is (or, for a reference plant, would be) slack.
+    pub slack: bool,
+}
+
+/// A simulated platform: told the actuators' commands, it advances the physics.
+pub trait Plant {
+    /// The state now; `cmd` holds the commands at this instant, `thrust` the
+    /// fans' thrusts and `push_n` the external force on the SU acting now.
+    fn state(&self, cmd: &ActuatorCommand, thrust: &[f64; 6], push_n: [f64; 3]) -> PlantState;
+    /// Advance from `t` by `dt`: the winch point and the winches follow `cmds`
+    /// over the step, the fans give `thrust` and `push_n` pushes the SU.
+    fn step(
+        &mut self,
+        cmds: &dyn CommandSource,
+        t: f64,
+        dt: f64,
+        thrust: &[f64; 6],
+        push_n: [f64; 3],
+    );
+    /// The SU's contacts with the room and obstacles so far.
+    fn contacts(&self) -> Vec<crate::platform::ContactEvent> {
+        Vec::new()
     }
-    let params = ModelParams::from_scene(scene);
-    let end_s = plan.path.duration_s();
-    let split_h_m =
-        (opts.plant == PlantKind::Double && !plan.model.has_cc()).then_some(scene.cc.elevation_m);
-    let cmds = Commands {
-        plan,
-        params,
-        end_s,
-        bias_m: opts.cable_length_bias_m,
-        split_h_m,
-        join_cables: opts.plant == PlantKind::Single && plan.model.has_cc(),
-    };
-    let dynamics = Dyn {
-        kind: if opts.plant == PlantKind::Single {
+}
+
+/// The reference plants (`single`, `double`) as a [`Plant`].
+pub struct ReferencePlant {
+    dynamics: Dyn,
+    fans: FanArray,
+    x: State,
+    integrator: Integrator,
+    h_adapt: f64,
+}
+
+impl ReferencePlant {
+    /// At rest where `cmd0` starts, the cables hanging straight.
+    pub fn new(scene: &Scene, opts: &SimOptions, cmd0: &ActuatorCommand) -> ReferencePlant {
+        let kind = if opts.plant == PlantKind::Single {
             Reference::Single
         } else {
             Reference::Double
-        },
-        m_su: opts.plant_su_mass_kg.unwrap_or(scene.su.mass_kg),
-        m_cc: scene.cc.mass_kg,
-        g: [0.0, 0.0, -scene.gravity_mps2],
+        };
+        let mut x: State = [0.0; 8];
+        if kind == Reference::Single {
+            let v = [
+                cmd0.su_des[0] - cmd0.s[0],
+                cmd0.su_des[1] - cmd0.s[1],
+                cmd0.su_des[2] - cmd0.s[2],
+            ];
+            let n = dot(v, v).sqrt();
+            let (a, b) = angles_of([v[0] / n, v[1] / n, v[2] / n]);
+            x[0] = a;
+            x[1] = b;
+        }
+        ReferencePlant {
+            dynamics: Dyn {
+                kind,
+                m_su: opts.plant_su_mass_kg.unwrap_or(scene.su.mass_kg),
+                m_cc: scene.cc.mass_kg,
+                g: [0.0, 0.0, -scene.gravity_mps2],
+            },
+            fans: FanArray::from_scene(scene, &opts.failed_fans),
+            x,
+            integrator: opts.integrator,
+            h_adapt: opts.step_s,
+        }
+    }
+
+    fn force(&self, thrust: &[f64; 6], push_n: [f64; 3]) -> [f64; 3] {
+        let (f, _) = self.fans.wrench(thrust);
+        [push_n[0] + f[0], push_n[1] + f[1], push_n[2]]
+    }
+}
+
+impl Plant for ReferencePlant {
+    fn state(&self, cmd: &ActuatorCommand, thrust: &[f64; 6], push_n: [f64; 3]) -> PlantState {
+        let out = self
+            .dynamics
+            .output(cmd, &self.x, self.force(thrust, push_n));
+        PlantState {
+            su_m: out.su,
+            su_vel_mps: out.su_vel,
+            su_yaw_rad: 0.0,
+            su_yaw_rate_radps: 0.0,
+            cc_m: out.cc,
+            mc_tension_n: out.mc_tension,
+            link_tension_n: out.link_tension,
+            slack: out.mc_tension < 0.0 || out.link_tension < 0.0,
+        }
+    }
+
+    fn step(
+        &mut self,
+        cmds: &dyn CommandSource,
+        t: f64,
+        dt: f64,
+        thrust: &[f64; 6],
+        push_n: [f64; 3],
+    ) {
+        let f_su = self.force(thrust, push_n);
+        let dynamics = &self.dynamics;
+        self.x = match self.integrator {
+            Integrator::Rk4 => {
+                let (c0, c_mid, c_end) = (cmds.at(t), cmds.at(t + 0.5 * dt), cmds.at(t + dt));
+                let f = |tt: f64, xx: &State| {
+                    let c = if tt <= t {
+                        &c0
+                    } else if tt < t + dt {
+                        &c_mid
+                    } else {
+                        &c_end
+                    };
+                    dynamics.deriv(c, xx, f_su)
+                };
+                rk4(&f, t, &self.x, dt)
+            }
+            Integrator::Dopri5 => {
+                let f = |tt: f64, xx: &State| dynamics.deriv(&cmds.at(tt), xx, f_su);
+                dopri5(&f, t, &self.x, dt, &mut self.h_adapt, 1e-10)
+            }
+        };
+    }
+}
+
+/// Simulate the plan on the chosen plant.
+pub fn simulate(scene: &Scene, plan: &Plan, opts: &SimOptions) -> Result<SimRun, SimError> {
+    Ok(simulate_with_contacts(scene, plan, opts)?.0)
+}
+
+/// [`simulate`], also returning the SU's contacts (the `rapier` plant reports them).
+pub fn simulate_with_contacts(
+    scene: &Scene,
+    plan: &Plan,
+    opts: &SimOptions,
+) -> Result<(SimRun, Vec<crate::platform::ContactEvent>), SimError> {
+    check_options(scene, opts)?;
+    let cmds = PlanCommands::new(scene, plan, opts);
+    let c0 = cmds.at(0.0);
+    let mut plant: Box<dyn Plant> = match opts.plant {
+        PlantKind::Single | PlantKind::Double => Box::new(ReferencePlant::new(scene, opts, &c0)),
+        PlantKind::Rapier => Box::new(crate::platform::RapierPlant::new(scene, plan, opts, &c0)?),
     };
     let fans = FanArray::from_scene(scene, &opts.failed_fans);
-
-    // Start at rest where the plan starts, the cables hanging straight.
-    let c0 = cmds.at(0.0);
-    let mut x: State = [0.0; 8];
-    if opts.plant == PlantKind::Single {
-        let v = [
-            c0.su_des[0] - c0.s[0],
-            c0.su_des[1] - c0.s[1],
-            c0.su_des[2] - c0.s[2],
-        ];
-        let n = dot(v, v).sqrt();
-        let (a, b) = angles_of([v[0] / n, v[1] / n, v[2] / n]);
-        x[0] = a;
-        x[1] = b;
-    }
     let mut rec = Recorder::new(scene, plan, opts);
     let steps = rec.steps();
-    let mut h_adapt = opts.step_s;
+    let dt = opts.step_s;
     let mut thrust = [0.0; 6];
     let mut saturated = false;
-    // The commands at a step's end are the next step's start: computed once.
-    let mut c_next: Option<Command> = None;
     for i in 0..=steps {
-        let t = i as f64 * opts.step_s;
-        let c = c_next.take().unwrap_or_else(|| cmds.at(t));
-        let dist = disturbance_at(opts, t);
-        let (fan_f, _) = fans.wrench(&thrust);
-        let out = dynamics.output(&c, &x, [dist[0] + fan_f[0], dist[1] + fan_f[1], dist[2]]);
+        let t = i as f64 * dt;
+        let c = cmds.at(t);
+        let push = disturbance_at(opts, t);
+        let st = plant.state(&c, &thrust, push);
         if opts.stabilise {
-            let want = stabiliser_force(
-                scene,
-                out.su,
-                out.su_vel,
-                c.su_des,
-                desired_velocity(plan, t),
-            );
-            (thrust, saturated) = fans.allocate(want, 0.0);
+            let want = stabiliser_force(scene, st.su_m, st.su_vel_mps, c.su_des, c.su_des_vel);
+            let yaw_err = crate::crawler::wrap_angle(st.su_yaw_rad - scene.su.yaw_rad);
+            let moment = -scene.sim.kp_yaw_nm_per_rad * yaw_err
+                - scene.sim.kd_yaw_nms_per_rad * st.su_yaw_rate_radps;
+            (thrust, saturated) = fans.allocate(want, moment);
         }
         rec.record(
             SimSample {
                 t_s: t,
-                su_m: out.su,
-                su_vel_mps: out.su_vel,
+                su_m: st.su_m,
+                su_vel_mps: st.su_vel_mps,
                 su_des_m: c.su_des,
                 err_m: 0.0,
-                cc_m: out.cc,
+                cc_m: st.cc_m,
                 cu_m: [c.s[0], c.s[1]],
                 mc_length_m: c.l1[0],
-                mc_tension_n: out.mc_tension,
-                link_tension_n: out.link_tension,
+                mc_tension_n: st.mc_tension_n,
+                link_tension_n: st.link_tension_n,
                 fan_thrust_n: thrust,
                 fans_saturated: saturated,
             },
-            out.mc_tension < 0.0 || out.link_tension < 0.0,
+            st.slack,
             i == steps,
         );
         if i == steps {
             break;
         }
-        // The fans' new thrusts act over this step.
-        let (fan_f, _) = fans.wrench(&thrust);
-        let f_su = [dist[0] + fan_f[0], dist[1] + fan_f[1], dist[2]];
-        x = match opts.integrator {
-            Integrator::Rk4 => {
-                // Commands at the step's start, middle and end.
-                let h = opts.step_s;
-                let c_mid = cmds.at(t + 0.5 * h);
-                let c_end = cmds.at(t + h);
-                let f = |tt: f64, xx: &State| {
-                    let cc = if tt <= t {
-                        &c
-                    } else if tt < t + h {
-                        &c_mid
-                    } else {
-                        &c_end
-                    };
-                    dynamics.deriv(cc, xx, f_su)
-                };
-                let next = rk4(&f, t, &x, h);
-                c_next = Some(c_end);
-                next
-            }
-            Integrator::Dopri5 => {
-                let f = |tt: f64, xx: &State| dynamics.deriv(&cmds.at(tt), xx, f_su);
-                dopri5(&f, t, &x, opts.step_s, &mut h_adapt, 1e-10)
-            }
-        };
+        plant.step(&cmds, t, dt, &thrust, push);
     }
-    let c_end = cmds.at(end_s);
-    let hang = c_end.l1[0]
-        + if opts.plant == PlantKind::Double {
-            c_end.l2[0]
-        } else {
-            0.0
-        };
-    Ok(rec.finish(hang))
+    let c_end = cmds.at(plan.path.duration_s());
+    let hang = match opts.plant {
+        PlantKind::Single => c_end.l1[0],
+        PlantKind::Double => c_end.l1[0] + c_end.l2[0],
+        PlantKind::Rapier => c_end.l1[0] + plan.samples.last().map_or(0.0, |s| s.link_length_m),
+    };
+    Ok((rec.finish(hang), plant.contacts()))
 }
 
 fn track_interval(list: &mut Vec<Interval>, on: bool, t: f64, dt: f64) {

@@ -318,3 +318,46 @@ fn simulate_command_writes_csv_and_summary() {
     assert_eq!(bad.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("dur"));
 }
+
+/// The plant interface on its own, with a command source of the test's making: a
+/// pivot that starts gliding at constant velocity under a resting pendulum. The
+/// SU swings, and the minimal coordinates keep its cable exactly 0.9 m long
+/// (no constraint drift), step by step through `Plant::step`.
+#[test]
+fn plant_interface_steps_a_reference_plant_with_any_command_source() {
+    use acroboter::sim::{ActuatorCommand, CommandSource, Plant, ReferencePlant};
+    struct Glide;
+    impl CommandSource for Glide {
+        fn at(&self, t: f64) -> ActuatorCommand {
+            ActuatorCommand {
+                t_s: t,
+                s: [0.3 * t, 0.1 * t, 0.0],
+                s_vel: [0.3, 0.1, 0.0],
+                s_acc: [0.0; 3],
+                l1: [0.9, 0.0, 0.0],
+                l2: [f64::NAN; 3],
+                oc_length_m: [f64::NAN; 3],
+                oc_rate_mps: [f64::NAN; 3],
+                su_des: [0.3 * t, 0.1 * t, -0.9],
+                su_des_vel: [0.3, 0.1],
+            }
+        }
+    }
+    let scene = Scene::prototype();
+    let opts = SimOptions::new(&scene, PlantKind::Single);
+    let mut plant = ReferencePlant::new(&scene, &opts, &Glide.at(0.0));
+    let dt = 1e-3;
+    let mut t = 0.0;
+    for _ in 0..2000 {
+        plant.step(&Glide, t, dt, &[0.0; 6], [0.0; 3]);
+        t += dt;
+    }
+    let st = plant.state(&Glide.at(t), &[0.0; 6], [0.0; 3]);
+    let c = Glide.at(t);
+    let l = ((st.su_m[0] - c.s[0]).powi(2)
+        + (st.su_m[1] - c.s[1]).powi(2)
+        + (st.su_m[2] - c.s[2]).powi(2))
+    .sqrt();
+    assert!((l - 0.9).abs() < 1e-12, "cable length {l}");
+    assert!(st.mc_tension_n > 0.0 && !st.slack);
+}
