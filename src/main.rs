@@ -101,6 +101,10 @@ struct SimulateArgs {
     /// Write the metrics as JSON.
     #[arg(long, value_name = "FILE.json")]
     summary: Option<PathBuf>,
+    /// Run the move twice, open loop and fan-stabilised, and print both side by side
+    /// (the CSV and summary are those of the stabilised run; the summary adds `open_loop`).
+    #[arg(long, conflicts_with_all = ["stabilise", "no_stabilise"])]
+    compare: bool,
     /// Print nothing on success.
     #[arg(long, short)]
     quiet: bool,
@@ -402,6 +406,14 @@ fn run_simulate(a: SimulateArgs) -> Result<ExitCode> {
         }
         so.output_every = ((1.0 / r) / so.step_s).round().max(1.0) as usize;
     }
+    let open_loop = if a.compare {
+        let mut o = so.clone();
+        o.stabilise = false;
+        so.stabilise = true;
+        Some(sim::simulate(&scene, &plan, &o)?)
+    } else {
+        None
+    };
     let (run, contacts) = sim::simulate_with_contacts(&scene, &plan, &so)?;
     if let Some(out) = &a.out {
         write_atomic(out, |f| sim::write_csv(&run, a.plant, f))?;
@@ -425,6 +437,7 @@ fn run_simulate(a: SimulateArgs) -> Result<ExitCode> {
             "slack": run.slack,
             "fan_saturation": run.saturation,
             "contacts": contacts,
+            "open_loop": open_loop.as_ref().map(|r| &r.metrics),
             "scene": scene.name,
             "move": moves.name,
         });
@@ -458,6 +471,28 @@ fn run_simulate(a: SimulateArgs) -> Result<ExitCode> {
             "  peak MC tension {:.2} N; fans saturated {:.3} s",
             m.peak_mc_tension_n, m.fan_saturation_s
         );
+        if let Some(o) = &open_loop {
+            let o = &o.metrics;
+            println!("  {:<28}{:>14}{:>14}", "", "open loop", "stabilised");
+            for (what, x, y) in [
+                ("max SU error (mm)", o.max_err_m * 1e3, m.max_err_m * 1e3),
+                ("RMS SU error (mm)", o.rms_err_m * 1e3, m.rms_err_m * 1e3),
+                (
+                    "residual swing (mm)",
+                    o.residual_swing_m * 1e3,
+                    m.residual_swing_m * 1e3,
+                ),
+                (
+                    "residual swing (°)",
+                    o.residual_swing_deg,
+                    m.residual_swing_deg,
+                ),
+                ("settle time after end (s)", o.settle_s, m.settle_s),
+                ("fans saturated (s)", o.fan_saturation_s, m.fan_saturation_s),
+            ] {
+                println!("  {what:<28}{x:>14.4}{y:>14.4}");
+            }
+        }
         for iv in &run.slack {
             if a.plant == PlantKind::Rapier {
                 println!(

@@ -361,3 +361,41 @@ fn plant_interface_steps_a_reference_plant_with_any_command_source() {
     assert!((l - 0.9).abs() < 1e-12, "cable length {l}");
     assert!(st.mc_tension_n > 0.0 && !st.slack);
 }
+
+#[test]
+fn compare_shows_open_loop_and_stabilised_side_by_side() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("c.json");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_acroboter"))
+        .args([
+            "simulate",
+            "--path",
+            "assets/moves/paper_rectangle.ron",
+            "--plant",
+            "double",
+            "--smoothness",
+            "6",
+        ])
+        .args(["--disturb", "t=3,dur=0.2,fx=6,fy=-3", "--compare"])
+        .arg("--summary")
+        .arg(&json)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("open loop")
+            && text.contains("stabilised")
+            && text.contains("residual swing (mm)"),
+        "{text}"
+    );
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let open = s["open_loop"]["residual_swing_m"].as_f64().unwrap();
+    let closed = s["residual_swing_m"].as_f64().unwrap();
+    assert!(closed * 100.0 < open, "open {open}, stabilised {closed}");
+}
