@@ -116,6 +116,9 @@ fn passive_pendulum_energy_drift_over_60_s_is_bounded() {
                 .iter()
                 .map(|s| (energy(s) - e0).abs())
                 .fold(0.0, f64::max);
+            eprintln!(
+                "passive pendulum, 60 s, RK4 at 1 kHz: energy drift {drift:.3e} J of {swing:.3e} J"
+            );
             assert!(
                 drift < 1e-9 * swing.max(1.0),
                 "energy drift {drift} J of {swing} J"
