@@ -53,6 +53,12 @@ pub struct ContactEvent {
 /// The rapier3d platform as a [`Plant`].
 pub struct RapierPlant {
     world: PhysicsWorld,
+    /// The crawler's bar and arm, kinematic, following the gait's joints; the
+    /// winch body `cu` sits under the arm's tip (no colliders: they carry no load).
+    bar: RigidBodyHandle,
+    arm: RigidBodyHandle,
+    gait: crate::crawler::Gait,
+    ceiling_z: f64,
     cu: RigidBodyHandle,
     cc: RigidBodyHandle,
     su: RigidBodyHandle,
@@ -103,6 +109,12 @@ impl RapierPlant {
         let cu = world
             .bodies
             .insert(RigidBodyBuilder::kinematic_position_based().translation(v3(cmd0.s)));
+        let bar = world
+            .bodies
+            .insert(RigidBodyBuilder::kinematic_position_based());
+        let arm = world
+            .bodies
+            .insert(RigidBodyBuilder::kinematic_position_based());
         let r_cc = 0.02f32;
         let m_cc = scene.cc.mass_kg as f32;
         let cc = world.bodies.insert(
@@ -227,8 +239,12 @@ impl RapierPlant {
                 ([r * a.cos(), r * a.sin(), 0.0], [-a.sin(), a.cos(), 0.0])
             })
             .collect();
-        Ok(RapierPlant {
+        let mut plant = RapierPlant {
             world,
+            bar,
+            arm,
+            gait: plan.gait.clone(),
+            ceiling_z: scene.room.ceiling_offset_m,
             cu,
             cc,
             su,
@@ -248,7 +264,54 @@ impl RapierPlant {
             steps: 0,
             last_ext: [0.0; 3],
             t_s: 0.0,
-        })
+        };
+        plant.place_crawler(cmd0, false);
+        Ok(plant)
+    }
+
+    /// Put the bar and arm where the gait's joints are for the winch at `cmd`
+    /// (teleported at the start, as the next kinematic pose afterwards).
+    fn place_crawler(&mut self, cmd: &ActuatorCommand, next: bool) {
+        let j = self.gait.joints_at(
+            cmd.t_s,
+            [cmd.s[0], cmd.s[1]],
+            [cmd.s_vel[0], cmd.s_vel[1]],
+            [cmd.s_acc[0], cmd.s_acc[1]],
+        );
+        let d = self.gait.spacing_m;
+        let a = [j.anchor.0 as f64 * d, j.anchor.1 as f64 * d];
+        let (s1, c1) = j.q[0].sin_cos();
+        let mid = [a[0] + 0.5 * d * c1, a[1] + 0.5 * d * s1];
+        let arm_angle = j.q[0] + j.q[1];
+        let arm_c = [
+            mid[0] + 0.5 * j.q[2] * arm_angle.cos(),
+            mid[1] + 0.5 * j.q[2] * arm_angle.sin(),
+        ];
+        let z = self.ceiling_z;
+        for (h, centre, yaw) in [
+            (self.bar, [mid[0], mid[1], z], j.q[0]),
+            (self.arm, [arm_c[0], arm_c[1], z], arm_angle),
+        ] {
+            let rot = rapier3d::math::Rotation::from_rotation_z(yaw as f32);
+            let body = &mut self.world.bodies[h];
+            if next {
+                body.set_next_kinematic_translation(v3(centre));
+                body.set_next_kinematic_rotation(rot);
+            } else {
+                body.set_translation(v3(centre), true);
+                body.set_rotation(rot, true);
+            }
+        }
+    }
+
+    /// The crawler's bodies now: the bar's centre (the bar's midpoint, where the
+    /// arm turns), the arm's centre, and the winch body, world frame, m.
+    pub fn crawler_pose(&self) -> ([f64; 3], [f64; 3], [f64; 3]) {
+        (
+            a3(self.world.bodies[self.bar].translation()),
+            a3(self.world.bodies[self.arm].translation()),
+            a3(self.world.bodies[self.cu].translation()),
+        )
     }
 
     fn record_contacts(&mut self) {
@@ -337,6 +400,7 @@ impl Plant for RapierPlant {
         // The actuators go to where the commands are at the end of the step.
         let next = cmds.at(t + dt);
         self.world.bodies[self.cu].set_next_kinematic_translation(v3(next.s));
+        self.place_crawler(&next, true);
         let factor = self.factor;
         let mut set_rope = |h: ImpulseJointHandle, len: f64, rate: f64| {
             if let Some(j) = self.world.impulse_joints.get_mut(h, true) {

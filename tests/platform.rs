@@ -128,3 +128,50 @@ fn fans_recover_a_push_on_the_rapier_platform() {
         c.residual_swing_m
     );
 }
+
+/// The crawler's bar and arm move with the gait: at every step the bar's midpoint
+/// is half a spacing from a present anchor, and the arm's far end (twice the arm's
+/// centre minus the bar's midpoint) is over the winch body.
+#[test]
+fn crawler_bodies_follow_the_gait() {
+    use acroboter::sim::{CommandSource, PlanCommands, Plant};
+    let scene = Scene::prototype();
+    // automatic duration: as fast as the cables and the crawler allow
+    let opts = PlanOptions::new(Model::Spatial);
+    let p = plan(
+        &scene,
+        &MovePath::from_waypoint_list("0.3,1.2,-0.9;2.4,1.2,-0.9").unwrap(),
+        &opts,
+    )
+    .unwrap();
+    assert!(p.feasible(), "{:?}", p.violations);
+    assert!(!p.gait.swaps.is_empty());
+    let so = SimOptions::new(&scene, PlantKind::Rapier);
+    let cmds = PlanCommands::new(&scene, &p, &so);
+    let mut plant = acroboter::platform::RapierPlant::new(&scene, &p, &so, &cmds.at(0.0)).unwrap();
+    let d = scene.grid.spacing_m;
+    let dt = so.step_s;
+    let steps = (p.path.duration_s() / dt) as usize;
+    for i in 0..steps {
+        let t = i as f64 * dt;
+        plant.step(&cmds, t, dt, &[0.0; 6], [0.0; 3]);
+        let (bar, arm, winch) = plant.crawler_pose();
+        let tip = [2.0 * arm[0] - bar[0], 2.0 * arm[1] - bar[1]];
+        let off = (tip[0] - winch[0]).hypot(tip[1] - winch[1]);
+        assert!(
+            off < 1e-5,
+            "arm tip {off} m from the winch at t = {}",
+            t + dt
+        );
+        let near = (0..7)
+            .flat_map(|i| (0..8).map(move |j| (i, j)))
+            .map(|(i, j)| ((bar[0] - i as f64 * d).hypot(bar[1] - j as f64 * d) - 0.5 * d).abs())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            near < 1e-5,
+            "bar midpoint not half a spacing from an anchor at t = {}",
+            t + dt
+        );
+        assert!((bar[2] - scene.room.ceiling_offset_m).abs() < 1e-6);
+    }
+}
