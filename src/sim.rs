@@ -27,7 +27,6 @@
 use crate::inverse::{self, ModelParams};
 use crate::plan::Plan;
 use crate::scene::Scene;
-use nalgebra::{Matrix4, Vector4};
 use serde::Serialize;
 
 /// Which plant to simulate.
@@ -545,25 +544,62 @@ impl Dyn {
                 }
                 let j1 = [d1.ua, d1.ub];
                 let j2 = [d2.ua, d2.ub];
-                let mut m = Matrix4::<f64>::zeros();
-                let mut rhs = Vector4::<f64>::zeros();
                 let mut r1 = [0.0; 3];
                 let mut r2 = [0.0; 3];
                 for k in 0..3 {
                     r1[k] = mt * self.g[k] + f_su[k] - mt * a_cc0[k] - self.m_su * a2[k];
                     r2[k] = self.m_su * self.g[k] + f_su[k] - self.m_su * (a_cc0[k] + a2[k]);
                 }
+                // [A B; C D] [q̈₁; q̈₂] = [b₁; b₂] with 2×2 blocks. The columns of each
+                // J are orthogonal (|u_α|² = cos²β, |u_β|² = 1), so A and D are
+                // diagonal: eliminate q̈₁, solve the 2×2 Schur complement for q̈₂.
+                let a = [mt * l1 * dot(j1[0], j1[0]), mt * l1 * dot(j1[1], j1[1])];
+                let d = [
+                    self.m_su * l2 * dot(j2[0], j2[0]),
+                    self.m_su * l2 * dot(j2[1], j2[1]),
+                ];
+                let bm = [
+                    [
+                        self.m_su * l2 * dot(j1[0], j2[0]),
+                        self.m_su * l2 * dot(j1[0], j2[1]),
+                    ],
+                    [
+                        self.m_su * l2 * dot(j1[1], j2[0]),
+                        self.m_su * l2 * dot(j1[1], j2[1]),
+                    ],
+                ];
+                let cm = [
+                    [
+                        self.m_su * l1 * dot(j2[0], j1[0]),
+                        self.m_su * l1 * dot(j2[0], j1[1]),
+                    ],
+                    [
+                        self.m_su * l1 * dot(j2[1], j1[0]),
+                        self.m_su * l1 * dot(j2[1], j1[1]),
+                    ],
+                ];
+                let b1 = [dot(j1[0], r1), dot(j1[1], r1)];
+                let b2 = [dot(j2[0], r2), dot(j2[1], r2)];
+                // S = D − C A⁻¹ B, t = b₂ − C A⁻¹ b₁
+                let mut sm = [[0.0; 2]; 2];
+                let mut t = [0.0; 2];
                 for i in 0..2 {
                     for j in 0..2 {
-                        m[(i, j)] = mt * l1 * dot(j1[i], j1[j]);
-                        m[(i, 2 + j)] = self.m_su * l2 * dot(j1[i], j2[j]);
-                        m[(2 + i, j)] = self.m_su * l1 * dot(j2[i], j1[j]);
-                        m[(2 + i, 2 + j)] = self.m_su * l2 * dot(j2[i], j2[j]);
+                        sm[i][j] = if i == j { d[i] } else { 0.0 }
+                            - (cm[i][0] * bm[0][j] / a[0] + cm[i][1] * bm[1][j] / a[1]);
                     }
-                    rhs[i] = dot(j1[i], r1);
-                    rhs[2 + i] = dot(j2[i], r2);
+                    t[i] = b2[i] - (cm[i][0] * b1[0] / a[0] + cm[i][1] * b1[1] / a[1]);
                 }
-                let qdd = m.lu().solve(&rhs).unwrap_or_else(Vector4::zeros);
+                let det = sm[0][0] * sm[1][1] - sm[0][1] * sm[1][0];
+                let q2dd = [
+                    (t[0] * sm[1][1] - sm[0][1] * t[1]) / det,
+                    (sm[0][0] * t[1] - sm[1][0] * t[0]) / det,
+                ];
+                let q1dd = [
+                    (b1[0] - bm[0][0] * q2dd[0] - bm[0][1] * q2dd[1]) / a[0],
+                    (b1[1] - bm[1][0] * q2dd[0] - bm[1][1] * q2dd[1]) / a[1],
+                ];
+                let qdd = [q1dd[0], q1dd[1], q2dd[0], q2dd[1]];
                 dx[0] = q1d[0];
                 dx[1] = q1d[1];
                 dx[2] = q2d[0];
