@@ -604,9 +604,7 @@ impl Dyn {
                 dx[1] = q1d[1];
                 dx[2] = q2d[0];
                 dx[3] = q2d[1];
-                for k in 0..4 {
-                    dx[4 + k] = qdd[k];
-                }
+                dx[4..8].copy_from_slice(&qdd);
             }
         }
         dx
