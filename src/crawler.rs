@@ -18,13 +18,15 @@
 //! about one of the node's two anchors to a neighbouring node; a swap happens at
 //! rest at a node whenever the next rotation turns about the other anchor.
 //!
-//! The planner walks along the CU path: it holds at a node while the winch stays
-//! within the arm's range with margin; one rotation's time before the hold would
-//! fail it picks, of the eight rotations available from the node, the one that
-//! keeps the largest margin over the rotation and the hold after it (preferring
-//! not to swap when the margins are close). The arm's angle and length then
-//! follow from inverse kinematics, exactly (to rounding), so the winch follows the
-//! plan's CU path exactly. Every sample is checked against the joint limits.
+//! The planner is a dynamic programme over (decision time every 50 ms, node,
+//! gripped end) on the CU path resampled every 10 ms. It minimises, in order, the
+//! time integral of how far the winch is outside the arm's range (zero for a
+//! sound gait), then maximises the worst arm slack clipped at the scene's margin,
+//! then minimises rotations and swaps. Rotations may start every 100 ms, from the
+//! best few states (a beam) whose hold is about to lose its margin. The arm's
+//! angle and length then follow from inverse kinematics, exactly (to rounding),
+//! so the winch follows the plan's CU path exactly. Every sample is checked
+//! against the joint limits.
 
 use crate::feasibility::{Track, Violation};
 use crate::inverse::norm2;
@@ -653,11 +655,14 @@ const BEAM: usize = 6;
 const DELTAS: [f64; 4] = [FRAC_PI_2, -FRAC_PI_2, PI, -PI];
 
 /// The gait search: a dynamic programme over (decision time, node, gripped end).
-/// It maximises the worst arm slack along the whole move, clipped at the scene's
-/// margin (above the margin every gait is as good), then minimises the number of
-/// rotations (2 each) and swaps (1 each).
+/// It minimises the time integral of the winch's distance outside the arm's
+/// range, then maximises the worst arm slack along the whole move, clipped at the
+/// scene's margin (above the margin every gait is as good), then minimises the
+/// number of rotations (2 each) and swaps (1 each).
 struct Search<'g> {
     geo: &'g Geometry,
+    /// The actual spacing of the resampled path (about [`FINE_S`]), s.
+    step: f64,
     /// The CU path every [`FINE_S`].
     t: Vec<f64>,
     p: Vec<[f64; 2]>,
@@ -758,6 +763,7 @@ impl<'g> Search<'g> {
         }
         Search {
             geo,
+            step,
             t,
             p,
             edges,
@@ -812,7 +818,7 @@ impl<'g> Search<'g> {
             }
             for end in 0..2 {
                 labels[2 * ei + end] = Label {
-                    deficit: (-h[0]).max(0.0) * FINE_S,
+                    deficit: (-h[0]).max(0.0) * self.step,
                     slack: h[0].min(geo.margin),
                     cost: 0,
                     back: None,
@@ -827,7 +833,8 @@ impl<'g> Search<'g> {
         // Per edge, the first decision step at or after k whose hold loses the margin:
         // a rotation is only worth considering when that comes within one long
         // rotation (and a little) of now.
-        let lead = ((geo.rotation_s(PI) + 0.25) / (DECIDE_EVERY as f64 * FINE_S)).ceil() as usize;
+        let lead =
+            ((geo.rotation_s(PI) + 0.25) / (DECIDE_EVERY as f64 * self.step)).ceil() as usize;
         let next_bad: Vec<Vec<usize>> = self
             .hold
             .iter()
@@ -879,7 +886,8 @@ impl<'g> Search<'g> {
                     &mut labels,
                     (k + 1) * n_states + si,
                     Label {
-                        deficit: cur.deficit + (-h[k + 1]).max(0.0) * DECIDE_EVERY as f64 * FINE_S,
+                        deficit: cur.deficit
+                            + (-h[k + 1]).max(0.0) * DECIDE_EVERY as f64 * self.step,
                         slack: cur.slack.min(h[k + 1]).min(geo.margin),
                         cost: cur.cost,
                         back: Some((k, si, None)),
@@ -916,7 +924,7 @@ impl<'g> Search<'g> {
                             let m = [x_m[0] + arc[j][0], x_m[1] + arc[j][1]];
                             let sl = geo.arm_slack(norm2(q[0] - m[0], q[1] - m[1]));
                             turning = turning.min(sl);
-                            deficit += (-sl).max(0.0) * TURN_CHECK_EVERY as f64 * FINE_S;
+                            deficit += (-sl).max(0.0) * TURN_CHECK_EVERY as f64 * self.step;
                             j += TURN_CHECK_EVERY;
                         }
                         // At rest on the new node from the rotation's end to step ke.
@@ -927,7 +935,7 @@ impl<'g> Search<'g> {
                         );
                         for &sl in &fine[f_end..=f_ke] {
                             turning = turning.min(sl);
-                            deficit += (-sl).max(0.0) * FINE_S;
+                            deficit += (-sl).max(0.0) * self.step;
                         }
                         let swap = u32::from(pivot_end != end);
                         let slack = cur
@@ -941,7 +949,7 @@ impl<'g> Search<'g> {
                             Label {
                                 deficit: cur.deficit
                                     + deficit
-                                    + (-self.hold[nei][ke]).max(0.0) * FINE_S,
+                                    + (-self.hold[nei][ke]).max(0.0) * self.step,
                                 slack,
                                 cost: cur.cost + 2 + swap,
                                 back: Some((k, si, Some((pivot_end, di)))),

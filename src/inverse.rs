@@ -127,8 +127,9 @@ impl ModelParams {
 }
 
 /// Everything the plan says at one instant. World frame, SI units.
-/// Fields a model does not have are `NaN` (CC in `single`, orienting cables in
-/// `single` and `double`, the rigid link outside `double`).
+/// Fields a model does not have are `NaN` (the CC and the CC–SU distance in
+/// `single`, orienting cables in `single` and `double`, their rates outside
+/// `spatial`, the link's tension outside `double`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample {
     pub t_s: f64,
@@ -163,7 +164,7 @@ pub struct Sample {
     pub link_tension_n: f64,
     /// Orienting cables (planar: 2, spatial: 3), CC to attachment point.
     pub oc_length_m: [f64; 3],
-    /// Orienting cable rates `d/dt` of their lengths, m/s.
+    /// Orienting cable rates `d/dt` of their lengths, m/s (`spatial`).
     pub oc_rate_mps: [f64; 3],
     pub oc_tension_n: [f64; 3],
     /// `planar`: out-of-plane force the rod's two cables cannot supply, N.

@@ -232,13 +232,8 @@ fn write_atomic(
 fn run_scene(a: SceneArgs) -> Result<ExitCode> {
     let scene = a.source.load()?;
     if a.fields {
-        let tree = serde_json::to_value(&scene)?;
-        for name in Scene::field_names() {
-            let mut node = &tree;
-            for part in name.split('.') {
-                node = &node[part];
-            }
-            println!("{name} = {node}");
+        for (name, value) in scene.numeric_fields() {
+            println!("{name} = {value}");
         }
         for (alias, path) in acroboter::scene::SET_ALIASES {
             println!("# alias {alias} = {path}");
@@ -368,12 +363,16 @@ fn run_simulate(a: SimulateArgs) -> Result<ExitCode> {
     so.integrator = a.integrator;
     if let Some(step) = a.step {
         so.step_s = step;
+        so.output_every = ((0.01 / step).round() as usize).max(1);
     }
     if let Some(d) = a.duration {
-        if !(d.is_finite() && d > 0.0) {
-            anyhow::bail!("--duration {d}: must be a number of seconds > 0");
+        if !(d.is_finite() && d >= plan.stats.duration_s) {
+            anyhow::bail!(
+                "--duration {d}: must be at least the plan's {:.3} s (the run simulates the whole move, then settles)",
+                plan.stats.duration_s
+            );
         }
-        so.settle_window_s = (d - plan.stats.duration_s).max(0.0);
+        so.settle_window_s = d - plan.stats.duration_s;
     }
     so.stabilise = a.stabilise && !a.no_stabilise;
     so.disturbances = a

@@ -30,6 +30,14 @@ pub enum PlanError {
     Smoothness { k: usize },
     #[error("--rate {rate_hz}: must be a finite number of hertz > 0")]
     Rate { rate_hz: f64 },
+    #[error(
+        "{samples} samples ({duration_s} s at {rate_hz} Hz): at most {MAX_SAMPLES} (lower --rate)"
+    )]
+    TooManySamples {
+        samples: f64,
+        duration_s: f64,
+        rate_hz: f64,
+    },
     #[error("--segment-duration {duration_s}: must be a finite number of seconds > 0")]
     SegmentDuration { duration_s: f64 },
     #[error(transparent)]
@@ -167,6 +175,9 @@ impl Plan {
         w
     }
 }
+
+/// Most samples a plan may hold (50 M: 5.8 h at 1 kHz, 15 GB).
+pub const MAX_SAMPLES: f64 = 5e7;
 
 /// Sample times `i / rate` over `[t0, t1]`, with `t1` itself always included.
 fn sample_times(t0: f64, t1: f64, rate_hz: f64) -> impl Iterator<Item = f64> {
@@ -498,7 +509,17 @@ pub fn plan_reusing(
     // The crawler may not keep up with the fastest move the cables allow: lengthen
     // the automatic segments during which the gait breaks a limit, 20% at a time.
     let mut buffer = buffer;
+    let t_max = scene.planner.auto_duration_max_s;
     for attempt in 0.. {
+        let total: f64 = durations.iter().map(|d| d.0).sum::<f64>()
+            + moves.waypoints.iter().map(|w| w.dwell_s).sum::<f64>();
+        if total * rate_hz > MAX_SAMPLES {
+            return Err(PlanError::TooManySamples {
+                samples: total * rate_hz,
+                duration_s: total,
+                rate_hz,
+            });
+        }
         let (path, reports) = build_path(moves, opts, k, &durations)?;
         let mut plan = evaluate_path_reusing(scene, path, opts.model, k, rate_hz, buffer);
         plan.segments = reports;
@@ -512,8 +533,8 @@ pub fn plan_reusing(
         if attempt < 12 {
             for (seg, d) in plan.segments.iter().zip(durations.iter_mut()) {
                 let (t0, t1) = (seg.t0_s, seg.t0_s + seg.duration_s + seg.dwell_s);
-                if d.1 && gait_trouble.iter().any(|&(a, b)| a <= t1 && b >= t0) {
-                    d.0 = (d.0 * 1.2 * 1000.0).ceil() / 1000.0;
+                if d.1 && d.0 < t_max && gait_trouble.iter().any(|&(a, b)| a <= t1 && b >= t0) {
+                    d.0 = ((d.0 * 1.2 * 1000.0).ceil() / 1000.0).min(t_max);
                     d.2 = Some("crawler gait".into());
                     lengthened = true;
                 }

@@ -27,9 +27,9 @@ use rapier3d::prelude::*;
 
 type V3 = rapier3d::math::Vector;
 
-/// Steps over which the MC tension's accelerations are differenced (the ropes'
-/// constraint solver leaves step-to-step jitter in the velocities).
-const TENSION_WINDOW: usize = 50;
+/// Time over which the MC tension's accelerations are differenced (the ropes'
+/// constraint solver leaves step-to-step jitter in the velocities), s.
+const TENSION_WINDOW_S: f64 = 0.05;
 
 fn v3(a: [f64; 3]) -> V3 {
     V3::new(a[0] as f32, a[1] as f32, a[2] as f32)
@@ -74,9 +74,10 @@ pub struct RapierPlant {
     m_cc: f64,
     g: f64,
     dt: f64,
-    /// Velocities of the SU and the CC over the last [`TENSION_WINDOW`] steps, and
+    /// Velocities of the SU and the CC over the last [`TENSION_WINDOW_S`], and
     /// the external force on the SU over the last step.
     past_v: Vec<[[f64; 3]; 2]>,
+    window: usize,
     steps: usize,
     last_ext: [f64; 3],
     t_s: f64,
@@ -260,7 +261,8 @@ impl RapierPlant {
             m_cc: m_cc as f64,
             g,
             dt: opts.step_s,
-            past_v: vec![[[0.0; 3]; 2]; TENSION_WINDOW],
+            past_v: vec![[[0.0; 3]; 2]; ((TENSION_WINDOW_S / opts.step_s).round() as usize).max(1)],
+            window: ((TENSION_WINDOW_S / opts.step_s).round() as usize).max(1),
             steps: 0,
             last_ext: [0.0; 3],
             t_s: 0.0,
@@ -354,9 +356,9 @@ impl Plant for RapierPlant {
         let cu_p = a3(self.world.bodies[self.cu].translation());
         // The MC holds up the CC and the SU together:
         // T = |m_SU (a_SU − g) + m_CC (a_CC − g) − F_ext|.
-        let mc_t = if self.steps >= TENSION_WINDOW {
-            let old = self.past_v[self.steps % TENSION_WINDOW];
-            let span = TENSION_WINDOW as f64 * self.dt;
+        let mc_t = if self.steps >= self.window {
+            let old = self.past_v[self.steps % self.window];
+            let span = self.window as f64 * self.dt;
             let f: [f64; 3] = std::array::from_fn(|k| {
                 let grav = if k == 2 { -self.g } else { 0.0 };
                 self.m_su * ((su_v[k] - old[0][k]) / span - grav)
@@ -396,7 +398,7 @@ impl Plant for RapierPlant {
     ) {
         let su_v = a3(self.world.bodies[self.su].linvel());
         let cc_v = a3(self.world.bodies[self.cc].linvel());
-        self.past_v[self.steps % TENSION_WINDOW] = [su_v, cc_v];
+        self.past_v[self.steps % self.window] = [su_v, cc_v];
         // The actuators go to where the commands are at the end of the step.
         let next = cmds.at(t + dt);
         self.world.bodies[self.cu].set_next_kinematic_translation(v3(next.s));

@@ -340,29 +340,42 @@ impl Scene {
         Ok(())
     }
 
-    /// Every numeric leaf's dotted path (for `--set` and README).
+    /// Every numeric leaf of the prototype scene by its dotted path (for `--set`).
     pub fn field_names() -> Vec<String> {
-        fn walk(prefix: &str, v: &serde_json::Value, out: &mut Vec<String>) {
+        let scene: Scene = ron::from_str(PROTOTYPE_RON).expect("embedded scene parses");
+        scene.numeric_fields().into_iter().map(|(k, _)| k).collect()
+    }
+
+    /// Every numeric leaf of this scene, by the dotted path `--set` takes (array
+    /// entries by index: `room.min_xy_m.0`), with its value.
+    pub fn numeric_fields(&self) -> Vec<(String, serde_json::Value)> {
+        fn walk(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, serde_json::Value)>) {
+            let join = |k: &str| {
+                if prefix.is_empty() {
+                    k.to_string()
+                } else {
+                    format!("{prefix}.{k}")
+                }
+            };
             match v {
                 serde_json::Value::Object(map) => {
                     for (k, v) in map {
-                        let p = if prefix.is_empty() {
-                            k.clone()
-                        } else {
-                            format!("{prefix}.{k}")
-                        };
-                        walk(&p, v, out);
+                        walk(&join(k), v, out);
                     }
                 }
-                serde_json::Value::Number(_) => out.push(prefix.to_string()),
+                serde_json::Value::Array(items) => {
+                    for (i, v) in items.iter().enumerate() {
+                        walk(&join(&i.to_string()), v, out);
+                    }
+                }
+                serde_json::Value::Number(_) => out.push((prefix.to_string(), v.clone())),
                 _ => {}
             }
         }
         let mut out = Vec::new();
-        let scene: Scene = ron::from_str(PROTOTYPE_RON).expect("embedded scene parses");
         walk(
             "",
-            &serde_json::to_value(&scene).expect("serialises"),
+            &serde_json::to_value(self).expect("a scene always serialises"),
             &mut out,
         );
         out
@@ -444,8 +457,8 @@ impl Scene {
 
         positive("gravity_mps2", self.gravity_mps2)?;
         let r = &self.room;
-        finite("room.min_xy_m[0]", r.min_xy_m[0])?;
-        finite("room.min_xy_m[1]", r.min_xy_m[1])?;
+        finite("room.min_xy_m.0", r.min_xy_m[0])?;
+        finite("room.min_xy_m.1", r.min_xy_m[1])?;
         positive("room.size_x_m", r.size_x_m)?;
         positive("room.size_y_m", r.size_y_m)?;
         positive("room.height_m", r.height_m)?;
@@ -469,7 +482,7 @@ impl Scene {
         for (k, &(i, j)) in g.missing.iter().enumerate() {
             if i >= g.count_x || j >= g.count_y {
                 return Err(bad(
-                    &format!("grid.missing[{k}]"),
+                    &format!("grid.missing.{k}"),
                     format!("({i}, {j})"),
                     &format!(
                         "must name an anchor of the grid (i < {}, j < {})",
@@ -592,8 +605,12 @@ impl Scene {
         finite("su.yaw_rad", su.yaw_rad)?;
 
         let f = &self.fans;
-        if f.count == 0 {
-            return Err(bad("fans.count", "0".into(), "must be at least 1"));
+        if !(3..=6).contains(&f.count) {
+            return Err(bad(
+                "fans.count",
+                f.count.to_string(),
+                "must be 3 … 6 (three fans at least to push in any horizontal direction and turn; the fan drivers take six)",
+            ));
         }
         positive("fans.radius_m", f.radius_m)?;
         if f.radius_m > su.plate_radius_m {
@@ -687,14 +704,14 @@ impl Scene {
 
         for (k, o) in self.obstacles.iter().enumerate() {
             for axis in 0..3 {
-                finite(&format!("obstacles[{k}].min_m[{axis}]"), o.min_m[axis])?;
-                finite(&format!("obstacles[{k}].max_m[{axis}]"), o.max_m[axis])?;
+                finite(&format!("obstacles.{k}.min_m.{axis}"), o.min_m[axis])?;
+                finite(&format!("obstacles.{k}.max_m.{axis}"), o.max_m[axis])?;
                 if o.min_m[axis] >= o.max_m[axis] {
                     return Err(bad(
-                        &format!("obstacles[{k}].min_m[{axis}]"),
+                        &format!("obstacles.{k}.min_m.{axis}"),
                         fmt_f(o.min_m[axis]),
                         &format!(
-                            "obstacle `{}`: must be less than max_m[{axis}] = {}",
+                            "obstacle `{}`: must be less than max_m.{axis} = {}",
                             o.name,
                             fmt_f(o.max_m[axis])
                         ),

@@ -141,7 +141,7 @@ pub struct SimOptions {
     pub plant_su_mass_kg: Option<f64>,
     /// Added to every cable length the winches realise, m.
     pub cable_length_bias_m: f64,
-    /// Keep a sample every this many steps (default: every 10 ms).
+    /// Keep a sample every this many steps (default: every 10 ms of the scene's step).
     pub output_every: usize,
 }
 
@@ -249,7 +249,13 @@ impl FanArray {
         for i in (0..n).filter(|&i| active[i]) {
             aat += col(i) * col(i).transpose();
         }
-        let inv = aat.try_inverse().unwrap_or_else(nalgebra::Matrix3::zeros);
+        // With fewer than three independent fans left, A Aᵀ is singular: the
+        // least-squares pseudo-inverse then gives what the remaining fans can.
+        let inv = aat.try_inverse().unwrap_or_else(|| {
+            aat.svd(true, true)
+                .pseudo_inverse(1e-12)
+                .unwrap_or_else(|_| nalgebra::Matrix3::zeros())
+        });
         let pinv = (0..n)
             .map(|i| {
                 if active[i] {
@@ -1114,6 +1120,23 @@ pub fn simulate_with_contacts(
     opts: &SimOptions,
 ) -> Result<(SimRun, Vec<crate::platform::ContactEvent>), SimError> {
     check_options(scene, opts)?;
+    // Every cable the winches realise must stay longer than zero.
+    let shortest = plan
+        .samples
+        .iter()
+        .flat_map(|s| {
+            [s.mc_length_m]
+                .into_iter()
+                .chain(s.oc_length_m.into_iter().filter(|l| l.is_finite()))
+        })
+        .fold(f64::INFINITY, f64::min);
+    if shortest + opts.cable_length_bias_m <= 0.0 {
+        return Err(SimError::Option {
+            field: "cable_length_bias_m",
+            value: opts.cable_length_bias_m,
+            rule: "must leave every cable longer than 0 (the plan's shortest cable plus the bias)",
+        });
+    }
     let cmds = PlanCommands::new(scene, plan, opts);
     let c0 = cmds.at(0.0);
     let mut plant: Box<dyn Plant> = match opts.plant {

@@ -14,8 +14,9 @@
 //! - **a dwell**: the SU held at rest.
 //!
 //! Derivatives are exact: each segment keeps, for every order `n ≤ 8`, the
-//! coefficients of `dⁿp/dtⁿ` (the chain rule's `1/Tⁿ` folded in) and evaluates
-//! them by Horner's rule.
+//! coefficients of `dⁿp/dtⁿ` (the chain rule's `1/Tⁿ` folded in), expanded about
+//! both ends, and evaluates them as dot products with the powers of the local
+//! variable.
 
 /// Highest derivative order that paths provide.
 pub const MAX_ORDER: usize = 8;
@@ -492,7 +493,7 @@ pub struct Path {
 }
 
 impl Path {
-    /// A path that holds at `at` for zero time (a start for [`Path::push`]).
+    /// An empty path (segments are added with [`Path::push`]).
     pub fn new() -> Path {
         Path {
             segments: Vec::new(),

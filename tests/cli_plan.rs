@@ -284,3 +284,60 @@ fn move_file_errors_name_line_column_and_field() {
     ]);
     assert!(e.contains("--segment-duration 0"), "{e}");
 }
+
+/// Regression tests for the review of the first three issues: inputs that used to
+/// abort, produce NaN, or be silently ignored now give one-line errors.
+#[test]
+fn review_regressions_give_clear_errors() {
+    let e = one_line_error(&[
+        "plan",
+        "--waypoints",
+        "0,0,-0.8;1,0,-0.8",
+        "--segment-duration",
+        "2",
+        "--rate",
+        "1e12",
+    ]);
+    assert!(e.contains("samples") && e.contains("--rate"), "{e}");
+    let e = one_line_error(&[
+        "simulate",
+        "--path",
+        "assets/moves/paper_rectangle.ron",
+        "--plant",
+        "single",
+        "--cable-bias",
+        "-2",
+    ]);
+    assert!(e.contains("cable_length_bias_m") && e.contains("-2"), "{e}");
+    let e = one_line_error(&[
+        "simulate",
+        "--path",
+        "assets/moves/paper_rectangle.ron",
+        "--plant",
+        "single",
+        "--duration",
+        "3",
+    ]);
+    assert!(e.contains("--duration 3") && e.contains("8.000"), "{e}");
+    let e = one_line_error(&[
+        "plan",
+        "--waypoints",
+        "0,0,-0.8;1,0,-0.8",
+        "--set",
+        "fans.count=8",
+    ]);
+    assert!(e.contains("fans.count") && e.contains("8"), "{e}");
+    let out = acroboter()
+        .args(["scene", "--fields", "--set", "su.mass_kg=3.3"])
+        .output()
+        .unwrap();
+    let fields = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        fields.contains("room.min_xy_m.0 = -0.3"),
+        "array entries listed: {fields}"
+    );
+    assert!(
+        fields.contains("su.mass_kg = 3.3"),
+        "the loaded scene's values"
+    );
+}

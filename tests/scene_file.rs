@@ -105,7 +105,7 @@ fn bad_values_name_field_value_and_rule() {
         "{e}"
     );
     let e = invalid(("missing: [],", "missing: [(7, 0)],"));
-    assert!(e.contains("grid.missing[0]") && e.contains("(7, 0)"), "{e}");
+    assert!(e.contains("grid.missing.0") && e.contains("(7, 0)"), "{e}");
     let e = invalid(("mc_length_min_m: 0.05,", "mc_length_min_m: 3.0,"));
     assert!(
         e.contains("limits.mc_length_min_m") && e.contains("mc_length_max_m"),
@@ -115,7 +115,7 @@ fn bad_values_name_field_value_and_rule() {
     assert!(e.contains("grid.spacing_m"), "{e}");
     let e = invalid(("min_m: (1.6, 2.4, -2.58)", "min_m: (3.0, 2.4, -2.58)"));
     assert!(
-        e.contains("obstacles[0].min_m[0]") && e.contains("table"),
+        e.contains("obstacles.0.min_m.0") && e.contains("table"),
         "{e}"
     );
     let e = invalid(("elevation_m: 0.5,", "elevation_m: -0.5,"));
