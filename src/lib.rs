@@ -10,6 +10,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod crawler;
+pub mod draw;
 pub mod export;
 pub mod feasibility;
 pub mod inverse;
@@ -17,6 +18,7 @@ pub mod jet;
 pub mod moves;
 pub mod plan;
 pub mod platform;
+pub mod render;
 pub mod scene;
 pub mod sim;
 pub mod trajectory;

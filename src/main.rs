@@ -4,6 +4,7 @@ use acroboter::export;
 use acroboter::inverse::Model;
 use acroboter::moves::MovePath;
 use acroboter::plan::{self, DurationOverride, PlanOptions};
+use acroboter::render::{self, Camera, CameraPreset, Headless};
 use acroboter::scene::Scene;
 use acroboter::sim::{self, Disturbance, Integrator, PlantKind, SimOptions};
 use anyhow::{Context, Result};
@@ -33,6 +34,59 @@ enum Command {
     Scene(SceneArgs),
     /// Plan a move and simulate the platform's response on a reference plant.
     Simulate(SimulateArgs),
+    /// Render a move to PNG frames (and a video) off-screen, no display needed.
+    Render(RenderArgs),
+}
+
+#[derive(Args)]
+struct RenderArgs {
+    #[command(flatten)]
+    source: SceneSource,
+    /// Waypoints "x,y,z;x,y,z;…" (m, world frame); the first is the start, at rest.
+    #[arg(long, conflicts_with = "path", required_unless_present = "path")]
+    waypoints: Option<String>,
+    /// Move file (RON).
+    #[arg(long, value_name = "FILE")]
+    path: Option<PathBuf>,
+    /// Every segment this long, s.
+    #[arg(long, value_name = "S")]
+    segment_duration: Option<f64>,
+    /// Smoothness order k of the plan.
+    #[arg(long, value_name = "K")]
+    smoothness: Option<usize>,
+    /// The model the plan is made with (default: the plant's own, else spatial).
+    #[arg(long, value_enum)]
+    plan_model: Option<Model>,
+    /// Draw the simulated response of this plant (default: the plan itself).
+    #[arg(long, value_enum)]
+    plant: Option<PlantKind>,
+    /// Run the fan stabiliser in the simulation.
+    #[arg(long)]
+    stabilise: bool,
+    /// A push on the SU, as for `simulate` (repeatable).
+    #[arg(long, value_name = "SPEC")]
+    disturb: Vec<String>,
+    /// Folder for frame_00000.png … and render.json (created if missing).
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Image size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720")]
+    size: String,
+    /// Frames per second of the animation.
+    #[arg(long, default_value_t = 30.0)]
+    fps: f64,
+    /// Camera preset.
+    #[arg(long, value_enum, default_value_t = CameraPreset::Iso)]
+    camera: CameraPreset,
+    /// Number of frames (default: the whole move at --fps).
+    #[arg(long, value_name = "N", conflicts_with = "duration")]
+    frames: Option<usize>,
+    /// Seconds of the move to render (default: the whole move).
+    #[arg(long, value_name = "S")]
+    duration: Option<f64>,
+    /// Also encode the frames as a video with ffmpeg (when it is on the PATH).
+    #[arg(long, value_name = "FILE.mp4")]
+    video: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -194,6 +248,7 @@ fn main() -> ExitCode {
         Command::Plan(a) => run_plan(a),
         Command::Scene(a) => run_scene(a),
         Command::Simulate(a) => run_simulate(a),
+        Command::Render(a) => run_render(a),
     };
     match result {
         Ok(code) => code,
@@ -520,6 +575,167 @@ fn run_simulate(a: SimulateArgs) -> Result<ExitCode> {
                 plan.violations.len()
             );
         }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn run_render(a: RenderArgs) -> Result<ExitCode> {
+    use std::io::IsTerminal;
+    let scene = a.source.load()?;
+    let moves = load_moves(&a.path, &a.waypoints)?;
+    let (w, h) = a
+        .size
+        .split_once('x')
+        .and_then(|(w, h)| Some((w.trim().parse::<u32>().ok()?, h.trim().parse::<u32>().ok()?)))
+        .with_context(|| {
+            format!(
+                "--size {}: expected WIDTHxHEIGHT in pixels, e.g. 1280x720",
+                a.size
+            )
+        })?;
+    if !(a.fps.is_finite() && a.fps > 0.0 && a.fps <= 1000.0) {
+        anyhow::bail!(
+            "--fps {}: must be a number of frames per second in (0, 1000]",
+            a.fps
+        );
+    }
+    let model = a.plan_model.unwrap_or(match a.plant {
+        Some(PlantKind::Single) => Model::Single,
+        Some(PlantKind::Double) => Model::Double,
+        _ => Model::Spatial,
+    });
+    let mut opts = PlanOptions::new(model);
+    opts.smoothness = a.smoothness;
+    opts.durations = a.segment_duration.map(DurationOverride::Seconds);
+    let plan = plan::plan(&scene, &moves, &opts)?;
+    let run = match a.plant {
+        Some(p) => {
+            let mut so = SimOptions::new(&scene, p);
+            so.stabilise = a.stabilise;
+            so.disturbances = a
+                .disturb
+                .iter()
+                .map(|d| Disturbance::parse(d))
+                .collect::<Result<_, _>>()?;
+            Some(sim::simulate(&scene, &plan, &so)?)
+        }
+        None => None,
+    };
+    let length_s = match a.duration {
+        Some(d) if d.is_finite() && d > 0.0 => d,
+        Some(d) => anyhow::bail!("--duration {d}: must be a number of seconds > 0"),
+        None => run
+            .as_ref()
+            .map_or(plan.stats.duration_s, |r| r.metrics.simulated_s),
+    };
+    let frames = a
+        .frames
+        .unwrap_or((length_s * a.fps).floor() as usize + 1)
+        .max(1);
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("cannot create {}", a.out.display()))?;
+    let mut gpu = Headless::new(w, h)?;
+    // PNG encoding on its own thread, off the render loop.
+    let (tx, rx) = std::sync::mpsc::sync_channel::<(PathBuf, Vec<u8>)>(4);
+    let encoder = std::thread::spawn(move || -> Result<()> {
+        for (path, rgba) in rx {
+            let file = std::fs::File::create(&path)
+                .with_context(|| format!("cannot create {}", path.display()))?;
+            render::encode_png(&rgba, w, h, std::io::BufWriter::new(file))
+                .with_context(|| format!("cannot write {}", path.display()))?;
+        }
+        Ok(())
+    });
+    let started = std::time::Instant::now();
+    let progress = std::io::stderr().is_terminal();
+    let mut trail: Vec<[f64; 3]> = Vec::new();
+    for f in 0..frames {
+        let t = f as f64 / a.fps;
+        let state = run.as_ref().map(|r| {
+            let k = r
+                .samples
+                .partition_point(|s| s.t_s < t)
+                .min(r.samples.len() - 1);
+            r.samples[k]
+        });
+        if let Some(s) = &state {
+            trail.push(s.su_m);
+        }
+        let ds = acroboter::draw::DrawScene::build(&scene, &plan, t, state.as_ref(), &trail);
+        let cam = Camera::framing(a.camera, &ds);
+        let rgba = gpu.render_rgba(&ds, &cam)?;
+        let path = a.out.join(format!("frame_{f:05}.png"));
+        if tx.send((path, rgba)).is_err() {
+            break; // the encoder stopped: its error is reported below
+        }
+        if progress {
+            eprint!("\rrendering frame {}/{frames}", f + 1);
+        }
+    }
+    drop(tx);
+    encoder
+        .join()
+        .map_err(|_| anyhow::anyhow!("the PNG encoder thread panicked"))??;
+    let wall_s = started.elapsed().as_secs_f64();
+    if progress {
+        eprintln!();
+    }
+    let info = serde_json::json!({
+        "frames": frames,
+        "width": w,
+        "height": h,
+        "fps_animation": a.fps,
+        "camera": a.camera,
+        "adapter": gpu.adapter,
+        "msaa_samples": render::MSAA_SAMPLES,
+        "wall_s": wall_s,
+        "frames_per_second": frames as f64 / wall_s,
+        "plant": a.plant,
+        "plan_model": model.name(),
+    });
+    write_atomic(&a.out.join("render.json"), |f| {
+        serde_json::to_writer_pretty(&mut *f, &info)?;
+        use std::io::Write;
+        writeln!(f)
+    })?;
+    println!(
+        "render: {frames} frames {w}×{h} to {} on {} ({}), {:.1} frames/s",
+        a.out.display(),
+        gpu.adapter.name,
+        gpu.adapter.device_type,
+        frames as f64 / wall_s
+    );
+    if let Some(video) = &a.video {
+        let ffmpeg = std::env::var_os("PATH").and_then(|p| {
+            std::env::split_paths(&p)
+                .map(|d| d.join("ffmpeg"))
+                .find(|f| f.is_file())
+        });
+        let Some(ffmpeg) = ffmpeg else {
+            anyhow::bail!(
+                "--video {}: ffmpeg is not on the PATH; install it (`apt-get install -y ffmpeg`) or assemble {}/frame_%05d.png yourself",
+                video.display(),
+                a.out.display()
+            );
+        };
+        let status = std::process::Command::new(ffmpeg)
+            .args(["-y", "-loglevel", "error", "-framerate"])
+            .arg(format!("{}", a.fps))
+            .arg("-i")
+            .arg(a.out.join("frame_%05d.png"))
+            .args([
+                "-pix_fmt",
+                "yuv420p",
+                "-vf",
+                "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+            ])
+            .arg(video)
+            .status()
+            .context("cannot run ffmpeg")?;
+        if !status.success() {
+            anyhow::bail!("ffmpeg failed ({status}) writing {}", video.display());
+        }
+        println!("  video: {}", video.display());
     }
     Ok(ExitCode::SUCCESS)
 }

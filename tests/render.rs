@@ -1,0 +1,314 @@
+//! The renderer on a real (software) GPU: Mesa's lavapipe in CI. Frames show the
+//! SU where the camera projects it, the background where nothing is, are
+//! identical from run to run, and match the golden images within a stated
+//! tolerance (the actual frame and a difference image are written on failure).
+
+use acroboter::draw::{palette, DrawScene};
+use acroboter::inverse::Model;
+use acroboter::moves::MovePath;
+use acroboter::plan::{plan, Plan, PlanOptions};
+use acroboter::render::{Camera, CameraPreset, Headless};
+use acroboter::scene::Scene;
+
+const RECTANGLE: &str = include_str!("../assets/moves/paper_rectangle.ron");
+
+fn rectangle() -> Plan {
+    let mut opts = PlanOptions::new(Model::Spatial);
+    opts.smoothness = Some(6);
+    plan(
+        &Scene::prototype(),
+        &MovePath::from_ron_str(RECTANGLE, "r").unwrap(),
+        &opts,
+    )
+    .unwrap()
+}
+
+fn srgb_byte(linear: f32) -> u8 {
+    let c = if linear <= 0.0031308 {
+        12.92 * linear
+    } else {
+        1.055 * linear.powf(1.0 / 2.4) - 0.055
+    };
+    (c * 255.0).round() as u8
+}
+
+fn pixel(rgba: &[u8], w: u32, x: u32, y: u32) -> [u8; 3] {
+    let i = ((y * w + x) * 4) as usize;
+    [rgba[i], rgba[i + 1], rgba[i + 2]]
+}
+
+#[test]
+fn the_su_is_where_the_camera_projects_it_and_the_background_elsewhere() {
+    let scene = Scene::prototype();
+    let p = rectangle();
+    let (w, h) = (320, 180);
+    let mut gpu = Headless::new(w, h).expect("a GPU adapter (lavapipe in CI)");
+    for preset in [
+        CameraPreset::Iso,
+        CameraPreset::Top,
+        CameraPreset::Front,
+        CameraPreset::Side,
+    ] {
+        let ds = DrawScene::build(&scene, &p, 3.0, None, &[]);
+        let cam = Camera::framing(preset, &ds);
+        let rgba = gpu.render_rgba(&ds, &cam).unwrap();
+        // Project the SU's top centre (the plate's upper face).
+        let c = glam::Vec3::from(ds.su_centre_m) + glam::Vec3::Z * 0.019;
+        let clip = cam.clip_from_world(w as f32 / h as f32) * c.extend(1.0);
+        let ndc = clip.truncate() / clip.w;
+        let (x, y) = (
+            ((ndc.x + 1.0) * 0.5 * w as f32) as u32,
+            ((1.0 - ndc.y) * 0.5 * h as f32) as u32,
+        );
+        assert!(
+            x < w && y < h,
+            "{preset:?}: SU projects off the image at ({x}, {y})"
+        );
+        // look around the projected centre for the plate's blue (a cable may cross the exact pixel)
+        let blue = (0..5)
+            .flat_map(|dy| {
+                (0..5)
+                    .map(move |dx| (x + dx).saturating_sub(2).min(w - 1))
+                    .map(move |xx| (xx, (y + dy).saturating_sub(2).min(h - 1)))
+            })
+            .map(|(xx, yy)| pixel(&rgba, w, xx, yy))
+            .filter(|p| p[2] as i32 > p[0] as i32 + 60 && p[2] as i32 > p[1] as i32 + 30)
+            .count();
+        assert!(
+            blue >= 10,
+            "{preset:?}: the SU's blue is not around pixel ({x}, {y}): {:?}",
+            pixel(&rgba, w, x, y)
+        );
+        // A pixel far from every object: the top-left corner in the iso view shows the background.
+        if preset == CameraPreset::Iso {
+            let bg = [
+                srgb_byte(palette::BACKGROUND[0]),
+                srgb_byte(palette::BACKGROUND[1]),
+                srgb_byte(palette::BACKGROUND[2]),
+            ];
+            let corner = pixel(&rgba, w, 2, 2);
+            for k in 0..3 {
+                assert!(
+                    (corner[k] as i32 - bg[k] as i32).abs() <= 1,
+                    "background {corner:?}, expected {bg:?}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn two_renders_of_the_same_scene_are_identical() {
+    let scene = Scene::prototype();
+    let p = rectangle();
+    let ds = DrawScene::build(&scene, &p, 4.5, None, &[]);
+    let cam = Camera::framing(CameraPreset::Iso, &ds);
+    let mut gpu = Headless::new(256, 144).unwrap();
+    let a = gpu.render_rgba(&ds, &cam).unwrap();
+    let b = gpu.render_rgba(&ds, &cam).unwrap();
+    let mut gpu2 = Headless::new(256, 144).unwrap();
+    let c = gpu2.render_rgba(&ds, &cam).unwrap();
+    assert!(a == b && a == c, "frames differ");
+    // and a different instant is a different picture
+    let later = DrawScene::build(&scene, &p, 6.5, None, &[]);
+    assert_ne!(
+        gpu.render_rgba(&later, &Camera::framing(CameraPreset::Iso, &later))
+            .unwrap(),
+        a
+    );
+}
+
+fn read_png(path: &std::path::Path) -> (u32, u32, Vec<u8>) {
+    let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut reader = dec.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    (info.width, info.height, buf)
+}
+
+/// Golden images: per channel, the mean absolute difference must stay under 1.0
+/// (of 255) and at most 0.5% of the pixels may differ by more than 32. Set
+/// `ACROBOTER_BLESS=1` to rewrite the goldens.
+#[test]
+fn frames_match_the_golden_images() {
+    let scene = Scene::prototype();
+    let p = rectangle();
+    let (w, h) = (320, 180);
+    let mut gpu = Headless::new(w, h).unwrap();
+    let golden_dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
+    let fail_dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/golden-failures");
+    for (name, preset, t) in [
+        ("rectangle_iso_t3", CameraPreset::Iso, 3.0),
+        ("rectangle_top_t5", CameraPreset::Top, 5.0),
+    ] {
+        let ds = DrawScene::build(&scene, &p, t, None, &[]);
+        let rgba = gpu.render_rgba(&ds, &Camera::framing(preset, &ds)).unwrap();
+        let golden = golden_dir.join(format!("{name}.png"));
+        if std::env::var_os("ACROBOTER_BLESS").is_some() || !golden.exists() {
+            acroboter::render::encode_png(&rgba, w, h, std::fs::File::create(&golden).unwrap())
+                .unwrap();
+            assert!(
+                std::env::var_os("ACROBOTER_BLESS").is_some(),
+                "{name}: no golden image yet; wrote {}",
+                golden.display()
+            );
+            continue;
+        }
+        let (gw, gh, g) = read_png(&golden);
+        assert_eq!((gw, gh), (w, h), "{name}: golden size");
+        let diffs: Vec<u8> = rgba.iter().zip(&g).map(|(a, b)| a.abs_diff(*b)).collect();
+        let mean = diffs.iter().map(|&d| d as f64).sum::<f64>() / diffs.len() as f64;
+        let big = diffs
+            .chunks(4)
+            .filter(|px| px.iter().any(|&d| d > 32))
+            .count() as f64
+            / (w * h) as f64;
+        if mean >= 1.0 || big > 0.005 {
+            std::fs::create_dir_all(&fail_dir).unwrap();
+            let actual = fail_dir.join(format!("{name}.actual.png"));
+            let diff_path = fail_dir.join(format!("{name}.diff.png"));
+            acroboter::render::encode_png(&rgba, w, h, std::fs::File::create(&actual).unwrap())
+                .unwrap();
+            let diff_img: Vec<u8> = diffs
+                .chunks(4)
+                .flat_map(|px| {
+                    let m = px[..3].iter().copied().max().unwrap().saturating_mul(4);
+                    [m, m, m, 255]
+                })
+                .collect();
+            acroboter::render::encode_png(
+                &diff_img,
+                w,
+                h,
+                std::fs::File::create(&diff_path).unwrap(),
+            )
+            .unwrap();
+            panic!(
+                "{name}: mean difference {mean:.3}, {:.3}% of pixels off by > 32; wrote {} and {}",
+                big * 100.0,
+                actual.display(),
+                diff_path.display()
+            );
+        }
+    }
+}
+
+#[test]
+fn render_command_writes_frames_and_a_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_acroboter"))
+        .args([
+            "render",
+            "--path",
+            "assets/moves/paper_rectangle.ron",
+            "--smoothness",
+            "6",
+            "--plant",
+            "single",
+        ])
+        .args([
+            "--plan-model",
+            "single",
+            "--size",
+            "160x90",
+            "--fps",
+            "10",
+            "--frames",
+            "4",
+            "--camera",
+            "top",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in 0..4 {
+        let (w, h, _) = read_png(&dir.path().join(format!("frame_{f:05}.png")));
+        assert_eq!((w, h), (160, 90));
+    }
+    assert!(!dir.path().join("frame_00004.png").exists());
+    let info: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("render.json")).unwrap())
+            .unwrap();
+    assert_eq!(info["frames"], 4);
+    assert_eq!(info["width"], 160);
+    assert!(info["adapter"]["name"].as_str().unwrap().len() > 1);
+    assert!(info["frames_per_second"].as_f64().unwrap() > 0.0);
+    // bad input: one line
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_acroboter"))
+        .args([
+            "render",
+            "--path",
+            "assets/moves/paper_rectangle.ron",
+            "--size",
+            "abc",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--size abc"));
+}
+
+#[test]
+fn no_adapter_is_a_clear_error_not_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_acroboter"))
+        .env("WGPU_BACKEND", "vulkan")
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .args([
+            "render",
+            "--path",
+            "assets/moves/paper_rectangle.ron",
+            "--frames",
+            "1",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("no GPU adapter") && err.contains("apt-get install -y mesa-vulkan-drivers"),
+        "{err}"
+    );
+}
+
+#[test]
+fn video_without_ffmpeg_says_how_to_get_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_acroboter"))
+        .env("PATH", "")
+        .args([
+            "render",
+            "--path",
+            "assets/moves/paper_rectangle.ron",
+            "--size",
+            "64x36",
+            "--frames",
+            "2",
+            "--video",
+        ])
+        .arg(dir.path().join("v.mp4"))
+        .arg("--out")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("ffmpeg is not on the PATH") && err.contains("apt-get install -y ffmpeg"),
+        "{err}"
+    );
+    // the frames are still there
+    assert!(dir.path().join("frame_00001.png").exists());
+}
