@@ -63,8 +63,8 @@ impl Camera {
         let (yaw, pitch, dist) = match preset {
             CameraPreset::Iso => (-0.9, 0.55, 0.55 * size),
             CameraPreset::Top => (-std::f32::consts::FRAC_PI_2, 1.55, 0.75 * size),
-            CameraPreset::Front => (-std::f32::consts::FRAC_PI_2, 0.12, 0.6 * size),
-            CameraPreset::Side => (0.0, 0.12, 0.6 * size),
+            CameraPreset::Front => (-std::f32::consts::FRAC_PI_2, 0.25, 0.6 * size),
+            CameraPreset::Side => (0.0, 0.25, 0.6 * size),
         };
         Camera {
             target: focus,
@@ -818,6 +818,9 @@ pub fn encode_png(
     w: impl std::io::Write,
 ) -> Result<(), png::EncodingError> {
     let mut enc = png::Encoder::new(w, width, height);
+    // Fast deflate with the Sub filter: frames are exported by the hundred.
+    enc.set_compression(png::Compression::Fast);
+    enc.set_filter(png::FilterType::Sub);
     enc.set_color(png::ColorType::Rgba);
     enc.set_depth(png::BitDepth::Eight);
     enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);

@@ -1,0 +1,58 @@
+//! Headless frames per second at 1280×720 with 4× MSAA for the paper's rectangle:
+//! drawing and reading back a frame, and with PNG encoding too (the `render`
+//! command encodes on a second thread, so its rate is the slower of the two).
+//! FPS = 1 / the time shown. Run: `cargo bench --bench render` (on lavapipe
+//! without a GPU: `apt-get install -y mesa-vulkan-drivers`).
+
+use acroboter::draw::DrawScene;
+use acroboter::inverse::Model;
+use acroboter::moves::MovePath;
+use acroboter::plan::{plan, PlanOptions};
+use acroboter::render::{encode_png, Camera, CameraPreset, Headless};
+use acroboter::scene::Scene;
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+
+const RECTANGLE: &str = include_str!("../assets/moves/paper_rectangle.ron");
+
+fn bench_render(c: &mut Criterion) {
+    let scene = Scene::prototype();
+    let mut opts = PlanOptions::new(Model::Spatial);
+    opts.smoothness = Some(6);
+    let p = plan(&scene, &MovePath::from_ron_str(RECTANGLE, "r").unwrap(), &opts).unwrap();
+    let mut gpu = match Headless::new(1280, 720) {
+        Ok(g) => g,
+        Err(e) => {
+            eprintln!("skipping the render benchmark: {e}");
+            return;
+        }
+    };
+    eprintln!("adapter: {:?}", gpu.adapter);
+    let ds = DrawScene::build(&scene, &p, 3.0, None, &[]);
+    let cam = Camera::framing(CameraPreset::Iso, &ds);
+    c.bench_function("render_1280x720_msaa4_draw_and_readback", |b| {
+        b.iter(|| black_box(gpu.render_rgba(black_box(&ds), &cam).unwrap()))
+    });
+    let rgba = gpu.render_rgba(&ds, &cam).unwrap();
+    c.bench_function("png_encode_1280x720", |b| {
+        b.iter(|| {
+            let mut out = Vec::with_capacity(1 << 20);
+            encode_png(black_box(&rgba), 1280, 720, &mut out).unwrap();
+            black_box(out)
+        })
+    });
+    let mut t = 0.0;
+    c.bench_function("render_1280x720_scene_build_draw_readback", |b| {
+        b.iter(|| {
+            t = (t + 1.0 / 30.0) % 8.0;
+            let ds = DrawScene::build(&scene, &p, t, None, &[]);
+            black_box(gpu.render_rgba(&ds, &cam).unwrap())
+        })
+    });
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(4));
+    targets = bench_render
+}
+criterion_main!(benches);
