@@ -18,7 +18,12 @@ fn bench_render(c: &mut Criterion) {
     let scene = Scene::prototype();
     let mut opts = PlanOptions::new(Model::Spatial);
     opts.smoothness = Some(6);
-    let p = plan(&scene, &MovePath::from_ron_str(RECTANGLE, "r").unwrap(), &opts).unwrap();
+    let p = plan(
+        &scene,
+        &MovePath::from_ron_str(RECTANGLE, "r").unwrap(),
+        &opts,
+    )
+    .unwrap();
     let mut gpu = match Headless::new(1280, 720) {
         Ok(g) => g,
         Err(e) => {
