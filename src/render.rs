@@ -248,14 +248,16 @@ fn mesh_vertices(shape: Shape) -> Vec<Vertex> {
             }
         }
         Shape::Sphere => {
-            const LAT: usize = 12;
+            const LAT: usize = 8;
+            // Spheres are small here (anchors, the CC, the target): 8 × 16 facets.
+            const LON: usize = 16;
             let p = |i: usize, k: usize| {
                 let th = i as f32 * std::f32::consts::PI / LAT as f32;
-                let ph = k as f32 * std::f32::consts::TAU / SEG as f32;
+                let ph = k as f32 * std::f32::consts::TAU / LON as f32;
                 Vec3::new(th.sin() * ph.cos(), th.sin() * ph.sin(), th.cos())
             };
             for i in 0..LAT {
-                for k in 0..SEG {
+                for k in 0..LON {
                     let (a, b, c, d) = (p(i, k), p(i + 1, k), p(i + 1, k + 1), p(i, k + 1));
                     for (x, y, z) in [(a, b, c), (a, c, d)] {
                         for q in [x, y, z] {
