@@ -42,12 +42,8 @@ enum Command {
 struct RenderArgs {
     #[command(flatten)]
     source: SceneSource,
-    /// Waypoints "x,y,z;x,y,z;…" (m, world frame); the first is the start, at rest.
-    #[arg(long, conflicts_with = "path", required_unless_present = "path")]
-    waypoints: Option<String>,
-    /// Move file (RON).
-    #[arg(long, value_name = "FILE")]
-    path: Option<PathBuf>,
+    #[command(flatten)]
+    moves: MoveSource,
     /// Every segment this long, s.
     #[arg(long, value_name = "S")]
     segment_duration: Option<f64>,
@@ -93,12 +89,8 @@ struct RenderArgs {
 struct SimulateArgs {
     #[command(flatten)]
     source: SceneSource,
-    /// Waypoints "x,y,z;x,y,z;…" (m, world frame); the first is the start, at rest.
-    #[arg(long, conflicts_with = "path", required_unless_present = "path")]
-    waypoints: Option<String>,
-    /// Move file (RON).
-    #[arg(long, value_name = "FILE")]
-    path: Option<PathBuf>,
+    #[command(flatten)]
+    moves: MoveSource,
     /// Every segment this long, s.
     #[arg(long, value_name = "S", conflicts_with = "auto_duration")]
     segment_duration: Option<f64>,
@@ -190,6 +182,27 @@ impl SceneSource {
     }
 }
 
+/// Where the move comes from.
+#[derive(Args)]
+struct MoveSource {
+    /// Waypoints "x,y,z;x,y,z;…" (m, world frame); the first is the start, at rest.
+    #[arg(long, conflicts_with = "path", required_unless_present = "path")]
+    waypoints: Option<String>,
+    /// Move file (RON), e.g. assets/moves/paper_rectangle.ron.
+    #[arg(long, value_name = "FILE")]
+    path: Option<PathBuf>,
+}
+
+impl MoveSource {
+    fn load(&self) -> Result<MovePath> {
+        Ok(match (&self.path, &self.waypoints) {
+            (Some(p), _) => MovePath::load(p)?,
+            (None, Some(w)) => MovePath::from_waypoint_list(w)?,
+            (None, None) => anyhow::bail!("give --waypoints or --path"),
+        })
+    }
+}
+
 #[derive(Args)]
 struct SceneArgs {
     #[command(flatten)]
@@ -203,12 +216,8 @@ struct SceneArgs {
 struct PlanArgs {
     #[command(flatten)]
     source: SceneSource,
-    /// Waypoints "x,y,z;x,y,z;…" (m, world frame); the first is the start, at rest.
-    #[arg(long, conflicts_with = "path", required_unless_present = "path")]
-    waypoints: Option<String>,
-    /// Move file (RON), e.g. assets/moves/paper_rectangle.ron.
-    #[arg(long, value_name = "FILE")]
-    path: Option<PathBuf>,
+    #[command(flatten)]
+    moves: MoveSource,
     /// Every segment this long, s (overrides the move file).
     #[arg(long, value_name = "S", conflicts_with = "auto_duration")]
     segment_duration: Option<f64>,
@@ -301,7 +310,7 @@ fn run_scene(a: SceneArgs) -> Result<ExitCode> {
 
 fn run_plan(a: PlanArgs) -> Result<ExitCode> {
     let scene = a.source.load()?;
-    let moves = load_moves(&a.path, &a.waypoints)?;
+    let moves = a.moves.load()?;
     let mut opts = PlanOptions::new(a.model);
     opts.smoothness = a.smoothness;
     opts.rate_hz = a.rate;
@@ -390,17 +399,9 @@ fn run_plan(a: PlanArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn load_moves(path: &Option<PathBuf>, waypoints: &Option<String>) -> Result<MovePath> {
-    Ok(match (path, waypoints) {
-        (Some(p), _) => MovePath::load(p)?,
-        (None, Some(w)) => MovePath::from_waypoint_list(w)?,
-        (None, None) => anyhow::bail!("give --waypoints or --path"),
-    })
-}
-
 fn run_simulate(a: SimulateArgs) -> Result<ExitCode> {
     let scene = a.source.load()?;
-    let moves = load_moves(&a.path, &a.waypoints)?;
+    let moves = a.moves.load()?;
     let model = a.plan_model.unwrap_or(match a.plant {
         PlantKind::Single => Model::Single,
         PlantKind::Double => Model::Double,
@@ -582,7 +583,7 @@ fn run_simulate(a: SimulateArgs) -> Result<ExitCode> {
 fn run_render(a: RenderArgs) -> Result<ExitCode> {
     use std::io::IsTerminal;
     let scene = a.source.load()?;
-    let moves = load_moves(&a.path, &a.waypoints)?;
+    let moves = a.moves.load()?;
     let (w, h) = a
         .size
         .split_once('x')
