@@ -648,7 +648,18 @@ fn run_render(a: RenderArgs) -> Result<ExitCode> {
         Ok(())
     });
     let started = std::time::Instant::now();
-    let progress = std::io::stderr().is_terminal();
+    // A progress bar on a terminal; nothing when stderr is a pipe or a file.
+    let bar = if std::io::stderr().is_terminal() {
+        indicatif::ProgressBar::new(frames as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "rendering {bar:40} {pos}/{len} frames, {per_sec}, eta {eta}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
     let mut trail: Vec<[f64; 3]> = Vec::new();
     for f in 0..frames {
         let t = f as f64 / a.fps;
@@ -669,18 +680,14 @@ fn run_render(a: RenderArgs) -> Result<ExitCode> {
         if tx.send((path, rgba)).is_err() {
             break; // the encoder stopped: its error is reported below
         }
-        if progress {
-            eprint!("\rrendering frame {}/{frames}", f + 1);
-        }
+        bar.inc(1);
     }
+    bar.finish_and_clear();
     drop(tx);
     encoder
         .join()
         .map_err(|_| anyhow::anyhow!("the PNG encoder thread panicked"))??;
     let wall_s = started.elapsed().as_secs_f64();
-    if progress {
-        eprintln!();
-    }
     let info = serde_json::json!({
         "frames": frames,
         "width": w,
