@@ -283,7 +283,16 @@ impl DrawScene {
             _ => su,
         };
         ds.su_centre_m = su.into();
-        let attach = scene.attachments_in_su_m();
+        // The plate's attitude: simulated, else level at the scene's yaw.
+        let attitude = state.map_or(Quat::from_rotation_z(scene.su.yaw_rad as f32), |s| {
+            let q = s.su_attitude_xyzw;
+            Quat::from_xyzw(q[0] as f32, q[1] as f32, q[2] as f32, q[3] as f32).normalize()
+        });
+        let attach: Vec<Vec3> = scene
+            .attachments_in_su_m()
+            .iter()
+            .map(|p| attitude * f3(*p))
+            .collect();
         ds.line(winch, cc, palette::CABLE, 2.5);
         if cc != su {
             ds.mesh(
@@ -303,29 +312,44 @@ impl DrawScene {
                 } else {
                     palette::CABLE_NOMINAL
                 };
-                ds.line(cc, su + f3(*p), color, 2.0);
+                ds.line(cc, su + *p, color, 2.0);
             }
         }
         let (r, th) = (
             scene.su.plate_radius_m as f32,
             scene.su.plate_thickness_m as f32,
         );
-        let yaw = Quat::from_rotation_z(scene.su.yaw_rad as f32);
         ds.mesh(
             Shape::Cylinder,
-            Mat4::from_scale_rotation_translation(Vec3::new(r, r, th), yaw, su),
+            Mat4::from_scale_rotation_translation(Vec3::new(r, r, th), attitude, su),
             palette::SU,
         );
+        // Posts from the plate up to the orienting cables' attachment points
+        // (c above the centre of mass).
+        let c = scene.su.attachment_height_m as f32;
+        let post = (c - 0.5 * th).max(1e-3);
+        for p in &attach {
+            let top = su + *p;
+            let base = top - attitude * Vec3::Z * post;
+            ds.mesh(
+                Shape::Cylinder,
+                Mat4::from_scale_rotation_translation(
+                    Vec3::new(0.01, 0.01, post),
+                    attitude,
+                    (top + base) * 0.5,
+                ),
+                palette::FAN,
+            );
+        }
         let n = scene.fans.count as usize;
         for i in 0..n {
-            let ang = scene.fans.first_angle_rad as f32
-                + scene.su.yaw_rad as f32
-                + i as f32 * std::f32::consts::TAU / n as f32;
-            let c = su
-                + Vec3::new(ang.cos(), ang.sin(), 0.0) * scene.fans.radius_m as f32
+            let ang =
+                scene.fans.first_angle_rad as f32 + i as f32 * std::f32::consts::TAU / n as f32;
+            let local = Vec3::new(ang.cos(), ang.sin(), 0.0) * scene.fans.radius_m as f32
                 + Vec3::Z * (0.5 * th + 0.02);
+            let c = su + attitude * local;
             // The duct's axis is along the thrust (the tangent).
-            let tangent = Vec3::new(-ang.sin(), ang.cos(), 0.0);
+            let tangent = attitude * Vec3::new(-ang.sin(), ang.cos(), 0.0);
             let rot = Quat::from_rotation_arc(Vec3::Z, tangent);
             ds.mesh(
                 Shape::Ring,

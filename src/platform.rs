@@ -380,6 +380,10 @@ impl Plant for RapierPlant {
             su_m: su_p,
             su_vel_mps: su_v,
             su_yaw_rad: yaw,
+            su_attitude_xyzw: {
+                let q = body.rotation();
+                [q.x as f64, q.y as f64, q.z as f64, q.w as f64]
+            },
             su_yaw_rate_radps: body.angvel().z as f64,
             cc_m: cc_p,
             mc_tension_n: mc_t,

@@ -180,6 +180,9 @@ pub struct SimSample {
     pub link_tension_n: f64,
     pub fan_thrust_n: [f64; 6],
     pub fans_saturated: bool,
+    /// The SU's attitude as a unit quaternion (x, y, z, w), world from SU
+    /// (the point-mass plants: level, at the scene's yaw).
+    pub su_attitude_xyzw: [f64; 4],
 }
 
 /// A stretch of time during which something held (a slack cable, saturated fans).
@@ -979,6 +982,8 @@ pub struct PlantState {
     /// SU yaw and its rate (0 for the point-mass plants).
     pub su_yaw_rad: f64,
     pub su_yaw_rate_radps: f64,
+    /// The SU's attitude, unit quaternion (x, y, z, w), world from SU.
+    pub su_attitude_xyzw: [f64; 4],
     /// The CC (NaN for `single`).
     pub cc_m: [f64; 3],
     pub mc_tension_n: f64,
@@ -1012,6 +1017,8 @@ pub trait Plant {
 /// The reference plants (`single`, `double`) as a [`Plant`].
 pub struct ReferencePlant {
     dynamics: Dyn,
+    /// The scene's SU yaw (the point masses do not turn), rad.
+    yaw_rad: f64,
     fans: FanArray,
     x: State,
     integrator: Integrator,
@@ -1039,6 +1046,7 @@ impl ReferencePlant {
             x[1] = b;
         }
         ReferencePlant {
+            yaw_rad: scene.su.yaw_rad,
             dynamics: Dyn {
                 kind,
                 m_su: opts.plant_su_mass_kg.unwrap_or(scene.su.mass_kg),
@@ -1066,8 +1074,14 @@ impl Plant for ReferencePlant {
         PlantState {
             su_m: out.su,
             su_vel_mps: out.su_vel,
-            su_yaw_rad: 0.0,
+            su_yaw_rad: self.yaw_rad,
             su_yaw_rate_radps: 0.0,
+            su_attitude_xyzw: [
+                0.0,
+                0.0,
+                (0.5 * self.yaw_rad).sin(),
+                (0.5 * self.yaw_rad).cos(),
+            ],
             cc_m: out.cc,
             mc_tension_n: out.mc_tension,
             link_tension_n: out.link_tension,
@@ -1175,6 +1189,7 @@ pub fn simulate_with_contacts(
                 link_tension_n: st.link_tension_n,
                 fan_thrust_n: thrust,
                 fans_saturated: saturated,
+                su_attitude_xyzw: st.su_attitude_xyzw,
             },
             st.slack,
             i == steps,

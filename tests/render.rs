@@ -312,3 +312,38 @@ fn video_without_ffmpeg_says_how_to_get_it() {
     // the frames are still there
     assert!(dir.path().join("frame_00001.png").exists());
 }
+
+/// The plate is drawn at the simulated attitude, and its cables end on its posts.
+#[test]
+fn the_drawn_plate_follows_the_simulated_attitude() {
+    use acroboter::sim::{simulate, Disturbance, PlantKind, SimOptions};
+    let scene = Scene::prototype();
+    let p = rectangle();
+    let mut so = SimOptions::new(&scene, PlantKind::Rapier);
+    so.disturbances
+        .push(Disturbance::parse("t=3.0,dur=0.2,fx=6,fy=-3").unwrap());
+    let run = simulate(&scene, &p, &so).unwrap();
+    let s = run.samples.iter().find(|s| s.t_s >= 3.3).unwrap();
+    let q = glam::Quat::from_xyzw(
+        s.su_attitude_xyzw[0] as f32,
+        s.su_attitude_xyzw[1] as f32,
+        s.su_attitude_xyzw[2] as f32,
+        s.su_attitude_xyzw[3] as f32,
+    );
+    assert!(
+        q.angle_between(glam::Quat::IDENTITY) > 1e-4,
+        "the push tilts or turns the plate"
+    );
+    let ds = DrawScene::build(&scene, &p, s.t_s, Some(s), &[]);
+    let plate = ds
+        .meshes
+        .iter()
+        .find(|m| m.color == palette::SU)
+        .expect("the plate");
+    let (_, rot, pos) = plate.world_from_local.to_scale_rotation_translation();
+    assert!(
+        rot.dot(q).abs() > 1.0 - 1e-6,
+        "plate drawn at {rot:?}, simulated {q:?}"
+    );
+    assert!((pos - glam::Vec3::from(ds.su_centre_m)).length() < 1e-6);
+}
