@@ -91,12 +91,8 @@ struct SimulateArgs {
     source: SceneSource,
     #[command(flatten)]
     moves: MoveSource,
-    /// Every segment this long, s.
-    #[arg(long, value_name = "S", conflicts_with = "auto_duration")]
-    segment_duration: Option<f64>,
-    /// Every segment as short as the limits allow (the default for --waypoints).
-    #[arg(long)]
-    auto_duration: bool,
+    #[command(flatten)]
+    durations: DurationArgs,
     /// The plant.
     #[arg(long, value_enum, default_value_t = PlantKind::Double)]
     plant: PlantKind,
@@ -203,6 +199,27 @@ impl MoveSource {
     }
 }
 
+/// How long the segments take, overriding the move file.
+#[derive(Args)]
+struct DurationArgs {
+    /// Every segment this long, s (overrides the move file).
+    #[arg(long, value_name = "S", conflicts_with = "auto_duration")]
+    segment_duration: Option<f64>,
+    /// Every segment as short as the scene's limits allow (the default for --waypoints).
+    #[arg(long)]
+    auto_duration: bool,
+}
+
+impl DurationArgs {
+    fn overrides(&self) -> Option<DurationOverride> {
+        match (self.segment_duration, self.auto_duration) {
+            (Some(s), _) => Some(DurationOverride::Seconds(s)),
+            (None, true) => Some(DurationOverride::Auto),
+            (None, false) => None,
+        }
+    }
+}
+
 #[derive(Args)]
 struct SceneArgs {
     #[command(flatten)]
@@ -218,12 +235,8 @@ struct PlanArgs {
     source: SceneSource,
     #[command(flatten)]
     moves: MoveSource,
-    /// Every segment this long, s (overrides the move file).
-    #[arg(long, value_name = "S", conflicts_with = "auto_duration")]
-    segment_duration: Option<f64>,
-    /// Every segment as short as the scene's limits allow (the default for --waypoints).
-    #[arg(long)]
-    auto_duration: bool,
+    #[command(flatten)]
+    durations: DurationArgs,
     /// Inverse model.
     #[arg(long, value_enum, default_value_t = Model::Spatial)]
     model: Model,
@@ -315,11 +328,7 @@ fn run_plan(a: PlanArgs) -> Result<ExitCode> {
     opts.smoothness = a.smoothness;
     opts.rate_hz = a.rate;
     opts.paper_fit = a.paper_fit;
-    opts.durations = match (a.segment_duration, a.auto_duration) {
-        (Some(s), _) => Some(DurationOverride::Seconds(s)),
-        (None, true) => Some(DurationOverride::Auto),
-        (None, false) => None,
-    };
+    opts.durations = a.durations.overrides();
     let started = std::time::Instant::now();
     let plan = plan::plan(&scene, &moves, &opts)?;
     let plan_time_s = started.elapsed().as_secs_f64();
@@ -409,11 +418,7 @@ fn run_simulate(a: SimulateArgs) -> Result<ExitCode> {
     });
     let mut opts = PlanOptions::new(model);
     opts.smoothness = a.smoothness;
-    opts.durations = match (a.segment_duration, a.auto_duration) {
-        (Some(s), _) => Some(DurationOverride::Seconds(s)),
-        (None, true) => Some(DurationOverride::Auto),
-        (None, false) => None,
-    };
+    opts.durations = a.durations.overrides();
     let plan = plan::plan(&scene, &moves, &opts)?;
     let mut so = SimOptions::new(&scene, a.plant);
     so.integrator = a.integrator;
