@@ -20,5 +20,6 @@ pub mod plan;
 pub mod platform;
 pub mod render;
 pub mod scene;
+pub mod session;
 pub mod sim;
 pub mod trajectory;

@@ -58,6 +58,8 @@ pub struct RapierPlant {
     bar: RigidBodyHandle,
     arm: RigidBodyHandle,
     gait: crate::crawler::Gait,
+    /// Where the gait's time 0 is on the commands' clock, s.
+    gait_t0_s: f64,
     ceiling_z: f64,
     cu: RigidBodyHandle,
     cc: RigidBodyHandle,
@@ -245,6 +247,7 @@ impl RapierPlant {
             bar,
             arm,
             gait: plan.gait.clone(),
+            gait_t0_s: 0.0,
             ceiling_z: scene.room.ceiling_offset_m,
             cu,
             cc,
@@ -271,11 +274,18 @@ impl RapierPlant {
         Ok(plant)
     }
 
+    /// Follow `gait` from now on; its time 0 is `t0_s` on the commands' clock
+    /// (a session switches plans mid-run).
+    pub fn set_gait(&mut self, gait: crate::crawler::Gait, t0_s: f64) {
+        self.gait = gait;
+        self.gait_t0_s = t0_s;
+    }
+
     /// Put the bar and arm where the gait's joints are for the winch at `cmd`
     /// (teleported at the start, as the next kinematic pose afterwards).
     fn place_crawler(&mut self, cmd: &ActuatorCommand, next: bool) {
         let j = self.gait.joints_at(
-            cmd.t_s,
+            cmd.t_s - self.gait_t0_s,
             [cmd.s[0], cmd.s[1]],
             [cmd.s_vel[0], cmd.s_vel[1]],
             [cmd.s_acc[0], cmd.s_acc[1]],
@@ -446,6 +456,10 @@ impl Plant for RapierPlant {
         self.steps += 1;
         self.t_s = t + dt;
         self.record_contacts();
+    }
+
+    fn as_rapier_mut(&mut self) -> Option<&mut RapierPlant> {
+        Some(self)
     }
 
     fn contacts(&self) -> Vec<ContactEvent> {

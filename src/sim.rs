@@ -30,7 +30,7 @@ use crate::scene::Scene;
 use serde::Serialize;
 
 /// Which plant to simulate.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum PlantKind {
     /// The reference single pendulum (f64, minimal coordinates).
@@ -1011,6 +1011,10 @@ pub trait Plant {
     /// The SU's contacts with the room and obstacles so far.
     fn contacts(&self) -> Vec<crate::platform::ContactEvent> {
         Vec::new()
+    }
+    /// The rapier platform, when this is it (to hand it a new gait).
+    fn as_rapier_mut(&mut self) -> Option<&mut crate::platform::RapierPlant> {
+        None
     }
 }
 

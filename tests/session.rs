@@ -1,0 +1,138 @@
+//! The live session: moves switched in from wherever the SU is, and replay.
+
+use acroboter::inverse::Model;
+use acroboter::moves::Duration;
+use acroboter::scene::Scene;
+use acroboter::session::{Session, SessionConfig};
+use acroboter::sim::PlantKind;
+
+fn config(model: Model, plant: PlantKind) -> SessionConfig {
+    SessionConfig {
+        model,
+        plant,
+        stabilise: false,
+        smoothness: None,
+        rate_hz: Some(500.0),
+    }
+}
+
+const START: [f64; 3] = [0.0, 0.0, -0.82];
+
+#[test]
+fn a_move_on_the_matching_reference_plant_reaches_its_target_exactly() {
+    let mut s = Session::new(
+        Scene::prototype(),
+        START,
+        config(Model::Double, PlantKind::Double),
+    )
+    .unwrap();
+    s.advance(0.2);
+    let target = [0.3, 0.2, -0.75];
+    let plan = s.execute("A", target, Duration::Auto, false).unwrap();
+    assert!(plan.feasible(), "violations: {:?}", plan.violations);
+    let end = s.active().end_s();
+    s.advance(end - s.time_s() + 0.5);
+    let st = s.state();
+    let d = ((st.su_m[0] - target[0]).powi(2)
+        + (st.su_m[1] - target[1]).powi(2)
+        + (st.su_m[2] - target[2]).powi(2))
+    .sqrt();
+    assert!(d < 1e-6, "SU {:?} is {d} m from the target", st.su_m);
+    let m = &s.moves()[0];
+    assert!(m.max_err_m < 1e-6, "max tracking error {} m", m.max_err_m);
+    assert!(!s.moving());
+}
+
+#[test]
+fn replanning_mid_move_keeps_the_desired_motion_continuous() {
+    let mut s = Session::new(
+        Scene::prototype(),
+        START,
+        config(Model::Double, PlantKind::Double),
+    )
+    .unwrap();
+    s.execute("A", [0.4, 0.0, -0.82], Duration::Seconds(3.0), false)
+        .unwrap();
+    s.advance(1.2);
+    assert!(s.moving());
+    let before = s.active().clone();
+    let t = s.time_s();
+    let old = before.plan.path.eval(before.plan_time_s(t));
+    s.execute("B", [0.1, 0.3, -0.8], Duration::Auto, false)
+        .unwrap();
+    let new = s.active().plan.path.eval(0.0);
+    for axis in 0..3 {
+        for order in 0..=6 {
+            let (a, b) = (old[axis][order], new[axis][order]);
+            assert!(
+                (a - b).abs() < 1e-9 * (1.0 + a.abs()),
+                "axis {axis} derivative {order}: {a} before the switch, {b} after"
+            );
+        }
+    }
+    s.advance(s.active().end_s() - s.time_s() + 0.3);
+    let e = s.moves()[1].max_err_m;
+    assert!(
+        e < 1e-6,
+        "the double plant left its plan by {e} m across the switch"
+    );
+}
+
+#[test]
+fn replaying_the_event_log_is_bit_identical() {
+    let cfg = SessionConfig {
+        stabilise: true,
+        ..config(Model::Spatial, PlantKind::Rapier)
+    };
+    let mut a = Session::new(Scene::prototype(), START, cfg.clone()).unwrap();
+    a.advance(0.1);
+    a.execute("A", [0.3, 0.1, -0.8], Duration::Auto, false)
+        .unwrap();
+    a.advance(0.7);
+    a.gust([4.0, 0.0, 0.0], 0.2);
+    a.advance(0.3);
+    a.set_force([0.0, 2.0, 0.0]);
+    a.advance(0.25);
+    a.set_force([0.0; 3]);
+    a.execute("B", [0.0, 0.2, -0.8], Duration::Auto, true)
+        .unwrap();
+    a.set_fan_failed(2, true).unwrap();
+    a.advance(1.5);
+    let until = a.time_s();
+
+    let mut b = Session::new(Scene::prototype(), START, cfg).unwrap();
+    b.replay_events(a.events(), until).unwrap();
+    assert_eq!(a.history().len(), b.history().len());
+    for (x, y) in a.history().iter().zip(b.history()) {
+        assert_eq!(
+            format!("{x:?}"),
+            format!("{y:?}"),
+            "replay differs at t = {} s",
+            x.t_s
+        );
+    }
+    assert_eq!(a.events(), b.events());
+}
+
+#[test]
+fn an_unreachable_target_is_a_plan_with_violations_not_a_panic() {
+    let mut s = Session::new(
+        Scene::prototype(),
+        START,
+        config(Model::Spatial, PlantKind::Double),
+    )
+    .unwrap();
+    let plan = s
+        .execute("far", [50.0, 0.0, -0.8], Duration::Auto, false)
+        .unwrap();
+    assert!(!plan.feasible(), "a target 50 m away was called feasible");
+    assert!(
+        s.warnings().iter().any(|w| w.kind == "feasibility"),
+        "warnings: {:?}",
+        s.warnings()
+    );
+    assert!(s
+        .execute("nan", [f64::NAN, 0.0, 0.0], Duration::Auto, false)
+        .is_err());
+    s.advance(0.5);
+}
