@@ -66,6 +66,23 @@ pub mod palette {
     pub const TARGET: [f32; 4] = [0.10, 0.75, 0.20, 1.0];
     pub const OBSTACLE: [f32; 4] = [0.55, 0.38, 0.22, 1.0];
     pub const SHADOW: [f32; 4] = [0.30, 0.30, 0.32, 1.0];
+    /// The viewer's target gizmo: reachable, being dragged or hovered, unreachable.
+    pub const GIZMO: [f32; 4] = [0.10, 0.80, 0.25, 1.0];
+    pub const GIZMO_HOT: [f32; 4] = [0.55, 1.00, 0.35, 1.0];
+    pub const GIZMO_BAD: [f32; 4] = [0.95, 0.10, 0.10, 1.0];
+    /// A previewed plan's SU path where it is feasible, and where a rule is broken.
+    pub const PREVIEW: [f32; 4] = [0.15, 0.45, 1.00, 1.0];
+    pub const PREVIEW_BAD: [f32; 4] = [1.00, 0.10, 0.10, 1.0];
+    /// The spring pull (Ctrl+drag on the SU).
+    pub const PULL: [f32; 4] = [0.95, 0.10, 0.75, 1.0];
+}
+
+/// How the viewer's target gizmo looks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GizmoLook {
+    Idle,
+    Hot,
+    Unreachable,
 }
 
 /// Everything one frame shows.
@@ -404,5 +421,79 @@ impl DrawScene {
             );
         }
         ds
+    }
+
+    /// The viewer's target gizmo at `at_m`: a sphere, a horizontal ring (drag in
+    /// the plane), a vertical stalk to the floor at `floor_z_m` (Shift+drag: height)
+    /// and short axis ticks.
+    pub fn add_target_gizmo(&mut self, at_m: [f64; 3], floor_z_m: f64, look: GizmoLook) {
+        let c = f3(at_m);
+        let color = match look {
+            GizmoLook::Idle => palette::GIZMO,
+            GizmoLook::Hot => palette::GIZMO_HOT,
+            GizmoLook::Unreachable => palette::GIZMO_BAD,
+        };
+        self.mesh(
+            Shape::Sphere,
+            Mat4::from_scale_rotation_translation(Vec3::splat(0.035), Quat::IDENTITY, c),
+            color,
+        );
+        let ring: Vec<Vec3> = (0..=32)
+            .map(|k| {
+                let a = k as f32 * std::f32::consts::TAU / 32.0;
+                c + Vec3::new(a.cos(), a.sin(), 0.0) * 0.09
+            })
+            .collect();
+        self.strip(&ring, color, 2.5);
+        self.line(c, Vec3::new(c.x, c.y, floor_z_m as f32), color, 1.5);
+        for (axis, col) in [
+            (Vec3::X, [0.9, 0.1, 0.1, 1.0]),
+            (Vec3::Y, [0.1, 0.7, 0.1, 1.0]),
+            (Vec3::Z, [0.1, 0.2, 0.9, 1.0]),
+        ] {
+            self.line(c, c + axis * 0.14, col, 2.0);
+        }
+    }
+
+    /// A previewed plan's SU and CU paths, the SU path red where any rule is broken.
+    pub fn add_preview(&mut self, plan: &Plan) {
+        let bad = |t: f64| {
+            plan.violations
+                .iter()
+                .any(|v| t >= v.first_t_s - 1e-9 && t <= v.last_t_s + 1e-9)
+        };
+        let stride = (plan.samples.len() / 300).max(1);
+        let pts: Vec<&crate::inverse::Sample> = plan.samples.iter().step_by(stride).collect();
+        for w in pts.windows(2) {
+            let color = if bad(w[0].t_s) || bad(w[1].t_s) {
+                palette::PREVIEW_BAD
+            } else {
+                palette::PREVIEW
+            };
+            self.line(f3(w[0].su_m), f3(w[1].su_m), color, 3.0);
+            self.line(
+                Vec3::new(w[0].cu_m[0] as f32, w[0].cu_m[1] as f32, 0.0),
+                Vec3::new(w[1].cu_m[0] as f32, w[1].cu_m[1] as f32, 0.0),
+                palette::CU_PATH,
+                1.5,
+            );
+        }
+    }
+
+    /// The spring pull from the SU to where the cursor holds it.
+    pub fn add_pull(&mut self, su_m: [f64; 3], to_m: [f64; 3]) {
+        self.line(f3(su_m), f3(to_m), palette::PULL, 2.5);
+        self.mesh(
+            Shape::Sphere,
+            Mat4::from_scale_rotation_translation(Vec3::splat(0.02), Quat::IDENTITY, f3(to_m)),
+            palette::PULL,
+        );
+    }
+
+    /// Scale every line's width (screen pixels) by `pixels_per_point`.
+    pub fn scale_line_widths(&mut self, pixels_per_point: f32) {
+        for l in &mut self.lines {
+            l.width_px *= pixels_per_point;
+        }
     }
 }

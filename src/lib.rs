@@ -23,3 +23,4 @@ pub mod scene;
 pub mod session;
 pub mod sim;
 pub mod trajectory;
+pub mod viewer;

@@ -22,8 +22,9 @@ const EXIT_INFEASIBLE: u8 = 3;
     about = "Plan moves of the ACROBOTER ceiling service robot"
 )]
 struct Cli {
+    /// What to do; with none, the interactive viewer opens on the default scene.
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Subcommand)]
@@ -36,6 +37,51 @@ enum Command {
     Simulate(SimulateArgs),
     /// Render a move to PNG frames (and a video) off-screen, no display needed.
     Render(RenderArgs),
+    /// Open the interactive viewer: drag the SU target, replan live, watch the response.
+    View(ViewArgs),
+}
+
+#[derive(Args)]
+struct ViewArgs {
+    /// Scene file (RON); the embedded prototype scene when absent.
+    #[arg(long, value_name = "FILE")]
+    scene: Option<PathBuf>,
+    /// Override a scene field by its dotted name (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// A move file: the SU starts at its start and carries out its waypoints.
+    #[arg(long, value_name = "FILE")]
+    path: Option<PathBuf>,
+    /// Plan model (the rapier plant needs spatial).
+    #[arg(long, value_enum, default_value_t = Model::Spatial)]
+    plan_model: Model,
+    /// The simulated plant.
+    #[arg(long, value_enum, default_value_t = PlantKind::Rapier)]
+    plant: PlantKind,
+    /// Start with the fan stabiliser off.
+    #[arg(long)]
+    no_stabilise: bool,
+    /// Window size in points, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x800")]
+    size: String,
+    /// Samples per pixel of the 3D view: 1 or 4 (default 4, or 1 on a software adapter).
+    #[arg(long, value_name = "N")]
+    msaa: Option<u32>,
+    /// Close after this many seconds of wall time.
+    #[arg(long, value_name = "S")]
+    exit_after: Option<f64>,
+    /// Save the whole window (with its UI) as PNG just before --exit-after closes it.
+    #[arg(long, value_name = "FILE.png", requires = "exit_after")]
+    screenshot: Option<PathBuf>,
+    /// Write the viewer's state as JSON every second and on exit.
+    #[arg(long, value_name = "FILE.json")]
+    dump_state: Option<PathBuf>,
+    /// Benchmark: drag the target in a circle for N frames, replanning each, then
+    /// write frame and planning times (JSON) to --bench-out or stdout and close.
+    #[arg(long, value_name = "N")]
+    bench_drag: Option<u32>,
+    #[arg(long, value_name = "FILE.json", requires = "bench_drag")]
+    bench_out: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -267,10 +313,16 @@ struct PlanArgs {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Plan(a) => run_plan(a),
-        Command::Scene(a) => run_scene(a),
-        Command::Simulate(a) => run_simulate(a),
-        Command::Render(a) => run_render(a),
+        Some(Command::Plan(a)) => run_plan(a),
+        Some(Command::Scene(a)) => run_scene(a),
+        Some(Command::Simulate(a)) => run_simulate(a),
+        Some(Command::Render(a)) => run_render(a),
+        Some(Command::View(a)) => run_view(a),
+        // No subcommand: the viewer with its defaults.
+        None => match Cli::parse_from(["acroboter", "view"]).command {
+            Some(Command::View(a)) => run_view(a),
+            _ => Err(anyhow::anyhow!("the view command's defaults did not parse")),
+        },
     };
     match result {
         Ok(code) => code,
@@ -281,6 +333,58 @@ fn main() -> ExitCode {
             ExitCode::from(1)
         }
     }
+}
+
+fn run_view(a: ViewArgs) -> Result<ExitCode> {
+    let source = SceneSource {
+        scene: a.scene.clone(),
+        set: a.set.clone(),
+    };
+    let scene = source.load()?;
+    let (start_m, initial_moves) = match &a.path {
+        Some(p) => {
+            let m = MovePath::load(p)?;
+            (m.start, m.waypoints.iter().map(|w| w.position_m).collect())
+        }
+        None => (default_start(&scene), Vec::new()),
+    };
+    let (w, h) = parse_size(&a.size)?;
+    let msaa = match a.msaa {
+        None => 0,
+        Some(n @ (1 | 4)) => n,
+        Some(n) => anyhow::bail!("--msaa {n}: must be 1 or 4"),
+    };
+    acroboter::viewer::run(acroboter::viewer::ViewerOptions {
+        scene,
+        start_m,
+        config: acroboter::session::SessionConfig {
+            model: a.plan_model,
+            plant: a.plant,
+            stabilise: !a.no_stabilise,
+            smoothness: None,
+            rate_hz: None,
+        },
+        initial_moves,
+        width_pt: w as f32,
+        height_pt: h as f32,
+        msaa,
+        exit_after_s: a.exit_after,
+        screenshot: a.screenshot,
+        dump_state: a.dump_state,
+        bench_drag_frames: a.bench_drag,
+        bench_out: a.bench_out,
+    })?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Where the SU hangs at rest when no move file says: under the anchor nearest
+/// the room's centre, at the scene's default hang.
+fn default_start(scene: &Scene) -> [f64; 3] {
+    let d = scene.grid.spacing_m;
+    let i = (scene.grid.count_x.saturating_sub(1) / 2) as f64;
+    let j = (scene.grid.count_y.saturating_sub(1) / 2) as f64;
+    let z = -0.82f64.min(0.9 * (scene.room.height_m - scene.room.ceiling_offset_m));
+    [i * d, j * d, z]
 }
 
 /// Write through a temporary file in the same folder, so a failure never leaves half a file.
@@ -751,4 +855,11 @@ fn run_render(a: RenderArgs) -> Result<ExitCode> {
         println!("  video: {}", video.display());
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `WIDTHxHEIGHT` as two whole numbers.
+fn parse_size(text: &str) -> Result<(u32, u32)> {
+    text.split_once('x')
+        .and_then(|(w, h)| Some((w.trim().parse::<u32>().ok()?, h.trim().parse::<u32>().ok()?)))
+        .with_context(|| format!("--size {text}: expected WIDTHxHEIGHT, e.g. 1280x800"))
 }

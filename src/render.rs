@@ -290,6 +290,8 @@ pub struct TargetViews<'a> {
 
 /// Long-lived GPU objects: pipelines, meshes, the uniform block, growable buffers.
 pub struct Renderer {
+    /// Samples per pixel of the attachments the pipelines draw into (1 or 4).
+    samples: u32,
     device: wgpu::Device,
     queue: wgpu::Queue,
     mesh_pipeline: wgpu::RenderPipeline,
@@ -316,7 +318,16 @@ fn buffer(
 }
 
 impl Renderer {
+    /// A renderer drawing [`MSAA_SAMPLES`] samples per pixel.
     pub fn new(device: wgpu::Device, queue: wgpu::Queue) -> Renderer {
+        Renderer::with_samples(device, queue, MSAA_SAMPLES)
+    }
+
+    /// A renderer drawing `samples` per pixel (1: no multisampling; then
+    /// [`TargetViews::msaa`] is not used and the frame is drawn straight into
+    /// `resolve`). Samples other than 1 are rounded to [`MSAA_SAMPLES`].
+    pub fn with_samples(device: wgpu::Device, queue: wgpu::Queue, samples: u32) -> Renderer {
+        let samples = if samples <= 1 { 1 } else { MSAA_SAMPLES };
         let uniform = buffer(
             &device,
             "frame uniform",
@@ -391,7 +402,7 @@ impl Renderer {
                 },
                 depth_stencil: Some(depth(true)),
                 multisample: wgpu::MultisampleState {
-                    count: MSAA_SAMPLES,
+                    count: samples,
                     ..Default::default()
                 },
                 fragment: Some(wgpu::FragmentState {
@@ -458,6 +469,7 @@ impl Renderer {
             wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
         );
         Renderer {
+            samples,
             device,
             queue,
             mesh_pipeline,
@@ -472,6 +484,11 @@ impl Renderer {
 
     pub fn device(&self) -> &wgpu::Device {
         &self.device
+    }
+
+    /// Samples per pixel the attachments must have (1 or [`MSAA_SAMPLES`]).
+    pub fn samples(&self) -> u32 {
+        self.samples
     }
 
     pub fn queue(&self) -> &wgpu::Queue {
@@ -550,14 +567,19 @@ impl Renderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("frame"),
             });
+        let multisampled = self.samples > 1;
         {
             let bg = scene.background;
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("frame"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: target.msaa,
+                    view: if multisampled {
+                        target.msaa
+                    } else {
+                        target.resolve
+                    },
                     depth_slice: None,
-                    resolve_target: Some(target.resolve),
+                    resolve_target: multisampled.then_some(target.resolve),
                     ops: wgpu::Operations {
                         load: wgpu::LoadOp::Clear(wgpu::Color {
                             r: bg[0] as f64,
@@ -565,7 +587,11 @@ impl Renderer {
                             b: bg[2] as f64,
                             a: 1.0,
                         }),
-                        store: wgpu::StoreOp::Discard,
+                        store: if multisampled {
+                            wgpu::StoreOp::Discard
+                        } else {
+                            wgpu::StoreOp::Store
+                        },
                     },
                 })],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {

@@ -181,6 +181,8 @@ pub struct Session {
     fans: FanArray,
     failed: Vec<bool>,
     active: Active,
+    /// Every plan carried out, oldest first (the first holds the SU at its start).
+    plans: Vec<Active>,
     step_index: u64,
     thrust: [f64; 6],
     saturated: bool,
@@ -247,6 +249,7 @@ impl Session {
                 plan: Arc::new(rest),
                 t0_s: 0.0,
             },
+            plans: Vec::new(),
             step_index: 0,
             thrust: [0.0; 6],
             saturated: false,
@@ -264,6 +267,7 @@ impl Session {
             scene,
             config,
         };
+        s.plans.push(s.active.clone());
         let plan = s.active.plan.clone();
         let cmds = Shifted {
             inner: PlanCommands::new(&s.scene, &plan, &s.opts),
@@ -279,6 +283,16 @@ impl Session {
         Session::new(scene, self.start_m, config)
     }
 
+    /// Plan and stabilise with `scene` from now on (the plant keeps the physical
+    /// parameters it was built with: a changed mass is then a model error the
+    /// stabiliser meets, as on the real robot). The scene must be valid.
+    pub fn set_scene(&mut self, scene: Scene) -> Result<(), crate::scene::SceneError> {
+        scene.validate("scene")?;
+        self.fans = FanArray::from_scene(&scene, &self.failed_fans());
+        self.scene = scene;
+        Ok(())
+    }
+
     pub fn scene(&self) -> &Scene {
         &self.scene
     }
@@ -287,6 +301,15 @@ impl Session {
     }
     pub fn active(&self) -> &Active {
         &self.active
+    }
+    /// Every plan carried out with its start on the session clock, oldest first.
+    pub fn plans(&self) -> &[Active] {
+        &self.plans
+    }
+    /// The plan that was being carried out at session time `t_s`.
+    pub fn active_at(&self, t_s: f64) -> &Active {
+        let i = self.plans.partition_point(|a| a.t0_s <= t_s);
+        &self.plans[i.saturating_sub(1)]
     }
     /// The session clock, s (a whole number of plant steps).
     pub fn time_s(&self) -> f64 {
@@ -417,6 +440,7 @@ impl Session {
             plan: plan.clone(),
             t0_s: t,
         };
+        self.plans.push(self.active.clone());
         Ok(plan)
     }
 

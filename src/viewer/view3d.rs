@@ -1,0 +1,263 @@
+//! The 3D view inside egui: the scene renderer behind an egui_wgpu paint callback.
+//!
+//! Long-lived GPU objects live in egui_wgpu's `CallbackResources` as
+//! [`ViewResources`]: the [`Renderer`] (the same one the headless export uses),
+//! the view's own colour/depth attachments (re-made when the view's size in
+//! pixels changes) and a blit pipeline. Each frame's callback carries only values:
+//! the [`DrawScene`], the [`Camera`] and the size in pixels. `prepare` draws the
+//! scene into the view's attachments with [`Renderer::render`]; `paint` copies the
+//! resolved image into egui's render pass (one triangle over the viewport egui
+//! sets to the view's rectangle), so the 3D view composes with egui's widgets.
+
+use crate::draw::DrawScene;
+use crate::render::{Camera, Renderer, TargetViews, COLOR_FORMAT};
+use eframe::egui_wgpu;
+
+/// The view's attachments at one size.
+struct Targets {
+    width: u32,
+    height: u32,
+    msaa: wgpu::TextureView,
+    depth: wgpu::TextureView,
+    resolve: wgpu::TextureView,
+    bind_group: wgpu::BindGroup,
+}
+
+/// GPU objects kept for the life of the window.
+pub struct ViewResources {
+    renderer: Renderer,
+    blit: wgpu::RenderPipeline,
+    blit_layout: wgpu::BindGroupLayout,
+    sampler: wgpu::Sampler,
+    /// Sample the resolved image through an sRGB view (the target re-encodes)
+    /// or a plain one (the target takes sRGB-encoded values as they are).
+    sample_srgb: bool,
+    targets: Option<Targets>,
+    /// Frames drawn (for the status line and the tests).
+    pub frames: u64,
+}
+
+impl ViewResources {
+    /// Build the pipelines for a window whose egui pass draws into `target_format`.
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        target_format: wgpu::TextureFormat,
+        samples: u32,
+    ) -> ViewResources {
+        let renderer = Renderer::with_samples(device.clone(), queue.clone(), samples);
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("blit"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/blit.wgsl").into()),
+        });
+        let blit_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("blit"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("blit"),
+            bind_group_layouts: &[Some(&blit_layout)],
+            immediate_size: 0,
+        });
+        let blit = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("blit"),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            fragment: Some(wgpu::FragmentState {
+                module: &shader,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: target_format,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            primitive: Default::default(),
+            depth_stencil: None,
+            multisample: Default::default(),
+            multiview_mask: None,
+            cache: None,
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("blit"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        ViewResources {
+            renderer,
+            blit,
+            blit_layout,
+            sampler,
+            sample_srgb: target_format.is_srgb(),
+            targets: None,
+            frames: 0,
+        }
+    }
+
+    fn ensure_targets(&mut self, width: u32, height: u32) {
+        if self
+            .targets
+            .as_ref()
+            .is_some_and(|t| t.width == width && t.height == height)
+        {
+            return;
+        }
+        let device = self.renderer.device();
+        let size = wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        };
+        let samples = self.renderer.samples();
+        let tex = |label: &str, format, samples, usage, view_formats: &[wgpu::TextureFormat]| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size,
+                mip_level_count: 1,
+                sample_count: samples,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats,
+            })
+        };
+        let msaa = tex(
+            "view msaa",
+            COLOR_FORMAT,
+            samples,
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+            &[],
+        )
+        .create_view(&Default::default());
+        let depth = tex(
+            "view depth",
+            wgpu::TextureFormat::Depth32Float,
+            samples,
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+            &[],
+        )
+        .create_view(&Default::default());
+        let plain = wgpu::TextureFormat::Rgba8Unorm;
+        let resolve_tex = tex(
+            "view resolve",
+            COLOR_FORMAT,
+            1,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            &[plain],
+        );
+        let resolve = resolve_tex.create_view(&Default::default());
+        let sampled = resolve_tex.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(if self.sample_srgb {
+                COLOR_FORMAT
+            } else {
+                plain
+            }),
+            ..Default::default()
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("blit"),
+            layout: &self.blit_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&sampled),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::Sampler(&self.sampler),
+                },
+            ],
+        });
+        self.targets = Some(Targets {
+            width,
+            height,
+            msaa,
+            depth,
+            resolve,
+            bind_group,
+        });
+    }
+}
+
+/// One frame of the 3D view: values only.
+pub struct ViewCallback {
+    pub scene: DrawScene,
+    pub camera: Camera,
+    /// The view's size in physical pixels.
+    pub size_px: [u32; 2],
+}
+
+impl egui_wgpu::CallbackTrait for ViewCallback {
+    fn prepare(
+        &self,
+        _device: &wgpu::Device,
+        _queue: &wgpu::Queue,
+        _screen: &egui_wgpu::ScreenDescriptor,
+        _encoder: &mut wgpu::CommandEncoder,
+        resources: &mut egui_wgpu::CallbackResources,
+    ) -> Vec<wgpu::CommandBuffer> {
+        let Some(res) = resources.get_mut::<ViewResources>() else {
+            return Vec::new();
+        };
+        let [w, h] = self.size_px;
+        if w == 0 || h == 0 || w > 8192 || h > 8192 {
+            return Vec::new();
+        }
+        res.ensure_targets(w, h);
+        let t = res.targets.as_ref().expect("just made");
+        let views = TargetViews {
+            msaa: &t.msaa,
+            depth: &t.depth,
+            resolve: &t.resolve,
+            width: w,
+            height: h,
+        };
+        res.renderer.render(&self.scene, &self.camera, &views);
+        res.frames += 1;
+        Vec::new()
+    }
+
+    fn paint(
+        &self,
+        _info: egui::PaintCallbackInfo,
+        pass: &mut wgpu::RenderPass<'static>,
+        resources: &egui_wgpu::CallbackResources,
+    ) {
+        let Some(res) = resources.get::<ViewResources>() else {
+            return;
+        };
+        let Some(t) = res.targets.as_ref() else {
+            return;
+        };
+        if [t.width, t.height] != self.size_px {
+            return;
+        }
+        pass.set_pipeline(&res.blit);
+        pass.set_bind_group(0, &t.bind_group, &[]);
+        pass.draw(0..3, 0..1);
+    }
+}
