@@ -85,6 +85,10 @@ pub struct StateDump {
     pub model: String,
     pub plant: String,
     pub adapter: String,
+    /// The camera: target (m), distance (m), yaw and pitch (rad).
+    pub camera: [f32; 6],
+    /// What a drag in the 3D view is doing (`None`, `Orbit`, `Target { … }`, …).
+    pub drag: String,
 }
 
 /// What `--bench-drag` writes.
@@ -174,6 +178,15 @@ impl App {
             model: m.session.config().model.name().to_string(),
             plant: format!("{:?}", m.session.config().plant).to_lowercase(),
             adapter: self.adapter.clone(),
+            camera: [
+                m.camera.target.x,
+                m.camera.target.y,
+                m.camera.target.z,
+                m.camera.distance,
+                m.camera.yaw_rad,
+                m.camera.pitch_rad,
+            ],
+            drag: format!("{:?}", m.drag),
         }
     }
 
