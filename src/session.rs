@@ -15,6 +15,9 @@
 //! [`Session::execute`] plans again at the step it acts on (a preview is only
 //! for drawing) and switches. Every event is applied at a whole step, which is
 //! what makes replaying the log ([`Session::replay_events`]) bit-identical.
+//! A move may name its own plan model ([`EventKind::Move`]'s `model`); every
+//! plan carried out is kept with its start ([`Session::plans`]), so what the
+//! actuators were told can be exported afterwards (`crate::rehearse`).
 
 use crate::feasibility::Violation;
 use crate::inverse::Model;
@@ -76,6 +79,19 @@ impl SessionConfig {
         self.smoothness
             .unwrap_or_else(|| self.model.required_smoothness())
     }
+
+    /// The configuration a move with plan model `model` is planned with
+    /// (`None`: this one's model); the rapier plant takes only `spatial` plans.
+    pub fn for_move(&self, model: Option<Model>) -> Result<SessionConfig, SessionError> {
+        let model = model.unwrap_or(self.model);
+        if self.plant == PlantKind::Rapier && model != Model::Spatial {
+            return Err(SessionError::RapierNeedsSpatial { model });
+        }
+        Ok(SessionConfig {
+            model,
+            ..self.clone()
+        })
+    }
 }
 
 /// What happened, on the session clock (applied at the step `t_s` falls on).
@@ -95,6 +111,9 @@ pub enum EventKind {
         duration: Duration,
         /// Whether it came from a keyboard jog.
         jog: bool,
+        /// The plan model of this move; `None`: the session's.
+        #[serde(default)]
+        model: Option<Model>,
     },
     /// The steady external force on the SU became `force_n` (the spring pull), N.
     Force { force_n: [f64; 3] },
@@ -124,6 +143,8 @@ pub struct MoveRecord {
     pub duration_s: f64,
     pub target_m: [f64; 3],
     pub jog: bool,
+    /// The model the move was planned with.
+    pub model: Model,
     pub violations: Vec<Violation>,
     /// While the move ran (until the next one began): the largest and RMS
     /// distance between the SU and the plan, m.
@@ -172,6 +193,9 @@ impl CommandSource for Shifted<'_> {
 /// Most samples the history keeps (at 100 Hz: 1 h 23 min); older ones are dropped.
 pub const HISTORY_CAP: usize = 500_000;
 
+/// Most plans [`Session::plans`] keeps; older ones are dropped.
+pub const PLANS_CAP: usize = 1000;
+
 /// A running session. See the module notes.
 pub struct Session {
     scene: Scene,
@@ -181,6 +205,7 @@ pub struct Session {
     fans: FanArray,
     failed: Vec<bool>,
     active: Active,
+    plans: Vec<Active>,
     step_index: u64,
     thrust: [f64; 6],
     saturated: bool,
@@ -247,6 +272,7 @@ impl Session {
                 plan: Arc::new(rest),
                 t0_s: 0.0,
             },
+            plans: Vec::new(),
             step_index: 0,
             thrust: [0.0; 6],
             saturated: false,
@@ -264,6 +290,7 @@ impl Session {
             scene,
             config,
         };
+        s.plans.push(s.active.clone());
         let plan = s.active.plan.clone();
         let cmds = Shifted {
             inner: PlanCommands::new(&s.scene, &plan, &s.opts),
@@ -287,6 +314,18 @@ impl Session {
     }
     pub fn active(&self) -> &Active {
         &self.active
+    }
+    /// Every plan carried out, oldest first, each with its start on the session
+    /// clock: the rest hold the session starts with, then one per move (the
+    /// latest is [`Session::active`]; at most [`PLANS_CAP`], older ones dropped).
+    /// The plan in force at `t` is the last one whose `t0_s ≤ t`.
+    pub fn plans(&self) -> &[Active] {
+        &self.plans
+    }
+    /// Record a history sample every `steps` plant steps (default: every 10 ms);
+    /// what is simulated does not change.
+    pub fn set_history_every(&mut self, steps: usize) {
+        self.opts.output_every = steps.max(1);
     }
     /// The session clock, s (a whole number of plant steps).
     pub fn time_s(&self) -> f64 {
@@ -346,11 +385,22 @@ impl Session {
         target_m: [f64; 3],
         duration: Duration,
     ) -> Result<Plan, SessionError> {
+        self.plan_move_with(target_m, duration, None)
+    }
+
+    /// [`Session::plan_move`] with plan model `model` (`None`: the session's).
+    pub fn plan_move_with(
+        &mut self,
+        target_m: [f64; 3],
+        duration: Duration,
+        model: Option<Model>,
+    ) -> Result<Plan, SessionError> {
         finite3("target_m", target_m)?;
+        let config = self.config.for_move(model)?;
         self.plans_made += 1;
         plan_from(
             &self.scene,
-            &self.config,
+            &config,
             &self.active,
             self.time_s(),
             target_m,
@@ -368,7 +418,19 @@ impl Session {
         duration: Duration,
         jog: bool,
     ) -> Result<Arc<Plan>, SessionError> {
-        let plan = Arc::new(self.plan_move(target_m, duration)?);
+        self.execute_with(name, target_m, duration, jog, None)
+    }
+
+    /// [`Session::execute`] with plan model `model` (`None`: the session's).
+    pub fn execute_with(
+        &mut self,
+        name: &str,
+        target_m: [f64; 3],
+        duration: Duration,
+        jog: bool,
+        model: Option<Model>,
+    ) -> Result<Arc<Plan>, SessionError> {
+        let plan = Arc::new(self.plan_move_with(target_m, duration, model)?);
         let t = self.time_s();
         self.events.push(SessionEvent {
             t_s: t,
@@ -377,6 +439,7 @@ impl Session {
                 target_m,
                 duration,
                 jog,
+                model,
             },
         });
         for v in &plan.violations {
@@ -403,6 +466,7 @@ impl Session {
             duration_s: plan.path.duration_s(),
             target_m,
             jog,
+            model: plan.model,
             violations: plan.violations.clone(),
             max_err_m: 0.0,
             rms_err_m: 0.0,
@@ -417,6 +481,10 @@ impl Session {
             plan: plan.clone(),
             t0_s: t,
         };
+        if self.plans.len() >= PLANS_CAP {
+            self.plans.remove(0);
+        }
+        self.plans.push(self.active.clone());
         Ok(plan)
     }
 
@@ -496,7 +564,10 @@ impl Session {
                 target_m,
                 duration,
                 jog,
-            } => self.execute(name, *target_m, *duration, *jog).map(|_| ()),
+                model,
+            } => self
+                .execute_with(name, *target_m, *duration, *jog, *model)
+                .map(|_| ()),
             EventKind::Force { force_n } => {
                 self.set_force(*force_n);
                 Ok(())

@@ -1229,6 +1229,15 @@ pub fn point_mass_energy_j(m: f64, g: f64, r: [f64; 3], v: [f64; 3]) -> f64 {
 
 /// Write a run's samples as CSV (SI units, shortest exact floats).
 pub fn write_csv(run: &SimRun, plant: PlantKind, w: impl std::io::Write) -> std::io::Result<()> {
+    write_samples_csv(&run.samples, plant, w)
+}
+
+/// Write samples as CSV, with the columns of [`write_csv`] (a session's history, say).
+pub fn write_samples_csv<'s>(
+    samples: impl IntoIterator<Item = &'s SimSample>,
+    plant: PlantKind,
+    w: impl std::io::Write,
+) -> std::io::Result<()> {
     use std::io::Write;
     let mut w = std::io::BufWriter::new(w);
     let mut header = vec![
@@ -1259,7 +1268,7 @@ pub fn write_csv(run: &SimRun, plant: PlantKind, w: impl std::io::Write) -> std:
         header.push("link_tension");
     }
     writeln!(w, "{}", header.join(","))?;
-    for s in &run.samples {
+    for s in samples {
         let mut v = vec![
             s.t_s,
             s.su_m[0],
