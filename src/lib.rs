@@ -18,6 +18,8 @@ pub mod jet;
 pub mod moves;
 pub mod plan;
 pub mod platform;
+pub mod program;
+pub mod rehearse;
 pub mod render;
 pub mod scene;
 pub mod session;

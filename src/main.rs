@@ -36,6 +36,44 @@ enum Command {
     Simulate(SimulateArgs),
     /// Render a move to PNG frames (and a video) off-screen, no display needed.
     Render(RenderArgs),
+    /// Rehearse a move program: plan, check and simulate every move; report and export.
+    Rehearse(RehearseArgs),
+}
+
+#[derive(Args)]
+struct RehearseArgs {
+    /// Move program (RON), e.g. assets/programs/demo.ron.
+    #[arg(value_name = "PROGRAM")]
+    program: PathBuf,
+    #[command(flatten)]
+    source: SceneSource,
+    /// The plant (default: the program's, else rapier).
+    #[arg(long, value_enum)]
+    plant: Option<PlantKind>,
+    /// Folder for report.json, report.md, sim.csv, actuators.csv (created if missing).
+    #[arg(long, value_name = "DIR", default_value = "rehearsal")]
+    out: PathBuf,
+    /// Rate of sim.csv and actuators.csv, Hz (must divide the plant's step rate).
+    #[arg(long, value_name = "HZ", default_value_t = acroboter::rehearse::DEFAULT_RATE_HZ)]
+    rate: f64,
+    /// Also render PNG frames into DIR/frames.
+    #[arg(long)]
+    frames: bool,
+    /// Frame size, WIDTHxHEIGHT (with --frames).
+    #[arg(long, default_value = "1280x720")]
+    size: String,
+    /// Frames per second of session time (with --frames).
+    #[arg(long, default_value_t = 30.0)]
+    fps: f64,
+    /// Camera preset (with --frames).
+    #[arg(long, value_enum, default_value_t = CameraPreset::Iso)]
+    camera: CameraPreset,
+    /// Encode the frames as a video with ffmpeg (with --frames).
+    #[arg(long, value_name = "FILE.mp4", requires = "frames")]
+    video: Option<PathBuf>,
+    /// Print nothing unless a move is infeasible.
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 #[derive(Args)]
@@ -271,6 +309,7 @@ fn main() -> ExitCode {
         Command::Scene(a) => run_scene(a),
         Command::Simulate(a) => run_simulate(a),
         Command::Render(a) => run_render(a),
+        Command::Rehearse(a) => run_rehearse(a),
     };
     match result {
         Ok(code) => code,
@@ -583,6 +622,55 @@ fn run_simulate(a: SimulateArgs) -> Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn run_rehearse(a: RehearseArgs) -> Result<ExitCode> {
+    use acroboter::rehearse::{self, FrameOptions};
+    let scene = a.source.load()?;
+    let program = acroboter::program::MoveProgram::load_for(&a.program, a.plant)?;
+    let frames = if a.frames {
+        let (width, height) = rehearse::parse_size(&a.size)?;
+        let video = a.video.clone();
+        Some(FrameOptions {
+            width,
+            height,
+            fps: a.fps,
+            camera: a.camera,
+            video,
+        })
+    } else {
+        None
+    };
+    let run = rehearse::rehearse(scene, &program, a.plant, a.rate)?;
+    let report = run.write_outputs(&a.out)?;
+    if !a.quiet || !report.totals.feasible {
+        print!("{}", rehearse::summary_text(&report));
+        println!(
+            "  wrote {}/report.json, report.md, sim.csv, actuators.csv",
+            a.out.display()
+        );
+    }
+    if let Some(opts) = frames {
+        let dir = a.out.join("frames");
+        let info = rehearse::render_rehearsal_frames(&run.session, &opts, &dir)?;
+        if !a.quiet {
+            println!(
+                "  {} frames {}×{} to {} ({:.1} frames/s){}",
+                info.frames,
+                info.width,
+                info.height,
+                dir.display(),
+                info.frames_per_second,
+                opts.video
+                    .map_or(String::new(), |v| format!(", video {}", v.display()))
+            );
+        }
+    }
+    Ok(if report.totals.feasible {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(EXIT_INFEASIBLE)
+    })
 }
 
 fn run_render(a: RenderArgs) -> Result<ExitCode> {
