@@ -416,9 +416,10 @@ pub struct ActuatorRow {
     pub t_s: f64,
     /// The crawler's joints and gripped anchor.
     pub joints: JointState,
-    /// `grip i j` at the first row, `swap i j` where the gait changed anchors at
-    /// rest since the previous row, `regrip i j` where a new plan's gait starts on
-    /// another anchor, else empty.
+    /// `grip i j` at the first row; `swap i j` at the first row on a new anchor
+    /// within one plan (the gait clamped `(i, j)` and released the other, at
+    /// rest); `regrip i j` where a new plan's gait starts on another anchor; else
+    /// empty.
     pub gripper_event: String,
     /// The commanded winch point (z = 0), m.
     pub cu_m: [f64; 2],
@@ -455,7 +456,7 @@ pub fn actuator_rows(session: &Session) -> Vec<ActuatorRow> {
     let opts = SimOptions::new(scene, session.config().plant);
     let mut rows: Vec<ActuatorRow> = Vec::with_capacity(session.history().len());
     let mut current: Option<(usize, PlanCommands)> = None;
-    let mut prev: Option<(f64, usize, (u32, u32))> = None;
+    let mut prev: Option<(usize, (u32, u32))> = None;
     for s in session.history() {
         let k = plan_index_at(plans, s.t_s);
         if current.as_ref().is_none_or(|(i, _)| *i != k) {
@@ -466,21 +467,13 @@ pub fn actuator_rows(session: &Session) -> Vec<ActuatorRow> {
         let (j, c) = joints(cmds, active, s.t_s);
         let event = match prev {
             None => format!("grip {} {}", j.anchor.0, j.anchor.1),
-            Some((t_prev, k_prev, a_prev)) => {
-                let swapped = active.plan.gait.swaps.iter().any(|w| {
-                    let t = active.t0_s + w.t_s;
-                    t > t_prev && t <= s.t_s
-                });
-                if swapped {
-                    format!("swap {} {}", j.anchor.0, j.anchor.1)
-                } else if j.anchor != a_prev && k != k_prev {
-                    format!("regrip {} {}", j.anchor.0, j.anchor.1)
-                } else {
-                    String::new()
-                }
-            }
+            Some(_) if Some(j.anchor) == prev.map(|p| p.1) => String::new(),
+            // The first row on the new anchor: a swap of the gait within one
+            // plan, or a new plan whose gait starts on another anchor.
+            Some((k_prev, _)) if k_prev == k => format!("swap {} {}", j.anchor.0, j.anchor.1),
+            Some(_) => format!("regrip {} {}", j.anchor.0, j.anchor.1),
         };
-        prev = Some((s.t_s, k, j.anchor));
+        prev = Some((k, j.anchor));
         rows.push(ActuatorRow {
             t_s: s.t_s,
             joints: j,
