@@ -35,18 +35,10 @@ use std::sync::Arc;
 /// Errors reading, checking or scheduling a program.
 #[derive(Debug, thiserror::Error)]
 pub enum ProgramError {
-    #[error("{file}: cannot read: {source}")]
-    Io {
-        file: String,
-        #[source]
-        source: std::io::Error,
-    },
-    #[error("{file}: cannot write: {source}")]
-    Write {
-        file: String,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error("{file}: cannot read: {cause}")]
+    Io { file: String, cause: std::io::Error },
+    #[error("{file}: cannot write: {cause}")]
+    Write { file: String, cause: std::io::Error },
     /// RON that does not parse into a program (with the field being read).
     #[error("{file}:{line}:{col}: in `{field}`: {message}")]
     Syntax {
@@ -328,9 +320,9 @@ impl MoveProgram {
         plant: Option<PlantKind>,
     ) -> Result<MoveProgram, ProgramError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ProgramError::Io {
+        let text = std::fs::read_to_string(path).map_err(|cause| ProgramError::Io {
             file: file.clone(),
-            source,
+            cause,
         })?;
         MoveProgram::from_ron_str_for(&text, &file, plant)
     }
@@ -353,7 +345,7 @@ impl MoveProgram {
         let tmp = path.with_extension(format!("ron.tmp{}", std::process::id()));
         std::fs::write(&tmp, self.to_ron_string())
             .and_then(|_| std::fs::rename(&tmp, path))
-            .map_err(|source| ProgramError::Write { file, source })
+            .map_err(|cause| ProgramError::Write { file, cause })
     }
 
     /// Check every rule that needs no scene, for a run on `plant` (`None`: the

@@ -42,12 +42,8 @@ pub enum RehearseError {
     Session(#[from] SessionError),
     #[error("--rate {rate_hz}: {rule}")]
     Rate { rate_hz: f64, rule: String },
-    #[error("{path}: {source}")]
-    Io {
-        path: String,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error("{path}: {cause}")]
+    Io { path: String, cause: std::io::Error },
     #[error(transparent)]
     Render(#[from] RenderError),
     #[error("frames: {0}")]
@@ -59,9 +55,9 @@ pub enum RehearseError {
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> RehearseError + '_ {
-    move |source| RehearseError::Io {
+    move |cause| RehearseError::Io {
         path: path.display().to_string(),
-        source,
+        cause,
     }
 }
 
@@ -77,6 +73,9 @@ pub struct Rehearsal {
     pub rate_hz: f64,
     /// Wall time to schedule, plan and simulate, s.
     pub wall_s: f64,
+    /// Of which laying the program out on the clock (planning the moves that
+    /// need their durations known), s.
+    pub schedule_s: f64,
 }
 
 /// Plant steps per export sample at `rate_hz`, if it divides the step rate.
@@ -110,6 +109,7 @@ pub fn rehearse(
     let every = steps_per_sample(rate_hz, session.step_s())?;
     session.set_history_every(every);
     let schedule = program.schedule(&session)?;
+    let schedule_s = started.elapsed().as_secs_f64();
     let samples = schedule.end_s * rate_hz;
     if samples > crate::session::HISTORY_CAP as f64 {
         return Err(RehearseError::Rate {
@@ -128,6 +128,7 @@ pub fn rehearse(
         schedule,
         rate_hz,
         wall_s: started.elapsed().as_secs_f64(),
+        schedule_s,
     })
 }
 
@@ -191,9 +192,13 @@ pub struct Totals {
     pub infeasible_moves: usize,
     pub feasible: bool,
     pub simulated_s: f64,
+    /// Wall time to schedule, plan and simulate, s (`schedule_s` of it to lay
+    /// the program out).
     pub wall_s: f64,
+    pub schedule_s: f64,
     pub real_time_factor: f64,
-    /// Over every recorded sample, m.
+    /// The largest of the moves' (every step) and the recorded samples' errors,
+    /// and the RMS over the recorded samples, m.
     pub max_err_m: f64,
     pub rms_err_m: f64,
     pub max_residual_swing_m: f64,
@@ -307,8 +312,9 @@ impl Rehearsal {
                 feasible: infeasible == 0,
                 simulated_s,
                 wall_s: self.wall_s,
+                schedule_s: self.schedule_s,
                 real_time_factor: simulated_s / self.wall_s.max(1e-9),
-                max_err_m: max_err,
+                max_err_m: moves.iter().map(|m| m.max_err_m).fold(max_err, f64::max),
                 rms_err_m: (sum_sq / h.len().max(1) as f64).sqrt(),
                 max_residual_swing_m: moves.iter().map(|m| m.residual_swing_m).fold(0.0, f64::max),
                 samples: h.len(),
@@ -695,7 +701,7 @@ pub fn render_rehearsal_frames(
             render::encode_png(&rgba, w, h, std::io::BufWriter::new(file)).map_err(|e| {
                 RehearseError::Io {
                     path: path.display().to_string(),
-                    source: std::io::Error::other(e),
+                    cause: std::io::Error::other(e),
                 }
             })?;
         }
