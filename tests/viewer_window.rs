@@ -140,19 +140,23 @@ fn wait_for(
     panic!("no state with {what} within {secs} s; last: {last:#?}");
 }
 
+/// One viewer at a time: two software-rendered windows on two cores starve each other.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 fn f(v: &serde_json::Value, k: &str) -> f64 {
     v[k].as_f64().unwrap_or(f64::NAN)
 }
 
 #[test]
 fn dragging_the_target_in_a_real_window_executes_a_move() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let display = Display::start();
     let dir = tempfile::tempdir().unwrap();
     let shot = dir.path().join("window.png");
     let mut child = viewer(
         &display,
         dir.path(),
-        &["--exit-after", "45", "--screenshot", shot.to_str().unwrap()],
+        &["--exit-after", "60", "--screenshot", shot.to_str().unwrap()],
     );
     let first = wait_for(dir.path(), &mut child, 90, "3D frames drawn", |s| {
         f(s, "frames_3d") >= 3.0 && s["target_window_px"].is_array()
@@ -176,11 +180,13 @@ fn dragging_the_target_in_a_real_window_executes_a_move() {
     display.xdotool(&["mousemove", &p[0], &p[1]]);
     std::thread::sleep(Duration::from_millis(400));
     display.xdotool(&["mousedown", "1"]);
+    std::thread::sleep(Duration::from_millis(300));
     for k in 1..=12 {
         let p = at(x + 10.0 * k as f64, y + 3.0 * k as f64);
         display.xdotool(&["mousemove", &p[0], &p[1]]);
-        std::thread::sleep(Duration::from_millis(120));
+        std::thread::sleep(Duration::from_millis(150));
     }
+    std::thread::sleep(Duration::from_millis(300));
     display.xdotool(&["mouseup", "1"]);
     let s1 = wait_for(dir.path(), &mut child, 30, "a move executed", |s| {
         f(s, "moves_executed") >= 1.0
@@ -236,6 +242,7 @@ fn dragging_the_target_in_a_real_window_executes_a_move() {
 
 #[test]
 fn the_window_survives_resizing_to_almost_nothing_and_back() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let display = Display::start();
     let dir = tempfile::tempdir().unwrap();
     let mut child = viewer(&display, dir.path(), &["--exit-after", "40"]);
