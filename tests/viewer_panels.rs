@@ -144,3 +144,64 @@ fn panels_snapshot() {
     h.run();
     h.snapshot("panels");
 }
+
+#[test]
+fn a_recording_saved_from_the_viewer_loads_back_as_the_same_program() {
+    let mut m = model();
+    m.session.advance(0.2);
+    m.target_m = [0.9, 0.6, -0.8];
+    m.execute_target(false);
+    m.tick(0.05);
+    m.gust();
+    m.jog([0.0, 0.1, 0.0]);
+    m.execute_target(true);
+    m.tick(0.05);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("rec.ron");
+    assert_eq!(m.save_recording(&path).unwrap(), 2);
+    m.load_program(&path).unwrap();
+    let loaded = m.program.clone().unwrap();
+    assert_eq!(
+        loaded,
+        acroboter::program::MoveProgram::from_session(&m.session)
+    );
+    assert!(loaded.moves[1].jog, "the jog was not recorded as one");
+}
+
+#[test]
+fn a_program_replayed_in_the_viewer_matches_the_headless_run() {
+    let mut m = model();
+    m.load_program(std::path::Path::new("assets/programs/demo.ron"))
+        .unwrap();
+    m.program.as_mut().unwrap().plant = Some(PlantKind::Double);
+    m.start_replay().unwrap();
+    // Uneven frame times, as a window gives them.
+    let mut frames = 0;
+    while !m.replay_done() && frames < 5000 {
+        m.tick(0.030 + (frames % 3) as f64 * 0.011);
+        frames += 1;
+    }
+    assert!(
+        m.replay_done(),
+        "the replay did not finish in {frames} frames"
+    );
+    let p = m.program.clone().unwrap();
+    let mut headless = p.start_session(Scene::prototype(), None).unwrap();
+    let schedule = p.replay_into(&mut headless).unwrap();
+    let (a, b) = (m.session.history(), headless.history());
+    let n = b.iter().filter(|s| s.t_s <= schedule.end_s).count();
+    assert!(
+        n > 100 && a.len() >= n,
+        "viewer {} samples, headless {n}",
+        a.len()
+    );
+    for (x, y) in a.iter().zip(b.iter()).take(n) {
+        assert_eq!(
+            format!("{x:?}"),
+            format!("{y:?}"),
+            "viewer and headless differ at t = {} s",
+            x.t_s
+        );
+    }
+    assert_eq!(m.session.moves().len(), p.moves.len());
+}

@@ -15,6 +15,7 @@ use crate::draw::{DrawScene, GizmoLook};
 use crate::inverse::Model;
 use crate::moves::Duration;
 use crate::plan::Plan;
+use crate::program::MoveProgram;
 use crate::render::{Camera, CameraPreset};
 use crate::scene::Scene;
 use crate::session::{Session, SessionConfig};
@@ -85,6 +86,22 @@ pub struct ViewerModel {
     /// Show the 3D view (off in panel tests without a GPU).
     pub show_3d: bool,
     hover_target: bool,
+    /// The move-program file the Program panel saves to and loads from.
+    pub program_path: String,
+    /// The loaded program (its moves editable in the list).
+    pub program: Option<MoveProgram>,
+    pub program_status: Option<String>,
+    /// A program being replayed: its events on the session clock and the next one.
+    pub replay: Option<Replay>,
+}
+
+/// A program replaying in the viewer: events are applied at their steps as the
+/// clock passes them (so the result does not depend on the frame times).
+#[derive(Clone, Debug)]
+pub struct Replay {
+    pub events: Vec<crate::session::SessionEvent>,
+    pub next: usize,
+    pub end_s: f64,
 }
 
 /// Which plots are shown.
@@ -164,6 +181,10 @@ impl ViewerModel {
             frames: 0,
             show_3d: true,
             hover_target: false,
+            program_path: "session.ron".into(),
+            program: None,
+            program_status: None,
+            replay: None,
         };
         m.fit_camera(CameraPreset::Iso);
         m
@@ -281,7 +302,131 @@ impl ViewerModel {
             }
             self.session.set_force(f);
         }
-        self.session.advance(dt);
+        match &mut self.replay {
+            Some(r) => {
+                let until = self.session.time_s() + dt;
+                let k = r.next
+                    + r.events[r.next..]
+                        .iter()
+                        .take_while(|e| self.session.step_of(e.t_s) <= self.session.step_of(until))
+                        .count();
+                let batch = r.events[r.next..k].to_vec();
+                r.next = k;
+                if let Err(e) = self.session.replay_events(&batch, until) {
+                    self.program_status = Some(format!("replay stopped: {e}"));
+                    self.replay = None;
+                }
+            }
+            None => {
+                self.session.advance(dt);
+            }
+        }
+    }
+
+    /// Save what was done so far (moves, jogs, disturbances) as a move program.
+    pub fn save_recording(&mut self, path: &std::path::Path) -> Result<usize, String> {
+        let p = MoveProgram::from_session(&self.session);
+        p.save(path).map_err(|e| e.to_string())?;
+        Ok(p.moves.len())
+    }
+
+    /// Load a move program into the list (not yet replayed).
+    pub fn load_program(&mut self, path: &std::path::Path) -> Result<(), String> {
+        let p = MoveProgram::load(path).map_err(|e| e.to_string())?;
+        self.program = Some(p);
+        Ok(())
+    }
+
+    /// Restart at the loaded program's start and replay it (as edited in the list).
+    pub fn start_replay(&mut self) -> Result<(), String> {
+        let p = self.program.clone().ok_or("no program loaded")?;
+        let session = p
+            .start_session(self.scene_edit.clone(), None)
+            .map_err(|e| e.to_string())?;
+        let schedule = p.schedule(&session).map_err(|e| e.to_string())?;
+        self.pending = session.config().clone();
+        self.session = session;
+        self.target_m = p.moves.last().map_or(p.start_m, |m| m.target_m);
+        self.preview = None;
+        self.scrub_t_s = None;
+        self.paused = false;
+        self.replay = Some(Replay {
+            events: schedule.events,
+            next: 0,
+            end_s: schedule.end_s,
+        });
+        Ok(())
+    }
+
+    /// Whether a replay has applied all its events and reached its end.
+    pub fn replay_done(&self) -> bool {
+        self.replay
+            .as_ref()
+            .is_none_or(|r| r.next >= r.events.len() && self.session.time_s() >= r.end_s - 1e-9)
+    }
+
+    /// Record, save, load, edit and replay move programs.
+    pub fn program_ui(&mut self, ui: &mut egui::Ui) {
+        ui.heading("Program");
+        ui.horizontal(|ui| {
+            ui.label("file");
+            ui.text_edit_singleline(&mut self.program_path);
+        });
+        let path = std::path::PathBuf::from(&self.program_path);
+        ui.horizontal(|ui| {
+            if ui
+                .button("Save recording")
+                .on_hover_text("every move, jog and disturbance so far, as a move program")
+                .clicked()
+            {
+                self.program_status = Some(match self.save_recording(&path) {
+                    Ok(n) => format!("saved {n} moves to {}", path.display()),
+                    Err(e) => e,
+                });
+            }
+            if ui.button("Load").clicked() {
+                self.program_status = Some(match self.load_program(&path) {
+                    Ok(()) => format!("loaded {}", path.display()),
+                    Err(e) => e,
+                });
+            }
+        });
+        let mut replay = false;
+        if let Some(p) = &mut self.program {
+            egui::Grid::new("program moves")
+                .num_columns(2)
+                .show(ui, |ui| {
+                    for m in p.moves.iter_mut() {
+                        ui.label(&m.name);
+                        ui.horizontal(|ui| {
+                            for k in 0..3 {
+                                ui.add(egui::DragValue::new(&mut m.target_m[k]).speed(0.01));
+                            }
+                        });
+                        ui.end_row();
+                    }
+                });
+            replay = ui
+                .button("Replay from the start")
+                .on_hover_text("restart at the program's start and carry it out as listed")
+                .clicked();
+        }
+        if replay {
+            if let Err(e) = self.start_replay() {
+                self.program_status = Some(e);
+            }
+        }
+        if let Some(r) = &self.replay {
+            ui.label(format!(
+                "replay: {}/{} events, ends at {:.2} s",
+                r.next,
+                r.events.len(),
+                r.end_s
+            ));
+        }
+        if let Some(s) = &self.program_status {
+            ui.label(s);
+        }
     }
 
     /// The sample shown: the live state, or the history at the timeline's cursor.
@@ -367,6 +512,8 @@ impl ViewerModel {
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     self.controls_ui(ui);
+                    ui.separator();
+                    self.program_ui(ui);
                     ui.separator();
                     self.scene_ui(ui);
                 })
