@@ -102,7 +102,11 @@ struct RehearseArgs {
     /// Rate of sim.csv and actuators.csv, Hz (must divide the plant's step rate).
     #[arg(long, value_name = "HZ", default_value_t = acroboter::rehearse::DEFAULT_RATE_HZ)]
     rate: f64,
-    /// Also render PNG frames into DIR/frames.
+    /// With --frames: draw the 3D view only, not the viewer's whole window.
+    #[arg(long, requires = "frames")]
+    no_ui: bool,
+    /// Also render PNG frames into DIR/frames: the viewer's window (panels, plots,
+    /// timeline, 3D view) at each instant, or with --no-ui the 3D view alone.
     #[arg(long)]
     frames: bool,
     /// Frame size, WIDTHxHEIGHT (with --frames).
@@ -757,7 +761,11 @@ fn run_rehearse(a: RehearseArgs) -> Result<ExitCode> {
     }
     if let Some(opts) = frames {
         let dir = a.out.join("frames");
-        let info = rehearse::render_rehearsal_frames(&run.session, &opts, &dir)?;
+        let info = if a.no_ui {
+            rehearse::render_rehearsal_frames(&run.session, &opts, &dir)?
+        } else {
+            rehearse::render_rehearsal_ui_frames(run.session, &opts, &dir)?
+        };
         if !a.quiet {
             println!(
                 "  {} frames {}×{} to {} ({:.1} frames/s){}",

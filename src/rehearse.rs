@@ -675,14 +675,75 @@ pub fn sample_at(history: &std::collections::VecDeque<SimSample>, t_s: f64) -> O
 }
 
 /// Render `session`'s run, from 0 to its clock, to `dir/frame_00000.png` …
-/// (one per `1/fps` s of session time) with the headless renderer: at each
-/// frame the plan in force then (its path, crawler and cables), the simulated
-/// SU from the history and its trail. With `opts.video`, ffmpeg encodes them.
-/// (The viewer's overlay can be drawn here once it exists.)
+/// (one per `1/fps` s of session time) with the headless renderer, the 3D view
+/// only: at each frame the plan in force then (its path, crawler and cables),
+/// the simulated SU from the history and its trail. With `opts.video`, ffmpeg
+/// encodes them. [`render_rehearsal_ui_frames`] draws the whole viewer instead.
 pub fn render_rehearsal_frames(
     session: &Session,
     opts: &FrameOptions,
     dir: &Path,
+) -> Result<FramesInfo, RehearseError> {
+    let mut gpu = Headless::new(opts.width, opts.height)?;
+    let adapter = gpu.adapter.clone();
+    let plans = session.plans();
+    let mut trail: Vec<[f64; 3]> = Vec::new();
+    write_frames(session.time_s(), opts, dir, adapter, |t| {
+        let active = &plans[plan_index_at(plans, t)];
+        let state = sample_at(session.history(), t);
+        if let Some(s) = state {
+            trail.push(s.su_m);
+        }
+        let ds = crate::draw::DrawScene::build(
+            session.scene(),
+            &active.plan,
+            active.plan_time_s(t),
+            state,
+            &trail,
+        );
+        let cam = Camera::framing(opts.camera, &ds);
+        Ok(gpu.render_rgba(&ds, &cam)?)
+    })
+}
+
+/// [`render_rehearsal_frames`] with the viewer's whole window at each frame:
+/// its panels, plots, timeline and 3D view as the operator sees them, paused
+/// at the frame's instant of the recorded run (drawn off-screen by
+/// [`crate::viewer::offscreen::OffscreenViewer`]).
+pub fn render_rehearsal_ui_frames(
+    session: Session,
+    opts: &FrameOptions,
+    dir: &Path,
+) -> Result<FramesInfo, RehearseError> {
+    let mut window = crate::viewer::offscreen::OffscreenViewer::new(opts.width, opts.height)?;
+    let adapter = window.adapter.clone();
+    let end_s = session.time_s();
+    let mut model = crate::viewer::ViewerModel::new(session);
+    model.paused = true;
+    model.scrub_t_s = Some(0.0);
+    model.fit_camera(opts.camera);
+    write_frames(end_s, opts, dir, adapter, |t| {
+        model.scrub_t_s = Some(t);
+        model.target_m = model
+            .session
+            .active_at(t)
+            .plan
+            .path
+            .segments
+            .last()
+            .map_or(model.target_m, |s| s.end_m);
+        Ok(window.render(&mut model, 1.0 / opts.fps)?)
+    })
+}
+
+/// Frames `0 … end_s·fps` drawn by `draw(t)`, PNG-encoded on a second thread,
+/// then `render.json` and, with `opts.video`, the video.
+fn write_frames(
+    end_s: f64,
+    opts: &FrameOptions,
+    dir: &Path,
+    adapter: render::AdapterDescription,
+    mut draw: impl FnMut(f64) -> Result<Vec<u8>, RehearseError>,
 ) -> Result<FramesInfo, RehearseError> {
     if !(opts.fps.is_finite() && opts.fps > 0.0 && opts.fps <= 1000.0) {
         return Err(RehearseError::Frames(format!(
@@ -692,8 +753,7 @@ pub fn render_rehearsal_frames(
     }
     std::fs::create_dir_all(dir).map_err(io_err(dir))?;
     let (w, h) = (opts.width, opts.height);
-    let frames = (session.time_s() * opts.fps + 1e-9).floor() as usize + 1;
-    let mut gpu = Headless::new(w, h)?;
+    let frames = (end_s * opts.fps + 1e-9).floor() as usize + 1;
     let (tx, rx) = std::sync::mpsc::sync_channel::<(PathBuf, Vec<u8>)>(4);
     let encoder = std::thread::spawn(move || -> Result<(), RehearseError> {
         for (path, rgba) in rx {
@@ -708,25 +768,10 @@ pub fn render_rehearsal_frames(
         Ok(())
     });
     let started = std::time::Instant::now();
-    let plans = session.plans();
-    let mut trail: Vec<[f64; 3]> = Vec::new();
     let mut result: Result<(), RehearseError> = Ok(());
     for f in 0..frames {
         let t = f as f64 / opts.fps;
-        let active = &plans[plan_index_at(plans, t)];
-        let state = sample_at(session.history(), t);
-        if let Some(s) = state {
-            trail.push(s.su_m);
-        }
-        let ds = crate::draw::DrawScene::build(
-            session.scene(),
-            &active.plan,
-            active.plan_time_s(t),
-            state,
-            &trail,
-        );
-        let cam = Camera::framing(opts.camera, &ds);
-        match gpu.render_rgba(&ds, &cam) {
+        match draw(t) {
             Ok(rgba) => {
                 if tx
                     .send((dir.join(format!("frame_{f:05}.png")), rgba))
@@ -736,7 +781,7 @@ pub fn render_rehearsal_frames(
                 }
             }
             Err(e) => {
-                result = Err(e.into());
+                result = Err(e);
                 break;
             }
         }
@@ -753,7 +798,7 @@ pub fn render_rehearsal_frames(
         height: h,
         fps: opts.fps,
         camera: opts.camera,
-        adapter: gpu.adapter.clone(),
+        adapter,
         wall_s,
         frames_per_second: frames as f64 / wall_s.max(1e-9),
         video: opts.video.clone(),

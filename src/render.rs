@@ -635,6 +635,49 @@ pub struct AdapterDescription {
     pub backend: String,
 }
 
+/// Open the first adapter wgpu offers, with no window (lavapipe on a machine
+/// without a GPU): its device, queue and description.
+pub fn open_device() -> Result<(wgpu::Device, wgpu::Queue, AdapterDescription), RenderError> {
+    let instance =
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    let adapter = match pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+        power_preference: wgpu::PowerPreference::HighPerformance,
+        ..Default::default()
+    })) {
+        Ok(a) => a,
+        Err(_) => {
+            let all = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
+            let found: Vec<String> = all
+                .iter()
+                .map(|a| format!("{} ({:?})", a.get_info().name, a.get_info().backend))
+                .collect();
+            return Err(RenderError::NoAdapter {
+                found: if found.is_empty() {
+                    "none".into()
+                } else {
+                    found.join(", ")
+                },
+            });
+        }
+    };
+    let info = adapter.get_info();
+    let desc = AdapterDescription {
+        name: info.name.clone(),
+        device_type: format!("{:?}", info.device_type),
+        backend: format!("{:?}", info.backend),
+    };
+    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+        label: Some("acroboter"),
+        required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
+        ..Default::default()
+    }))
+    .map_err(|e| RenderError::Device {
+        adapter: info.name.clone(),
+        message: e.to_string(),
+    })?;
+    Ok((device, queue, desc))
+}
+
 /// Off-screen rendering with read-back to RGBA8 (sRGB) pixels.
 pub struct Headless {
     pub renderer: Renderer,
@@ -659,45 +702,7 @@ impl Headless {
                 rule: "each side must be 1 … 8192 pixels".into(),
             });
         }
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let adapter =
-            match pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-                power_preference: wgpu::PowerPreference::HighPerformance,
-                ..Default::default()
-            })) {
-                Ok(a) => a,
-                Err(_) => {
-                    let all =
-                        pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
-                    let found: Vec<String> = all
-                        .iter()
-                        .map(|a| format!("{} ({:?})", a.get_info().name, a.get_info().backend))
-                        .collect();
-                    return Err(RenderError::NoAdapter {
-                        found: if found.is_empty() {
-                            "none".into()
-                        } else {
-                            found.join(", ")
-                        },
-                    });
-                }
-            };
-        let info = adapter.get_info();
-        let desc = AdapterDescription {
-            name: info.name.clone(),
-            device_type: format!("{:?}", info.device_type),
-            backend: format!("{:?}", info.backend),
-        };
-        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-            label: Some("acroboter"),
-            required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
-            ..Default::default()
-        }))
-        .map_err(|e| RenderError::Device {
-            adapter: info.name.clone(),
-            message: e.to_string(),
-        })?;
+        let (device, queue, desc) = open_device()?;
         let size = wgpu::Extent3d {
             width,
             height,

@@ -433,7 +433,9 @@ fn frames_are_rendered_and_not_blank() {
     let out = dir.path().join("out");
     let run = acroboter()
         .env("XDG_RUNTIME_DIR", &runtime)
-        .args(["rehearse", "--frames", "--size", "160x90", "--fps", "2"])
+        .args([
+            "rehearse", "--frames", "--no-ui", "--size", "160x90", "--fps", "2",
+        ])
         .arg(&program)
         .arg("--out")
         .arg(&out)
@@ -465,4 +467,68 @@ fn frames_are_rendered_and_not_blank() {
         );
     }
     assert!(!frames.join(format!("frame_{n:05}.png")).exists());
+}
+
+#[test]
+fn frames_show_the_viewer_window_with_its_panels_and_the_3d_view() {
+    let dir = tempfile::tempdir().unwrap();
+    let runtime = dir.path().join("xdg");
+    std::fs::create_dir(&runtime).unwrap();
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
+    }
+    let program = dir.path().join("short.ron");
+    std::fs::write(&program, SHORT.replace("Seconds(0.35)", "Auto")).unwrap();
+    let out = dir.path().join("out");
+    let run = acroboter()
+        .env("XDG_RUNTIME_DIR", &runtime)
+        .args(["rehearse", "--frames", "--size", "800x500", "--fps", "1"])
+        .arg(&program)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(
+        run.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let file = std::fs::File::open(out.join("frames").join("frame_00001.png")).unwrap();
+    let mut reader = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!((info.width, info.height), (800, 500));
+    let at = |x: usize, y: usize| {
+        let i = (y * 800 + x) * 4;
+        [buf[i], buf[i + 1], buf[i + 2]]
+    };
+    // The left panel is egui's dark panel; the 3D view's background is light.
+    let dark = (0..150)
+        .flat_map(|x| (100..400).map(move |y| (x, y)))
+        .filter(|&(x, y)| at(x, y).iter().all(|&c| c < 60))
+        .count();
+    assert!(
+        dark > 150 * 300 / 2,
+        "no dark panel on the left: {dark} dark pixels"
+    );
+    let light = (300..500)
+        .flat_map(|x| (60..300).map(move |y| (x, y)))
+        .filter(|&(x, y)| at(x, y).iter().all(|&c| c > 200))
+        .count();
+    assert!(
+        light > 200 * 240 / 3,
+        "no 3D view in the middle: {light} light pixels"
+    );
+    let blue = (0..800)
+        .flat_map(|x| (0..500).map(move |y| (x, y)))
+        .filter(|&(x, y)| {
+            let p = at(x, y);
+            p[2] > 150 && p[0] < 110 && p[2] as i32 - p[0] as i32 > 90
+        })
+        .count();
+    assert!(blue > 30, "no SU blue in the frame ({blue} pixels)");
 }

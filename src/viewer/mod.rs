@@ -11,6 +11,7 @@
 //! writes the frame times and the share spent planning.
 
 pub mod model;
+pub mod offscreen;
 pub mod orbit;
 pub mod view3d;
 

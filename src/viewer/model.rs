@@ -506,9 +506,13 @@ impl ViewerModel {
             self.keyboard(ui);
         }
         egui::Panel::top("toolbar").show(ui, |ui| self.toolbar_ui(ui));
+        // Panels in proportion to the window, so the 3D view keeps most of it.
+        let screen = ui.max_rect();
+        let (w, h) = (screen.width(), screen.height());
         egui::Panel::left("controls")
             .resizable(true)
-            .default_size(270.0)
+            .default_size((0.21 * w).clamp(170.0, 290.0))
+            .max_size((0.3 * w).max(170.0))
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     self.controls_ui(ui);
@@ -520,13 +524,15 @@ impl ViewerModel {
             });
         egui::Panel::right("status")
             .resizable(true)
-            .default_size(250.0)
+            .default_size((0.19 * w).clamp(150.0, 270.0))
+            .max_size((0.3 * w).max(150.0))
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| self.status_ui(ui))
             });
         egui::Panel::bottom("plots")
             .resizable(true)
-            .default_size(260.0)
+            .default_size((0.32 * h).clamp(110.0, 340.0))
+            .max_size((0.5 * h).max(110.0))
             .show(ui, |ui| {
                 self.timeline_ui(ui);
                 self.plots_ui(ui);
@@ -1134,11 +1140,14 @@ impl ViewerModel {
         if groups.is_empty() {
             return;
         }
-        let cols = groups.len().min(4);
-        let rows = groups.len().div_ceil(cols);
+        // As many plots as fit at a readable size, the rest left out.
         let avail = ui.available_size();
-        let w = (avail.x / cols as f32 - 8.0).max(80.0);
-        let hgt = (avail.y / rows as f32 - 24.0).max(60.0);
+        let cols = ((avail.x / 190.0).floor() as usize).clamp(1, groups.len().min(4));
+        let rows_fit = ((avail.y / 90.0).floor() as usize).max(1);
+        groups.truncate(cols * rows_fit);
+        let rows = groups.len().div_ceil(cols);
+        let w = (avail.x / cols as f32 - 8.0).max(60.0);
+        let hgt = (avail.y / rows as f32 - 24.0).max(40.0);
         let link = ui.make_persistent_id("plots time");
         let cursor = self.scrub_t_s;
         egui::Grid::new("plots").num_columns(cols).show(ui, |ui| {
@@ -1162,7 +1171,7 @@ impl ViewerModel {
                                 pu.line(Line::new(name, series(&*f)).color(color));
                             }
                             if let Some(t) = cursor {
-                                pu.vline(VLine::new("cursor", t).color(Color32::GRAY));
+                                pu.vline(VLine::new("", t).color(Color32::GRAY));
                             }
                         });
                 });

@@ -1,0 +1,217 @@
+//! The viewer's whole window drawn off-screen: the same [`ViewerModel::ui`],
+//! panels, plots and 3D view, rendered by egui_wgpu into a texture and read
+//! back, with no display and no window (lavapipe where there is no GPU).
+//!
+//! Each [`OffscreenViewer::render`] runs one egui pass at the frame's size,
+//! tessellates it, uploads egui's textures, lets the 3D view's paint callback
+//! draw the scene ([`super::view3d::ViewResources`], as in the window), renders
+//! egui's primitives into an `Rgba8Unorm` target (egui blends in gamma space, so
+//! the bytes are sRGB as they stand) and copies the rows back (padded to 256 bytes).
+
+use super::view3d::ViewResources;
+use super::ViewerModel;
+use crate::render::{open_device, AdapterDescription, RenderError};
+use eframe::egui_wgpu;
+
+const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+/// An off-screen window for a [`ViewerModel`].
+pub struct OffscreenViewer {
+    ctx: egui::Context,
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    renderer: egui_wgpu::Renderer,
+    target: wgpu::Texture,
+    view: wgpu::TextureView,
+    readback: wgpu::Buffer,
+    padded_row: u32,
+    width: u32,
+    height: u32,
+    time_s: f64,
+    pub adapter: AdapterDescription,
+}
+
+impl OffscreenViewer {
+    /// A `width × height` pixel window (one pixel per point).
+    pub fn new(width: u32, height: u32) -> Result<OffscreenViewer, RenderError> {
+        if !(200..=8192).contains(&width) || !(150..=8192).contains(&height) {
+            return Err(RenderError::Size {
+                width,
+                height,
+                rule: "the viewer needs 200 … 8192 pixels across and 150 … 8192 down".into(),
+            });
+        }
+        let (device, queue, adapter) = open_device()?;
+        let mut renderer = egui_wgpu::Renderer::new(&device, FORMAT, Default::default());
+        let samples = if adapter.device_type == "Cpu" { 1 } else { 4 };
+        renderer
+            .callback_resources
+            .insert(ViewResources::new(&device, &queue, FORMAT, samples));
+        let target = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("offscreen window"),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = target.create_view(&Default::default());
+        let padded_row = (width * 4).div_ceil(256) * 256;
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("offscreen readback"),
+            size: padded_row as u64 * height as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        let ctx = egui::Context::default();
+        ctx.set_visuals(egui::Visuals::dark());
+        Ok(OffscreenViewer {
+            ctx,
+            device,
+            queue,
+            renderer,
+            target,
+            view,
+            readback,
+            padded_row,
+            width,
+            height,
+            time_s: 0.0,
+            adapter,
+        })
+    }
+
+    fn upload_textures(&mut self, delta: &egui::TexturesDelta) {
+        for (id, deltas) in &delta.set {
+            for d in deltas {
+                self.renderer
+                    .update_texture(&self.device, &self.queue, *id, d);
+            }
+        }
+    }
+
+    fn pass(&mut self, model: &mut ViewerModel, dt_s: f64) -> egui::FullOutput {
+        self.time_s += dt_s;
+        let input = egui::RawInput {
+            screen_rect: Some(egui::Rect::from_min_size(
+                egui::Pos2::ZERO,
+                egui::vec2(self.width as f32, self.height as f32),
+            )),
+            time: Some(self.time_s),
+            predicted_dt: dt_s as f32,
+            ..Default::default()
+        };
+        self.ctx.run_ui(input, |ui| model.ui(ui))
+    }
+
+    /// Lay out and draw one frame of `model` (advancing it by `dt_s` unless it
+    /// is paused or inspecting the past); RGBA8 sRGB pixels, rows top to bottom.
+    pub fn render(&mut self, model: &mut ViewerModel, dt_s: f64) -> Result<Vec<u8>, RenderError> {
+        if self.time_s == 0.0 {
+            // egui lays panels out from the previous pass: settle them first.
+            for _ in 0..2 {
+                let mut o = self.pass(model, 0.0);
+                self.upload_textures(&o.textures_delta);
+                for id in &o.textures_delta.free {
+                    self.renderer.free_texture(id);
+                }
+                o.textures_delta.clear();
+            }
+        }
+        let mut out = self.pass(model, dt_s);
+        let ppp = out.pixels_per_point;
+        let jobs = self.ctx.tessellate(out.shapes, ppp);
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: [self.width, self.height],
+            pixels_per_point: ppp,
+        };
+        self.upload_textures(&out.textures_delta);
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("offscreen window"),
+            });
+        let mut buffers =
+            self.renderer
+                .update_buffers(&self.device, &self.queue, &mut encoder, &jobs, &screen);
+        {
+            let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("offscreen egui"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &self.view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            self.renderer
+                .render(&mut pass.forget_lifetime(), &jobs, &screen);
+        }
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &self.target,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &self.readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.padded_row),
+                    rows_per_image: Some(self.height),
+                },
+            },
+            wgpu::Extent3d {
+                width: self.width,
+                height: self.height,
+                depth_or_array_layers: 1,
+            },
+        );
+        buffers.push(encoder.finish());
+        self.queue.submit(buffers);
+        for id in &out.textures_delta.free {
+            self.renderer.free_texture(id);
+        }
+        out.textures_delta.clear();
+        let slice = self.readback.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        rx.recv()
+            .map_err(|e| RenderError::Readback(e.to_string()))?
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        let mut rgba = Vec::with_capacity((self.width * self.height * 4) as usize);
+        {
+            let data = slice
+                .get_mapped_range()
+                .map_err(|e| RenderError::Readback(format!("{e:?}")))?;
+            for row in 0..self.height as usize {
+                let start = row * self.padded_row as usize;
+                rgba.extend_from_slice(&data[start..start + self.width as usize * 4]);
+            }
+        }
+        self.readback.unmap();
+        for px in rgba.chunks_mut(4) {
+            px[3] = 255;
+        }
+        Ok(rgba)
+    }
+}
