@@ -385,12 +385,12 @@ fn run_view(a: ViewArgs) -> Result<ExitCode> {
         set: a.set.clone(),
     };
     let scene = source.load()?;
-    let (start_m, initial_moves) = match &a.path {
+    let (start_m, initial_path) = match &a.path {
         Some(p) => {
             let m = MovePath::load(p)?;
-            (m.start, m.waypoints.iter().map(|w| w.position_m).collect())
+            (m.start, Some(m))
         }
-        None => (default_start(&scene), Vec::new()),
+        None => (default_start(&scene), None),
     };
     let (w, h) = parse_size(&a.size)?;
     let msaa = match a.msaa {
@@ -408,7 +408,7 @@ fn run_view(a: ViewArgs) -> Result<ExitCode> {
             smoothness: None,
             rate_hz: None,
         },
-        initial_moves,
+        initial_path,
         width_pt: w as f32,
         height_pt: h as f32,
         msaa,

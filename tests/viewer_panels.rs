@@ -205,3 +205,65 @@ fn a_program_replayed_in_the_viewer_matches_the_headless_run() {
     }
     assert_eq!(m.session.moves().len(), p.moves.len());
 }
+
+#[test]
+fn ctrl_drag_on_the_su_pulls_it_with_a_spring_and_release_lets_go() {
+    use acroboter::viewer::model::Drag;
+    let mut h = Harness::builder()
+        .with_size([1280.0, 800.0])
+        .build_ui_state(|ui, m: &mut ViewerModel| m.ui(ui), model());
+    // Let the panels settle (egui sizes them from the previous frames).
+    h.run_steps(8);
+    let su = h.state().session.state().su_m;
+    let p = h.state().to_window_pt(su).expect("the SU is in view");
+    let ctrl = egui::Modifiers::CTRL;
+    // Ctrl held down through the press and the drag.
+    h.event(egui::Event::ModifiersChanged(ctrl));
+    h.event(egui::Event::PointerMoved(p));
+    h.event(egui::Event::PointerButton {
+        pos: p,
+        button: egui::PointerButton::Primary,
+        pressed: true,
+        modifiers: ctrl,
+    });
+    h.run_steps(1);
+    for k in 1..=10 {
+        h.event(egui::Event::PointerMoved(
+            p + egui::vec2(8.0 * k as f32, 0.0),
+        ));
+        h.run_steps(1);
+    }
+    assert!(
+        matches!(h.state().drag, Drag::Pull { .. }),
+        "drag is {:?}",
+        h.state().drag
+    );
+    let f = h.state().session.force_n();
+    assert!(f[0].hypot(f[1]) > 0.5, "the pull's force is only {f:?} N");
+    let q = p + egui::vec2(80.0, 0.0);
+    h.event(egui::Event::PointerButton {
+        pos: q,
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: ctrl,
+    });
+    h.event(egui::Event::ModifiersChanged(egui::Modifiers::default()));
+    h.run_steps(2);
+    assert_eq!(
+        h.state().session.force_n(),
+        [0.0; 3],
+        "the force stayed after the release"
+    );
+    let pulls = h
+        .state()
+        .session
+        .events()
+        .iter()
+        .filter(|e| matches!(e.kind, EventKind::Force { .. }))
+        .count();
+    assert!(
+        pulls >= 2,
+        "the pull was not recorded ({pulls} force events)"
+    );
+    assert_eq!(h.state().moves_executed(), 0, "a pull executed a move");
+}

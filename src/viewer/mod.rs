@@ -46,8 +46,9 @@ pub struct ViewerOptions {
     pub scene: crate::scene::Scene,
     pub start_m: [f64; 3],
     pub config: SessionConfig,
-    /// Moves to carry out at the start (a move file's waypoints, in order).
-    pub initial_moves: Vec<[f64; 3]>,
+    /// A move file to carry out from the start (its waypoints in order, as a
+    /// program the Program panel shows and can replay).
+    pub initial_path: Option<crate::moves::MovePath>,
     pub width_pt: f32,
     pub height_pt: f32,
     /// Samples per pixel of the 3D view (1 or 4; 0: 4, or 1 on a software adapter).
@@ -103,6 +104,11 @@ pub struct DragBench {
     pub frame_ms_max: f64,
     pub plan_ms_median: f64,
     pub plan_ms_p99: f64,
+    /// Time in the app's own code each frame (simulation, planning, layout of
+    /// the panels and plots, building the 3D scene), ms; the rest of a frame is
+    /// egui's tessellation, the GPU work and presenting.
+    pub app_ms_median: f64,
+    pub app_ms_p99: f64,
     /// Planning time / frame time, summed over the frames.
     pub plan_share: f64,
 }
@@ -122,6 +128,7 @@ struct App {
     last_frame: Option<Instant>,
     frame_ms: Vec<f64>,
     plan_ms: Vec<f64>,
+    app_ms: Vec<f64>,
     last_dump_s: f64,
     screenshot: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
     screenshot_requested: bool,
@@ -208,6 +215,8 @@ impl App {
         let skip = (n / 10).min(10);
         let mut f: Vec<f64> = self.frame_ms[skip..].to_vec();
         let mut p: Vec<f64> = self.plan_ms[skip.min(self.plan_ms.len())..].to_vec();
+        let mut a: Vec<f64> = self.app_ms[skip.min(self.app_ms.len())..].to_vec();
+        a.sort_by(f64::total_cmp);
         let share = p.iter().sum::<f64>() / f.iter().sum::<f64>().max(1e-9);
         f.sort_by(f64::total_cmp);
         p.sort_by(f64::total_cmp);
@@ -220,6 +229,8 @@ impl App {
             frame_ms_max: f.last().copied().unwrap_or(f64::NAN),
             plan_ms_median: percentile(&p, 0.5),
             plan_ms_p99: percentile(&p, 0.99),
+            app_ms_median: percentile(&a, 0.5),
+            app_ms_p99: percentile(&a, 0.99),
             plan_share: share,
         };
         let text = serde_json::to_string_pretty(&b).unwrap_or_default();
@@ -280,6 +291,7 @@ impl eframe::App for App {
         {
             self.model.replan_preview();
         }
+        self.app_ms.push(now.elapsed().as_secs_f64() * 1e3);
         let wall = self.started.elapsed().as_secs_f64();
         if wall - self.last_dump_s >= 1.0 {
             self.last_dump_s = wall;
@@ -338,6 +350,39 @@ pub fn save_color_image(img: &egui::ColorImage, path: &std::path::Path) -> std::
     crate::render::encode_png(&rgba, w as u32, h as u32, file).map_err(std::io::Error::other)
 }
 
+/// A move file as a program: its waypoints one after the other, at rest between.
+pub fn program_of_path(
+    m: &crate::moves::MovePath,
+    config: &SessionConfig,
+) -> crate::program::MoveProgram {
+    crate::program::MoveProgram {
+        name: m.name.clone(),
+        notes: m.notes.clone(),
+        start_m: m.start,
+        model: config.model,
+        plant: Some(config.plant),
+        stabilise: config.stabilise,
+        smoothness: m.smoothness.map(|k| k as usize).or(config.smoothness),
+        rate_hz: config.rate_hz,
+        moves: m
+            .waypoints
+            .iter()
+            .map(|w| crate::program::ProgramMove {
+                name: w.name.clone(),
+                target_m: w.position_m,
+                duration: w.duration,
+                dwell_s: w.dwell_s,
+                model: None,
+                at_s: None,
+                jog: false,
+            })
+            .collect(),
+        disturbances: Vec::new(),
+        end_s: None,
+        settle_s: 1.0,
+    }
+}
+
 /// Open the viewer and run it until the window closes.
 pub fn run(opts: ViewerOptions) -> Result<(), ViewerError> {
     if !(opts.width_pt >= 200.0
@@ -360,21 +405,11 @@ pub fn run(opts: ViewerOptions) -> Result<(), ViewerError> {
             });
         }
     }
-    let mut session = Session::new(opts.scene.clone(), opts.start_m, opts.config.clone())?;
-    for (k, wp) in opts.initial_moves.iter().enumerate() {
-        // Queue the move file's waypoints one after the other.
-        if k > 0 {
-            let end = session.active().end_s();
-            let now = session.time_s();
-            session.advance(end - now);
-        }
-        session.execute(
-            &format!("waypoint {}", k + 1),
-            *wp,
-            crate::moves::Duration::Auto,
-            false,
-        )?;
-    }
+    let session = Session::new(opts.scene.clone(), opts.start_m, opts.config.clone())?;
+    let program = opts
+        .initial_path
+        .as_ref()
+        .map(|m| program_of_path(m, &opts.config));
     let native = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("acroboter")
@@ -410,6 +445,12 @@ pub fn run(opts: ViewerOptions) -> Result<(), ViewerError> {
             let res = view3d::ViewResources::new(&rs.device, &rs.queue, rs.target_format, samples);
             rs.renderer.write().callback_resources.insert(res);
             let mut model = ViewerModel::new(session);
+            if let Some(p) = program {
+                model.program = Some(p);
+                if let Err(e) = model.start_replay() {
+                    model.program_status = Some(e);
+                }
+            }
             model.fit_camera(crate::render::CameraPreset::Iso);
             let bench_centre = model.session.target_m();
             Ok(Box::new(App {
@@ -418,6 +459,7 @@ pub fn run(opts: ViewerOptions) -> Result<(), ViewerError> {
                 last_frame: None,
                 frame_ms: Vec::new(),
                 plan_ms: Vec::new(),
+                app_ms: Vec::new(),
                 last_dump_s: f64::NEG_INFINITY,
                 screenshot: Arc::new(Mutex::new(None)),
                 screenshot_requested: false,

@@ -81,8 +81,9 @@ pub struct ViewerModel {
     pub last_plan_ms: f64,
     pub plan_ms_this_frame: f64,
     pub last_error: Option<String>,
-    /// Frames the model has laid out.
+    /// Frames the model has laid out, and their rate (smoothed), Hz.
     pub frames: u64,
+    pub fps: f64,
     /// Show the 3D view (off in panel tests without a GPU).
     pub show_3d: bool,
     hover_target: bool,
@@ -179,6 +180,7 @@ impl ViewerModel {
             plan_ms_this_frame: 0.0,
             last_error: None,
             frames: 0,
+            fps: 0.0,
             show_3d: true,
             hover_target: false,
             program_path: "session.ron".into(),
@@ -288,10 +290,24 @@ impl ViewerModel {
 
     /// Advance the simulation by a frame of `dt_s` wall seconds.
     pub fn tick(&mut self, dt_s: f64) {
+        if dt_s > 0.0 {
+            // Frame rate, smoothed over about half a second.
+            let fps = 1.0 / dt_s.max(1e-4);
+            self.fps = if self.fps > 0.0 {
+                self.fps + (fps - self.fps) * 0.1
+            } else {
+                fps
+            };
+        }
         if self.paused || self.scrub_t_s.is_some() {
             return;
         }
-        let dt = dt_s.clamp(0.0, 0.1) * self.speed;
+        self.advance_by(dt_s.clamp(0.0, 0.1) * self.speed);
+    }
+
+    /// Advance the simulation by `dt` simulated seconds: the spring pull, the
+    /// replayed program's events at their steps, the plant.
+    pub fn advance_by(&mut self, dt: f64) {
         if let Drag::Pull { to_m } = self.drag {
             let su = self.session.state().su_m;
             let mut f: [f64; 3] =
