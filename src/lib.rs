@@ -5,6 +5,12 @@
 //! closed-form inverse model at every sample ([`inverse`], on [`jet`]s for exact
 //! derivatives) and checks every limit ([`feasibility`]). [`export`] writes the
 //! plan as CSV and its summary as JSON.
+//!
+//! Three layers stay apart: dynamics ([`sim`], [`platform`], driven step by step
+//! in a [`session::Session`]), plain scene data ([`draw::DrawScene`], no GPU), and
+//! the renderer ([`render::Renderer`], which knows nothing of the viewer). The
+//! viewer ([`viewer`]) lays egui panels around the renderer's 3D view; the
+//! rehearsal ([`program`], [`rehearse`]) replays recorded sessions headless.
 
 // Index loops read like the equations they implement (rows, axes, cables).
 #![allow(clippy::needless_range_loop)]
