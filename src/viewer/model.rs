@@ -545,10 +545,7 @@ impl ViewerModel {
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| self.status_ui(ui))
             });
-        egui::Panel::bottom("plots")
-            .resizable(true)
-            .default_size((0.32 * h).clamp(110.0, 340.0))
-            .max_size((0.5 * h).max(110.0))
+        egui::Panel::bottom("plots").exact_size((0.32 * h).clamp(110.0, 340.0))
             .show(ui, |ui| {
                 self.timeline_ui(ui);
                 self.plots_ui(ui);
@@ -865,6 +862,9 @@ impl ViewerModel {
         egui::Grid::new("status grid")
             .num_columns(2)
             .show(ui, |ui| {
+                ui.label("frame rate");
+                ui.label(format!("{:.0} Hz", self.fps));
+                ui.end_row();
                 ui.label("simulated time");
                 ui.label(format!("{:.2} s", self.session.time_s()));
                 ui.end_row();
