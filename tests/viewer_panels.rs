@@ -208,9 +208,20 @@ fn a_program_replayed_in_the_viewer_matches_the_headless_run() {
 
 #[test]
 fn ctrl_drag_on_the_su_pulls_it_with_a_spring_and_release_lets_go() {
+    ctrl_drag_pulls(1.0);
+}
+
+#[test]
+fn ctrl_drag_picks_the_su_on_a_high_dpi_screen_too() {
+    ctrl_drag_pulls(2.0);
+}
+
+/// Ctrl+drag from the SU's projected position (window points) at `ppp` pixels per point.
+fn ctrl_drag_pulls(ppp: f32) {
     use acroboter::viewer::model::Drag;
     let mut h = Harness::builder()
         .with_size([1280.0, 800.0])
+        .with_pixels_per_point(ppp)
         .build_ui_state(|ui, m: &mut ViewerModel| m.ui(ui), model());
     // Let the panels settle (egui sizes them from the previous frames).
     h.run_steps(8);
@@ -266,4 +277,5 @@ fn ctrl_drag_on_the_su_pulls_it_with_a_spring_and_release_lets_go() {
         "the pull was not recorded ({pulls} force events)"
     );
     assert_eq!(h.state().moves_executed(), 0, "a pull executed a move");
+    assert_eq!(h.state().pixels_per_point, ppp);
 }
