@@ -292,6 +292,18 @@ fn to_anchor(a: (i64, i64)) -> Anchor {
 impl Gait {
     /// Plan the gait for the CU path given by `cu` (at the plan's sample times).
     pub fn plan(scene: &Scene, cu: &(impl CuPath + ?Sized)) -> Gait {
+        Gait::plan_from(scene, cu, None)
+    }
+
+    /// [`Gait::plan`] for a crawler that starts gripping `start.0` with its bar at
+    /// `start.1` (rad), as a previous gait left it (a session switching plans):
+    /// the search starts from that node only, so the joints are continuous at the
+    /// switch. Falls back to a free start when that node is not near the CU path.
+    pub fn plan_from(
+        scene: &Scene,
+        cu: &(impl CuPath + ?Sized),
+        start: Option<(Anchor, f64)>,
+    ) -> Gait {
         let geo = Geometry::from_scene(scene);
         let mut gait = Gait {
             spacing_m: geo.d,
@@ -304,7 +316,8 @@ impl Gait {
         }
         let search = Search::new(&geo, cu);
         let t_end = cu.t_s(cu.len() - 1);
-        match search.run() {
+        let given = start.map(|(a, q1)| ((a.0 as i64, a.1 as i64), q1));
+        match search.run(given) {
             None => {
                 let p0 = cu.p(0);
                 let mut v = Track::new(
@@ -325,6 +338,12 @@ impl Gait {
                 let edge = &search.edges[start.edge];
                 let mut gripped = edge.ends()[start.end];
                 let mut q1 = edge.angle_from(start.end);
+                // Continue the given bar angle itself (not only modulo a turn).
+                if let Some((a, qg)) = given {
+                    if a == gripped && wrap_angle(q1 - qg).abs() < 1e-6 {
+                        q1 = qg;
+                    }
+                }
                 let mut t_now = 0.0;
                 for st in steps {
                     let t_start = search.decision_t(st.k);
@@ -782,7 +801,7 @@ impl<'g> Search<'g> {
     }
 
     /// The best gait: its start state and rotations, or None when no node is near.
-    fn run(&self) -> Option<(State, Vec<Step>)> {
+    fn run(&self, start: Option<((i64, i64), f64)>) -> Option<(State, Vec<Step>)> {
         let geo = self.geo;
         let n_edges = self.edges.len();
         if n_edges == 0 {
@@ -812,11 +831,28 @@ impl<'g> Search<'g> {
             .hold_fine
             .iter()
             .any(|h| h.first().is_some_and(|&s| s >= 0.0));
+        // A given start: only the node the crawler is on (gripping `a`, bar at `q1`).
+        let given = start.and_then(|(a, q1)| {
+            (0..self.edges.len())
+                .flat_map(|ei| (0..2).map(move |end| (ei, end)))
+                .find(|&(ei, end)| {
+                    let e = &self.edges[ei];
+                    // A node that does not reach the CU now is no start (the
+                    // previous gait left the crawler out of range): start afresh.
+                    !self.hold[ei].is_empty()
+                        && self.hold_fine[ei].first().is_some_and(|&h| h >= 0.0)
+                        && e.ends()[end] == a
+                        && wrap_angle(e.angle_from(end) - q1).abs() < 1e-6
+                })
+        });
         for (ei, h) in self.hold.iter().enumerate() {
-            if h.is_empty() || (any_reaches && self.hold_fine[ei][0] < 0.0) {
+            if h.is_empty() || (given.is_none() && any_reaches && self.hold_fine[ei][0] < 0.0) {
                 continue;
             }
             for end in 0..2 {
+                if given.is_some_and(|g| g != (ei, end)) {
+                    continue;
+                }
                 labels[2 * ei + end] = Label {
                     deficit: (-h[0]).max(0.0) * self.step,
                     slack: h[0].min(geo.margin),

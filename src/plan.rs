@@ -211,6 +211,39 @@ pub fn evaluate_path_reusing(
     rate_hz: f64,
     buffer: Vec<Sample>,
 ) -> Plan {
+    evaluate_path_with(scene, path, model, smoothness, rate_hz, buffer, None)
+}
+
+/// [`evaluate_path`] for a crawler that starts gripping `gait_start.0` with its
+/// bar at `gait_start.1` rad (see [`Gait::plan_from`]).
+pub fn evaluate_path_from(
+    scene: &Scene,
+    path: Path,
+    model: Model,
+    smoothness: usize,
+    rate_hz: f64,
+    gait_start: Option<(crate::crawler::Anchor, f64)>,
+) -> Plan {
+    evaluate_path_with(
+        scene,
+        path,
+        model,
+        smoothness,
+        rate_hz,
+        Vec::new(),
+        gait_start,
+    )
+}
+
+fn evaluate_path_with(
+    scene: &Scene,
+    path: Path,
+    model: Model,
+    smoothness: usize,
+    rate_hz: f64,
+    buffer: Vec<Sample>,
+    gait_start: Option<(crate::crawler::Anchor, f64)>,
+) -> Plan {
     let params = ModelParams::from_scene(scene);
     let duration = path.duration_s();
     let mut samples = buffer;
@@ -277,7 +310,7 @@ pub fn evaluate_path_reusing(
         })
         .collect();
     let stats = stats_of(&samples, model, duration);
-    let gait = Gait::plan(scene, &samples[..]);
+    let gait = Gait::plan_from(scene, &samples[..], gait_start);
     let mut violations = checker.violations();
     violations.extend(gait.violations.iter().cloned());
     Plan {

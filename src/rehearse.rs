@@ -462,7 +462,7 @@ pub fn actuator_rows(session: &Session) -> Vec<ActuatorRow> {
     let opts = SimOptions::new(scene, session.config().plant);
     let mut rows: Vec<ActuatorRow> = Vec::with_capacity(session.history().len());
     let mut current: Option<(usize, PlanCommands)> = None;
-    let mut prev: Option<(usize, (u32, u32))> = None;
+    let mut prev: Option<(usize, crate::crawler::JointState)> = None;
     for s in session.history() {
         let k = plan_index_at(plans, s.t_s);
         if current.as_ref().is_none_or(|(i, _)| *i != k) {
@@ -471,15 +471,19 @@ pub fn actuator_rows(session: &Session) -> Vec<ActuatorRow> {
         let (_, cmds) = current.as_ref().expect("set above");
         let active = &plans[k];
         let (j, c) = joints(cmds, active, s.t_s);
-        let event = match prev {
+        let event = match &prev {
             None => format!("grip {} {}", j.anchor.0, j.anchor.1),
-            Some(_) if Some(j.anchor) == prev.map(|p| p.1) => String::new(),
+            Some((_, p)) if p.anchor == j.anchor => String::new(),
             // The first row on the new anchor: a swap of the gait within one
-            // plan, or a new plan whose gait starts on another anchor.
-            Some((k_prev, _)) if k_prev == k => format!("swap {} {}", j.anchor.0, j.anchor.1),
+            // plan or onto the same bar's other gripper at a plan switch, or a
+            // new plan whose gait starts elsewhere.
+            Some((k_prev, _)) if *k_prev == k => format!("swap {} {}", j.anchor.0, j.anchor.1),
+            Some((_, p)) if same_bar(scene.grid.spacing_m, p, &j) => {
+                format!("swap {} {}", j.anchor.0, j.anchor.1)
+            }
             Some(_) => format!("regrip {} {}", j.anchor.0, j.anchor.1),
         };
-        prev = Some((k, j.anchor));
+        prev = Some((k, j));
         rows.push(ActuatorRow {
             t_s: s.t_s,
             joints: j,
@@ -519,6 +523,24 @@ pub fn write_actuators_csv(rows: &[ActuatorRow], w: impl Write) -> std::io::Resu
     w.flush()
 }
 
+/// Whether two crawler states are the same bar on the same two anchors, gripped
+/// at either end (a new gait that starts on the other gripper swaps at rest).
+fn same_bar(
+    spacing_m: f64,
+    a: &crate::crawler::JointState,
+    b: &crate::crawler::JointState,
+) -> bool {
+    let mid = |j: &crate::crawler::JointState| {
+        [
+            j.anchor.0 as f64 * spacing_m + 0.5 * spacing_m * j.q[0].cos(),
+            j.anchor.1 as f64 * spacing_m + 0.5 * spacing_m * j.q[0].sin(),
+        ]
+    };
+    let (ma, mb) = (mid(a), mid(b));
+    let flipped = crate::crawler::wrap_angle(b.q[0] - a.q[0] - std::f64::consts::PI).abs() < 1e-6;
+    (ma[0] - mb[0]).hypot(ma[1] - mb[1]) < 1e-9 && (flipped || a.anchor == b.anchor)
+}
+
 /// Where a new plan's gait does not start where the previous one was.
 fn crawler_jumps(session: &Session) -> Vec<CrawlerJump> {
     let scene = session.scene();
@@ -532,7 +554,8 @@ fn crawler_jumps(session: &Session) -> Vec<CrawlerJump> {
         let (a, _) = joints(&PlanCommands::new(scene, &old.plan, &opts), old, t);
         let (b, _) = joints(&PlanCommands::new(scene, &new.plan, &opts), new, t);
         let jump = crate::crawler::wrap_angle(b.q[0] - a.q[0]).abs();
-        if a.anchor != b.anchor || jump > 1e-6 {
+        let moved = a.anchor != b.anchor || jump > 1e-6;
+        if moved && !same_bar(scene.grid.spacing_m, &a, &b) {
             // plans[k] is the plan of moves[i] (plans keeps the latest ones).
             let i = (k + names.len()).saturating_sub(plans.len());
             out.push(CrawlerJump {

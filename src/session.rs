@@ -834,6 +834,11 @@ pub fn plan_from(
         }
     }
     let from = [state[0][0], state[1][0], state[2][0]];
+    // The crawler carries on from where the previous gait has it, when it is
+    // holding a node (mid-rotation, the new gait starts afresh: see README).
+    let phase = active.plan.gait.phase_at(tau);
+    let gait_start = (!active.plan.gait.phases.is_empty() && !phase.is_rotation())
+        .then(|| (phase.anchor, phase.bar(tau)[0]));
     let t_max = scene.planner.auto_duration_max_s;
     let (mut dur, auto) = match duration {
         Duration::Seconds(s) => {
@@ -853,7 +858,8 @@ pub fn plan_from(
     for attempt in 0.. {
         let mut path = Path::new();
         path.push(Segment::from_state(0.0, dur, &state, target_m, k).map_err(PlanError::from)?);
-        let plan = evaluate_path(scene, path, config.model, k, rate_hz);
+        let plan =
+            crate::plan::evaluate_path_from(scene, path, config.model, k, rate_hz, gait_start);
         let slower_helps =
             plan.violations.iter().any(|v| v.time_scalable) || !plan.gait.violations.is_empty();
         if !auto || !slower_helps || dur >= t_max || attempt >= 12 {

@@ -505,12 +505,20 @@ fn frames_show_the_viewer_window_with_its_panels_and_the_3d_view() {
         .arg(&again)
         .output()
         .unwrap();
-    assert_eq!(run2.status.code(), Some(0), "{}", String::from_utf8_lossy(&run2.stderr));
+    assert_eq!(
+        run2.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&run2.stderr)
+    );
     for f in 0..2 {
         let name = format!("frame_{f:05}.png");
         let a = std::fs::read(out.join("frames").join(&name)).unwrap();
         let b = std::fs::read(again.join("frames").join(&name)).unwrap();
-        assert!(a == b, "{name} differs between two renders of the same program");
+        assert!(
+            a == b,
+            "{name} differs between two renders of the same program"
+        );
     }
     let file = std::fs::File::open(out.join("frames").join("frame_00001.png")).unwrap();
     let mut reader = png::Decoder::new(std::io::BufReader::new(file))

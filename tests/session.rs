@@ -136,3 +136,59 @@ fn an_unreachable_target_is_a_plan_with_violations_not_a_panic() {
         .is_err());
     s.advance(0.5);
 }
+
+#[test]
+fn a_new_move_continues_the_crawler_from_where_the_last_one_left_it() {
+    let mut s = Session::new(
+        Scene::prototype(),
+        START,
+        config(Model::Spatial, PlantKind::Double),
+    )
+    .unwrap();
+    let mut switches = 0;
+    for target in [[0.9, 0.4, -0.85], [1.5, 1.3, -0.9], [0.6, 1.9, -0.8]] {
+        let old = s.active().clone();
+        let t = s.time_s();
+        s.execute("leg", target, Duration::Auto, false).unwrap();
+        let new = s.active().clone();
+        let phase = old.plan.gait.phase_at(old.plan_time_s(t));
+        if !phase.is_rotation() {
+            let p = new.plan.gait.phase_at(0.0);
+            let q_old = phase.bar(old.plan_time_s(t))[0];
+            let q_new = p.bar(0.0)[0];
+            // The same bar on the same two anchors (gripped at either end: a
+            // swap at rest is allowed), so the bar's midpoint and line agree.
+            let d = s.scene().grid.spacing_m;
+            let mid = |a: (u32, u32), q: f64| {
+                [
+                    a.0 as f64 * d + 0.5 * d * q.cos(),
+                    a.1 as f64 * d + 0.5 * d * q.sin(),
+                ]
+            };
+            let (m_old, m_new) = (mid(phase.anchor, q_old), mid(p.anchor, q_new));
+            let off = (m_old[0] - m_new[0]).hypot(m_old[1] - m_new[1]);
+            assert!(
+                off < 1e-9,
+                "the bar jumps at t = {t} s: {:?} at {q_old} rad → {:?} at {q_new} rad",
+                phase.anchor,
+                p.anchor
+            );
+            let turn = (q_new - q_old).rem_euclid(std::f64::consts::PI);
+            assert!(
+                turn.min(std::f64::consts::PI - turn) < 1e-9,
+                "bar line turns by {turn} rad"
+            );
+            switches += 1;
+        }
+        assert!(
+            new.plan.feasible(),
+            "leg to {target:?}: {:?}",
+            new.plan.violations
+        );
+        s.advance(new.end_s() - s.time_s() + 0.2);
+    }
+    assert!(
+        switches >= 2,
+        "only {switches} switches from a holding crawler were checked"
+    );
+}

@@ -545,7 +545,8 @@ impl ViewerModel {
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| self.status_ui(ui))
             });
-        egui::Panel::bottom("plots").exact_size((0.32 * h).clamp(110.0, 340.0))
+        egui::Panel::bottom("plots")
+            .exact_size((0.32 * h).clamp(110.0, 340.0))
             .show(ui, |ui| {
                 self.timeline_ui(ui);
                 self.plots_ui(ui);
