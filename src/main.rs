@@ -920,35 +920,7 @@ fn run_render(a: RenderArgs) -> Result<ExitCode> {
         frames as f64 / wall_s
     );
     if let Some(video) = &a.video {
-        let ffmpeg = std::env::var_os("PATH").and_then(|p| {
-            std::env::split_paths(&p)
-                .map(|d| d.join("ffmpeg"))
-                .find(|f| f.is_file())
-        });
-        let Some(ffmpeg) = ffmpeg else {
-            anyhow::bail!(
-                "--video {}: ffmpeg is not on the PATH; install it (`apt-get install -y ffmpeg`) or assemble {}/frame_%05d.png yourself",
-                video.display(),
-                a.out.display()
-            );
-        };
-        let status = std::process::Command::new(ffmpeg)
-            .args(["-y", "-loglevel", "error", "-framerate"])
-            .arg(format!("{}", a.fps))
-            .arg("-i")
-            .arg(a.out.join("frame_%05d.png"))
-            .args([
-                "-pix_fmt",
-                "yuv420p",
-                "-vf",
-                "pad=ceil(iw/2)*2:ceil(ih/2)*2",
-            ])
-            .arg(video)
-            .status()
-            .context("cannot run ffmpeg")?;
-        if !status.success() {
-            anyhow::bail!("ffmpeg failed ({status}) writing {}", video.display());
-        }
+        acroboter::rehearse::encode_video(&a.out, a.fps, video)?;
         println!("  video: {}", video.display());
     }
     Ok(ExitCode::SUCCESS)

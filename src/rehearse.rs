@@ -889,7 +889,9 @@ pub fn summary_text(r: &Report) -> String {
 }
 
 /// `ffmpeg` on `dir/frame_%05d.png` at `fps` into `video`, when ffmpeg is on the PATH.
-fn encode_video(dir: &Path, fps: f64, video: &Path) -> Result<(), RehearseError> {
+/// Encode `dir/frame_%05d.png` at `fps` into `video` with ffmpeg from the PATH
+/// (H.264-compatible yuv420p, sides padded to even).
+pub fn encode_video(dir: &Path, fps: f64, video: &Path) -> Result<(), RehearseError> {
     let ffmpeg = std::env::var_os("PATH").and_then(|p| {
         std::env::split_paths(&p)
             .map(|d| d.join("ffmpeg"))

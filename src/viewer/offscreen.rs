@@ -10,7 +10,7 @@
 
 use super::view3d::ViewResources;
 use super::ViewerModel;
-use crate::render::{open_device, AdapterDescription, RenderError};
+use crate::render::{open_device, read_back_rgba, AdapterDescription, RenderError};
 use eframe::egui_wgpu;
 
 const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
@@ -160,55 +160,19 @@ impl OffscreenViewer {
             self.renderer
                 .render(&mut pass.forget_lifetime(), &jobs, &screen);
         }
-        encoder.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture: &self.target,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
-                buffer: &self.readback,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(self.padded_row),
-                    rows_per_image: Some(self.height),
-                },
-            },
-            wgpu::Extent3d {
-                width: self.width,
-                height: self.height,
-                depth_or_array_layers: 1,
-            },
-        );
         buffers.push(encoder.finish());
         self.queue.submit(buffers);
         for id in &out.textures_delta.free {
             self.renderer.free_texture(id);
         }
         out.textures_delta.clear();
-        let slice = self.readback.slice(..);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        self.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| RenderError::Readback(e.to_string()))?;
-        rx.recv()
-            .map_err(|e| RenderError::Readback(e.to_string()))?
-            .map_err(|e| RenderError::Readback(e.to_string()))?;
-        let mut rgba = Vec::with_capacity((self.width * self.height * 4) as usize);
-        {
-            let data = slice
-                .get_mapped_range()
-                .map_err(|e| RenderError::Readback(format!("{e:?}")))?;
-            for row in 0..self.height as usize {
-                let start = row * self.padded_row as usize;
-                rgba.extend_from_slice(&data[start..start + self.width as usize * 4]);
-            }
-        }
-        self.readback.unmap();
+        let mut rgba = read_back_rgba(
+            &self.device,
+            &self.queue,
+            &self.target,
+            &self.readback,
+            self.padded_row,
+        )?;
         for px in rgba.chunks_mut(4) {
             px[3] = 255;
         }
