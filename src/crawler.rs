@@ -154,6 +154,25 @@ impl GaitPhase {
         }
     }
 
+    /// The same phase on a clock `dt_s` later (its times less `dt_s`).
+    pub fn shifted(&self, dt_s: f64) -> GaitPhase {
+        match self.profile {
+            None => GaitPhase::hold(
+                self.t0_s - dt_s,
+                self.t1_s - dt_s,
+                self.anchor,
+                self.q1_from_rad,
+            ),
+            Some(_) => GaitPhase::rotation(
+                self.t0_s - dt_s,
+                self.t1_s - self.t0_s,
+                self.anchor,
+                self.q1_from_rad,
+                self.q1_to_rad,
+            ),
+        }
+    }
+
     /// `(q1, q̇1, q̈1)` at `t`.
     #[inline]
     pub fn bar(&self, t_s: f64) -> [f64; 3] {
@@ -289,6 +308,64 @@ fn to_anchor(a: (i64, i64)) -> Anchor {
     (a.0 as u32, a.1 as u32)
 }
 
+/// Where a new gait takes the crawler over from a previous one (see
+/// [`Gait::plan_continuing`]): holding `anchor` with the bar at `q1_rad`, or
+/// turning towards that node in `turning` (on the new gait's clock).
+#[derive(Clone, Debug)]
+pub struct GaitStart {
+    pub anchor: Anchor,
+    pub q1_rad: f64,
+    pub turning: Option<GaitPhase>,
+}
+
+impl GaitStart {
+    /// Whether `gait` starts where this leaves the crawler: the same bar (on the
+    /// same two anchors; the other gripper may take over at rest) at the same
+    /// angle and rate.
+    pub fn continued_by(&self, gait: &Gait, t_old_s: f64, old: &Gait) -> bool {
+        let Some(p) = gait.phases.first() else {
+            return false;
+        };
+        let q_old = old.phase_at(t_old_s).bar(t_old_s);
+        let q_new = gait.phase_at(0.0).bar(0.0);
+        let d = gait.spacing_m;
+        let mid = |a: Anchor, q: f64| {
+            [
+                a.0 as f64 * d + 0.5 * d * q.cos(),
+                a.1 as f64 * d + 0.5 * d * q.sin(),
+            ]
+        };
+        let old_anchor = old.phase_at(t_old_s).anchor;
+        if p.anchor == old_anchor {
+            return (0..3).all(|k| (q_new[k] - q_old[k]).abs() < 1e-9);
+        }
+        let (a, b) = (mid(old_anchor, q_old[0]), mid(p.anchor, q_new[0]));
+        (a[0] - b[0]).hypot(a[1] - b[1]) < 1e-9 && q_old[1].abs() < 1e-12 && q_new[1].abs() < 1e-12
+    }
+
+    /// How `gait` has the crawler at its time `t_s`, for a gait whose time 0 is
+    /// there (None when `gait` has no phases).
+    pub fn of(gait: &Gait, t_s: f64) -> Option<GaitStart> {
+        if gait.phases.is_empty() {
+            return None;
+        }
+        let p = gait.phase_at(t_s);
+        Some(if p.is_rotation() && t_s < p.t1_s {
+            GaitStart {
+                anchor: p.anchor,
+                q1_rad: p.q1_to_rad,
+                turning: Some(p.shifted(t_s)),
+            }
+        } else {
+            GaitStart {
+                anchor: p.anchor,
+                q1_rad: p.bar(t_s)[0],
+                turning: None,
+            }
+        })
+    }
+}
+
 impl Gait {
     /// Plan the gait for the CU path given by `cu` (at the plan's sample times).
     pub fn plan(scene: &Scene, cu: &(impl CuPath + ?Sized)) -> Gait {
@@ -304,6 +381,18 @@ impl Gait {
         cu: &(impl CuPath + ?Sized),
         start: Option<(Anchor, f64)>,
     ) -> Gait {
+        Gait::plan_continuing(scene, cu, start, None)
+    }
+
+    /// [`Gait::plan_from`] for a crawler caught mid-rotation: `turning` is that
+    /// rotation on the new clock (it ends at `turning.t1_s` > 0); the gait
+    /// finishes it, then the search starts from the node it ends on.
+    pub fn plan_continuing(
+        scene: &Scene,
+        cu: &(impl CuPath + ?Sized),
+        start: Option<(Anchor, f64)>,
+        turning: Option<GaitPhase>,
+    ) -> Gait {
         let geo = Geometry::from_scene(scene);
         let mut gait = Gait {
             spacing_m: geo.d,
@@ -316,8 +405,27 @@ impl Gait {
         }
         let search = Search::new(&geo, cu);
         let t_end = cu.t_s(cu.len() - 1);
+        // A rotation to finish first: the search starts where and when it ends.
+        let turning = turning.filter(|r| start.is_some() && r.t1_s > 0.0 && r.t1_s < t_end);
+        let k0 = turning
+            .as_ref()
+            .map_or(0, |r| search.decision_at_or_after(r.t1_s));
         let given = start.map(|(a, q1)| ((a.0 as i64, a.1 as i64), q1));
-        match search.run(given) {
+        let result = search.run(given, k0);
+        // Keep the rotation only when the search did start from its end node.
+        let turning = turning.filter(|_| {
+            result.as_ref().is_some_and(|(st, _)| {
+                let e = &search.edges[st.edge];
+                given.is_some_and(|(a, q1)| {
+                    e.ends()[st.end] == a && wrap_angle(e.angle_from(st.end) - q1).abs() < 1e-6
+                })
+            })
+        });
+        let result = match (&turning, k0) {
+            (None, k) if k > 0 => search.run(given, 0),
+            _ => result,
+        };
+        match result {
             None => {
                 let p0 = cu.p(0);
                 let mut v = Track::new(
@@ -345,6 +453,10 @@ impl Gait {
                     }
                 }
                 let mut t_now = 0.0;
+                if let Some(r) = &turning {
+                    gait.phases.push(r.clone());
+                    t_now = r.t1_s;
+                }
                 for st in steps {
                     let t_start = search.decision_t(st.k);
                     if t_start > t_now {
@@ -801,7 +913,16 @@ impl<'g> Search<'g> {
     }
 
     /// The best gait: its start state and rotations, or None when no node is near.
-    fn run(&self, start: Option<((i64, i64), f64)>) -> Option<(State, Vec<Step>)> {
+    /// The first decision step at or after `t_s`.
+    fn decision_at_or_after(&self, t_s: f64) -> usize {
+        let n_dec = (self.t.len() - 1).div_ceil(DECIDE_EVERY);
+        (0..=n_dec)
+            .find(|&k| self.decision_t(k) >= t_s - 1e-9)
+            .unwrap_or(n_dec)
+    }
+
+    /// The search; with `start`, from that node only, from decision step `k0`.
+    fn run(&self, start: Option<((i64, i64), f64)>, k0: usize) -> Option<(State, Vec<Step>)> {
         let geo = self.geo;
         let n_edges = self.edges.len();
         if n_edges == 0 {
@@ -840,7 +961,11 @@ impl<'g> Search<'g> {
                     // A node that does not reach the CU now is no start (the
                     // previous gait left the crawler out of range): start afresh.
                     !self.hold[ei].is_empty()
-                        && self.hold_fine[ei].first().is_some_and(|&h| h >= 0.0)
+                        && self.hold_fine[ei]
+                            .get(
+                                (k0 * DECIDE_EVERY).min(self.hold_fine[ei].len().saturating_sub(1)),
+                            )
+                            .is_some_and(|&h| h >= 0.0)
                         && e.ends()[end] == a
                         && wrap_angle(e.angle_from(end) - q1).abs() < 1e-6
                 })
@@ -849,13 +974,17 @@ impl<'g> Search<'g> {
             if h.is_empty() || (given.is_none() && any_reaches && self.hold_fine[ei][0] < 0.0) {
                 continue;
             }
+            if given.is_none() && k0 > 0 {
+                continue; // only a given start can begin late
+            }
+            let k0 = k0.min(h.len() - 1);
             for end in 0..2 {
                 if given.is_some_and(|g| g != (ei, end)) {
                     continue;
                 }
-                labels[2 * ei + end] = Label {
-                    deficit: (-h[0]).max(0.0) * self.step,
-                    slack: h[0].min(geo.margin),
+                labels[k0 * n_states + 2 * ei + end] = Label {
+                    deficit: (-h[k0]).max(0.0) * self.step,
+                    slack: h[k0].min(geo.margin),
                     cost: 0,
                     back: None,
                 };
@@ -886,7 +1015,7 @@ impl<'g> Search<'g> {
                 nb
             })
             .collect();
-        for k in 0..n_dec {
+        for k in k0.min(n_dec)..n_dec {
             // Rotations are expanded from states where the crawler can be now (the
             // winch within the arm's range) and whose hold loses its margin soon, and
             // from the best state (so a crawler the CU has outrun can catch up).

@@ -214,15 +214,15 @@ pub fn evaluate_path_reusing(
     evaluate_path_with(scene, path, model, smoothness, rate_hz, buffer, None)
 }
 
-/// [`evaluate_path`] for a crawler that starts gripping `gait_start.0` with its
-/// bar at `gait_start.1` rad (see [`Gait::plan_from`]).
+/// [`evaluate_path`] for a crawler that takes over where `gait_start` says (see
+/// [`Gait::plan_continuing`]).
 pub fn evaluate_path_from(
     scene: &Scene,
     path: Path,
     model: Model,
     smoothness: usize,
     rate_hz: f64,
-    gait_start: Option<(crate::crawler::Anchor, f64)>,
+    gait_start: Option<crate::crawler::GaitStart>,
 ) -> Plan {
     evaluate_path_with(
         scene,
@@ -242,7 +242,7 @@ fn evaluate_path_with(
     smoothness: usize,
     rate_hz: f64,
     buffer: Vec<Sample>,
-    gait_start: Option<(crate::crawler::Anchor, f64)>,
+    gait_start: Option<crate::crawler::GaitStart>,
 ) -> Plan {
     let params = ModelParams::from_scene(scene);
     let duration = path.duration_s();
@@ -310,7 +310,12 @@ fn evaluate_path_with(
         })
         .collect();
     let stats = stats_of(&samples, model, duration);
-    let gait = Gait::plan_from(scene, &samples[..], gait_start);
+    let gait = match gait_start {
+        None => Gait::plan(scene, &samples[..]),
+        Some(g) => {
+            Gait::plan_continuing(scene, &samples[..], Some((g.anchor, g.q1_rad)), g.turning)
+        }
+    };
     let mut violations = checker.violations();
     violations.extend(gait.violations.iter().cloned());
     Plan {

@@ -475,6 +475,23 @@ impl Session {
                 ),
             });
         }
+        // The crawler should carry on from where it is; say so when it cannot.
+        let tau = self.active.plan_time_s(t);
+        let old_gait = &self.active.plan.gait;
+        if let Some(from) = crate::crawler::GaitStart::of(old_gait, tau) {
+            if !from.continued_by(&plan.gait, tau, old_gait) {
+                self.warnings.push(Warning {
+                    t_s: t,
+                    kind: "crawler",
+                    text: format!(
+                        "{}: the crawler cannot carry on from anchor {:?} (the winch would leave the arm's reach); the new gait starts from anchor {:?}, a regrip the robot must make at t = {t:.2} s",
+                        if name.is_empty() { "move" } else { name },
+                        from.anchor,
+                        plan.gait.phases.first().map(|p| p.anchor).unwrap_or(from.anchor)
+                    ),
+                });
+            }
+        }
         self.moves.push(MoveRecord {
             index: self.moves.len(),
             name: name.to_string(),
@@ -834,11 +851,9 @@ pub fn plan_from(
         }
     }
     let from = [state[0][0], state[1][0], state[2][0]];
-    // The crawler carries on from where the previous gait has it, when it is
-    // holding a node (mid-rotation, the new gait starts afresh: see README).
-    let phase = active.plan.gait.phase_at(tau);
-    let gait_start = (!active.plan.gait.phases.is_empty() && !phase.is_rotation())
-        .then(|| (phase.anchor, phase.bar(tau)[0]));
+    // The crawler carries on from where the previous gait has it: on its node,
+    // or finishing the rotation it is in.
+    let gait_start = crate::crawler::GaitStart::of(&active.plan.gait, tau);
     let t_max = scene.planner.auto_duration_max_s;
     let (mut dur, auto) = match duration {
         Duration::Seconds(s) => {
@@ -858,8 +873,14 @@ pub fn plan_from(
     for attempt in 0.. {
         let mut path = Path::new();
         path.push(Segment::from_state(0.0, dur, &state, target_m, k).map_err(PlanError::from)?);
-        let plan =
-            crate::plan::evaluate_path_from(scene, path, config.model, k, rate_hz, gait_start);
+        let plan = crate::plan::evaluate_path_from(
+            scene,
+            path,
+            config.model,
+            k,
+            rate_hz,
+            gait_start.clone(),
+        );
         let slower_helps =
             plan.violations.iter().any(|v| v.time_scalable) || !plan.gait.violations.is_empty();
         if !auto || !slower_helps || dur >= t_max || attempt >= 12 {

@@ -192,3 +192,67 @@ fn a_new_move_continues_the_crawler_from_where_the_last_one_left_it() {
         "only {switches} switches from a holding crawler were checked"
     );
 }
+
+#[test]
+fn replanning_while_the_bar_turns_finishes_the_turn_without_a_jump() {
+    let mut s = Session::new(
+        Scene::prototype(),
+        START,
+        config(Model::Spatial, PlantKind::Double),
+    )
+    .unwrap();
+    s.execute("far", [1.8, 1.2, -0.85], Duration::Auto, false)
+        .unwrap();
+    let mut turning = 0;
+    let mut checked = 0;
+    let mut continued = 0;
+    // Replan every 0.25 s towards a target that wanders, as a dragging hand does.
+    for i in 0..40 {
+        s.advance(0.25);
+        let old = s.active().clone();
+        let t = s.time_s();
+        let tau = old.plan_time_s(t);
+        let phase = old.plan.gait.phase_at(tau).clone();
+        let q_old = phase.bar(tau);
+        let target = [1.8 - 0.02 * i as f64, 1.2 + 0.03 * i as f64, -0.85];
+        s.execute("drag", target, Duration::Auto, false).unwrap();
+        let new = s.active().clone();
+        let p = new.plan.gait.phase_at(0.0);
+        let q_new = p.bar(0.0);
+        let warned = s
+            .warnings()
+            .iter()
+            .any(|w| w.kind == "crawler" && (w.t_s - t).abs() < 1e-9);
+        let same_bar_swap = p.anchor != phase.anchor && {
+            let d = s.scene().grid.spacing_m;
+            let mid = |a: (u32, u32), q: f64| {
+                [
+                    a.0 as f64 * d + 0.5 * d * q.cos(),
+                    a.1 as f64 * d + 0.5 * d * q.sin(),
+                ]
+            };
+            let (a, b) = (mid(phase.anchor, q_old[0]), mid(p.anchor, q_new[0]));
+            (a[0] - b[0]).hypot(a[1] - b[1]) < 1e-9 && q_old[1] == 0.0 && q_new[1] == 0.0
+        };
+        let continuous = same_bar_swap
+            || (p.anchor == phase.anchor && (0..3).all(|d| (q_new[d] - q_old[d]).abs() < 1e-9));
+        // Every switch carries the crawler on, or says it cannot.
+        assert!(
+            continuous != warned,
+            "t = {t} s: continuous {continuous}, warned {warned}: {:?} {q_old:?} → {:?} {q_new:?}",
+            phase.anchor,
+            p.anchor
+        );
+        if continuous {
+            continued += 1;
+        }
+        checked += 1;
+        if phase.is_rotation() && tau < phase.t1_s && continuous {
+            turning += 1;
+        }
+    }
+    assert!(
+        turning >= 3 && continued >= 30,
+        "of {checked} switches, {continued} carried the crawler on and {turning} of those mid-turn"
+    );
+}
