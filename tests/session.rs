@@ -252,7 +252,7 @@ fn replanning_while_the_bar_turns_finishes_the_turn_without_a_jump() {
         }
     }
     assert!(
-        turning >= 3 && continued >= 30,
+        turning >= 10 && continued >= 36,
         "of {checked} switches, {continued} carried the crawler on and {turning} of those mid-turn"
     );
 }
