@@ -1035,7 +1035,8 @@ impl ViewerModel {
         let i0 = h.partition_point(|s| s.t_s < t_start);
         let i1 = h.partition_point(|s| s.t_s <= t_end + self.plot_window_s * 0.0 + 1e-9);
         let n = i1.saturating_sub(i0);
-        let stride = (n / 600).max(1);
+        // About one point per pixel of a plot: more only costs tessellation.
+        let stride = (n / 250).max(1);
         let pts: Vec<&SimSample> = h.range(i0..i1).step_by(stride).collect();
         let series = |f: &dyn Fn(&SimSample) -> f64| -> Vec<[f64; 2]> {
             pts.iter()
