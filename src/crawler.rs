@@ -309,7 +309,7 @@ fn to_anchor(a: (i64, i64)) -> Anchor {
 }
 
 /// Where a new gait takes the crawler over from a previous one (see
-/// [`Gait::plan_continuing`]): holding `anchor` with the bar at `q1_rad`, or
+/// [`Gait::plan_from`]): holding `anchor` with the bar at `q1_rad`, or
 /// turning towards that node in `turning` (on the new gait's clock).
 #[derive(Clone, Debug)]
 pub struct GaitStart {
@@ -372,26 +372,16 @@ impl Gait {
         Gait::plan_from(scene, cu, None)
     }
 
-    /// [`Gait::plan`] for a crawler that starts gripping `start.0` with its bar at
-    /// `start.1` (rad), as a previous gait left it (a session switching plans):
-    /// the search starts from that node only, so the joints are continuous at the
-    /// switch. Falls back to a free start when that node is not near the CU path.
+    /// [`Gait::plan`] for a crawler that takes over where `start` says, as a
+    /// previous gait left it (a session switching plans): the search starts from
+    /// that node only, so the joints are continuous at the switch; a crawler
+    /// caught mid-rotation (`start.turning`, on the new clock) first finishes the
+    /// turn and the search starts from its node when it ends. Falls back to a free
+    /// start when that node is not near the CU path or does not reach it then.
     pub fn plan_from(
         scene: &Scene,
         cu: &(impl CuPath + ?Sized),
-        start: Option<(Anchor, f64)>,
-    ) -> Gait {
-        Gait::plan_continuing(scene, cu, start, None)
-    }
-
-    /// [`Gait::plan_from`] for a crawler caught mid-rotation: `turning` is that
-    /// rotation on the new clock (it ends at `turning.t1_s` > 0); the gait
-    /// finishes it, then the search starts from the node it ends on.
-    pub fn plan_continuing(
-        scene: &Scene,
-        cu: &(impl CuPath + ?Sized),
-        start: Option<(Anchor, f64)>,
-        turning: Option<GaitPhase>,
+        start: Option<&GaitStart>,
     ) -> Gait {
         let geo = Geometry::from_scene(scene);
         let mut gait = Gait {
@@ -406,11 +396,13 @@ impl Gait {
         let search = Search::new(&geo, cu);
         let t_end = cu.t_s(cu.len() - 1);
         // A rotation to finish first: the search starts where and when it ends.
-        let turning = turning.filter(|r| start.is_some() && r.t1_s > 0.0 && r.t1_s < t_end);
+        let turning = start
+            .and_then(|g| g.turning.clone())
+            .filter(|r| r.t1_s > 0.0 && r.t1_s < t_end);
         let k0 = turning
             .as_ref()
             .map_or(0, |r| search.decision_at_or_after(r.t1_s));
-        let given = start.map(|(a, q1)| ((a.0 as i64, a.1 as i64), q1));
+        let given = start.map(|g| ((g.anchor.0 as i64, g.anchor.1 as i64), g.q1_rad));
         let result = search.run(given, k0);
         // Keep the rotation only when the search did start from its end node.
         let turning = turning.filter(|_| {

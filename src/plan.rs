@@ -215,14 +215,14 @@ pub fn evaluate_path_reusing(
 }
 
 /// [`evaluate_path`] for a crawler that takes over where `gait_start` says (see
-/// [`Gait::plan_continuing`]).
+/// [`Gait::plan_from`]).
 pub fn evaluate_path_from(
     scene: &Scene,
     path: Path,
     model: Model,
     smoothness: usize,
     rate_hz: f64,
-    gait_start: Option<crate::crawler::GaitStart>,
+    gait_start: Option<&crate::crawler::GaitStart>,
 ) -> Plan {
     evaluate_path_with(
         scene,
@@ -242,7 +242,7 @@ fn evaluate_path_with(
     smoothness: usize,
     rate_hz: f64,
     buffer: Vec<Sample>,
-    gait_start: Option<crate::crawler::GaitStart>,
+    gait_start: Option<&crate::crawler::GaitStart>,
 ) -> Plan {
     let params = ModelParams::from_scene(scene);
     let duration = path.duration_s();
@@ -310,12 +310,7 @@ fn evaluate_path_with(
         })
         .collect();
     let stats = stats_of(&samples, model, duration);
-    let gait = match gait_start {
-        None => Gait::plan(scene, &samples[..]),
-        Some(g) => {
-            Gait::plan_continuing(scene, &samples[..], Some((g.anchor, g.q1_rad)), g.turning)
-        }
-    };
+    let gait = Gait::plan_from(scene, &samples[..], gait_start);
     let mut violations = checker.violations();
     violations.extend(gait.violations.iter().cloned());
     Plan {

@@ -462,6 +462,10 @@ impl Plant for RapierPlant {
         Some(self)
     }
 
+    fn contact_count(&self) -> usize {
+        self.contacts.len()
+    }
+
     fn contacts(&self) -> Vec<ContactEvent> {
         self.contacts.clone()
     }

@@ -435,10 +435,6 @@ pub struct ActuatorRow {
 }
 
 /// The index in `plans` of the plan in force at `t` (the last with `t0 ≤ t`).
-fn plan_index_at(plans: &[Active], t_s: f64) -> usize {
-    plans.partition_point(|a| a.t0_s <= t_s).saturating_sub(1)
-}
-
 fn joints(
     cmds: &PlanCommands,
     active: &Active,
@@ -464,7 +460,7 @@ pub fn actuator_rows(session: &Session) -> Vec<ActuatorRow> {
     let mut current: Option<(usize, PlanCommands)> = None;
     let mut prev: Option<(usize, crate::crawler::JointState)> = None;
     for s in session.history() {
-        let k = plan_index_at(plans, s.t_s);
+        let k = session.plan_index_at(s.t_s);
         if current.as_ref().is_none_or(|(i, _)| *i != k) {
             current = Some((k, PlanCommands::new(scene, &plans[k].plan, &opts)));
         }
@@ -709,10 +705,9 @@ pub fn render_rehearsal_frames(
 ) -> Result<FramesInfo, RehearseError> {
     let mut gpu = Headless::new(opts.width, opts.height)?;
     let adapter = gpu.adapter.clone();
-    let plans = session.plans();
     let mut trail: Vec<[f64; 3]> = Vec::new();
     write_frames(session.time_s(), opts, dir, adapter, |t| {
-        let active = &plans[plan_index_at(plans, t)];
+        let active = session.active_at(t);
         let state = sample_at(session.history(), t);
         if let Some(s) = state {
             trail.push(s.su_m);

@@ -338,10 +338,15 @@ impl Session {
     pub fn set_history_every(&mut self, steps: usize) {
         self.opts.output_every = steps.max(1);
     }
+    /// The index in [`Session::plans`] of the plan in force at session time `t_s`.
+    pub fn plan_index_at(&self, t_s: f64) -> usize {
+        self.plans
+            .partition_point(|a| a.t0_s <= t_s)
+            .saturating_sub(1)
+    }
     /// The plan that was being carried out at session time `t_s`.
     pub fn active_at(&self, t_s: f64) -> &Active {
-        let i = self.plans.partition_point(|a| a.t0_s <= t_s);
-        &self.plans[i.saturating_sub(1)]
+        &self.plans[self.plan_index_at(t_s)]
     }
     /// The session clock, s (a whole number of plant steps).
     pub fn time_s(&self) -> f64 {
@@ -700,22 +705,9 @@ impl Session {
         let push = self.push_now(t);
         let st = self.plant.state(&c, &self.thrust, push);
         if self.config.stabilise {
-            let want = crate::sim::stabiliser_force(
-                &self.scene,
-                st.su_m,
-                st.su_vel_mps,
-                c.su_des,
-                c.su_des_vel,
-            );
-            let yaw_err = crate::crawler::wrap_angle(st.su_yaw_rad - self.scene.su.yaw_rad);
-            let moment = -self.scene.sim.kp_yaw_nm_per_rad * yaw_err
-                - self.scene.sim.kd_yaw_nms_per_rad * st.su_yaw_rate_radps;
-            (self.thrust, self.saturated) = self.fans.allocate(want, moment);
-            for (i, f) in self.failed.iter().enumerate() {
-                if *f && i < 6 {
-                    self.thrust[i] = 0.0;
-                }
-            }
+            // The allocation gives failed fans no thrust.
+            (self.thrust, self.saturated) =
+                crate::sim::stabiliser_thrust(&self.scene, &self.fans, &st, &c);
         }
         let e = [
             st.su_m[0] - c.su_des[0],
@@ -782,8 +774,9 @@ impl Session {
                 text: format!("the fans saturated at t = {:.2} s", s.t_s),
             });
         }
-        let contacts = self.plant.contacts();
-        if contacts.len() > self.contacts_seen {
+        // Copy the contacts only when there are new ones (this runs every step).
+        if self.plant.contact_count() > self.contacts_seen {
+            let contacts = self.plant.contacts();
             for c in &contacts[self.contacts_seen..] {
                 self.warnings.push(Warning {
                     t_s: c.interval.t0_s,
@@ -879,7 +872,7 @@ pub fn plan_from(
             config.model,
             k,
             rate_hz,
-            gait_start.clone(),
+            gait_start.as_ref(),
         );
         let slower_helps =
             plan.violations.iter().any(|v| v.time_scalable) || !plan.gait.violations.is_empty();

@@ -856,6 +856,22 @@ pub(crate) fn stabiliser_force(
     ]
 }
 
+/// The fans' thrusts (and whether any saturated) that hold the SU in state `st`
+/// on the plan's motion in `c`: the PD force on the position, the damping (and
+/// any P gain) on the yaw, allocated over the working fans.
+pub(crate) fn stabiliser_thrust(
+    scene: &Scene,
+    fans: &FanArray,
+    st: &PlantState,
+    c: &ActuatorCommand,
+) -> ([f64; 6], bool) {
+    let want = stabiliser_force(scene, st.su_m, st.su_vel_mps, c.su_des, c.su_des_vel);
+    let yaw_err = crate::crawler::wrap_angle(st.su_yaw_rad - scene.su.yaw_rad);
+    let moment = -scene.sim.kp_yaw_nm_per_rad * yaw_err
+        - scene.sim.kd_yaw_nms_per_rad * st.su_yaw_rate_radps;
+    fans.allocate(want, moment)
+}
+
 /// Collects the samples and the metrics of a run, plant by plant alike.
 pub(crate) struct Recorder {
     opts: SimOptions,
@@ -1011,6 +1027,10 @@ pub trait Plant {
     /// The SU's contacts with the room and obstacles so far.
     fn contacts(&self) -> Vec<crate::platform::ContactEvent> {
         Vec::new()
+    }
+    /// How many contacts [`Plant::contacts`] would list (without copying them).
+    fn contact_count(&self) -> usize {
+        self.contacts().len()
     }
     /// The rapier platform, when this is it (to hand it a new gait).
     fn as_rapier_mut(&mut self) -> Option<&mut crate::platform::RapierPlant> {
@@ -1173,11 +1193,7 @@ pub fn simulate_with_contacts(
         let push = disturbance_at(opts, t);
         let st = plant.state(&c, &thrust, push);
         if opts.stabilise {
-            let want = stabiliser_force(scene, st.su_m, st.su_vel_mps, c.su_des, c.su_des_vel);
-            let yaw_err = crate::crawler::wrap_angle(st.su_yaw_rad - scene.su.yaw_rad);
-            let moment = -scene.sim.kp_yaw_nm_per_rad * yaw_err
-                - scene.sim.kd_yaw_nms_per_rad * st.su_yaw_rate_radps;
-            (thrust, saturated) = fans.allocate(want, moment);
+            (thrust, saturated) = stabiliser_thrust(scene, &fans, &st, &c);
         }
         rec.record(
             SimSample {

@@ -11,6 +11,8 @@ use acroboter::session::{Session, SessionConfig};
 use acroboter::sim::PlantKind;
 use std::process::Command;
 
+mod common;
+
 const DEMO: &str = include_str!("../assets/programs/demo.ron");
 
 fn demo() -> MoveProgram {
@@ -422,12 +424,7 @@ fn a_malformed_program_names_file_line_column_and_field() {
 #[test]
 fn frames_are_rendered_and_not_blank() {
     let dir = tempfile::tempdir().unwrap();
-    let runtime = dir.path().join("xdg");
-    std::fs::create_dir(&runtime).unwrap();
-    {
-        use std::os::unix::fs::PermissionsExt;
-        std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
-    }
+    let runtime = common::private_dir(dir.path(), "xdg");
     let program = dir.path().join("short.ron");
     std::fs::write(&program, SHORT.replace("Seconds(0.35)", "Auto")).unwrap();
     let out = dir.path().join("out");
@@ -472,45 +469,28 @@ fn frames_are_rendered_and_not_blank() {
 #[test]
 fn frames_show_the_viewer_window_with_its_panels_and_the_3d_view() {
     let dir = tempfile::tempdir().unwrap();
-    let runtime = dir.path().join("xdg");
-    std::fs::create_dir(&runtime).unwrap();
-    {
-        use std::os::unix::fs::PermissionsExt;
-        std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
-    }
+    let runtime = common::private_dir(dir.path(), "xdg");
     let program = dir.path().join("short.ron");
     std::fs::write(&program, SHORT.replace("Seconds(0.35)", "Auto")).unwrap();
     let out = dir.path().join("out");
-    let run = acroboter()
-        .env("XDG_RUNTIME_DIR", &runtime)
-        .args(["rehearse", "--frames", "--size", "800x500", "--fps", "1"])
-        .arg(&program)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert_eq!(
-        run.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    // The same program renders the same frames, byte for byte.
+    // Twice: the same program renders the same frames, byte for byte.
     let again = dir.path().join("again");
-    let run2 = acroboter()
-        .env("XDG_RUNTIME_DIR", &runtime)
-        .args(["rehearse", "--frames", "--size", "800x500", "--fps", "1"])
-        .arg(&program)
-        .arg("--out")
-        .arg(&again)
-        .output()
-        .unwrap();
-    assert_eq!(
-        run2.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&run2.stderr)
-    );
+    for to in [&out, &again] {
+        let run = acroboter()
+            .env("XDG_RUNTIME_DIR", &runtime)
+            .args(["rehearse", "--frames", "--size", "800x500", "--fps", "1"])
+            .arg(&program)
+            .arg("--out")
+            .arg(to)
+            .output()
+            .unwrap();
+        assert_eq!(
+            run.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+    }
     for f in 0..2 {
         let name = format!("frame_{f:05}.png");
         let a = std::fs::read(out.join("frames").join(&name)).unwrap();

@@ -3,9 +3,11 @@
 //! near-zero size and back is survived. Needs `xvfb` and `xdotool` (`.ci/run` installs
 //! them) and Mesa's lavapipe.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
+
+mod common;
 
 /// An Xvfb server on a free display, killed on drop.
 struct Display {
@@ -79,24 +81,13 @@ impl Drop for Display {
     }
 }
 
-fn runtime_dir() -> PathBuf {
-    let d = tempfile::Builder::new()
-        .prefix("xdg")
-        .tempdir()
-        .unwrap()
-        .keep();
-    use std::os::unix::fs::PermissionsExt;
-    std::fs::set_permissions(&d, std::fs::Permissions::from_mode(0o700)).unwrap();
-    d
-}
-
 fn viewer(display: &Display, dir: &Path, extra: &[&str]) -> Child {
     Command::new(env!("CARGO_BIN_EXE_acroboter"))
         .args(["view", "--plant", "double", "--plan-model", "double"])
         .args(["--dump-state", dir.join("state.json").to_str().unwrap()])
         .args(extra)
         .env("DISPLAY", &display.name)
-        .env("XDG_RUNTIME_DIR", runtime_dir())
+        .env("XDG_RUNTIME_DIR", common::private_dir(dir, "xdg"))
         .env_remove("WAYLAND_DISPLAY")
         .stdout(Stdio::null())
         .stderr(Stdio::piped())

@@ -35,3 +35,13 @@ pub fn cross3(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
         a[0] * b[1] - a[1] * b[0],
     ]
 }
+
+/// A folder `name` under `parent` that only its owner may enter (mode 700): a
+/// private `XDG_RUNTIME_DIR` for Mesa and winit in a test's child processes.
+pub fn private_dir(parent: &std::path::Path, name: &str) -> std::path::PathBuf {
+    use std::os::unix::fs::PermissionsExt;
+    let d = parent.join(name);
+    std::fs::create_dir_all(&d).unwrap();
+    std::fs::set_permissions(&d, std::fs::Permissions::from_mode(0o700)).unwrap();
+    d
+}
