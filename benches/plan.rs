@@ -4,11 +4,11 @@
 //!
 //! Run: `cargo bench --bench plan`.
 
-use acroboter::crawler::Gait;
-use acroboter::inverse::Model;
-use acroboter::moves::MovePath;
-use acroboter::plan::{plan, DurationOverride, PlanOptions};
-use acroboter::scene::Scene;
+use acroboter::inputs::MovePath;
+use acroboter::inputs::Scene;
+use acroboter::planning::Gait;
+use acroboter::planning::Model;
+use acroboter::planning::{plan, DurationOverride, PlanOptions};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
 const RECTANGLE: &str = include_str!("../assets/moves/paper_rectangle.ron");

@@ -5,11 +5,12 @@
 //! without a GPU: `apt-get install -y mesa-vulkan-drivers`).
 
 use acroboter::draw::DrawScene;
-use acroboter::inverse::Model;
-use acroboter::moves::MovePath;
-use acroboter::plan::{plan, PlanOptions};
-use acroboter::render::{encode_png, Camera, CameraPreset, Headless};
-use acroboter::scene::Scene;
+use acroboter::draw::{Camera, CameraPreset};
+use acroboter::inputs::MovePath;
+use acroboter::inputs::Scene;
+use acroboter::planning::Model;
+use acroboter::planning::{plan, PlanOptions};
+use acroboter::render::{encode_png, Headless};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
 const RECTANGLE: &str = include_str!("../assets/moves/paper_rectangle.ron");

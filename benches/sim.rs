@@ -4,11 +4,11 @@
 //! Run: `cargo bench --bench sim`. The peer comparison with MuJoCo is
 //! `python3 benches/peer_mujoco.py` (needs `pip install mujoco`).
 
-use acroboter::inverse::Model;
-use acroboter::moves::MovePath;
-use acroboter::plan::{plan, PlanOptions};
-use acroboter::scene::Scene;
-use acroboter::sim::{simulate, Integrator, PlantKind, SimOptions};
+use acroboter::inputs::MovePath;
+use acroboter::inputs::Scene;
+use acroboter::planning::Model;
+use acroboter::planning::{plan, PlanOptions};
+use acroboter::plant::{simulate, Integrator, PlantKind, SimOptions};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
 const RECTANGLE: &str = include_str!("../assets/moves/paper_rectangle.ron");

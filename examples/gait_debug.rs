@@ -1,8 +1,8 @@
 //! Prints the gait of a waypoint move: `cargo run --example gait_debug -- "x,y,z;…" DURATION`.
-use acroboter::inverse::Model;
-use acroboter::moves::MovePath;
-use acroboter::plan::{plan, DurationOverride, PlanOptions};
-use acroboter::scene::Scene;
+use acroboter::inputs::MovePath;
+use acroboter::inputs::Scene;
+use acroboter::planning::Model;
+use acroboter::planning::{plan, DurationOverride, PlanOptions};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();

@@ -1,8 +1,8 @@
-use acroboter::crawler::Gait;
-use acroboter::inverse::Model;
-use acroboter::moves::MovePath;
-use acroboter::plan::{plan, PlanOptions};
-use acroboter::scene::Scene;
+use acroboter::inputs::MovePath;
+use acroboter::inputs::Scene;
+use acroboter::planning::Gait;
+use acroboter::planning::Model;
+use acroboter::planning::{plan, PlanOptions};
 fn main() {
     let scene = Scene::prototype();
     let moves =

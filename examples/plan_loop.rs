@@ -1,8 +1,8 @@
 //! Plans the paper's rectangle (spatial, 1 kHz) in a loop; for profiling with perf.
-use acroboter::inverse::Model;
-use acroboter::moves::MovePath;
-use acroboter::plan::{plan, plan_reusing, PlanOptions};
-use acroboter::scene::Scene;
+use acroboter::inputs::MovePath;
+use acroboter::inputs::Scene;
+use acroboter::planning::Model;
+use acroboter::planning::{plan, plan_reusing, PlanOptions};
 
 fn main() {
     let scene = Scene::prototype();

@@ -1,34 +1,33 @@
-//! acroboter: planning for the ACROBOTER ceiling service robot.
+//! acroboter: plan, rehearse and teleoperate moves of the ACROBOTER ceiling
+//! service robot.
 //!
-//! The flow (see README.md): a [`scene::Scene`] and a [`moves::MovePath`] go into
-//! [`plan::plan`], which builds a smooth SU path ([`trajectory`]), solves the
-//! closed-form inverse model at every sample ([`inverse`], on [`jet`]s for exact
-//! derivatives) and checks every limit ([`feasibility`]). [`export`] writes the
-//! plan as CSV and its summary as JSON.
+//! # Layers
 //!
-//! Three layers stay apart: dynamics ([`sim`], [`platform`], driven step by step
-//! in a [`session::Session`]), plain scene data ([`draw::DrawScene`], no GPU), and
-//! the renderer ([`render::Renderer`], which knows nothing of the viewer). The
-//! viewer ([`viewer`]) lays egui panels around the renderer's 3D view; the
-//! rehearsal ([`program`], [`rehearse`]) replays recorded sessions headless.
+//! The crate has one direction of flow, and its folders show it:
+//!
+//! ```text
+//! inputs ──► planning ──► plant ──► draw ──► render ──► apps
+//! (files)    (the plan)   (state    (plain    (wgpu)     (cli, viewer,
+//!                          over      frame                rehearse)
+//!                          time)     data)
+//! ```
+//!
+//! 1. [`inputs`]: scene, move and program files; the names they share.
+//! 2. [`planning`]: trajectories, the four inverse models, feasibility, the
+//!    crawler's gait, the plan and its CSV/JSON export.
+//! 3. [`plant`]: the `Plant` interface, reference and rapier plants, the
+//!    stabiliser, the simulation driver and the live session.
+//! 4. [`draw`]: what a frame shows and the camera, as plain data.
+//! 5. [`render`]: the wgpu renderer, headless frames, PNG.
+//! 6. [`apps`]: the command line, the viewer and the rehearsal.
+//!
+//! **The rule: a layer imports only the layers before it** (the renderer
+//! imports only [`draw`] of them). `tests/layers.rs` checks every `use crate::`
+//! path in `src/` against this order.
 
-// Index loops read like the equations they implement (rows, axes, cables).
-#![allow(clippy::needless_range_loop)]
-
-pub mod crawler;
+pub mod apps;
 pub mod draw;
-pub mod export;
-pub mod feasibility;
-pub mod inverse;
-pub mod jet;
-pub mod moves;
-pub mod plan;
-pub mod platform;
-pub mod program;
-pub mod rehearse;
+pub mod inputs;
+pub mod planning;
+pub mod plant;
 pub mod render;
-pub mod scene;
-pub mod session;
-pub mod sim;
-pub mod trajectory;
-pub mod viewer;

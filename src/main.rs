@@ -1,16 +1,24 @@
 //! The `acroboter` command line.
 
-use acroboter::export;
-use acroboter::inverse::Model;
-use acroboter::moves::MovePath;
-use acroboter::plan::{self, DurationOverride, PlanOptions};
-use acroboter::render::{self, Camera, CameraPreset, Headless};
-use acroboter::scene::Scene;
-use acroboter::sim::{self, Disturbance, Integrator, PlantKind, SimOptions};
+use acroboter::draw::{Camera, CameraPreset};
+use acroboter::inputs::{Integrator, Kind, Model, MovePath, PlantKind, Scene};
+use acroboter::planning::{self as export, self as plan, DurationOverride, PlanOptions};
+
+use acroboter::plant::{self as sim, Disturbance, SimOptions};
+use acroboter::render::{self, Headless};
 use anyhow::{Context, Result};
+use clap::builder::TypedValueParser;
 use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+/// A clap parser for one of the library's closed sets of names.
+fn kind<T: Kind>() -> impl TypedValueParser<Value = T> {
+    let values = T::all()
+        .iter()
+        .map(|k| clap::builder::PossibleValue::new(k.name()).help(k.help().trim_end_matches('.')));
+    clap::builder::PossibleValuesParser::new(values).try_map(|s| s.parse::<T>())
+}
 
 /// Exit code of a plan that breaks a limit (without --allow-infeasible).
 const EXIT_INFEASIBLE: u8 = 3;
@@ -55,10 +63,10 @@ struct ViewArgs {
     #[arg(long, value_name = "FILE")]
     path: Option<PathBuf>,
     /// Plan model (the rapier plant needs spatial).
-    #[arg(long, value_enum, default_value_t = Model::Spatial)]
+    #[arg(long, value_parser = kind::<Model>(), default_value_t = Model::Spatial)]
     plan_model: Model,
     /// The simulated plant.
-    #[arg(long, value_enum, default_value_t = PlantKind::Rapier)]
+    #[arg(long, value_parser = kind::<PlantKind>(), default_value_t = PlantKind::Rapier)]
     plant: PlantKind,
     /// Start with the fan stabiliser off.
     #[arg(long)]
@@ -94,13 +102,13 @@ struct RehearseArgs {
     #[command(flatten)]
     source: SceneSource,
     /// The plant (default: the program's, else rapier).
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = kind::<PlantKind>())]
     plant: Option<PlantKind>,
     /// Folder for report.json, report.md, sim.csv, actuators.csv (created if missing).
     #[arg(long, value_name = "DIR", default_value = "rehearsal")]
     out: PathBuf,
     /// Rate of sim.csv and actuators.csv, Hz (must divide the plant's step rate).
-    #[arg(long, value_name = "HZ", default_value_t = acroboter::rehearse::DEFAULT_RATE_HZ)]
+    #[arg(long, value_name = "HZ", default_value_t = acroboter::apps::rehearse::DEFAULT_RATE_HZ)]
     rate: f64,
     /// With --frames: draw the 3D view only, not the viewer's whole window.
     #[arg(long, requires = "frames")]
@@ -116,7 +124,7 @@ struct RehearseArgs {
     #[arg(long, default_value_t = 30.0)]
     fps: f64,
     /// Camera preset (with --frames).
-    #[arg(long, value_enum, default_value_t = CameraPreset::Iso)]
+    #[arg(long, value_parser = kind::<CameraPreset>(), default_value_t = CameraPreset::Iso)]
     camera: CameraPreset,
     /// Encode the frames as a video with ffmpeg (with --frames).
     #[arg(long, value_name = "FILE.mp4", requires = "frames")]
@@ -139,10 +147,10 @@ struct RenderArgs {
     #[arg(long, value_name = "K")]
     smoothness: Option<usize>,
     /// The model the plan is made with (default: the plant's own, else spatial).
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = kind::<Model>())]
     plan_model: Option<Model>,
     /// Draw the simulated response of this plant (default: the plan itself).
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = kind::<PlantKind>())]
     plant: Option<PlantKind>,
     /// Run the fan stabiliser in the simulation.
     #[arg(long)]
@@ -160,7 +168,7 @@ struct RenderArgs {
     #[arg(long, default_value_t = 30.0)]
     fps: f64,
     /// Camera preset.
-    #[arg(long, value_enum, default_value_t = CameraPreset::Iso)]
+    #[arg(long, value_parser = kind::<CameraPreset>(), default_value_t = CameraPreset::Iso)]
     camera: CameraPreset,
     /// Number of frames (default: the whole move at --fps).
     #[arg(long, value_name = "N", conflicts_with = "duration")]
@@ -182,10 +190,10 @@ struct SimulateArgs {
     #[command(flatten)]
     durations: DurationArgs,
     /// The plant.
-    #[arg(long, value_enum, default_value_t = PlantKind::Double)]
+    #[arg(long, value_parser = kind::<PlantKind>(), default_value_t = PlantKind::Double)]
     plant: PlantKind,
     /// The model the plan is made with (default: the plant's own).
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = kind::<Model>())]
     plan_model: Option<Model>,
     /// Smoothness order k of the plan (default as for `plan`).
     #[arg(long, value_name = "K")]
@@ -214,7 +222,7 @@ struct SimulateArgs {
     )]
     cable_bias: f64,
     /// Integrator of the reference plant.
-    #[arg(long, value_enum, default_value_t = Integrator::Rk4)]
+    #[arg(long, value_parser = kind::<Integrator>(), default_value_t = Integrator::Rk4)]
     integrator: Integrator,
     /// Plant step, s (default: the scene's sim.step_s).
     #[arg(long, value_name = "S")]
@@ -326,7 +334,7 @@ struct PlanArgs {
     #[command(flatten)]
     durations: DurationArgs,
     /// Inverse model.
-    #[arg(long, value_enum, default_value_t = Model::Spatial)]
+    #[arg(long, value_parser = kind::<Model>(), default_value_t = Model::Spatial)]
     model: Model,
     /// Smoothness order k (polynomial degree 2k+1); default: the move file's, else 4 for
     /// single and 6 for the others.
@@ -398,10 +406,10 @@ fn run_view(a: ViewArgs) -> Result<ExitCode> {
         Some(n @ (1 | 4)) => n,
         Some(n) => anyhow::bail!("--msaa {n}: must be 1 or 4"),
     };
-    acroboter::viewer::run(acroboter::viewer::ViewerOptions {
+    acroboter::apps::viewer::run(acroboter::apps::viewer::ViewerOptions {
         scene,
         start_m,
-        config: acroboter::session::SessionConfig {
+        config: acroboter::plant::SessionConfig {
             model: a.plan_model,
             plant: a.plant,
             stabilise: !a.no_stabilise,
@@ -460,7 +468,7 @@ fn run_scene(a: SceneArgs) -> Result<ExitCode> {
         for (name, value) in scene.numeric_fields() {
             println!("{name} = {value}");
         }
-        for (alias, path) in acroboter::scene::SET_ALIASES {
+        for (alias, path) in acroboter::inputs::SET_ALIASES {
             println!("# alias {alias} = {path}");
         }
     } else {
@@ -734,9 +742,9 @@ fn run_simulate(a: SimulateArgs) -> Result<ExitCode> {
 }
 
 fn run_rehearse(a: RehearseArgs) -> Result<ExitCode> {
-    use acroboter::rehearse::{self, FrameOptions};
+    use acroboter::apps::rehearse::{self, FrameOptions};
     let scene = a.source.load()?;
-    let program = acroboter::program::MoveProgram::load_for(&a.program, a.plant)?;
+    let program = acroboter::inputs::MoveProgram::load_for(&a.program, a.plant)?;
     let frames = if a.frames {
         let (width, height) = rehearse::parse_size(&a.size)?;
         let video = a.video.clone();
@@ -764,7 +772,7 @@ fn run_rehearse(a: RehearseArgs) -> Result<ExitCode> {
         let info = if a.no_ui {
             rehearse::render_rehearsal_frames(&run.session, &opts, &dir)?
         } else {
-            rehearse::render_rehearsal_ui_frames(run.session, &opts, &dir)?
+            acroboter::apps::viewer::render_rehearsal_ui_frames(run.session, &opts, &dir)?
         };
         if !a.quiet {
             println!(
@@ -920,7 +928,7 @@ fn run_render(a: RenderArgs) -> Result<ExitCode> {
         frames as f64 / wall_s
     );
     if let Some(video) = &a.video {
-        acroboter::rehearse::encode_video(&a.out, a.fps, video)?;
+        acroboter::apps::rehearse::encode_video(&a.out, a.fps, video)?;
         println!("  video: {}", video.display());
     }
     Ok(ExitCode::SUCCESS)

@@ -252,7 +252,7 @@ fn scene_subcommand_prints_a_scene_that_loads_back() {
         .unwrap();
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
-    let scene = acroboter::scene::Scene::from_ron_str(&text, "printed").unwrap();
+    let scene = acroboter::inputs::Scene::from_ron_str(&text, "printed").unwrap();
     assert_eq!(scene.su.mass_kg, 3.0);
     let out = acroboter().args(["scene", "--fields"]).output().unwrap();
     let fields = String::from_utf8(out.stdout).unwrap();

@@ -2,11 +2,11 @@
 //! plan's CU path through swaps; joint motion is C²; swaps happen at rest, only
 //! where needed; holes in the grid are routed around or reported.
 
-use acroboter::crawler::{forward_kinematics, Gait};
-use acroboter::inverse::Model;
-use acroboter::moves::MovePath;
-use acroboter::plan::{plan, DurationOverride, Plan, PlanOptions};
-use acroboter::scene::Scene;
+use acroboter::inputs::MovePath;
+use acroboter::inputs::Scene;
+use acroboter::planning::Model;
+use acroboter::planning::{forward_kinematics, Gait};
+use acroboter::planning::{plan, DurationOverride, Plan, PlanOptions};
 
 fn plan_in(scene: &Scene, w: &str, seconds: Option<f64>) -> Plan {
     let mut opts = PlanOptions::new(Model::Spatial);
@@ -17,7 +17,7 @@ fn plan_in(scene: &Scene, w: &str, seconds: Option<f64>) -> Plan {
 /// The move across the room used below: corner to corner and back along a wall.
 const ACROSS: &str = "0.3,0.3,-0.9;3.3,3.9,-1.2;0.3,3.9,-1.0";
 
-fn joints(p: &Plan) -> Vec<acroboter::crawler::JointState> {
+fn joints(p: &Plan) -> Vec<acroboter::planning::JointState> {
     p.samples
         .iter()
         .map(|s| p.gait.joints_at(s.t_s, s.cu_m, s.cu_vel_mps, s.cu_acc_mps2))
@@ -97,7 +97,7 @@ fn joint_motion_is_c2_and_swaps_happen_at_rest() {
                 "unlisted swap at {}",
                 b.t_s
             );
-            let jump = acroboter::crawler::wrap_angle(b.q[0] - a.q[0]);
+            let jump = acroboter::planning::wrap_angle(b.q[0] - a.q[0]);
             assert!(
                 (jump.abs() - std::f64::consts::PI).abs() < 1e-9,
                 "bar re-referenced by {jump}"

@@ -5,16 +5,16 @@
 #![allow(clippy::needless_range_loop)]
 
 mod common;
-use acroboter::inverse::{solve, Model, ModelParams, Sample};
-use acroboter::moves::MovePath;
-use acroboter::plan::{plan, PlanOptions};
-use acroboter::scene::Scene;
+use acroboter::inputs::MovePath;
+use acroboter::inputs::Scene;
+use acroboter::planning::{plan, PlanOptions};
+use acroboter::planning::{solve, Model, ModelParams, Sample};
 use common::*;
 
 const G: f64 = 9.81;
 
 /// The SU's acceleration from the plan's own path at the sample time.
-fn su_acc(plan: &acroboter::plan::Plan, t: f64) -> [f64; 3] {
+fn su_acc(plan: &acroboter::planning::Plan, t: f64) -> [f64; 3] {
     let d = plan.path.eval(t);
     [d[0][2], d[1][2], d[2][2]]
 }

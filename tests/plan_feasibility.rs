@@ -3,14 +3,18 @@
 //! hold; random waypoint paths plan without panics and satisfy the models.
 
 mod common;
-use acroboter::inverse::Model;
-use acroboter::moves::MovePath;
-use acroboter::plan::{auto_duration, plan, DurationOverride, PlanOptions};
-use acroboter::scene::Scene;
+use acroboter::inputs::MovePath;
+use acroboter::inputs::Scene;
+use acroboter::planning::Model;
+use acroboter::planning::{auto_duration, plan, DurationOverride, PlanOptions};
 use common::*;
 use proptest::prelude::*;
 
-fn plan_waypoints(w: &str, model: Model, dur: Option<DurationOverride>) -> acroboter::plan::Plan {
+fn plan_waypoints(
+    w: &str,
+    model: Model,
+    dur: Option<DurationOverride>,
+) -> acroboter::planning::Plan {
     let mut opts = PlanOptions::new(model);
     opts.durations = dur;
     opts.rate_hz = Some(500.0);
@@ -59,7 +63,7 @@ fn parallel_feasibility_equals_a_sequential_pass() {
         Some(DurationOverride::Seconds(2.5)),
     );
     assert!(p.samples.len() > 2048, "spans several blocks");
-    let mut c = acroboter::feasibility::Checker::new(&Scene::prototype(), Model::Spatial);
+    let mut c = acroboter::planning::Checker::new(&Scene::prototype(), Model::Spatial);
     for s in &p.samples {
         c.see(s);
     }
@@ -216,8 +220,8 @@ proptest! {
         }
         for seg in &p.segments {
             let t1 = seg.t0_s + seg.duration_s;
-            let params = acroboter::inverse::ModelParams::from_scene(&Scene::prototype());
-            let s = acroboter::inverse::solve(Model::Spatial, &params, t1, &p.path.eval(t1));
+            let params = acroboter::planning::ModelParams::from_scene(&Scene::prototype());
+            let s = acroboter::planning::solve(Model::Spatial, &params, t1, &p.path.eval(t1));
             prop_assert!((s.cu_m[0] - seg.to_m[0]).abs() < 1e-9 && (s.cu_m[1] - seg.to_m[1]).abs() < 1e-9);
         }
         let ts: Vec<bool> = p.violations.iter().map(|v| v.time_scalable).collect();

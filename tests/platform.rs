@@ -2,12 +2,12 @@
 //! slack as real cables do, it reports the SU's contacts, and the fans recover a
 //! push.
 
-use acroboter::inverse::Model;
-use acroboter::moves::MovePath;
-use acroboter::plan::{plan, DurationOverride, Plan, PlanOptions};
-use acroboter::platform::simulate_with_contacts;
-use acroboter::scene::Scene;
-use acroboter::sim::{simulate, Disturbance, PlantKind, SimOptions};
+use acroboter::inputs::MovePath;
+use acroboter::inputs::Scene;
+use acroboter::planning::Model;
+use acroboter::planning::{plan, DurationOverride, Plan, PlanOptions};
+use acroboter::plant::simulate_with_contacts;
+use acroboter::plant::{simulate, Disturbance, PlantKind, SimOptions};
 
 const RECTANGLE: &str = include_str!("../assets/moves/paper_rectangle.ron");
 
@@ -134,7 +134,7 @@ fn fans_recover_a_push_on_the_rapier_platform() {
 /// centre minus the bar's midpoint) is over the winch body.
 #[test]
 fn crawler_bodies_follow_the_gait() {
-    use acroboter::sim::{CommandSource, PlanCommands, Plant};
+    use acroboter::plant::{CommandSource, PlanCommands, Plant};
     let scene = Scene::prototype();
     // automatic duration: as fast as the cables and the crawler allow
     let opts = PlanOptions::new(Model::Spatial);
@@ -148,7 +148,7 @@ fn crawler_bodies_follow_the_gait() {
     assert!(!p.gait.swaps.is_empty());
     let so = SimOptions::new(&scene, PlantKind::Rapier);
     let cmds = PlanCommands::new(&scene, &p, &so);
-    let mut plant = acroboter::platform::RapierPlant::new(&scene, &p, &so, &cmds.at(0.0)).unwrap();
+    let mut plant = acroboter::plant::RapierPlant::new(&scene, &p, &so, &cmds.at(0.0)).unwrap();
     let d = scene.grid.spacing_m;
     let dt = so.step_s;
     let steps = (p.path.duration_s() / dt) as usize;

@@ -1,14 +1,14 @@
 //! Move programs and `acroboter rehearse`: files that round-trip, replay that is
 //! bit-identical, an export that reproduces the plan, clear errors, frames.
 
-use acroboter::crawler::forward_kinematics;
-use acroboter::inverse::Model;
-use acroboter::moves::Duration;
-use acroboter::program::{Disturbance, MoveProgram, ProgramError, ProgramMove};
-use acroboter::rehearse::{rehearse, ACTUATOR_COLUMNS};
-use acroboter::scene::Scene;
-use acroboter::session::{Session, SessionConfig};
-use acroboter::sim::PlantKind;
+use acroboter::apps::rehearse::{rehearse, ACTUATOR_COLUMNS};
+use acroboter::inputs::Duration;
+use acroboter::inputs::Scene;
+use acroboter::inputs::{MoveProgram, ProgramDisturbance, ProgramError, ProgramMove};
+use acroboter::planning::forward_kinematics;
+use acroboter::planning::Model;
+use acroboter::plant::PlantKind;
+use acroboter::plant::{Session, SessionConfig};
 use std::process::Command;
 
 mod common;
@@ -66,21 +66,21 @@ fn every_kind_of_program() -> MoveProgram {
             },
         ],
         disturbances: vec![
-            Disturbance::Gust {
+            ProgramDisturbance::Gust {
                 at_s: 0.5,
                 duration_s: 0.1,
                 force_n: [5.0, -2.5, 1e-3],
             },
-            Disturbance::Force {
+            ProgramDisturbance::Force {
                 at_s: 0.7,
                 force_n: [0.0, 2.0, 0.0],
             },
-            Disturbance::Fan {
+            ProgramDisturbance::Fan {
                 at_s: 0.8,
                 fan: 3,
                 failed: true,
             },
-            Disturbance::Stabilise {
+            ProgramDisturbance::Stabilise {
                 at_s: 0.9,
                 on: true,
             },

@@ -4,11 +4,12 @@
 //! tolerance (the actual frame and a difference image are written on failure).
 
 use acroboter::draw::{palette, DrawScene};
-use acroboter::inverse::Model;
-use acroboter::moves::MovePath;
-use acroboter::plan::{plan, Plan, PlanOptions};
-use acroboter::render::{Camera, CameraPreset, Headless};
-use acroboter::scene::Scene;
+use acroboter::draw::{Camera, CameraPreset};
+use acroboter::inputs::MovePath;
+use acroboter::inputs::Scene;
+use acroboter::planning::Model;
+use acroboter::planning::{plan, Plan, PlanOptions};
+use acroboter::render::Headless;
 
 const RECTANGLE: &str = include_str!("../assets/moves/paper_rectangle.ron");
 
@@ -316,7 +317,7 @@ fn video_without_ffmpeg_says_how_to_get_it() {
 /// The plate is drawn at the simulated attitude, and its cables end on its posts.
 #[test]
 fn the_drawn_plate_follows_the_simulated_attitude() {
-    use acroboter::sim::{simulate, Disturbance, PlantKind, SimOptions};
+    use acroboter::plant::{simulate, Disturbance, PlantKind, SimOptions};
     let scene = Scene::prototype();
     let p = rectangle();
     let mut so = SimOptions::new(&scene, PlantKind::Rapier);

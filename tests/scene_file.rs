@@ -1,7 +1,7 @@
 //! Scene files: the prototype's defaults, syntax errors with line and column,
 //! bad values with field, value and rule, and `--set` overrides.
 
-use acroboter::scene::{Scene, SceneError, PROTOTYPE_RON};
+use acroboter::inputs::{Scene, SceneError, PROTOTYPE_RON};
 
 #[test]
 fn prototype_carries_the_design_defaults() {

@@ -1,10 +1,10 @@
 //! The live session: moves switched in from wherever the SU is, and replay.
 
-use acroboter::inverse::Model;
-use acroboter::moves::Duration;
-use acroboter::scene::Scene;
-use acroboter::session::{Session, SessionConfig};
-use acroboter::sim::PlantKind;
+use acroboter::inputs::Duration;
+use acroboter::inputs::Scene;
+use acroboter::planning::Model;
+use acroboter::plant::PlantKind;
+use acroboter::plant::{Session, SessionConfig};
 
 fn config(model: Model, plant: PlantKind) -> SessionConfig {
     SessionConfig {

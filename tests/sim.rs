@@ -2,11 +2,11 @@
 //! plan; DESIGN.md's cross-model figure; energy conservation; slack; the fan
 //! stabiliser against open loop; a failed fan; model mismatch.
 
-use acroboter::inverse::Model;
-use acroboter::moves::MovePath;
-use acroboter::plan::{plan, DurationOverride, Plan, PlanOptions};
-use acroboter::scene::Scene;
-use acroboter::sim::{simulate, Disturbance, Integrator, PlantKind, SimOptions};
+use acroboter::inputs::MovePath;
+use acroboter::inputs::Scene;
+use acroboter::planning::Model;
+use acroboter::planning::{plan, DurationOverride, Plan, PlanOptions};
+use acroboter::plant::{simulate, Disturbance, Integrator, PlantKind, SimOptions};
 
 const RECTANGLE: &str = include_str!("../assets/moves/paper_rectangle.ron");
 
@@ -103,8 +103,8 @@ fn passive_pendulum_energy_drift_over_60_s_is_bounded() {
         let run = simulate(&scene, &p, &o).unwrap();
         let m = scene.su.mass_kg;
         let g = scene.gravity_mps2;
-        let energy = |s: &acroboter::sim::SimSample| {
-            acroboter::sim::point_mass_energy_j(m, g, s.su_m, s.su_vel_mps)
+        let energy = |s: &acroboter::plant::SimSample| {
+            acroboter::plant::point_mass_energy_j(m, g, s.su_m, s.su_vel_mps)
         };
         let after: Vec<_> = run.samples.iter().filter(|s| s.t_s >= 0.3).collect();
         let e0 = energy(after[0]);
@@ -328,7 +328,7 @@ fn simulate_command_writes_csv_and_summary() {
 /// (no constraint drift), step by step through `Plant::step`.
 #[test]
 fn plant_interface_steps_a_reference_plant_with_any_command_source() {
-    use acroboter::sim::{ActuatorCommand, CommandSource, Plant, ReferencePlant};
+    use acroboter::plant::{ActuatorCommand, CommandSource, Plant, ReferencePlant};
     struct Glide;
     impl CommandSource for Glide {
         fn at(&self, t: f64) -> ActuatorCommand {

@@ -2,7 +2,7 @@
 //! continuity at joins and replans up to order k, rest at both ends.
 #![allow(clippy::needless_range_loop)]
 
-use acroboter::trajectory::{
+use acroboter::planning::{
     paper_fit_coefficients, rest_to_rest_coefficients, Derivs, Path, Segment, NDERIV,
 };
 use proptest::prelude::*;

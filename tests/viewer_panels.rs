@@ -2,12 +2,12 @@
 //! and wgpu snapshots (on lavapipe) of the panels match the committed ones
 //! (`UPDATE_SNAPSHOTS=1 cargo test --test viewer_panels` regenerates them).
 
-use acroboter::inverse::Model;
-use acroboter::moves::Duration;
-use acroboter::scene::Scene;
-use acroboter::session::{EventKind, Session, SessionConfig};
-use acroboter::sim::PlantKind;
-use acroboter::viewer::ViewerModel;
+use acroboter::apps::viewer::ViewerModel;
+use acroboter::inputs::Duration;
+use acroboter::inputs::Scene;
+use acroboter::planning::Model;
+use acroboter::plant::PlantKind;
+use acroboter::plant::{EventKind, Session, SessionConfig};
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 
@@ -163,7 +163,7 @@ fn a_recording_saved_from_the_viewer_loads_back_as_the_same_program() {
     let loaded = m.program.clone().unwrap();
     assert_eq!(
         loaded,
-        acroboter::program::MoveProgram::from_session(&m.session)
+        acroboter::inputs::MoveProgram::from_session(&m.session)
     );
     assert!(loaded.moves[1].jog, "the jog was not recorded as one");
 }
@@ -218,7 +218,7 @@ fn ctrl_drag_picks_the_su_on_a_high_dpi_screen_too() {
 
 /// Ctrl+drag from the SU's projected position (window points) at `ppp` pixels per point.
 fn ctrl_drag_pulls(ppp: f32) {
-    use acroboter::viewer::model::Drag;
+    use acroboter::apps::viewer::model::Drag;
     let mut h = Harness::builder()
         .with_size([1280.0, 800.0])
         .with_pixels_per_point(ppp)

@@ -1,10 +1,10 @@
 //! Shared helpers for the integration tests.
 #![allow(dead_code)]
 
-use acroboter::inverse::Model;
-use acroboter::moves::MovePath;
-use acroboter::plan::{plan, Plan, PlanOptions};
-use acroboter::scene::Scene;
+use acroboter::inputs::MovePath;
+use acroboter::inputs::Scene;
+use acroboter::planning::Model;
+use acroboter::planning::{plan, Plan, PlanOptions};
 
 pub const RECTANGLE: &str = include_str!("../../assets/moves/paper_rectangle.ron");
 

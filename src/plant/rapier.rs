@@ -18,10 +18,10 @@
 //! resolves about 0.5 µm; what limits the tracking is the ropes' constraint
 //! solver (soft, iterated a few times a step), reported by the tests.
 
-use crate::plan::Plan;
-use crate::scene::Scene;
-use crate::sim::{
-    ActuatorCommand, CommandSource, Interval, Plant, PlantState, SimError, SimOptions,
+use crate::inputs::Scene;
+use crate::planning::{Gait, Plan};
+use crate::plant::{
+    ActuatorCommand, CommandSource, ContactEvent, Interval, Plant, PlantState, SimError, SimOptions,
 };
 use rapier3d::prelude::*;
 
@@ -43,13 +43,6 @@ fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
-/// A contact of the SU with the room or an obstacle.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct ContactEvent {
-    pub with: String,
-    pub interval: Interval,
-}
-
 /// The rapier3d platform as a [`Plant`].
 pub struct RapierPlant {
     world: PhysicsWorld,
@@ -57,7 +50,7 @@ pub struct RapierPlant {
     /// winch body `cu` sits under the arm's tip (no colliders: they carry no load).
     bar: RigidBodyHandle,
     arm: RigidBodyHandle,
-    gait: crate::crawler::Gait,
+    gait: Gait,
     /// Where the gait's time 0 is on the commands' clock, s.
     gait_t0_s: f64,
     ceiling_z: f64,
@@ -274,13 +267,6 @@ impl RapierPlant {
         Ok(plant)
     }
 
-    /// Follow `gait` from now on; its time 0 is `t0_s` on the commands' clock
-    /// (a session switches plans mid-run).
-    pub fn set_gait(&mut self, gait: crate::crawler::Gait, t0_s: f64) {
-        self.gait = gait;
-        self.gait_t0_s = t0_s;
-    }
-
     /// Put the bar and arm where the gait's joints are for the winch at `cmd`
     /// (teleported at the start, as the next kinematic pose afterwards).
     fn place_crawler(&mut self, cmd: &ActuatorCommand, next: bool) {
@@ -458,8 +444,9 @@ impl Plant for RapierPlant {
         self.record_contacts();
     }
 
-    fn as_rapier_mut(&mut self) -> Option<&mut RapierPlant> {
-        Some(self)
+    fn set_gait(&mut self, gait: &Gait, t0_s: f64) {
+        self.gait = gait.clone();
+        self.gait_t0_s = t0_s;
     }
 
     fn contact_count(&self) -> usize {
@@ -469,16 +456,4 @@ impl Plant for RapierPlant {
     fn contacts(&self) -> Vec<ContactEvent> {
         self.contacts.clone()
     }
-}
-
-/// Simulate the plan (made with the `spatial` model) on the rapier3d platform,
-/// returning the run and the SU's contacts.
-pub fn simulate_with_contacts(
-    scene: &Scene,
-    plan: &Plan,
-    opts: &SimOptions,
-) -> Result<(crate::sim::SimRun, Vec<ContactEvent>), SimError> {
-    let mut o = opts.clone();
-    o.plant = crate::sim::PlantKind::Rapier;
-    crate::sim::simulate_with_contacts(scene, plan, &o)
 }

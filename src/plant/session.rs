@@ -2,7 +2,7 @@
 //! switched in from wherever the SU is.
 //!
 //! The viewer and the rehearsal run the same [`Session`]: it owns the scene, a
-//! plant ([`crate::sim::Plant`]: reference or rapier), the plan being carried out
+//! plant ([`crate::plant::Plant`]: reference or rapier), the plan being carried out
 //! (with its start on the session clock), the fans' stabiliser, the external
 //! forces, the recorded history and a log of every [`SessionEvent`].
 //!
@@ -19,16 +19,16 @@
 //! plan carried out is kept with its start ([`Session::plans`]), so what the
 //! actuators were told can be exported afterwards (`crate::rehearse`).
 
-use crate::feasibility::Violation;
-use crate::inverse::Model;
-use crate::moves::Duration;
-use crate::plan::{evaluate_path, Plan, PlanError};
-use crate::scene::Scene;
-use crate::sim::{
+use crate::inputs::Duration;
+use crate::inputs::Model;
+use crate::inputs::Scene;
+use crate::planning::Violation;
+use crate::planning::{evaluate_path, Plan, PlanError};
+use crate::planning::{Path, Segment};
+use crate::plant::{
     ActuatorCommand, CommandSource, FanArray, Integrator, PlanCommands, Plant, PlantKind,
     ReferencePlant, SimError, SimOptions, SimSample,
 };
-use crate::trajectory::{Path, Segment};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
@@ -259,9 +259,9 @@ impl Session {
             PlantKind::Single | PlantKind::Double => {
                 Box::new(ReferencePlant::new(&scene, &opts, &c0))
             }
-            PlantKind::Rapier => Box::new(crate::platform::RapierPlant::new(
-                &scene, &rest, &opts, &c0,
-            )?),
+            PlantKind::Rapier => {
+                Box::new(crate::plant::RapierPlant::new(&scene, &rest, &opts, &c0)?)
+            }
         };
         let n_fans = scene.fans.count as usize;
         let mut s = Session {
@@ -310,7 +310,7 @@ impl Session {
     /// Plan and stabilise with `scene` from now on (the plant keeps the physical
     /// parameters it was built with: a changed mass is then a model error the
     /// stabiliser meets, as on the real robot). The scene must be valid.
-    pub fn set_scene(&mut self, scene: Scene) -> Result<(), crate::scene::SceneError> {
+    pub fn set_scene(&mut self, scene: Scene) -> Result<(), crate::inputs::SceneError> {
         scene.validate("scene")?;
         self.fans = FanArray::from_scene(&scene, &self.failed_fans());
         self.scene = scene;
@@ -483,7 +483,7 @@ impl Session {
         // The crawler should carry on from where it is; say so when it cannot.
         let tau = self.active.plan_time_s(t);
         let old_gait = &self.active.plan.gait;
-        if let Some(from) = crate::crawler::GaitStart::of(old_gait, tau) {
+        if let Some(from) = crate::planning::GaitStart::of(old_gait, tau) {
             if !from.continued_by(&plan.gait, tau, old_gait) {
                 self.warnings.push(Warning {
                     t_s: t,
@@ -512,9 +512,7 @@ impl Session {
             sum_sq: 0.0,
             n: 0,
         });
-        if let Some(rp) = self.plant_as_rapier() {
-            rp.set_gait(plan.gait.clone(), t);
-        }
+        self.plant.set_gait(&plan.gait, t);
         self.active = Active {
             plan: plan.clone(),
             t0_s: t,
@@ -524,10 +522,6 @@ impl Session {
         }
         self.plans.push(self.active.clone());
         Ok(plan)
-    }
-
-    fn plant_as_rapier(&mut self) -> Option<&mut crate::platform::RapierPlant> {
-        self.plant.as_rapier_mut()
     }
 
     /// Set the steady external force on the SU (the spring pull), N; recorded.
@@ -707,7 +701,7 @@ impl Session {
         if self.config.stabilise {
             // The allocation gives failed fans no thrust.
             (self.thrust, self.saturated) =
-                crate::sim::stabiliser_thrust(&self.scene, &self.fans, &st, &c);
+                crate::plant::stabiliser_thrust(&self.scene, &self.fans, &st, &c);
         }
         let e = [
             st.su_m[0] - c.su_des[0],
@@ -826,7 +820,7 @@ pub fn plan_from(
     duration: Duration,
 ) -> Result<Plan, SessionError> {
     let k = config.k();
-    if k == 0 || k > crate::trajectory::MAX_SMOOTHNESS {
+    if k == 0 || k > crate::planning::MAX_SMOOTHNESS {
         return Err(PlanError::Smoothness { k }.into());
     }
     let rate_hz = config.rate_hz.unwrap_or(scene.planner.rate_hz);
@@ -846,7 +840,7 @@ pub fn plan_from(
     let from = [state[0][0], state[1][0], state[2][0]];
     // The crawler carries on from where the previous gait has it: on its node,
     // or finishing the rotation it is in.
-    let gait_start = crate::crawler::GaitStart::of(&active.plan.gait, tau);
+    let gait_start = crate::planning::GaitStart::of(&active.plan.gait, tau);
     let t_max = scene.planner.auto_duration_max_s;
     let (mut dur, auto) = match duration {
         Duration::Seconds(s) => {
@@ -857,16 +851,23 @@ pub fn plan_from(
         }
         Duration::Auto => {
             let coarse = rate_hz.min(100.0);
-            let (s, _) =
-                crate::plan::auto_duration(scene, config.model, from, target_m, k, false, coarse)
-                    .map_err(PlanError::from)?;
+            let (s, _) = crate::planning::auto_duration(
+                scene,
+                config.model,
+                from,
+                target_m,
+                k,
+                false,
+                coarse,
+            )
+            .map_err(PlanError::from)?;
             (s, true)
         }
     };
     for attempt in 0.. {
         let mut path = Path::new();
         path.push(Segment::from_state(0.0, dur, &state, target_m, k).map_err(PlanError::from)?);
-        let plan = crate::plan::evaluate_path_from(
+        let plan = crate::planning::evaluate_path_from(
             scene,
             path,
             config.model,

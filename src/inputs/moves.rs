@@ -7,6 +7,10 @@
 
 use serde::{Deserialize, Serialize};
 
+/// Highest supported smoothness order `k`: paths are polynomials of degree
+/// 2k + 1 with derivatives up to 8 kept (DESIGN.md, "Smoothness").
+pub const MAX_SMOOTHNESS: usize = 7;
+
 /// Errors reading moves.
 #[derive(Debug, thiserror::Error)]
 pub enum MoveError {
@@ -195,11 +199,11 @@ impl MovePath {
             ));
         }
         if let Some(k) = self.smoothness {
-            if !(1..=crate::trajectory::MAX_SMOOTHNESS as u32).contains(&k) {
+            if !(1..=MAX_SMOOTHNESS as u32).contains(&k) {
                 return Err(bad(
                     "smoothness".into(),
                     k.to_string(),
-                    &format!("must be 1 … {}", crate::trajectory::MAX_SMOOTHNESS),
+                    &format!("must be 1 … {}", MAX_SMOOTHNESS),
                 ));
             }
         }

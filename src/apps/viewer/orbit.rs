@@ -7,7 +7,7 @@
 //! the view plane by exactly what is under the cursor, zoom scales the distance
 //! and moves the target towards the point under the cursor, so that point stays put.
 
-use crate::render::Camera;
+use crate::draw::Camera;
 use glam::{Vec2, Vec3, Vec4Swizzles};
 
 /// Radians of orbit per point dragged.
@@ -128,7 +128,7 @@ pub fn zoom(camera: &mut Camera, size_pt: Vec2, at_pt: Vec2, steps: f32) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::render::CameraPreset;
+    use crate::draw::CameraPreset;
 
     fn cam() -> Camera {
         Camera::preset(

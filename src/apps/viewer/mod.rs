@@ -16,8 +16,9 @@ pub mod orbit;
 pub mod view3d;
 
 pub use model::ViewerModel;
+pub use offscreen::render_rehearsal_ui_frames;
 
-use crate::session::{Session, SessionConfig};
+use crate::plant::{Session, SessionConfig};
 use serde::Serialize;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
@@ -27,7 +28,7 @@ use std::time::Instant;
 #[derive(Debug, thiserror::Error)]
 pub enum ViewerError {
     #[error(transparent)]
-    Session(#[from] crate::session::SessionError),
+    Session(#[from] crate::plant::SessionError),
     #[error(
         "the window could not be opened: {0}. Is there a display? (`xvfb-run acroboter view` runs it on a virtual one; for pictures without a window use `acroboter render`)"
     )]
@@ -43,12 +44,12 @@ pub enum ViewerError {
 /// How the viewer starts.
 #[derive(Clone, Debug)]
 pub struct ViewerOptions {
-    pub scene: crate::scene::Scene,
+    pub scene: crate::inputs::Scene,
     pub start_m: [f64; 3],
     pub config: SessionConfig,
     /// A move file to carry out from the start (its waypoints in order, as a
     /// program the Program panel shows and can replay).
-    pub initial_path: Option<crate::moves::MovePath>,
+    pub initial_path: Option<crate::inputs::MovePath>,
     pub width_pt: f32,
     pub height_pt: f32,
     /// Samples per pixel of the 3D view (1 or 4; 0: 4, or 1 on a software adapter).
@@ -352,10 +353,10 @@ pub fn save_color_image(img: &egui::ColorImage, path: &std::path::Path) -> std::
 
 /// A move file as a program: its waypoints one after the other, at rest between.
 pub fn program_of_path(
-    m: &crate::moves::MovePath,
+    m: &crate::inputs::MovePath,
     config: &SessionConfig,
-) -> crate::program::MoveProgram {
-    crate::program::MoveProgram {
+) -> crate::inputs::MoveProgram {
+    crate::inputs::MoveProgram {
         name: m.name.clone(),
         notes: m.notes.clone(),
         start_m: m.start,
@@ -367,7 +368,7 @@ pub fn program_of_path(
         moves: m
             .waypoints
             .iter()
-            .map(|w| crate::program::ProgramMove {
+            .map(|w| crate::inputs::ProgramMove {
                 name: w.name.clone(),
                 target_m: w.position_m,
                 duration: w.duration,
@@ -451,7 +452,7 @@ pub fn run(opts: ViewerOptions) -> Result<(), ViewerError> {
                     model.program_status = Some(e);
                 }
             }
-            model.fit_camera(crate::render::CameraPreset::Iso);
+            model.fit_camera(crate::draw::CameraPreset::Iso);
             let bench_centre = model.session.target_m();
             Ok(Box::new(App {
                 model,

@@ -11,15 +11,15 @@
 
 use super::orbit::{self, Ray};
 use super::view3d::ViewCallback;
+use crate::draw::{Camera, CameraPreset};
 use crate::draw::{DrawScene, GizmoLook};
-use crate::inverse::Model;
-use crate::moves::Duration;
-use crate::plan::Plan;
-use crate::program::MoveProgram;
-use crate::render::{Camera, CameraPreset};
-use crate::scene::Scene;
-use crate::session::{Session, SessionConfig};
-use crate::sim::{PlantKind, SimSample};
+use crate::inputs::Duration;
+use crate::inputs::Model;
+use crate::inputs::MoveProgram;
+use crate::inputs::Scene;
+use crate::planning::Plan;
+use crate::plant::{PlantKind, SimSample};
+use crate::plant::{Session, SessionConfig};
 use eframe::egui_wgpu;
 use egui::{Color32, PointerButton, Rect, Sense, Vec2};
 use glam::Vec3;
@@ -100,7 +100,7 @@ pub struct ViewerModel {
 /// clock passes them (so the result does not depend on the frame times).
 #[derive(Clone, Debug)]
 pub struct Replay {
-    pub events: Vec<crate::session::SessionEvent>,
+    pub events: Vec<crate::plant::SessionEvent>,
     pub next: usize,
     pub end_s: f64,
 }

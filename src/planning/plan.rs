@@ -14,12 +14,13 @@
 //! 1 ms on a coarse sampling, then confirmed at the full plan rate (and lengthened
 //! by 1% steps if the full rate finds a peak the coarse one missed).
 
-use crate::crawler::Gait;
-use crate::feasibility::{Checker, Violation};
-use crate::inverse::{self, norm2, Model, ModelParams, Sample};
-use crate::moves::{Duration, MovePath};
-use crate::scene::Scene;
-use crate::trajectory::{Path, Segment, SegmentKind, TrajectoryError, MAX_SMOOTHNESS};
+use crate::inputs::Model;
+use crate::inputs::Scene;
+use crate::inputs::{Duration, MovePath};
+use crate::planning::inverse::{self, norm2, ModelParams, Sample};
+use crate::planning::Gait;
+use crate::planning::{Checker, Violation};
+use crate::planning::{Path, Segment, SegmentKind, TrajectoryError, MAX_SMOOTHNESS};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -222,7 +223,7 @@ pub fn evaluate_path_from(
     model: Model,
     smoothness: usize,
     rate_hz: f64,
-    gait_start: Option<&crate::crawler::GaitStart>,
+    gait_start: Option<&crate::planning::GaitStart>,
 ) -> Plan {
     evaluate_path_with(
         scene,
@@ -242,7 +243,7 @@ fn evaluate_path_with(
     smoothness: usize,
     rate_hz: f64,
     buffer: Vec<Sample>,
-    gait_start: Option<&crate::crawler::GaitStart>,
+    gait_start: Option<&crate::planning::GaitStart>,
 ) -> Plan {
     let params = ModelParams::from_scene(scene);
     let duration = path.duration_s();
@@ -277,8 +278,8 @@ fn evaluate_path_with(
         })
         .unwrap_or_else(|| Checker::new(scene, model));
     // Joins: the start (from rest), every join between segments, the end (to rest).
-    let rest = |d: crate::trajectory::Derivs| {
-        let mut r = [[0.0; crate::trajectory::NDERIV]; 3];
+    let rest = |d: crate::planning::Derivs| {
+        let mut r = [[0.0; crate::planning::NDERIV]; 3];
         for a in 0..3 {
             r[a][0] = d[a][0];
         }

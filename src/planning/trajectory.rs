@@ -22,8 +22,8 @@
 pub const MAX_ORDER: usize = 8;
 /// Number of derivative orders kept (0..=MAX_ORDER).
 pub const NDERIV: usize = MAX_ORDER + 1;
-/// Highest supported smoothness order `k`.
-pub const MAX_SMOOTHNESS: usize = 7;
+/// Highest supported smoothness order `k` (the files check it too).
+pub use crate::inputs::MAX_SMOOTHNESS;
 /// Most polynomial coefficients of a segment (degree 2·MAX_SMOOTHNESS + 1).
 const NCOEF: usize = 2 * MAX_SMOOTHNESS + 2;
 
@@ -236,7 +236,7 @@ fn hermite_coefficients(k: usize, start: &[f64], end: &[f64], duration_s: f64) -
     for n in 0..=k {
         let (d0, d1) = (start[n] * t_pow, end[n] * t_pow);
         t_pow *= duration_s;
-        let inv_fact = 1.0 / crate::jet::FACTORIAL[n];
+        let inv_fact = 1.0 / crate::planning::FACTORIAL[n];
         if d0 != 0.0 {
             // τⁿ (1−τ)^{k+1} Σ_j C(k+j, j) τʲ
             let series: Vec<f64> = (0..=k - n).map(|j| binom(k + j, j)).collect();

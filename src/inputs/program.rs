@@ -7,30 +7,19 @@
 //! or `Auto`), a dwell after it and, optionally, its own plan model and start
 //! time `at_s` on the session clock.
 //!
-//! How it runs: [`MoveProgram::schedule`] turns the program into the
-//! [`SessionEvent`]s a [`Session`] records, so a program and a live session's
-//! log are the same thing and replay through [`Session::replay_events`] alike.
-//! A move without `at_s` starts when the previous one has ended plus its dwell.
-//! A session plans each move from the *plan* in force (never from the plant's
-//! state), so that end is known before anything is simulated: the schedule
-//! plans the moves exactly as the session will (same [`plan_from`], same step)
-//! and snaps every start up to a whole plant step. [`MoveProgram::from_session`]
-//! goes the other way: every recorded move gets its `at_s`, so the program
-//! replays the recorded session step for step, bit-identically.
+//! How it runs: `crate::plant` lays a program out on a session's clock
+//! (`MoveProgram::schedule`, `MoveProgram::from_session`); this module only
+//! reads, checks and writes the file.
 //!
 //! Errors name the file, line and column, the field (`moves[1].dwell_s`), its
 //! value and the rule. RON's own errors carry a position; rules checked after
 //! parsing are placed with a small scanner ([`Locator`]) that records where each
 //! field's value starts in the text.
 
-use crate::inverse::Model;
-use crate::moves::Duration;
-use crate::session::{
-    plan_from, Active, EventKind, Session, SessionConfig, SessionError, SessionEvent,
-};
-use crate::sim::PlantKind;
+use crate::inputs::Duration;
+use crate::inputs::Model;
+use crate::inputs::{PlantKind, MAX_SMOOTHNESS};
 use serde::{Deserialize, Serialize};
-use std::sync::Arc;
 
 /// Errors reading, checking or scheduling a program.
 #[derive(Debug, thiserror::Error)]
@@ -66,14 +55,12 @@ pub enum ProgramError {
         value: String,
         rule: String,
     },
-    #[error(transparent)]
-    Session(#[from] SessionError),
 }
 
 /// A timed disturbance or operator action, on the session clock.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub enum Disturbance {
+pub enum ProgramDisturbance {
     /// A push on the SU: `force_n` (N, world frame) for `duration_s` from `at_s`.
     Gust {
         at_s: f64,
@@ -95,13 +82,13 @@ pub enum Disturbance {
     Stabilise { at_s: f64, on: bool },
 }
 
-impl Disturbance {
+impl ProgramDisturbance {
     pub fn at_s(&self) -> f64 {
         match self {
-            Disturbance::Gust { at_s, .. }
-            | Disturbance::Force { at_s, .. }
-            | Disturbance::Fan { at_s, .. }
-            | Disturbance::Stabilise { at_s, .. } => *at_s,
+            ProgramDisturbance::Gust { at_s, .. }
+            | ProgramDisturbance::Force { at_s, .. }
+            | ProgramDisturbance::Fan { at_s, .. }
+            | ProgramDisturbance::Stabilise { at_s, .. } => *at_s,
         }
     }
 }
@@ -160,7 +147,7 @@ pub struct MoveProgram {
     pub rate_hz: Option<f64>,
     pub moves: Vec<ProgramMove>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub disturbances: Vec<Disturbance>,
+    pub disturbances: Vec<ProgramDisturbance>,
     /// Where the run ends on the session clock, s; `None`: the last move's end
     /// plus its dwell plus `settle_s` (and after the last gust).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -182,29 +169,25 @@ fn auto() -> Duration {
 fn spatial() -> Model {
     Model::Spatial
 }
-fn settle_default() -> f64 {
-    1.0
-}
+/// Seconds simulated after the last move when a program gives no `end_s`.
+pub const DEFAULT_SETTLE_S: f64 = 1.0;
 
-/// A program laid out on the session clock.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Schedule {
-    /// The events, sorted by time (ties keep the program's order, disturbances first).
-    pub events: Vec<SessionEvent>,
-    /// Each move's start, s (whole plant steps).
-    pub starts_s: Vec<f64>,
-    /// Where the run ends, s.
-    pub end_s: f64,
+fn settle_default() -> f64 {
+    DEFAULT_SETTLE_S
 }
 
 /// A rule broken: the field's path, its value, the rule.
-struct Bad {
+pub(crate) struct Bad {
     field: String,
     value: String,
     rule: String,
 }
 
-fn bad(field: impl Into<String>, value: impl std::fmt::Display, rule: impl Into<String>) -> Bad {
+pub(crate) fn bad(
+    field: impl Into<String>,
+    value: impl std::fmt::Display,
+    rule: impl Into<String>,
+) -> Bad {
     Bad {
         field: field.into(),
         value: value.to_string(),
@@ -357,11 +340,11 @@ impl MoveProgram {
     fn check(&self, plant: Option<PlantKind>) -> Result<(), Bad> {
         check_position("start_m", self.start_m)?;
         if let Some(k) = self.smoothness {
-            if !(1..=crate::trajectory::MAX_SMOOTHNESS).contains(&k) {
+            if !(1..=MAX_SMOOTHNESS).contains(&k) {
                 return Err(bad(
                     "smoothness",
                     format!("Some({k})"),
-                    format!("must be 1 … {}", crate::trajectory::MAX_SMOOTHNESS),
+                    format!("must be 1 … {}", MAX_SMOOTHNESS),
                 ));
             }
         }
@@ -428,7 +411,7 @@ impl MoveProgram {
             let f = |name: &str| format!("disturbances[{i}].{name}");
             check_time(f("at_s"), d.at_s())?;
             match d {
-                Disturbance::Gust {
+                ProgramDisturbance::Gust {
                     duration_s,
                     force_n,
                     ..
@@ -442,8 +425,8 @@ impl MoveProgram {
                     }
                     check_force(f("force_n"), *force_n)?;
                 }
-                Disturbance::Force { force_n, .. } => check_force(f("force_n"), *force_n)?,
-                Disturbance::Fan { fan, .. } => {
+                ProgramDisturbance::Force { force_n, .. } => check_force(f("force_n"), *force_n)?,
+                ProgramDisturbance::Fan { fan, .. } => {
                     if !(1..=6).contains(fan) {
                         return Err(bad(
                             f("fan"),
@@ -452,7 +435,7 @@ impl MoveProgram {
                         ));
                     }
                 }
-                Disturbance::Stabilise { .. } => {}
+                ProgramDisturbance::Stabilise { .. } => {}
             }
         }
         if let Some(e) = self.end_s {
@@ -461,7 +444,7 @@ impl MoveProgram {
                 .moves
                 .iter()
                 .filter_map(|m| m.at_s)
-                .chain(self.disturbances.iter().map(Disturbance::at_s))
+                .chain(self.disturbances.iter().map(ProgramDisturbance::at_s))
                 .fold(0.0, f64::max);
             if e < last {
                 return Err(bad(
@@ -479,234 +462,6 @@ impl MoveProgram {
             ));
         }
         Ok(())
-    }
-
-    /// The session configuration the program runs with on `plant` (`None`: the
-    /// program's, else rapier).
-    pub fn session_config(&self, plant: Option<PlantKind>) -> SessionConfig {
-        SessionConfig {
-            model: self.model,
-            plant: plant.or(self.plant).unwrap_or(PlantKind::Rapier),
-            stabilise: self.stabilise,
-            smoothness: self.smoothness,
-            rate_hz: self.rate_hz,
-        }
-    }
-
-    /// A fresh session at the program's start on `plant` (see [`MoveProgram::session_config`]).
-    pub fn start_session(
-        &self,
-        scene: crate::scene::Scene,
-        plant: Option<PlantKind>,
-    ) -> Result<Session, ProgramError> {
-        self.validate(plant)?;
-        Ok(Session::new(
-            scene,
-            self.start_m,
-            self.session_config(plant),
-        )?)
-    }
-
-    /// The program's events on the clock of `session` (see [`MoveProgram::schedule`]).
-    pub fn to_events(&self, session: &Session) -> Result<Vec<SessionEvent>, ProgramError> {
-        Ok(self.schedule(session)?.events)
-    }
-
-    /// Lay the program out on the clock of `session` (normally a fresh one from
-    /// [`MoveProgram::start_session`]): every move's start and the run's end.
-    /// Moves without `at_s` are planned here exactly as `session` will plan them,
-    /// to know when they end; nothing is simulated and `session` is not changed.
-    pub fn schedule(&self, session: &Session) -> Result<Schedule, ProgramError> {
-        let step = session.step_s();
-        let snap = |t: f64| session.step_of(t) as f64 * step;
-        // Up to which move the durations are needed: the last one that is
-        // followed by a move without `at_s`, or the last of all without `end_s`.
-        let need_plans = match self.moves.iter().rposition(|m| m.at_s.is_none()) {
-            _ if self.end_s.is_none() => self.moves.len(),
-            Some(i) => i,
-            None => 0,
-        };
-        let mut active: Active = session.active().clone();
-        let mut next_free = session.time_s();
-        let mut prev: Option<(usize, f64)> = None;
-        let mut moves = Vec::with_capacity(self.moves.len());
-        let mut starts = Vec::with_capacity(self.moves.len());
-        let mut end = session.time_s();
-        for (i, m) in self.moves.iter().enumerate() {
-            let t = match m.at_s {
-                Some(t) => snap(t),
-                // The first whole step at or after the previous end plus dwell.
-                None => (next_free / step - 1e-9).ceil().max(0.0) as u64 as f64 * step,
-            };
-            if let Some((j, tj)) = prev {
-                if t < tj {
-                    return Err(bad(
-                        format!("moves[{i}].at_s"),
-                        format!("{:?}", m.at_s),
-                        format!(
-                            "is before the start of moves[{j}] (`{}`) at {tj} s: the previous move's end plus its dwell",
-                            self.moves[j].name
-                        ),
-                    )
-                    .into());
-                }
-            }
-            prev = Some((i, t));
-            starts.push(t);
-            if i < need_plans {
-                let config = session.config().for_move(m.model)?;
-                let plan = plan_from(session.scene(), &config, &active, t, m.target_m, m.duration)?;
-                next_free = t + plan.path.duration_s() + m.dwell_s;
-                end = end.max(next_free);
-                active = Active {
-                    plan: Arc::new(plan),
-                    t0_s: t,
-                };
-            }
-            moves.push(SessionEvent {
-                t_s: t,
-                kind: EventKind::Move {
-                    name: m.name.clone(),
-                    target_m: m.target_m,
-                    duration: m.duration,
-                    jog: m.jog,
-                    model: m.model,
-                },
-            });
-        }
-        let fans = session.scene().fans.count as usize;
-        let mut events = Vec::with_capacity(moves.len() + self.disturbances.len());
-        for (i, d) in self.disturbances.iter().enumerate() {
-            let t = snap(d.at_s());
-            let kind = match d {
-                Disturbance::Gust {
-                    duration_s,
-                    force_n,
-                    ..
-                } => {
-                    end = end.max(t + duration_s);
-                    EventKind::Gust {
-                        force_n: *force_n,
-                        duration_s: *duration_s,
-                    }
-                }
-                Disturbance::Force { force_n, .. } => EventKind::Force { force_n: *force_n },
-                Disturbance::Fan { fan, failed, .. } => {
-                    if *fan == 0 || *fan > fans {
-                        return Err(bad(
-                            format!("disturbances[{i}].fan"),
-                            fan,
-                            format!("the scene has fans 1 … {fans}"),
-                        )
-                        .into());
-                    }
-                    EventKind::Fan {
-                        fan: fan - 1,
-                        failed: *failed,
-                    }
-                }
-                Disturbance::Stabilise { on, .. } => EventKind::Stabilise { on: *on },
-            };
-            end = end.max(t);
-            events.push(SessionEvent { t_s: t, kind });
-        }
-        events.extend(moves);
-        // Stable: ties keep disturbances first, each list in the program's order.
-        events.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
-        let end_s = match self.end_s {
-            Some(e) => snap(e),
-            None => snap(end + self.settle_s),
-        };
-        Ok(Schedule {
-            events,
-            starts_s: starts,
-            end_s,
-        })
-    }
-
-    /// Schedule the program on `session` and run it there to its end.
-    pub fn replay_into(&self, session: &mut Session) -> Result<Schedule, ProgramError> {
-        let schedule = self.schedule(session)?;
-        session.replay_events(&schedule.events, schedule.end_s)?;
-        Ok(schedule)
-    }
-
-    /// The program a recorded session replays as: its start, configuration and
-    /// every event with its time (moves get `at_s`; the run ends where the
-    /// session is now). Replayed on a fresh session with the same scene, it gives
-    /// the same history, bit for bit.
-    pub fn from_session(session: &Session) -> MoveProgram {
-        let config = session.config();
-        // `set_stabilise` records only changes, so the first one tells the start.
-        let stabilise = session
-            .events()
-            .iter()
-            .find_map(|e| match e.kind {
-                EventKind::Stabilise { on } => Some(!on),
-                _ => None,
-            })
-            .unwrap_or(config.stabilise);
-        let mut moves = Vec::new();
-        let mut disturbances = Vec::new();
-        for e in session.events() {
-            let at_s = e.t_s;
-            match &e.kind {
-                EventKind::Move {
-                    name,
-                    target_m,
-                    duration,
-                    jog,
-                    model,
-                } => moves.push(ProgramMove {
-                    name: name.clone(),
-                    target_m: *target_m,
-                    duration: *duration,
-                    dwell_s: 0.0,
-                    model: *model,
-                    at_s: Some(at_s),
-                    jog: *jog,
-                }),
-                EventKind::Gust {
-                    force_n,
-                    duration_s,
-                } => disturbances.push(Disturbance::Gust {
-                    at_s,
-                    duration_s: *duration_s,
-                    force_n: *force_n,
-                }),
-                EventKind::Force { force_n } => disturbances.push(Disturbance::Force {
-                    at_s,
-                    force_n: *force_n,
-                }),
-                EventKind::Fan { fan, failed } => disturbances.push(Disturbance::Fan {
-                    at_s,
-                    fan: fan + 1,
-                    failed: *failed,
-                }),
-                EventKind::Stabilise { on } => {
-                    disturbances.push(Disturbance::Stabilise { at_s, on: *on })
-                }
-            }
-        }
-        MoveProgram {
-            name: "recorded session".into(),
-            notes: format!(
-                "recorded from a live session on scene `{}`, {} moves, to t = {} s",
-                session.scene().name,
-                moves.len(),
-                session.time_s()
-            ),
-            start_m: session.start_m(),
-            model: config.model,
-            plant: Some(config.plant),
-            stabilise,
-            smoothness: config.smoothness,
-            rate_hz: config.rate_hz,
-            moves,
-            disturbances,
-            end_s: Some(session.time_s()),
-            settle_s: settle_default(),
-        }
     }
 }
 

@@ -3,8 +3,8 @@
 //! CSV values are SI units printed in Rust's shortest round-trip form, so they
 //! parse back to the same f64. Columns depend on the model (see README.md).
 
-use crate::inverse::{Model, Sample};
-use crate::plan::Plan;
+use crate::planning::Plan;
+use crate::planning::{Model, Sample};
 use serde_json::json;
 use std::io::Write;
 

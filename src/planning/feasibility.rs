@@ -14,8 +14,8 @@
 //! two intervals combine as `√(h² + v²)`, since both shapes are products of a
 //! planar set and an interval.
 
-use crate::inverse::{norm2, Model, Sample};
-use crate::scene::Scene;
+use crate::inputs::Scene;
+use crate::planning::{norm2, Model, Sample};
 use serde::Serialize;
 
 /// One broken rule over a plan.

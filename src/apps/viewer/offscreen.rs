@@ -10,8 +10,11 @@
 
 use super::view3d::ViewResources;
 use super::ViewerModel;
+use crate::apps::rehearse::{write_frames, FrameOptions, FramesInfo, RehearseError};
+use crate::plant::Session;
 use crate::render::{open_device, read_back_rgba, AdapterDescription, RenderError};
 use eframe::egui_wgpu;
+use std::path::Path;
 
 const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
@@ -178,4 +181,34 @@ impl OffscreenViewer {
         }
         Ok(rgba)
     }
+}
+
+/// [`crate::apps::rehearse::render_rehearsal_frames`] with the viewer's whole window at each frame:
+/// its panels, plots, timeline and 3D view as the operator sees them, paused
+/// at the frame's instant of the recorded run (drawn off-screen by
+/// [`OffscreenViewer`]).
+pub fn render_rehearsal_ui_frames(
+    session: Session,
+    opts: &FrameOptions,
+    dir: &Path,
+) -> Result<FramesInfo, RehearseError> {
+    let mut window = OffscreenViewer::new(opts.width, opts.height)?;
+    let adapter = window.adapter.clone();
+    let end_s = session.time_s();
+    let mut model = super::ViewerModel::new(session);
+    model.paused = true;
+    model.scrub_t_s = Some(0.0);
+    model.fit_camera(opts.camera);
+    write_frames(end_s, opts, dir, adapter, |t| {
+        model.scrub_t_s = Some(t);
+        model.target_m = model
+            .session
+            .active_at(t)
+            .plan
+            .path
+            .segments
+            .last()
+            .map_or(model.target_m, |s| s.end_m);
+        Ok(window.render(&mut model, 1.0 / opts.fps)?)
+    })
 }

@@ -22,32 +22,12 @@
 //! these formulas, evaluated on [`Jet`]s: `single` needs the SU path to order 4,
 //! the others to order 6 (DESIGN.md, "Smoothness").
 
-use crate::jet::Jet;
-use crate::scene::Scene;
-use crate::trajectory::Derivs;
-use serde::{Deserialize, Serialize};
-
-/// The inverse model, by its CLI name.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "snake_case")]
-pub enum Model {
-    Single,
-    Double,
-    Planar,
-    Spatial,
-}
+use crate::inputs::Model;
+use crate::inputs::Scene;
+use crate::planning::Derivs;
+use crate::planning::Jet;
 
 impl Model {
-    /// The CLI / file name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Model::Single => "single",
-            Model::Double => "double",
-            Model::Planar => "planar",
-            Model::Spatial => "spatial",
-        }
-    }
-
     /// Derivative order of the SU path that the CU's acceleration depends on: the
     /// smoothness this model needs for a continuous CU acceleration.
     pub fn required_smoothness(self) -> usize {
@@ -69,12 +49,6 @@ impl Model {
     /// Whether the model has a cable connector.
     pub fn has_cc(self) -> bool {
         self != Model::Single
-    }
-}
-
-impl std::fmt::Display for Model {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
     }
 }
 

@@ -5,9 +5,9 @@
 //! and thick line segments, all in the world frame (m, z up). The renderer draws
 //! whatever is here; the window and the headless export build it the same way.
 
-use crate::plan::Plan;
-use crate::scene::Scene;
-use crate::sim::SimSample;
+use crate::inputs::Scene;
+use crate::planning::Plan;
+use crate::plant::SimSample;
 use glam::{Mat4, Quat, Vec3};
 
 /// The procedural meshes the renderer keeps.
@@ -223,10 +223,10 @@ impl DrawScene {
         }
 
         // The plan at t and the crawler.
-        let params = crate::inverse::ModelParams::from_scene(scene);
+        let params = crate::planning::ModelParams::from_scene(scene);
         let end = plan.path.duration_s();
         let tc = t_s.clamp(0.0, end);
-        let planned = crate::inverse::solve(plan.model, &params, tc, &plan.path.eval(tc));
+        let planned = crate::planning::solve(plan.model, &params, tc, &plan.path.eval(tc));
         let j = plan
             .gait
             .joints_at(tc, planned.cu_m, planned.cu_vel_mps, planned.cu_acc_mps2);
@@ -463,7 +463,7 @@ impl DrawScene {
                 .any(|v| t >= v.first_t_s - 1e-9 && t <= v.last_t_s + 1e-9)
         };
         let stride = (plan.samples.len() / 300).max(1);
-        let pts: Vec<&crate::inverse::Sample> = plan.samples.iter().step_by(stride).collect();
+        let pts: Vec<&crate::planning::Sample> = plan.samples.iter().step_by(stride).collect();
         for w in pts.windows(2) {
             let color = if bad(w[0].t_s) || bad(w[1].t_s) {
                 palette::PREVIEW_BAD

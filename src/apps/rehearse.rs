@@ -14,7 +14,7 @@
 //! `sim.csv` is the history itself; `actuators.csv` evaluates, at each sample's
 //! time, the plan that was in force then ([`Session::plans`]: the plan and its
 //! start on the session clock) through the plant's own command path
-//! ([`PlanCommands`]) and the plan's crawler gait ([`crate::crawler::Gait::joints_at`]),
+//! ([`PlanCommands`]) and the plan's crawler gait ([`crate::planning::Gait::joints_at`]),
 //! and takes the fans' thrusts from the sample (what the stabiliser commanded
 //! for the next step). Floats are printed in Rust's shortest round-trip form.
 //!
@@ -22,13 +22,15 @@
 //! residual swing and the plan's violations on the session clock;
 //! [`render_rehearsal_frames`] draws the run to PNG frames.
 
-use crate::crawler::JointState;
-use crate::inverse::Model;
-use crate::program::{MoveProgram, ProgramError, Schedule};
-use crate::render::{self, Camera, CameraPreset, Headless, RenderError};
-use crate::scene::Scene;
-use crate::session::{Active, Session, SessionError};
-use crate::sim::{CommandSource, PlanCommands, PlantKind, SimOptions, SimSample};
+use crate::draw::{Camera, CameraPreset};
+use crate::inputs::Model;
+use crate::inputs::Scene;
+use crate::inputs::{MoveProgram, ProgramError};
+use crate::planning::JointState;
+use crate::plant::{Active, Session, SessionError};
+use crate::plant::{CommandSource, PlanCommands, PlantKind, SimOptions, SimSample};
+use crate::plant::{Schedule, ScheduleError};
+use crate::render::{self, Headless, RenderError};
 use serde::Serialize;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -40,6 +42,8 @@ pub enum RehearseError {
     Program(#[from] ProgramError),
     #[error(transparent)]
     Session(#[from] SessionError),
+    #[error(transparent)]
+    Schedule(#[from] ScheduleError),
     #[error("--rate {rate_hz}: {rule}")]
     Rate { rate_hz: f64, rule: String },
     #[error("{path}: {cause}")]
@@ -111,13 +115,13 @@ pub fn rehearse(
     let schedule = program.schedule(&session)?;
     let schedule_s = started.elapsed().as_secs_f64();
     let samples = schedule.end_s * rate_hz;
-    if samples > crate::session::HISTORY_CAP as f64 {
+    if samples > crate::plant::HISTORY_CAP as f64 {
         return Err(RehearseError::Rate {
             rate_hz,
             rule: format!(
                 "{samples:.0} samples over {} s: the history keeps at most {} (lower --rate)",
                 schedule.end_s,
-                crate::session::HISTORY_CAP
+                crate::plant::HISTORY_CAP
             ),
         });
     }
@@ -226,7 +230,7 @@ pub struct Report {
     pub totals: Totals,
     pub warnings: Vec<WarningReport>,
     pub crawler_jumps: Vec<CrawlerJump>,
-    pub disturbances: Vec<crate::program::Disturbance>,
+    pub disturbances: Vec<crate::inputs::ProgramDisturbance>,
 }
 
 impl Rehearsal {
@@ -338,7 +342,7 @@ impl Rehearsal {
 
     /// `sim.csv`: the recorded samples (the columns of `acroboter simulate`'s CSV).
     pub fn write_sim_csv(&self, w: impl Write) -> std::io::Result<()> {
-        crate::sim::write_samples_csv(self.session.history(), self.session.config().plant, w)
+        crate::plant::write_samples_csv(self.session.history(), self.session.config().plant, w)
     }
 
     /// The actuator commands at every recorded sample.
@@ -439,7 +443,7 @@ fn joints(
     cmds: &PlanCommands,
     active: &Active,
     t_s: f64,
-) -> (JointState, crate::sim::ActuatorCommand) {
+) -> (JointState, crate::plant::ActuatorCommand) {
     let tau = active.plan_time_s(t_s);
     let c = cmds.at(tau);
     let j = active.plan.gait.joints_at(
@@ -458,7 +462,7 @@ pub fn actuator_rows(session: &Session) -> Vec<ActuatorRow> {
     let opts = SimOptions::new(scene, session.config().plant);
     let mut rows: Vec<ActuatorRow> = Vec::with_capacity(session.history().len());
     let mut current: Option<(usize, PlanCommands)> = None;
-    let mut prev: Option<(usize, crate::crawler::JointState)> = None;
+    let mut prev: Option<(usize, crate::planning::JointState)> = None;
     for s in session.history() {
         let k = session.plan_index_at(s.t_s);
         if current.as_ref().is_none_or(|(i, _)| *i != k) {
@@ -523,17 +527,17 @@ pub fn write_actuators_csv(rows: &[ActuatorRow], w: impl Write) -> std::io::Resu
 /// at either end (a new gait that starts on the other gripper swaps at rest).
 fn same_bar(
     spacing_m: f64,
-    a: &crate::crawler::JointState,
-    b: &crate::crawler::JointState,
+    a: &crate::planning::JointState,
+    b: &crate::planning::JointState,
 ) -> bool {
-    let mid = |j: &crate::crawler::JointState| {
+    let mid = |j: &crate::planning::JointState| {
         [
             j.anchor.0 as f64 * spacing_m + 0.5 * spacing_m * j.q[0].cos(),
             j.anchor.1 as f64 * spacing_m + 0.5 * spacing_m * j.q[0].sin(),
         ]
     };
     let (ma, mb) = (mid(a), mid(b));
-    let flipped = crate::crawler::wrap_angle(b.q[0] - a.q[0] - std::f64::consts::PI).abs() < 1e-6;
+    let flipped = crate::planning::wrap_angle(b.q[0] - a.q[0] - std::f64::consts::PI).abs() < 1e-6;
     (ma[0] - mb[0]).hypot(ma[1] - mb[1]) < 1e-9 && (flipped || a.anchor == b.anchor)
 }
 
@@ -549,7 +553,7 @@ fn crawler_jumps(session: &Session) -> Vec<CrawlerJump> {
         let t = new.t0_s;
         let (a, _) = joints(&PlanCommands::new(scene, &old.plan, &opts), old, t);
         let (b, _) = joints(&PlanCommands::new(scene, &new.plan, &opts), new, t);
-        let jump = crate::crawler::wrap_angle(b.q[0] - a.q[0]).abs();
+        let jump = crate::planning::wrap_angle(b.q[0] - a.q[0]).abs();
         let moved = a.anchor != b.anchor || jump > 1e-6;
         if moved && !same_bar(scene.grid.spacing_m, &a, &b) {
             // plans[k] is the plan of moves[i] (plans keeps the latest ones).
@@ -697,7 +701,7 @@ pub fn sample_at(history: &std::collections::VecDeque<SimSample>, t_s: f64) -> O
 /// (one per `1/fps` s of session time) with the headless renderer, the 3D view
 /// only: at each frame the plan in force then (its path, crawler and cables),
 /// the simulated SU from the history and its trail. With `opts.video`, ffmpeg
-/// encodes them. [`render_rehearsal_ui_frames`] draws the whole viewer instead.
+/// encodes them. The viewer's `render_rehearsal_ui_frames` draws its whole window instead.
 pub fn render_rehearsal_frames(
     session: &Session,
     opts: &FrameOptions,
@@ -724,39 +728,9 @@ pub fn render_rehearsal_frames(
     })
 }
 
-/// [`render_rehearsal_frames`] with the viewer's whole window at each frame:
-/// its panels, plots, timeline and 3D view as the operator sees them, paused
-/// at the frame's instant of the recorded run (drawn off-screen by
-/// [`crate::viewer::offscreen::OffscreenViewer`]).
-pub fn render_rehearsal_ui_frames(
-    session: Session,
-    opts: &FrameOptions,
-    dir: &Path,
-) -> Result<FramesInfo, RehearseError> {
-    let mut window = crate::viewer::offscreen::OffscreenViewer::new(opts.width, opts.height)?;
-    let adapter = window.adapter.clone();
-    let end_s = session.time_s();
-    let mut model = crate::viewer::ViewerModel::new(session);
-    model.paused = true;
-    model.scrub_t_s = Some(0.0);
-    model.fit_camera(opts.camera);
-    write_frames(end_s, opts, dir, adapter, |t| {
-        model.scrub_t_s = Some(t);
-        model.target_m = model
-            .session
-            .active_at(t)
-            .plan
-            .path
-            .segments
-            .last()
-            .map_or(model.target_m, |s| s.end_m);
-        Ok(window.render(&mut model, 1.0 / opts.fps)?)
-    })
-}
-
 /// Frames `0 … end_s·fps` drawn by `draw(t)`, PNG-encoded on a second thread,
 /// then `render.json` and, with `opts.video`, the video.
-fn write_frames(
+pub fn write_frames(
     end_s: f64,
     opts: &FrameOptions,
     dir: &Path,

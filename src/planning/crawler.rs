@@ -28,10 +28,10 @@
 //! so the winch follows the plan's CU path exactly. Every sample is checked
 //! against the joint limits.
 
-use crate::feasibility::{Track, Violation};
-use crate::inverse::norm2;
-use crate::scene::Scene;
-use crate::trajectory::Segment;
+use crate::inputs::Scene;
+use crate::planning::norm2;
+use crate::planning::Segment;
+use crate::planning::{Track, Violation};
 use serde::Serialize;
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -212,9 +212,9 @@ pub trait CuPath {
     fn a(&self, i: usize) -> [f64; 2];
 }
 
-impl CuPath for [crate::inverse::Sample] {
+impl CuPath for [crate::planning::Sample] {
     fn len(&self) -> usize {
-        <[crate::inverse::Sample]>::len(self)
+        <[crate::planning::Sample]>::len(self)
     }
     fn t_s(&self, i: usize) -> f64 {
         self[i].t_s

@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 
 /// The default scene, embedded so the tool runs with no files at hand.
-pub const PROTOTYPE_RON: &str = include_str!("../assets/scenes/prototype.ron");
+pub const PROTOTYPE_RON: &str = include_str!("../../assets/scenes/prototype.ron");
 
 /// Errors from loading, overriding or validating a scene.
 #[derive(Debug, thiserror::Error)]

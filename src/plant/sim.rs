@@ -24,32 +24,10 @@
 //! pseudo-inverse, each fan clipped at its limit; a failed fan is left out of
 //! the allocation.
 
-use crate::inverse::{self, ModelParams};
-use crate::plan::Plan;
-use crate::scene::Scene;
+use crate::inputs::{Integrator, PlantKind, Scene};
+use crate::planning::Plan;
+use crate::planning::{solve, ModelParams};
 use serde::Serialize;
-
-/// Which plant to simulate.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "snake_case")]
-pub enum PlantKind {
-    /// The reference single pendulum (f64, minimal coordinates).
-    Single,
-    /// The reference double pendulum (f64, minimal coordinates).
-    Double,
-    /// The whole platform in rapier3d: CU, MC, CC, three orienting ropes, the SU plate, fans, room.
-    Rapier,
-}
-
-/// Which integrator drives a reference plant.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
-#[serde(rename_all = "snake_case")]
-pub enum Integrator {
-    /// Fixed-step classical Runge–Kutta, one step per plant step.
-    Rk4,
-    /// Adaptive Dormand–Prince 5(4) within each plant step.
-    Dopri5,
-}
 
 /// Errors in a simulation request.
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -351,7 +329,7 @@ impl CommandSource for PlanCommands<'_> {
 
 /// What the actuators are told at one instant, from the plan: where the winch
 /// point is and how it moves (the crawler's joints put it there: see
-/// [`crate::crawler::Gait`]), the cable lengths with their rates and
+/// [`crate::planning::Gait`]), the cable lengths with their rates and
 /// accelerations, and, for the record, where the plan wants the SU.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ActuatorCommand {
@@ -391,7 +369,7 @@ impl PlanCommands<'_> {
                 }
             }
         }
-        let s = inverse::solve(self.plan.model, &self.params, t, &d);
+        let s = solve(self.plan.model, &self.params, t, &d);
         let (l1, l2) = match self.split_h_m {
             _ if self.join_cables => {
                 // The distance CU–SU and its derivatives, from the two paths.
@@ -866,7 +844,7 @@ pub(crate) fn stabiliser_thrust(
     c: &ActuatorCommand,
 ) -> ([f64; 6], bool) {
     let want = stabiliser_force(scene, st.su_m, st.su_vel_mps, c.su_des, c.su_des_vel);
-    let yaw_err = crate::crawler::wrap_angle(st.su_yaw_rad - scene.su.yaw_rad);
+    let yaw_err = crate::planning::wrap_angle(st.su_yaw_rad - scene.su.yaw_rad);
     let moment = -scene.sim.kp_yaw_nm_per_rad * yaw_err
         - scene.sim.kd_yaw_nms_per_rad * st.su_yaw_rate_radps;
     fans.allocate(want, moment)
@@ -990,6 +968,13 @@ impl Recorder {
     }
 }
 
+/// A contact of the SU with the room or an obstacle.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct ContactEvent {
+    pub with: String,
+    pub interval: Interval,
+}
+
 /// A plant's state at one instant, as plain data.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlantState {
@@ -1025,17 +1010,17 @@ pub trait Plant {
         push_n: [f64; 3],
     );
     /// The SU's contacts with the room and obstacles so far.
-    fn contacts(&self) -> Vec<crate::platform::ContactEvent> {
+    fn contacts(&self) -> Vec<ContactEvent> {
         Vec::new()
     }
     /// How many contacts [`Plant::contacts`] would list (without copying them).
     fn contact_count(&self) -> usize {
         self.contacts().len()
     }
-    /// The rapier platform, when this is it (to hand it a new gait).
-    fn as_rapier_mut(&mut self) -> Option<&mut crate::platform::RapierPlant> {
-        None
-    }
+    /// Follow `gait` from now on; its time 0 is `t0_s` on the commands' clock
+    /// (a session switches plans mid-run). Plants without a crawler (the
+    /// reference pendulums, driven at the winch point) ignore it.
+    fn set_gait(&mut self, _gait: &crate::planning::Gait, _t0_s: f64) {}
 }
 
 /// The reference plants (`single`, `double`) as a [`Plant`].
@@ -1156,7 +1141,7 @@ pub fn simulate_with_contacts(
     scene: &Scene,
     plan: &Plan,
     opts: &SimOptions,
-) -> Result<(SimRun, Vec<crate::platform::ContactEvent>), SimError> {
+) -> Result<(SimRun, Vec<ContactEvent>), SimError> {
     check_options(scene, opts)?;
     // Every cable the winches realise must stay longer than zero.
     let shortest = plan
@@ -1179,7 +1164,7 @@ pub fn simulate_with_contacts(
     let c0 = cmds.at(0.0);
     let mut plant: Box<dyn Plant> = match opts.plant {
         PlantKind::Single | PlantKind::Double => Box::new(ReferencePlant::new(scene, opts, &c0)),
-        PlantKind::Rapier => Box::new(crate::platform::RapierPlant::new(scene, plan, opts, &c0)?),
+        PlantKind::Rapier => Box::new(crate::plant::RapierPlant::new(scene, plan, opts, &c0)?),
     };
     let fans = FanArray::from_scene(scene, &opts.failed_fans);
     let mut rec = Recorder::new(scene, plan, opts);

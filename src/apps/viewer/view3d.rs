@@ -9,8 +9,9 @@
 //! resolved image into egui's render pass (one triangle over the viewport egui
 //! sets to the view's rectangle), so the 3D view composes with egui's widgets.
 
+use crate::draw::Camera;
 use crate::draw::DrawScene;
-use crate::render::{Camera, Renderer, TargetViews, COLOR_FORMAT};
+use crate::render::{Renderer, TargetViews, COLOR_FORMAT};
 use eframe::egui_wgpu;
 
 /// The view's attachments at one size.
@@ -48,7 +49,7 @@ impl ViewResources {
         let renderer = Renderer::with_samples(device.clone(), queue.clone(), samples);
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("blit"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/blit.wgsl").into()),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../../../shaders/blit.wgsl").into()),
         });
         let blit_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("blit"),

@@ -1,0 +1,8 @@
+//! Layer 6, apps: what a user runs. Only this layer sees every other one.
+//!
+//! - [`cli`]: one function per command of the `acroboter` binary.
+//! - [`viewer`]: the eframe window around the renderer's 3D view.
+//! - [`rehearse`]: a move program replayed headless, its report and exports.
+
+pub mod rehearse;
+pub mod viewer;

@@ -1,0 +1,18 @@
+//! Layer 1, inputs: the files a user writes and the vocabulary they share.
+//!
+//! How it works: a scene (`assets/scenes/*.ron`), a move (`assets/moves/*.ron`
+//! or `--waypoints`) and a move program (`assets/programs/*.ron`) are parsed
+//! here into plain data and checked for physical and formal sense; every error
+//! names the file, line and column, the field, its value and the rule. Nothing
+//! here plans, simulates or draws: later layers read these types.
+
+mod kinds;
+mod moves;
+mod program;
+mod scene;
+
+pub(crate) use kinds::kind_enum;
+pub use kinds::*;
+pub use moves::*;
+pub use program::*;
+pub use scene::*;

@@ -1,0 +1,28 @@
+//! Layer 2, planning: from a scene and a move to a plan the robot can follow.
+//!
+//! How it works: [`trajectory`] builds a smooth SU path (rest-to-rest
+//! polynomials of degree 2k+1); [`inverse`] solves one of the four closed-form
+//! inverse models (paper eq. 1–11, on [`Jet`]s for exact derivatives) at every
+//! sample; [`feasibility`] checks every limit; [`crawler`] plans the climbing
+//! unit's gait over the anchors; [`plan()`] ties them together (with automatic
+//! durations) and [`export`] writes the CSV and the summary JSON. Planning
+//! never sees a plant, a GPU or a screen.
+
+mod crawler;
+mod export;
+mod feasibility;
+mod inverse;
+mod jet;
+mod plan;
+mod trajectory;
+
+pub use crawler::*;
+pub use export::*;
+pub use feasibility::*;
+pub use inverse::*;
+pub use jet::*;
+pub use plan::*;
+pub use trajectory::*;
+
+/// The model names, from the inputs layer (files and the command line name them).
+pub use crate::inputs::Model;

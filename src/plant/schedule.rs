@@ -1,0 +1,281 @@
+//! Move programs on a session's clock: a [`MoveProgram`] (an input file)
+//! laid out as the [`SessionEvent`]s a [`Session`] records, and a recorded
+//! session turned back into a program.
+//!
+//! A program and a live session's log are the same thing and replay through
+//! [`Session::replay_events`] alike. A move without `at_s` starts when the
+//! previous one has ended plus its dwell; a session plans each move from the
+//! *plan* in force (never from the plant's state), so that end is known before
+//! anything is simulated: the schedule plans the moves exactly as the session
+//! will (same [`plan_from`], same step) and snaps every start up to a whole
+//! plant step. [`MoveProgram::from_session`] goes the other way: every recorded
+//! move gets its `at_s`, so the program replays the recorded session step for
+//! step, bit-identically.
+
+use super::session::{
+    plan_from, Active, EventKind, Session, SessionConfig, SessionError, SessionEvent,
+};
+use crate::inputs::{
+    bad, MoveProgram, PlantKind, ProgramDisturbance, ProgramError, ProgramMove, DEFAULT_SETTLE_S,
+};
+use std::sync::Arc;
+
+fn rule(
+    field: impl Into<String>,
+    value: impl std::fmt::Display,
+    rule: impl Into<String>,
+) -> ScheduleError {
+    ScheduleError::Program(ProgramError::from(bad(field, value, rule)))
+}
+
+/// Errors laying a program out on a session.
+#[derive(Debug, thiserror::Error)]
+pub enum ScheduleError {
+    /// The program breaks a rule (checked on the file, or found only here).
+    #[error(transparent)]
+    Program(#[from] ProgramError),
+    /// The session refused a move or its configuration.
+    #[error(transparent)]
+    Session(#[from] SessionError),
+}
+
+/// A program laid out on the session clock.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Schedule {
+    /// The events, sorted by time (ties keep the program's order, disturbances first).
+    pub events: Vec<SessionEvent>,
+    /// Each move's start, s (whole plant steps).
+    pub starts_s: Vec<f64>,
+    /// Where the run ends, s.
+    pub end_s: f64,
+}
+
+impl MoveProgram {
+    /// The session configuration the program runs with on `plant` (`None`: the
+    /// program's, else rapier).
+    pub fn session_config(&self, plant: Option<PlantKind>) -> SessionConfig {
+        SessionConfig {
+            model: self.model,
+            plant: plant.or(self.plant).unwrap_or(PlantKind::Rapier),
+            stabilise: self.stabilise,
+            smoothness: self.smoothness,
+            rate_hz: self.rate_hz,
+        }
+    }
+
+    /// A fresh session at the program's start on `plant` (see [`MoveProgram::session_config`]).
+    pub fn start_session(
+        &self,
+        scene: crate::inputs::Scene,
+        plant: Option<PlantKind>,
+    ) -> Result<Session, ScheduleError> {
+        self.validate(plant)?;
+        Ok(Session::new(
+            scene,
+            self.start_m,
+            self.session_config(plant),
+        )?)
+    }
+
+    /// The program's events on the clock of `session` (see [`MoveProgram::schedule`]).
+    pub fn to_events(&self, session: &Session) -> Result<Vec<SessionEvent>, ScheduleError> {
+        Ok(self.schedule(session)?.events)
+    }
+
+    /// Lay the program out on the clock of `session` (normally a fresh one from
+    /// [`MoveProgram::start_session`]): every move's start and the run's end.
+    /// Moves without `at_s` are planned here exactly as `session` will plan them,
+    /// to know when they end; nothing is simulated and `session` is not changed.
+    pub fn schedule(&self, session: &Session) -> Result<Schedule, ScheduleError> {
+        let step = session.step_s();
+        let snap = |t: f64| session.step_of(t) as f64 * step;
+        // Up to which move the durations are needed: the last one that is
+        // followed by a move without `at_s`, or the last of all without `end_s`.
+        let need_plans = match self.moves.iter().rposition(|m| m.at_s.is_none()) {
+            _ if self.end_s.is_none() => self.moves.len(),
+            Some(i) => i,
+            None => 0,
+        };
+        let mut active: Active = session.active().clone();
+        let mut next_free = session.time_s();
+        let mut prev: Option<(usize, f64)> = None;
+        let mut moves = Vec::with_capacity(self.moves.len());
+        let mut starts = Vec::with_capacity(self.moves.len());
+        let mut end = session.time_s();
+        for (i, m) in self.moves.iter().enumerate() {
+            let t = match m.at_s {
+                Some(t) => snap(t),
+                // The first whole step at or after the previous end plus dwell.
+                None => (next_free / step - 1e-9).ceil().max(0.0) as u64 as f64 * step,
+            };
+            if let Some((j, tj)) = prev {
+                if t < tj {
+                    return Err(rule(
+                        format!("moves[{i}].at_s"),
+                        format!("{:?}", m.at_s),
+                        format!(
+                            "is before the start of moves[{j}] (`{}`) at {tj} s: the previous move's end plus its dwell",
+                            self.moves[j].name
+                        ),
+                    )
+                    .into());
+                }
+            }
+            prev = Some((i, t));
+            starts.push(t);
+            if i < need_plans {
+                let config = session.config().for_move(m.model)?;
+                let plan = plan_from(session.scene(), &config, &active, t, m.target_m, m.duration)?;
+                next_free = t + plan.path.duration_s() + m.dwell_s;
+                end = end.max(next_free);
+                active = Active {
+                    plan: Arc::new(plan),
+                    t0_s: t,
+                };
+            }
+            moves.push(SessionEvent {
+                t_s: t,
+                kind: EventKind::Move {
+                    name: m.name.clone(),
+                    target_m: m.target_m,
+                    duration: m.duration,
+                    jog: m.jog,
+                    model: m.model,
+                },
+            });
+        }
+        let fans = session.scene().fans.count as usize;
+        let mut events = Vec::with_capacity(moves.len() + self.disturbances.len());
+        for (i, d) in self.disturbances.iter().enumerate() {
+            let t = snap(d.at_s());
+            let kind = match d {
+                ProgramDisturbance::Gust {
+                    duration_s,
+                    force_n,
+                    ..
+                } => {
+                    end = end.max(t + duration_s);
+                    EventKind::Gust {
+                        force_n: *force_n,
+                        duration_s: *duration_s,
+                    }
+                }
+                ProgramDisturbance::Force { force_n, .. } => EventKind::Force { force_n: *force_n },
+                ProgramDisturbance::Fan { fan, failed, .. } => {
+                    if *fan == 0 || *fan > fans {
+                        return Err(rule(
+                            format!("disturbances[{i}].fan"),
+                            fan,
+                            format!("the scene has fans 1 … {fans}"),
+                        )
+                        .into());
+                    }
+                    EventKind::Fan {
+                        fan: fan - 1,
+                        failed: *failed,
+                    }
+                }
+                ProgramDisturbance::Stabilise { on, .. } => EventKind::Stabilise { on: *on },
+            };
+            end = end.max(t);
+            events.push(SessionEvent { t_s: t, kind });
+        }
+        events.extend(moves);
+        // Stable: ties keep disturbances first, each list in the program's order.
+        events.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
+        let end_s = match self.end_s {
+            Some(e) => snap(e),
+            None => snap(end + self.settle_s),
+        };
+        Ok(Schedule {
+            events,
+            starts_s: starts,
+            end_s,
+        })
+    }
+
+    /// Schedule the program on `session` and run it there to its end.
+    pub fn replay_into(&self, session: &mut Session) -> Result<Schedule, ScheduleError> {
+        let schedule = self.schedule(session)?;
+        session.replay_events(&schedule.events, schedule.end_s)?;
+        Ok(schedule)
+    }
+
+    /// The program a recorded session replays as: its start, configuration and
+    /// every event with its time (moves get `at_s`; the run ends where the
+    /// session is now). Replayed on a fresh session with the same scene, it gives
+    /// the same history, bit for bit.
+    pub fn from_session(session: &Session) -> MoveProgram {
+        let config = session.config();
+        // `set_stabilise` records only changes, so the first one tells the start.
+        let stabilise = session
+            .events()
+            .iter()
+            .find_map(|e| match e.kind {
+                EventKind::Stabilise { on } => Some(!on),
+                _ => None,
+            })
+            .unwrap_or(config.stabilise);
+        let mut moves = Vec::new();
+        let mut disturbances = Vec::new();
+        for e in session.events() {
+            let at_s = e.t_s;
+            match &e.kind {
+                EventKind::Move {
+                    name,
+                    target_m,
+                    duration,
+                    jog,
+                    model,
+                } => moves.push(ProgramMove {
+                    name: name.clone(),
+                    target_m: *target_m,
+                    duration: *duration,
+                    dwell_s: 0.0,
+                    model: *model,
+                    at_s: Some(at_s),
+                    jog: *jog,
+                }),
+                EventKind::Gust {
+                    force_n,
+                    duration_s,
+                } => disturbances.push(ProgramDisturbance::Gust {
+                    at_s,
+                    duration_s: *duration_s,
+                    force_n: *force_n,
+                }),
+                EventKind::Force { force_n } => disturbances.push(ProgramDisturbance::Force {
+                    at_s,
+                    force_n: *force_n,
+                }),
+                EventKind::Fan { fan, failed } => disturbances.push(ProgramDisturbance::Fan {
+                    at_s,
+                    fan: fan + 1,
+                    failed: *failed,
+                }),
+                EventKind::Stabilise { on } => {
+                    disturbances.push(ProgramDisturbance::Stabilise { at_s, on: *on })
+                }
+            }
+        }
+        MoveProgram {
+            name: "recorded session".into(),
+            notes: format!(
+                "recorded from a live session on scene `{}`, {} moves, to t = {} s",
+                session.scene().name,
+                moves.len(),
+                session.time_s()
+            ),
+            start_m: session.start_m(),
+            model: config.model,
+            plant: Some(config.plant),
+            stabilise,
+            smoothness: config.smoothness,
+            rate_hz: config.rate_hz,
+            moves,
+            disturbances,
+            end_s: Some(session.time_s()),
+            settle_s: DEFAULT_SETTLE_S,
+        }
+    }
+}
