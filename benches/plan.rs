@@ -3,6 +3,7 @@
 //! durations; and the gait planner alone.
 //!
 //! Run: `cargo bench --bench plan`.
+#![allow(missing_docs, clippy::unwrap_used)] // criterion_group! makes an undocumented pub fn; a failed setup should stop the bench
 
 use acroboter::inputs::MovePath;
 use acroboter::inputs::Scene;

@@ -3,6 +3,7 @@
 //! command encodes on a second thread, so its rate is the slower of the two).
 //! FPS = 1 / the time shown. Run: `cargo bench --bench render` (on lavapipe
 //! without a GPU: `apt-get install -y mesa-vulkan-drivers`).
+#![allow(missing_docs, clippy::unwrap_used)] // criterion_group! makes an undocumented pub fn; a failed setup should stop the bench
 
 use acroboter::draw::DrawScene;
 use acroboter::draw::{Camera, CameraPreset};

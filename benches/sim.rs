@@ -3,6 +3,7 @@
 //!
 //! Run: `cargo bench --bench sim`. The peer comparison with MuJoCo is
 //! `python3 benches/peer_mujoco.py` (needs `pip install mujoco`).
+#![allow(missing_docs, clippy::unwrap_used)] // criterion_group! makes an undocumented pub fn; a failed setup should stop the bench
 
 use acroboter::inputs::MovePath;
 use acroboter::inputs::Scene;

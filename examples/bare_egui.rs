@@ -3,6 +3,7 @@
 //! percentile frame time after `N` frames (default 200).
 //!
 //! `xvfb-run -a -s "-screen 0 1280x800x24" cargo run --release --example bare_egui -- 1280 800 200`
+#![allow(clippy::unwrap_used)] // a benchmark or example that fails should stop with the error
 
 use std::time::Instant;
 

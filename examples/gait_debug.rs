@@ -1,4 +1,5 @@
 //! Prints the gait of a waypoint move: `cargo run --example gait_debug -- "x,y,z;…" DURATION`.
+#![allow(clippy::unwrap_used)] // a benchmark or example that fails should stop with the error
 use acroboter::inputs::MovePath;
 use acroboter::inputs::Scene;
 use acroboter::planning::Model;

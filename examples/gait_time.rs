@@ -1,3 +1,6 @@
+//! How long the crawler gait search takes on the paper's rectangle at 1 kHz (a quick
+//! timing loop beside `cargo bench --bench plan`).
+#![allow(clippy::unwrap_used)] // a benchmark or example that fails should stop with the error
 use acroboter::inputs::MovePath;
 use acroboter::inputs::Scene;
 use acroboter::planning::Gait;

@@ -1,4 +1,5 @@
 //! Plans the paper's rectangle (spatial, 1 kHz) in a loop; for profiling with perf.
+#![allow(clippy::unwrap_used)] // a benchmark or example that fails should stop with the error
 use acroboter::inputs::MovePath;
 use acroboter::inputs::Scene;
 use acroboter::planning::Model;

@@ -4,5 +4,6 @@
 //! - [`viewer`]: the eframe window around the renderer's 3D view.
 //! - [`rehearse`]: a move program replayed headless, its report and exports.
 
+pub mod cli;
 pub mod rehearse;
 pub mod viewer;

@@ -109,6 +109,18 @@ kind_enum!(
     }
 );
 
+impl PlantKind {
+    /// The inverse model that describes this plant: what a plan for it is made
+    /// with unless the user says otherwise.
+    pub fn own_model(self) -> Model {
+        match self {
+            PlantKind::Single => Model::Single,
+            PlantKind::Double => Model::Double,
+            PlantKind::Rapier => Model::Spatial,
+        }
+    }
+}
+
 kind_enum!(
     /// Which integrator drives a reference plant.
     Integrator, "integrator", {

@@ -6,11 +6,13 @@
 //! names the file, line and column, the field, its value and the rule. Nothing
 //! here plans, simulates or draws: later layers read these types.
 
+mod atomic;
 mod kinds;
 mod moves;
 mod program;
 mod scene;
 
+pub use atomic::*;
 pub(crate) use kinds::kind_enum;
 pub use kinds::*;
 pub use moves::*;

@@ -5,6 +5,8 @@
 //! off-screen target and the read-back; PNG encoding lives beside it. The
 //! renderer imports only draw data: it knows nothing of plans, plants or apps.
 
+mod frames;
 mod renderer;
 
+pub use frames::*;
 pub use renderer::*;

@@ -1,0 +1,143 @@
+//! `acroboter render`: plan a move (and simulate it), draw it off-screen to
+//! PNG frames, `render.json` and, optionally, a video.
+
+use super::args::{kind, size, SceneSource};
+use super::MoveSource;
+use crate::draw::{Camera, CameraPreset, DrawScene};
+use crate::inputs::{write_json_atomic, Model, PlantKind};
+use crate::planning::{self, DurationOverride, PlanOptions};
+use crate::plant::{self, Disturbance, SimOptions};
+use crate::render::{self, Headless};
+use anyhow::Result;
+use clap::Args;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// `acroboter render`'s arguments.
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    #[command(flatten)]
+    source: SceneSource,
+    #[command(flatten)]
+    moves: MoveSource,
+    /// Every segment this long, s.
+    #[arg(long, value_name = "S")]
+    segment_duration: Option<f64>,
+    /// Smoothness order k of the plan.
+    #[arg(long, value_name = "K")]
+    smoothness: Option<usize>,
+    /// The model the plan is made with (default: the plant's own, else spatial).
+    #[arg(long, value_parser = kind::<Model>())]
+    plan_model: Option<Model>,
+    /// Draw the simulated response of this plant (default: the plan itself).
+    #[arg(long, value_parser = kind::<PlantKind>())]
+    plant: Option<PlantKind>,
+    /// Run the fan stabiliser in the simulation.
+    #[arg(long)]
+    stabilise: bool,
+    /// A push on the SU, as for `simulate` (repeatable).
+    #[arg(long, value_name = "SPEC")]
+    disturb: Vec<String>,
+    /// Folder for frame_00000.png … and render.json (created if missing).
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Image size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720", value_parser = size)]
+    size: (u32, u32),
+    /// Frames per second of the animation.
+    #[arg(long, default_value_t = 30.0)]
+    fps: f64,
+    /// Camera preset.
+    #[arg(long, value_parser = kind::<CameraPreset>(), default_value_t = CameraPreset::Iso)]
+    camera: CameraPreset,
+    /// Number of frames (default: the whole move at --fps).
+    #[arg(long, value_name = "N", conflicts_with = "duration")]
+    frames: Option<usize>,
+    /// Seconds of the move to render (default: the whole move).
+    #[arg(long, value_name = "S")]
+    duration: Option<f64>,
+    /// Also encode the frames as a video with ffmpeg (when it is on the PATH).
+    #[arg(long, value_name = "FILE.mp4")]
+    video: Option<PathBuf>,
+}
+
+/// Plan, simulate, draw every frame, write `render.json`, encode the video.
+pub fn run(a: RenderArgs) -> Result<ExitCode> {
+    let scene = a.source.load()?;
+    let moves = a.moves.load()?;
+    let (w, h) = a.size;
+    let fps = render::check_fps(a.fps)?;
+    let model = a
+        .plan_model
+        .unwrap_or(a.plant.map_or(Model::Spatial, PlantKind::own_model));
+    let mut opts = PlanOptions::new(model);
+    opts.smoothness = a.smoothness;
+    opts.durations = a.segment_duration.map(DurationOverride::Seconds);
+    let plan = planning::plan(&scene, &moves, &opts)?;
+    let run = match a.plant {
+        Some(p) => {
+            let mut so = SimOptions::new(&scene, p);
+            so.stabilise = a.stabilise;
+            so.disturbances = a
+                .disturb
+                .iter()
+                .map(|d| Disturbance::parse(d))
+                .collect::<Result<_, _>>()?;
+            Some(plant::simulate(&scene, &plan, &so)?)
+        }
+        None => None,
+    };
+    let length_s = match a.duration {
+        Some(d) if d.is_finite() && d > 0.0 => d,
+        Some(d) => anyhow::bail!("--duration {d}: must be a number of seconds > 0"),
+        None => run
+            .as_ref()
+            .map_or(plan.stats.duration_s, |r| r.metrics.simulated_s),
+    };
+    let frames = a
+        .frames
+        .unwrap_or((length_s * fps).floor() as usize + 1)
+        .max(1);
+    let mut gpu = Headless::new(w, h)?;
+    let mut trail: Vec<[f64; 3]> = Vec::new();
+    let wall_s = render::write_png_frames(&a.out, frames, fps, (w, h), |_, t| {
+        let state = run.as_ref().and_then(|r| {
+            let k = r.samples.partition_point(|s| s.t_s < t);
+            r.samples
+                .get(k.min(r.samples.len().saturating_sub(1)))
+                .copied()
+        });
+        if let Some(s) = &state {
+            trail.push(s.su_m);
+        }
+        let ds = DrawScene::build(&scene, &plan, t, state.as_ref(), &trail);
+        let cam = Camera::framing(a.camera, &ds);
+        gpu.render_rgba(&ds, &cam)
+    })?;
+    let info = serde_json::json!({
+        "frames": frames,
+        "width": w,
+        "height": h,
+        "fps_animation": fps,
+        "camera": a.camera,
+        "adapter": gpu.adapter,
+        "msaa_samples": render::MSAA_SAMPLES,
+        "wall_s": wall_s,
+        "frames_per_second": frames as f64 / wall_s,
+        "plant": a.plant,
+        "plan_model": model.name(),
+    });
+    write_json_atomic(&a.out.join("render.json"), &info)?;
+    println!(
+        "render: {frames} frames {w}×{h} to {} on {} ({}), {:.1} frames/s",
+        a.out.display(),
+        gpu.adapter.name,
+        gpu.adapter.device_type,
+        frames as f64 / wall_s
+    );
+    if let Some(video) = &a.video {
+        render::encode_video(&a.out, fps, video)?;
+        println!("  video: {}", video.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,102 @@
+//! `acroboter view` (and no command): the interactive viewer.
+
+use super::args::{kind, SceneSource};
+use crate::apps::viewer::{self, ViewerOptions};
+use crate::inputs::{Model, MovePath, PlantKind, Scene};
+use crate::plant::SessionConfig;
+use anyhow::Result;
+use clap::Args;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Samples per pixel of the 3D view: 1 or 4.
+fn msaa(text: &str) -> Result<u32, String> {
+    match text.trim().parse::<u32>() {
+        Ok(n @ (1 | 4)) => Ok(n),
+        _ => Err("must be 1 or 4".into()),
+    }
+}
+
+/// `acroboter view`'s arguments.
+#[derive(Args, Debug)]
+pub struct ViewArgs {
+    #[command(flatten)]
+    source: SceneSource,
+    /// A move file: the SU starts at its start and carries out its waypoints.
+    #[arg(long, value_name = "FILE")]
+    path: Option<PathBuf>,
+    /// Plan model (the rapier plant needs spatial).
+    #[arg(long, value_parser = kind::<Model>(), default_value_t = Model::Spatial)]
+    plan_model: Model,
+    /// The simulated plant.
+    #[arg(long, value_parser = kind::<PlantKind>(), default_value_t = PlantKind::Rapier)]
+    plant: PlantKind,
+    /// Start with the fan stabiliser off.
+    #[arg(long)]
+    no_stabilise: bool,
+    /// Window size in points, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x800", value_parser = super::args::size)]
+    size: (u32, u32),
+    /// Samples per pixel of the 3D view: 1 or 4 (default 4, or 1 on a software adapter).
+    #[arg(long, value_name = "N", value_parser = msaa)]
+    msaa: Option<u32>,
+    /// Close after this many seconds of wall time.
+    #[arg(long, value_name = "S")]
+    exit_after: Option<f64>,
+    /// Save the whole window (with its UI) as PNG just before --exit-after closes it.
+    #[arg(long, value_name = "FILE.png", requires = "exit_after")]
+    screenshot: Option<PathBuf>,
+    /// Write the viewer's state as JSON every second and on exit.
+    #[arg(long, value_name = "FILE.json")]
+    dump_state: Option<PathBuf>,
+    /// Benchmark: drag the target in a circle for N frames, replanning each, then
+    /// write frame and planning times (JSON) to --bench-out or stdout and close.
+    #[arg(long, value_name = "N")]
+    bench_drag: Option<u32>,
+    /// Where --bench-drag writes its JSON (default: stdout).
+    #[arg(long, value_name = "FILE.json", requires = "bench_drag")]
+    bench_out: Option<PathBuf>,
+}
+
+/// Where the SU hangs at rest when no move file says: under the anchor nearest
+/// the room's centre, at the scene's default hang.
+fn default_start(scene: &Scene) -> [f64; 3] {
+    let d = scene.grid.spacing_m;
+    let i = (scene.grid.count_x.saturating_sub(1) / 2) as f64;
+    let j = (scene.grid.count_y.saturating_sub(1) / 2) as f64;
+    let z = -0.82f64.min(0.9 * (scene.room.height_m - scene.room.ceiling_offset_m));
+    [i * d, j * d, z]
+}
+
+/// Open the window and run until it closes.
+pub fn run(a: ViewArgs) -> Result<ExitCode> {
+    let scene = a.source.load()?;
+    let (start_m, initial_path) = match &a.path {
+        Some(p) => {
+            let m = MovePath::load(p)?;
+            (m.start, Some(m))
+        }
+        None => (default_start(&scene), None),
+    };
+    viewer::run(ViewerOptions {
+        scene,
+        start_m,
+        config: SessionConfig {
+            model: a.plan_model,
+            plant: a.plant,
+            stabilise: !a.no_stabilise,
+            smoothness: None,
+            rate_hz: None,
+        },
+        initial_path,
+        width_pt: a.size.0 as f32,
+        height_pt: a.size.1 as f32,
+        msaa: a.msaa.unwrap_or(0),
+        exit_after_s: a.exit_after,
+        screenshot: a.screenshot,
+        dump_state: a.dump_state,
+        bench_drag_frames: a.bench_drag,
+        bench_out: a.bench_out,
+    })?;
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,131 @@
+//! The rehearsal drawn to PNG frames (and a video): the 3D view alone,
+//! from the recorded session, with the headless renderer. The viewer's
+//! `render_rehearsal_ui_frames` draws its whole window through the same
+//! [`write_frames`].
+
+use super::RehearseError;
+use crate::draw::{Camera, CameraPreset, DrawScene};
+use crate::inputs::write_json_atomic;
+use crate::plant::{Session, SimSample};
+use crate::render::{self, Headless, RenderError};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// How to render a rehearsal.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameOptions {
+    /// Frame width, pixels.
+    pub width: u32,
+    /// Frame height, pixels.
+    pub height: u32,
+    /// Frames per second of the animation (session seconds).
+    pub fps: f64,
+    /// Where the camera looks from (framing the robot at each frame).
+    pub camera: CameraPreset,
+    /// Encode the frames with ffmpeg to this file.
+    pub video: Option<PathBuf>,
+}
+
+impl Default for FrameOptions {
+    fn default() -> Self {
+        FrameOptions {
+            width: 1280,
+            height: 720,
+            fps: 30.0,
+            camera: CameraPreset::Iso,
+            video: None,
+        }
+    }
+}
+
+/// What [`render_rehearsal_frames`] did.
+#[derive(Clone, Debug, Serialize)]
+pub struct FramesInfo {
+    /// Frames written.
+    pub frames: usize,
+    /// Frame width, pixels.
+    pub width: u32,
+    /// Frame height, pixels.
+    pub height: u32,
+    /// Frames per second of session time.
+    pub fps: f64,
+    /// The camera preset.
+    pub camera: CameraPreset,
+    /// The GPU adapter that drew them.
+    pub adapter: render::AdapterDescription,
+    /// Wall time to draw and write them, s.
+    pub wall_s: f64,
+    /// Frames drawn and written per wall second.
+    pub frames_per_second: f64,
+    /// The video, when one was encoded.
+    pub video: Option<PathBuf>,
+}
+
+/// The recorded sample in force at `t` (the last at or before it).
+pub fn sample_at(history: &std::collections::VecDeque<SimSample>, t_s: f64) -> Option<&SimSample> {
+    let k = history.partition_point(|s| s.t_s <= t_s);
+    history.get(k.saturating_sub(1))
+}
+
+/// Render `session`'s run, from 0 to its clock, to `dir/frame_00000.png` …
+/// (one per `1/fps` s of session time) with the headless renderer, the 3D view
+/// only: at each frame the plan in force then (its path, crawler and cables),
+/// the simulated SU from the history and its trail. With `opts.video`, ffmpeg
+/// encodes them. The viewer's `render_rehearsal_ui_frames` draws its whole window instead.
+pub fn render_rehearsal_frames(
+    session: &Session,
+    opts: &FrameOptions,
+    dir: &Path,
+) -> Result<FramesInfo, RehearseError> {
+    let mut gpu = Headless::new(opts.width, opts.height)?;
+    let adapter = gpu.adapter.clone();
+    let mut trail: Vec<[f64; 3]> = Vec::new();
+    write_frames(session.time_s(), opts, dir, adapter, |t| {
+        let active = session.active_at(t);
+        let state = sample_at(session.history(), t);
+        if let Some(s) = state {
+            trail.push(s.su_m);
+        }
+        let ds = DrawScene::build(
+            session.scene(),
+            &active.plan,
+            active.plan_time_s(t),
+            state,
+            &trail,
+        );
+        let cam = Camera::framing(opts.camera, &ds);
+        gpu.render_rgba(&ds, &cam)
+    })
+}
+
+/// Frames `0 … end_s·fps` drawn by `draw(t)` (session time), written by
+/// [`render::write_png_frames`], then `render.json` and, with `opts.video`,
+/// the video.
+pub fn write_frames(
+    end_s: f64,
+    opts: &FrameOptions,
+    dir: &Path,
+    adapter: render::AdapterDescription,
+    mut draw: impl FnMut(f64) -> Result<Vec<u8>, RenderError>,
+) -> Result<FramesInfo, RehearseError> {
+    let fps = render::check_fps(opts.fps)?;
+    let frames = (end_s * fps + 1e-9).floor() as usize + 1;
+    let wall_s =
+        render::write_png_frames(dir, frames, fps, (opts.width, opts.height), |_, t| draw(t))?;
+    let info = FramesInfo {
+        frames,
+        width: opts.width,
+        height: opts.height,
+        fps,
+        camera: opts.camera,
+        adapter,
+        wall_s,
+        frames_per_second: frames as f64 / wall_s.max(1e-9),
+        video: opts.video.clone(),
+    };
+    write_json_atomic(&dir.join("render.json"), &info)?;
+    if let Some(video) = &opts.video {
+        render::encode_video(dir, fps, video)?;
+    }
+    Ok(info)
+}

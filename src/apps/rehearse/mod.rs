@@ -1,0 +1,191 @@
+//! Rehearsal: a move program planned, checked and simulated headless, with a
+//! report and the actuator commands exported.
+//!
+//! How it works: [`rehearse`] starts a [`Session`] at the program's start,
+//! lays the program out on its clock ([`MoveProgram::schedule`]) and runs it
+//! with [`Session::replay_events`] — the same code path the viewer's live
+//! session and its replay take, so a rehearsal and a viewer session of the same
+//! program are the same run. Every step is deterministic (fixed step, events at
+//! whole steps, no wall-clock input), so the same program and scene give the
+//! same bytes out on the same machine.
+//!
+//! The session records a history sample every `1/rate` s (`rate` must divide
+//! the plant's step rate), and the exports are written at exactly those times:
+//! `sim.csv` is the history itself; `actuators.csv` evaluates, at each sample's
+//! time, the plan that was in force then ([`Session::plans`]: the plan and its
+//! start on the session clock) through the plant's own command path
+//! ([`PlanCommands`]) and the plan's crawler gait ([`crate::planning::Gait::joints_at`]),
+//! and takes the fans' thrusts from the sample (what the stabiliser commanded
+//! for the next step). Floats are printed in Rust's shortest round-trip form.
+//!
+//! [`Rehearsal::report`] gives per move its start, duration, tracking error,
+//! residual swing and the plan's violations on the session clock;
+//! [`render_rehearsal_frames`] draws the run to PNG frames.
+
+mod actuators;
+mod frames;
+mod report;
+
+pub use actuators::*;
+pub use frames::*;
+pub use report::*;
+
+use crate::inputs::{
+    write_atomic, write_json_atomic, MoveProgram, PlantKind, ProgramError, Scene, WriteError,
+};
+use crate::plant::{Schedule, ScheduleError, Session, SessionError};
+use crate::render::{FramesError, RenderError};
+use std::io::Write;
+use std::path::Path;
+
+/// Errors of a rehearsal.
+#[derive(Debug, thiserror::Error)]
+pub enum RehearseError {
+    /// The program file or one of its rules.
+    #[error(transparent)]
+    Program(#[from] ProgramError),
+    /// The session refused the program's configuration or a move.
+    #[error(transparent)]
+    Session(#[from] SessionError),
+    /// Laying the program out on the session clock failed.
+    #[error(transparent)]
+    Schedule(#[from] ScheduleError),
+    /// An export rate that does not fit the plant's step rate.
+    #[error("--rate {rate_hz}: {rule}")]
+    Rate {
+        /// The rate given, Hz.
+        rate_hz: f64,
+        /// The rule it breaks.
+        rule: String,
+    },
+    /// The output folder could not be made.
+    #[error("{path}: {cause}")]
+    Io {
+        /// The folder.
+        path: String,
+        /// Why.
+        cause: std::io::Error,
+    },
+    /// An output file could not be written (the old one is left as it was).
+    #[error(transparent)]
+    Write(#[from] WriteError),
+    /// Drawing a frame failed.
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    /// Writing the frames or the video failed.
+    #[error(transparent)]
+    Frames(#[from] FramesError),
+}
+
+/// The default export rate, Hz.
+pub const DEFAULT_RATE_HZ: f64 = 200.0;
+
+/// A finished rehearsal: the program, the session it ran in, its schedule.
+pub struct Rehearsal {
+    /// The program that ran.
+    pub program: MoveProgram,
+    /// The session it ran in, at its end (history, plans, events, warnings).
+    pub session: Session,
+    /// The program laid out on the session clock.
+    pub schedule: Schedule,
+    /// Export rate, Hz (the history's).
+    pub rate_hz: f64,
+    /// Wall time to schedule, plan and simulate, s.
+    pub wall_s: f64,
+    /// Of which laying the program out on the clock (planning the moves that
+    /// need their durations known), s.
+    pub schedule_s: f64,
+}
+
+/// Plant steps per export sample at `rate_hz`, if it divides the step rate.
+fn steps_per_sample(rate_hz: f64, step_s: f64) -> Result<usize, RehearseError> {
+    let bad = |rule: String| RehearseError::Rate { rate_hz, rule };
+    let step_hz = 1.0 / step_s;
+    if !(rate_hz.is_finite() && rate_hz > 0.0 && rate_hz <= step_hz * (1.0 + 1e-9)) {
+        return Err(bad(format!(
+            "must be a number of hertz in (0, {step_hz}] (the plant's step rate)"
+        )));
+    }
+    let n = (step_hz / rate_hz).round();
+    if (n * rate_hz - step_hz).abs() > 1e-6 * step_hz {
+        return Err(bad(format!(
+            "must divide the plant's step rate of {step_hz} Hz (e.g. 100, 200, 250, 500, 1000 at 1 kHz)"
+        )));
+    }
+    Ok(n as usize)
+}
+
+/// Plan, check and simulate `program` on `scene` (on `plant`, else the
+/// program's, else rapier), recording a sample every `1/rate_hz` s.
+pub fn rehearse(
+    scene: Scene,
+    program: &MoveProgram,
+    plant: Option<PlantKind>,
+    rate_hz: f64,
+) -> Result<Rehearsal, RehearseError> {
+    let started = std::time::Instant::now();
+    let mut session = program.start_session(scene, plant)?;
+    let every = steps_per_sample(rate_hz, session.step_s())?;
+    session.set_history_every(every);
+    let schedule = program.schedule(&session)?;
+    let schedule_s = started.elapsed().as_secs_f64();
+    let samples = schedule.end_s * rate_hz;
+    if samples > crate::plant::HISTORY_CAP as f64 {
+        return Err(RehearseError::Rate {
+            rate_hz,
+            rule: format!(
+                "{samples:.0} samples over {} s: the history keeps at most {} (lower --rate)",
+                schedule.end_s,
+                crate::plant::HISTORY_CAP
+            ),
+        });
+    }
+    session.replay_events(&schedule.events, schedule.end_s)?;
+    Ok(Rehearsal {
+        program: program.clone(),
+        session,
+        schedule,
+        rate_hz,
+        wall_s: started.elapsed().as_secs_f64(),
+        schedule_s,
+    })
+}
+
+impl Rehearsal {
+    /// Whether every move's plan holds every limit.
+    pub fn feasible(&self) -> bool {
+        self.session.moves().iter().all(|m| m.violations.is_empty())
+    }
+
+    /// `sim.csv`: the recorded samples (the columns of `acroboter simulate`'s CSV).
+    pub fn write_sim_csv(&self, w: impl Write) -> std::io::Result<()> {
+        crate::plant::write_samples_csv(self.session.history(), self.session.config().plant, w)
+    }
+
+    /// The actuator commands at every recorded sample.
+    pub fn actuator_rows(&self) -> Vec<ActuatorRow> {
+        actuator_rows(&self.session)
+    }
+
+    /// `actuators.csv` (columns: [`ACTUATOR_COLUMNS`]).
+    pub fn write_actuators_csv(&self, w: impl Write) -> std::io::Result<()> {
+        write_actuators_csv(&self.actuator_rows(), w)
+    }
+
+    /// Write `report.json`, `report.md`, `sim.csv` and `actuators.csv` into `dir`
+    /// (created if missing), each through a temporary file.
+    pub fn write_outputs(&self, dir: &Path) -> Result<Report, RehearseError> {
+        std::fs::create_dir_all(dir).map_err(|cause| RehearseError::Io {
+            path: dir.display().to_string(),
+            cause,
+        })?;
+        let report = self.report();
+        write_json_atomic(&dir.join("report.json"), &report)?;
+        write_atomic(&dir.join("report.md"), |f| {
+            f.write_all(report_markdown(&report).as_bytes())
+        })?;
+        write_atomic(&dir.join("sim.csv"), |f| self.write_sim_csv(f))?;
+        write_atomic(&dir.join("actuators.csv"), |f| self.write_actuators_csv(f))?;
+        Ok(report)
+    }
+}

@@ -1,0 +1,392 @@
+//! The rehearsal's report: `report.json` (per move its start, duration,
+//! tracking error, residual swing and the plan's violations on the session
+//! clock; totals; warnings; crawler jumps), `report.md` and the terminal summary.
+
+use super::actuators::crawler_jumps;
+use super::Rehearsal;
+use crate::inputs::{Model, PlantKind};
+use crate::planning::Violation;
+use serde::Serialize;
+
+/// A violation of a move's plan, on the session clock: the plan's
+/// [`Violation`] with its times shifted by the move's start, and a sentence
+/// for people.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ViolationReport {
+    /// The broken rule, its times on the session clock, s.
+    pub violation: Violation,
+    /// For people: which move, what, against which limit, when.
+    pub message: String,
+}
+
+impl ViolationReport {
+    /// `v`, found in the plan of move `move_name` that started at `t0_s`.
+    pub fn new(v: &Violation, t0_s: f64, move_name: &str) -> ViolationReport {
+        let mut violation = v.clone();
+        violation.first_t_s += t0_s;
+        violation.last_t_s += t0_s;
+        violation.worst_t_s += t0_s;
+        let v = &violation;
+        let max = v.bound == "max";
+        let message = format!(
+            "{move_name}: {} {} {:.6} {} against the {} {} {} from t = {:.3} s to {:.3} s (worst at {:.3} s)",
+            v.what,
+            if max { "reaches" } else { "falls to" },
+            v.worst_value,
+            v.unit,
+            if max { "maximum" } else { "minimum" },
+            v.limit,
+            v.unit,
+            v.first_t_s,
+            v.last_t_s,
+            v.worst_t_s
+        );
+        ViolationReport { violation, message }
+    }
+}
+
+/// `report.json`'s shape for a violation: the rule, its times on the session
+/// clock, the worst value against the limit, where, and the sentence.
+impl Serialize for ViolationReport {
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let v = &self.violation;
+        let mut st = ser.serialize_struct("ViolationReport", 12)?;
+        st.serialize_field("rule", &v.rule)?;
+        st.serialize_field("what", &v.what)?;
+        st.serialize_field("first_t_s", &v.first_t_s)?;
+        st.serialize_field("last_t_s", &v.last_t_s)?;
+        st.serialize_field("worst_t_s", &v.worst_t_s)?;
+        st.serialize_field("worst_value", &v.worst_value)?;
+        st.serialize_field("limit", &v.limit)?;
+        st.serialize_field("bound", v.bound)?;
+        st.serialize_field("unit", v.unit)?;
+        st.serialize_field("at_worst_m", &v.su_at_worst_m)?;
+        st.serialize_field("subject", v.subject)?;
+        st.serialize_field("message", &self.message)?;
+        st.end()
+    }
+}
+
+/// One move of the rehearsal.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MoveReport {
+    /// Position in the program, from 0.
+    pub index: usize,
+    /// The move's name (may be empty).
+    pub name: String,
+    /// The inverse model its plan was made with.
+    pub model: Model,
+    /// Start on the session clock, s.
+    pub start_s: f64,
+    /// Its plan's duration, s.
+    pub duration_s: f64,
+    /// `start_s + duration_s`, s.
+    pub end_s: f64,
+    /// Where it takes the SU, world frame, m.
+    pub target_m: [f64; 3],
+    /// Whether its plan holds every limit.
+    pub feasible: bool,
+    /// Whether the next move began before this one ended.
+    pub interrupted: bool,
+    /// Largest distance of the SU from the plan while the move was in force, m.
+    pub max_err_m: f64,
+    /// RMS distance of the SU from the plan while the move was in force, m.
+    pub rms_err_m: f64,
+    /// Largest horizontal distance from the target after the move's end, m.
+    pub residual_swing_m: f64,
+    /// The limits its plan breaks, on the session clock.
+    pub violations: Vec<ViolationReport>,
+}
+
+/// A switch between plans where the new plan's crawler gait does not start
+/// where the old one was (another anchor or bar angle): the winch point is
+/// continuous, the crawler's joints are not.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CrawlerJump {
+    /// When the new plan takes over, session clock, s.
+    pub t_s: f64,
+    /// The move whose plan starts there.
+    pub move_name: String,
+    /// The anchor gripped before.
+    pub from_anchor: (u32, u32),
+    /// The anchor the new gait grips.
+    pub to_anchor: (u32, u32),
+    /// How far the bar angle jumps, rad.
+    pub bar_jump_rad: f64,
+}
+
+/// Figures over the whole run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Totals {
+    /// Moves run.
+    pub moves: usize,
+    /// Of which break a limit.
+    pub infeasible_moves: usize,
+    /// Whether every move holds every limit.
+    pub feasible: bool,
+    /// Session time simulated, s.
+    pub simulated_s: f64,
+    /// Wall time to schedule, plan and simulate, s (`schedule_s` of it to lay
+    /// the program out).
+    pub wall_s: f64,
+    /// Of `wall_s`, laying the program out on the clock, s.
+    pub schedule_s: f64,
+    /// Simulated seconds per wall second.
+    pub real_time_factor: f64,
+    /// The largest of the moves' (every step) and the recorded samples' errors, m.
+    pub max_err_m: f64,
+    /// The RMS error over the recorded samples, m.
+    pub rms_err_m: f64,
+    /// The largest residual swing of any move, m.
+    pub max_residual_swing_m: f64,
+    /// Recorded samples (rows of sim.csv and actuators.csv).
+    pub samples: usize,
+    /// Their rate, Hz.
+    pub rate_hz: f64,
+}
+
+/// A session warning (slack cable, fan saturation, contact) on the session clock.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct WarningReport {
+    /// When, session clock, s.
+    pub t_s: f64,
+    /// `slack`, `saturation`, `contact`, …
+    pub kind: String,
+    /// For people.
+    pub text: String,
+}
+
+/// What `report.json` holds.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Report {
+    /// The program's name.
+    pub program: String,
+    /// The scene's name.
+    pub scene: String,
+    /// The plant it ran on.
+    pub plant: PlantKind,
+    /// The program's plan model.
+    pub plan_model: Model,
+    /// Whether the fan stabiliser was on at the start.
+    pub stabilise: bool,
+    /// Per move.
+    pub moves: Vec<MoveReport>,
+    /// Over the whole run.
+    pub totals: Totals,
+    /// Session warnings (feasibility left out: see the moves).
+    pub warnings: Vec<WarningReport>,
+    /// Plan switches where the crawler's joints are not continuous.
+    pub crawler_jumps: Vec<CrawlerJump>,
+    /// The program's disturbances, as given.
+    pub disturbances: Vec<crate::inputs::ProgramDisturbance>,
+}
+
+impl Rehearsal {
+    /// The report (see [`Report`]).
+    pub fn report(&self) -> Report {
+        let s = &self.session;
+        let recs = s.moves();
+        let moves: Vec<MoveReport> = recs
+            .iter()
+            .enumerate()
+            .map(|(i, m)| {
+                let end = m.t0_s + m.duration_s;
+                let next = recs.get(i + 1).map(|n| n.t0_s);
+                let name = move_label(i, &m.name);
+                MoveReport {
+                    index: i,
+                    name: m.name.clone(),
+                    model: m.model,
+                    start_s: m.t0_s,
+                    duration_s: m.duration_s,
+                    end_s: end,
+                    target_m: m.target_m,
+                    feasible: m.violations.is_empty(),
+                    interrupted: next.is_some_and(|n| n < end),
+                    max_err_m: m.max_err_m,
+                    rms_err_m: m.rms_err_m,
+                    residual_swing_m: m.residual_swing_m,
+                    violations: m
+                        .violations
+                        .iter()
+                        .map(|v| ViolationReport::new(v, m.t0_s, &name))
+                        .collect(),
+                }
+            })
+            .collect();
+        let h = s.history();
+        let (mut max_err, mut sum_sq) = (0.0f64, 0.0f64);
+        for x in h {
+            max_err = max_err.max(x.err_m);
+            sum_sq += x.err_m * x.err_m;
+        }
+        let simulated_s = s.time_s();
+        let infeasible = moves.iter().filter(|m| !m.feasible).count();
+        Report {
+            program: self.program.name.clone(),
+            scene: s.scene().name.clone(),
+            plant: s.config().plant,
+            plan_model: self.program.model,
+            stabilise: self.program.stabilise,
+            totals: Totals {
+                moves: moves.len(),
+                infeasible_moves: infeasible,
+                feasible: infeasible == 0,
+                simulated_s,
+                wall_s: self.wall_s,
+                schedule_s: self.schedule_s,
+                real_time_factor: simulated_s / self.wall_s.max(1e-9),
+                max_err_m: moves.iter().map(|m| m.max_err_m).fold(max_err, f64::max),
+                rms_err_m: (sum_sq / h.len().max(1) as f64).sqrt(),
+                max_residual_swing_m: moves.iter().map(|m| m.residual_swing_m).fold(0.0, f64::max),
+                samples: h.len(),
+                rate_hz: self.rate_hz,
+            },
+            moves,
+            warnings: s
+                .warnings()
+                .iter()
+                .filter(|w| w.kind != "feasibility")
+                .map(|w| WarningReport {
+                    t_s: w.t_s,
+                    kind: w.kind.into(),
+                    text: w.text.clone(),
+                })
+                .collect(),
+            crawler_jumps: crawler_jumps(s),
+            disturbances: self.program.disturbances.clone(),
+        }
+    }
+}
+
+pub(crate) fn move_label(i: usize, name: &str) -> String {
+    if name.is_empty() {
+        format!("move {}", i + 1)
+    } else {
+        name.to_string()
+    }
+}
+
+/// `report.md`: a table of the moves, their violations, the totals, the warnings.
+pub fn report_markdown(r: &Report) -> String {
+    let mut s = String::new();
+    let title = if r.program.is_empty() {
+        "rehearsal"
+    } else {
+        &r.program
+    };
+    s += &format!("# Rehearsal: {title}\n\n");
+    s += &format!(
+        "Scene `{}`, plant `{:?}`, plan model `{}`, stabiliser {}; {:.3} s simulated in {:.3} s ({:.1}× real time); samples at {} Hz.\n\n",
+        r.scene,
+        r.plant,
+        r.plan_model,
+        if r.stabilise { "on" } else { "off" },
+        r.totals.simulated_s,
+        r.totals.wall_s,
+        r.totals.real_time_factor,
+        r.totals.rate_hz
+    );
+    s += "| # | move | model | start (s) | duration (s) | max error (mm) | RMS error (mm) | residual swing (mm) | feasible |\n";
+    s += "|---|---|---|---:|---:|---:|---:|---:|---|\n";
+    for m in &r.moves {
+        s += &format!(
+            "| {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {}{} |\n",
+            m.index + 1,
+            move_label(m.index, &m.name),
+            m.model,
+            m.start_s,
+            m.duration_s,
+            m.max_err_m * 1e3,
+            m.rms_err_m * 1e3,
+            m.residual_swing_m * 1e3,
+            if m.feasible { "yes" } else { "**no**" },
+            if m.interrupted { " (interrupted)" } else { "" }
+        );
+    }
+    let t = &r.totals;
+    s += &format!(
+        "| | **total** | | | {:.3} | {:.3} | {:.3} | {:.3} | {} |\n\n",
+        t.simulated_s,
+        t.max_err_m * 1e3,
+        t.rms_err_m * 1e3,
+        t.max_residual_swing_m * 1e3,
+        if t.feasible {
+            "yes".to_string()
+        } else {
+            format!("**{} of {} infeasible**", t.infeasible_moves, t.moves)
+        }
+    );
+    let broken: Vec<&ViolationReport> = r.moves.iter().flat_map(|m| &m.violations).collect();
+    if broken.is_empty() {
+        s += "Every move's plan holds every limit of the scene.\n";
+    } else {
+        s += "## Violations (session clock)\n\n";
+        for v in broken {
+            s += &format!("- `{}`: {}\n", v.violation.rule, v.message);
+        }
+    }
+    if !r.disturbances.is_empty() {
+        s += "\n## Disturbances\n\n";
+        for d in &r.disturbances {
+            s += &format!("- {d:?}\n");
+        }
+    }
+    if !r.warnings.is_empty() {
+        s += "\n## Warnings\n\n";
+        for w in &r.warnings {
+            s += &format!("- t = {:.3} s, {}: {}\n", w.t_s, w.kind, w.text);
+        }
+    }
+    if !r.crawler_jumps.is_empty() {
+        s += "\n## Crawler joints not continuous at a switch\n\n";
+        for j in &r.crawler_jumps {
+            s += &format!(
+                "- t = {:.3} s, {}: anchor {:?} → {:?}, bar angle jumps {:.4} rad\n",
+                j.t_s, j.move_name, j.from_anchor, j.to_anchor, j.bar_jump_rad
+            );
+        }
+    }
+    s
+}
+
+/// A few lines for the terminal: one per move, the totals, the violations.
+pub fn summary_text(r: &Report) -> String {
+    let t = &r.totals;
+    let mut s = format!(
+        "rehearse: {} moves on plant {:?}, {:.3} s simulated in {:.3} s ({:.1}× real time)\n",
+        t.moves, r.plant, t.simulated_s, t.wall_s, t.real_time_factor
+    );
+    s += &format!(
+        "  {:<16}{:>10}{:>10}{:>12}{:>12}{:>12}  feasible\n",
+        "move", "start s", "dur s", "max err mm", "RMS mm", "swing mm"
+    );
+    for m in &r.moves {
+        s += &format!(
+            "  {:<16}{:>10.3}{:>10.3}{:>12.3}{:>12.3}{:>12.3}  {}\n",
+            move_label(m.index, &m.name),
+            m.start_s,
+            m.duration_s,
+            m.max_err_m * 1e3,
+            m.rms_err_m * 1e3,
+            m.residual_swing_m * 1e3,
+            if m.feasible { "yes" } else { "NO" }
+        );
+    }
+    for v in r.moves.iter().flat_map(|m| &m.violations) {
+        s += &format!("  - {}: {}\n", v.violation.rule, v.message);
+    }
+    for w in &r.warnings {
+        s += &format!("  warning: {}\n", w.text);
+    }
+    if t.feasible {
+        s += "  feasible: every move holds every limit\n";
+    } else {
+        s += &format!(
+            "  INFEASIBLE: {} of {} moves break a limit\n",
+            t.infeasible_moves, t.moves
+        );
+    }
+    s
+}
