@@ -1,48 +1,30 @@
 //! `acroboter plan` end to end: files written, columns, exit codes, one-line errors.
 
-use std::process::Command;
-
-fn acroboter() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_acroboter"))
-}
-
-fn read_csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap()).collect())
-        .collect();
-    (header, rows)
-}
+mod common;
+use common::{acroboter, read_json, read_text, temp_dir, Csv, RECTANGLE_PATH};
 
 #[test]
 fn plan_writes_csv_and_summary_for_the_paper_rectangle() {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = temp_dir();
     let csv = dir.path().join("plan.csv");
     let json = dir.path().join("plan.json");
-    let out = acroboter()
-        .args([
-            "plan",
-            "--path",
-            "assets/moves/paper_rectangle.ron",
-            "--model",
-            "spatial",
-            "--rate",
-            "100",
-        ])
-        .arg("--out")
-        .arg(&csv)
-        .arg("--summary")
-        .arg(&json)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let (header, rows) = read_csv(&csv);
+    acroboter([
+        "plan",
+        "--path",
+        RECTANGLE_PATH,
+        "--model",
+        "spatial",
+        "--rate",
+        "100",
+    ])
+    .arg("--out")
+    .arg(&csv)
+    .arg("--summary")
+    .arg(&json)
+    .run()
+    .ok();
+    let table = Csv::read(&csv);
+    let (header, rows) = (&table.header, table.numbers());
     for col in [
         "t",
         "su_x",
@@ -67,8 +49,7 @@ fn plan_writes_csv_and_summary_for_the_paper_rectangle() {
     }
     assert_eq!(rows.len(), 801, "8 s at 100 Hz plus t = 0");
     assert!(rows.iter().all(|r| r.len() == header.len()));
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let summary = read_json(&json);
     assert_eq!(summary["duration_s"], 8.0);
     assert_eq!(summary["feasible"], true);
     assert_eq!(summary["model"], "spatial");
@@ -81,32 +62,27 @@ fn plan_writes_csv_and_summary_for_the_paper_rectangle() {
 
 #[test]
 fn single_model_csv_has_no_cc_columns_and_full_precision() {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = temp_dir();
     let csv = dir.path().join("p.csv");
-    let out = acroboter()
-        .args([
-            "plan",
-            "--waypoints",
-            "0,0,-0.82;0.3,0,-0.82",
-            "--segment-duration",
-            "2",
-            "--model",
-            "single",
-            "--rate",
-            "50",
-        ])
-        .arg("--out")
-        .arg(&csv)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let (header, rows) = read_csv(&csv);
+    acroboter([
+        "plan",
+        "--waypoints",
+        "0,0,-0.82;0.3,0,-0.82",
+        "--segment-duration",
+        "2",
+        "--model",
+        "single",
+        "--rate",
+        "50",
+    ])
+    .arg("--out")
+    .arg(&csv)
+    .run()
+    .ok();
+    let text = read_text(&csv);
+    let table = Csv::parse(&text);
+    let (header, rows) = (&table.header, table.numbers());
     assert!(!header.iter().any(|h| h.starts_with("cc_")));
-    let text = std::fs::read_to_string(&csv).unwrap();
     // shortest round-trip f64: some values carry 15+ significant digits
     assert!(text
         .lines()
@@ -130,30 +106,17 @@ fn infeasible_move_exits_3_unless_allowed() {
         "--model",
         "single",
     ];
-    let out = acroboter().args(args).output().unwrap();
-    assert_eq!(out.status.code(), Some(3));
-    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stdout = acroboter(args).run().fails_with(3).stdout;
     assert!(
         stdout.contains("INFEASIBLE") && stdout.contains("CU speed"),
         "{stdout}"
     );
-    let out = acroboter()
-        .args(args)
-        .arg("--allow-infeasible")
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(0));
+    acroboter(args).arg("--allow-infeasible").run().ok();
 }
 
+/// Runs `args`, checks exit code 1 and a one-line `error: ` on stderr, and returns it.
 fn one_line_error(args: &[&str]) -> String {
-    let out = acroboter().args(args).output().unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(1),
-        "args {args:?}: {}",
-        String::from_utf8_lossy(&out.stdout)
-    );
-    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    let err = acroboter(args).run().fails_with(1).stderr;
     assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
     assert!(err.starts_with("error: "), "{err}");
     err
@@ -195,7 +158,7 @@ fn bad_input_gives_one_line_errors_that_name_the_field() {
     assert!(e.contains("--rate 0"), "{e}");
     let e = one_line_error(&["plan", "--path", "/nonexistent/move.ron"]);
     assert!(e.contains("/nonexistent/move.ron"), "{e}");
-    let dir = tempfile::tempdir().unwrap();
+    let dir = temp_dir();
     let bad = dir.path().join("bad_scene.ron");
     std::fs::write(&bad, "Scene(\n  name: \"x\",\n  gravity_mps2: ,\n)").unwrap();
     let e = one_line_error(&[
@@ -210,35 +173,30 @@ fn bad_input_gives_one_line_errors_that_name_the_field() {
 
 #[test]
 fn set_changes_the_plan() {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = temp_dir();
     let run = |extra: &[&str], name: &str| {
         let csv = dir.path().join(name);
-        let out = acroboter()
-            .args([
-                "plan",
-                "--path",
-                "assets/moves/paper_rectangle.ron",
-                "--model",
-                "double",
-                "--rate",
-                "10",
-            ])
-            .args(extra)
-            .arg("--out")
-            .arg(&csv)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        read_csv(&csv)
+        acroboter([
+            "plan",
+            "--path",
+            RECTANGLE_PATH,
+            "--model",
+            "double",
+            "--rate",
+            "10",
+        ])
+        .args(extra)
+        .arg("--out")
+        .arg(&csv)
+        .run()
+        .ok();
+        Csv::read(&csv)
     };
-    let (h, base) = run(&[], "a.csv");
-    let (_, heavy) = run(&["--set", "su.mass_kg=3.5", "--set", "h=0.4"], "b.csv");
-    let tension = h.iter().position(|c| c == "mc_tension").unwrap();
-    let cc_z = h.iter().position(|c| c == "cc_z").unwrap();
+    let a = run(&[], "a.csv");
+    let base = a.numbers();
+    let heavy = run(&["--set", "su.mass_kg=3.5", "--set", "h=0.4"], "b.csv").numbers();
+    let tension = a.col("mc_tension");
+    let cc_z = a.col("cc_z");
     assert!((base[0][tension] - 3.1 * 9.81).abs() < 1e-9);
     assert!((heavy[0][tension] - 3.8 * 9.81).abs() < 1e-9);
     assert!((heavy[0][cc_z] - (-0.82 + 0.4)).abs() < 1e-12);
@@ -246,22 +204,16 @@ fn set_changes_the_plan() {
 
 #[test]
 fn scene_subcommand_prints_a_scene_that_loads_back() {
-    let out = acroboter()
-        .args(["scene", "--set", "m_su=3.0"])
-        .output()
-        .unwrap();
-    assert!(out.status.success());
-    let text = String::from_utf8(out.stdout).unwrap();
+    let text = acroboter(["scene", "--set", "m_su=3.0"]).run().ok().stdout;
     let scene = acroboter::inputs::Scene::from_ron_str(&text, "printed").unwrap();
     assert_eq!(scene.su.mass_kg, 3.0);
-    let out = acroboter().args(["scene", "--fields"]).output().unwrap();
-    let fields = String::from_utf8(out.stdout).unwrap();
+    let fields = acroboter(["scene", "--fields"]).run().stdout;
     assert!(fields.contains("cc.elevation_m = 0.5"), "{fields}");
 }
 
 #[test]
 fn move_file_errors_name_line_column_and_field() {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = temp_dir();
     let bad = dir.path().join("m.ron");
     std::fs::write(&bad, "MovePath(\n  start: (0.0, 0.0, -0.8),\n  waypoints: [\n    (position_m: (1.0, 0.0 -0.8)),\n  ],\n)").unwrap();
     let e = one_line_error(&["plan", "--path", bad.to_str().unwrap()]);
@@ -302,7 +254,7 @@ fn review_regressions_give_clear_errors() {
     let e = one_line_error(&[
         "simulate",
         "--path",
-        "assets/moves/paper_rectangle.ron",
+        RECTANGLE_PATH,
         "--plant",
         "single",
         "--cable-bias",
@@ -312,7 +264,7 @@ fn review_regressions_give_clear_errors() {
     let e = one_line_error(&[
         "simulate",
         "--path",
-        "assets/moves/paper_rectangle.ron",
+        RECTANGLE_PATH,
         "--plant",
         "single",
         "--duration",
@@ -327,11 +279,9 @@ fn review_regressions_give_clear_errors() {
         "fans.count=8",
     ]);
     assert!(e.contains("fans.count") && e.contains("8"), "{e}");
-    let out = acroboter()
-        .args(["scene", "--fields", "--set", "su.mass_kg=3.3"])
-        .output()
-        .unwrap();
-    let fields = String::from_utf8(out.stdout).unwrap();
+    let fields = acroboter(["scene", "--fields", "--set", "su.mass_kg=3.3"])
+        .run()
+        .stdout;
     assert!(
         fields.contains("room.min_xy_m.0 = -0.3"),
         "array entries listed: {fields}"

@@ -1,20 +1,17 @@
 //! The viewer's command line without a display: clear errors, never a panic.
 
-use std::process::Command;
+mod common;
+use common::acroboter;
 
+/// `acroboter view ARGS` with no display to open a window on: its exit code and stderr.
 fn view(args: &[&str]) -> (Option<i32>, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_acroboter"))
-        .arg("view")
+    let out = acroboter(["view"])
         .args(args)
         .env_remove("DISPLAY")
         .env_remove("WAYLAND_DISPLAY")
         .env_remove("WAYLAND_SOCKET")
-        .output()
-        .unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr).to_string(),
-    )
+        .run();
+    (out.code(), out.stderr)
 }
 
 #[test]

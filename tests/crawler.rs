@@ -2,16 +2,18 @@
 //! plan's CU path through swaps; joint motion is C²; swaps happen at rest, only
 //! where needed; holes in the grid are routed around or reported.
 
-use acroboter::inputs::MovePath;
+mod common;
 use acroboter::inputs::Scene;
 use acroboter::planning::Model;
 use acroboter::planning::{forward_kinematics, Gait};
-use acroboter::planning::{plan, DurationOverride, Plan, PlanOptions};
+use acroboter::planning::{DurationOverride, Plan, PlanOptions};
+use common::{acroboter, read_json, temp_dir, waypoint_plan, Csv};
 
+/// A spatial plan of `w` in `scene`, each segment `seconds` long (`None`: automatic).
 fn plan_in(scene: &Scene, w: &str, seconds: Option<f64>) -> Plan {
     let mut opts = PlanOptions::new(Model::Spatial);
     opts.durations = seconds.map(DurationOverride::Seconds);
-    plan(scene, &MovePath::from_waypoint_list(w).unwrap(), &opts).unwrap()
+    waypoint_plan(scene, w, &opts)
 }
 
 /// The move across the room used below: corner to corner and back along a wall.
@@ -269,45 +271,34 @@ fn a_path_off_the_grid_is_reported_not_a_panic() {
 
 #[test]
 fn the_csv_shows_joints_and_anchors_and_the_summary_lists_swaps() {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = temp_dir();
     let csv = dir.path().join("g.csv");
     let json = dir.path().join("g.json");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_acroboter"))
-        .args([
-            "plan",
-            "--waypoints",
-            "0.3,1.2,-0.9;3.3,1.2,-0.9",
-            "--rate",
-            "100",
-        ])
-        .arg("--out")
-        .arg(&csv)
-        .arg("--summary")
-        .arg(&json)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stdout)
-    );
-    let text = std::fs::read_to_string(&csv).unwrap();
-    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    acroboter([
+        "plan",
+        "--waypoints",
+        "0.3,1.2,-0.9;3.3,1.2,-0.9",
+        "--rate",
+        "100",
+    ])
+    .arg("--out")
+    .arg(&csv)
+    .arg("--summary")
+    .arg(&json)
+    .run()
+    .ok();
+    let table = Csv::read(&csv);
     for c in ["cu_q1", "cu_q2", "cu_q3", "anchor_i", "anchor_j"] {
-        assert!(header.contains(&c), "{c}");
+        assert!(table.header.iter().any(|h| h == c), "{c}");
     }
-    let ai = header.iter().position(|&h| h == "anchor_i").unwrap();
-    let anchors: std::collections::BTreeSet<String> = text
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').nth(ai).unwrap().to_string())
-        .collect();
+    let ai = table.col("anchor_i");
+    let anchors: std::collections::BTreeSet<String> =
+        table.rows.iter().map(|r| r[ai].clone()).collect();
     assert!(
         anchors.len() >= 4,
         "anchor changes visible in the CSV: {anchors:?}"
     );
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let s = read_json(&json);
     let swaps = s["swaps"].as_array().unwrap();
     assert!(swaps.len() >= 4);
     assert!(
@@ -322,12 +313,7 @@ fn gait_of_a_standing_su_never_moves() {
     let scene = Scene::prototype();
     let mut opts = PlanOptions::new(Model::Single);
     opts.durations = Some(DurationOverride::Seconds(3.0));
-    let p = plan(
-        &scene,
-        &MovePath::from_waypoint_list("1.5,1.5,-1.0;1.5,1.5,-1.0").unwrap(),
-        &opts,
-    )
-    .unwrap();
+    let p = waypoint_plan(&scene, "1.5,1.5,-1.0;1.5,1.5,-1.0", &opts);
     let g = Gait::plan(&scene, &p.samples[..]);
     assert!(g.swaps.is_empty() && g.phases.iter().all(|ph| !ph.is_rotation()));
     assert!(g.violations.is_empty());

@@ -150,7 +150,7 @@ fn planar_path() -> MovePath {
         ])",
         "planar.ron",
     )
-    .unwrap()
+    .expect("the planar path parses")
 }
 
 #[test]

@@ -3,13 +3,13 @@
 //! hold; random waypoint paths plan without panics and satisfy the models.
 
 mod common;
-use acroboter::inputs::MovePath;
 use acroboter::inputs::Scene;
 use acroboter::planning::Model;
-use acroboter::planning::{auto_duration, plan, DurationOverride, PlanOptions};
+use acroboter::planning::{auto_duration, DurationOverride, PlanOptions};
 use common::*;
 use proptest::prelude::*;
 
+/// `w` planned with `model` on the prototype at 500 Hz, segment durations `dur`.
 fn plan_waypoints(
     w: &str,
     model: Model,
@@ -18,12 +18,7 @@ fn plan_waypoints(
     let mut opts = PlanOptions::new(model);
     opts.durations = dur;
     opts.rate_hz = Some(500.0);
-    plan(
-        &Scene::prototype(),
-        &MovePath::from_waypoint_list(w).unwrap(),
-        &opts,
-    )
-    .unwrap()
+    waypoint_plan(&Scene::prototype(), w, &opts)
 }
 
 #[test]
@@ -161,8 +156,7 @@ fn a_cu_path_off_the_grid_is_reported_as_out_of_reach() {
     scene.set("room.size_x_m", "5.0").unwrap();
     let mut opts = PlanOptions::new(Model::Single);
     opts.durations = Some(DurationOverride::Seconds(4.0));
-    let m = MovePath::from_waypoint_list("3.0,1.0,-1.0;4.35,1.0,-1.0").unwrap();
-    let p = plan(&scene, &m, &opts).unwrap();
+    let p = waypoint_plan(&scene, "3.0,1.0,-1.0;4.35,1.0,-1.0", &opts);
     let v = p
         .violations
         .iter()
@@ -190,7 +184,7 @@ fn a_fall_faster_than_gravity_is_reported_as_slack() {
 fn paper_fit_reproduces_the_rectangle_and_shows_its_cost() {
     let mut opts = PlanOptions::new(Model::Single);
     opts.paper_fit = true;
-    let p = plan(&Scene::prototype(), &rectangle(), &opts).unwrap();
+    let p = rectangle_plan_with(&opts);
     // the fit is not at rest at the corners: the CU jumps there
     let worst = p
         .joins

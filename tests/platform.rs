@@ -2,24 +2,17 @@
 //! slack as real cables do, it reports the SU's contacts, and the fans recover a
 //! push.
 
-use acroboter::inputs::MovePath;
+mod common;
 use acroboter::inputs::Scene;
 use acroboter::planning::Model;
-use acroboter::planning::{plan, DurationOverride, Plan, PlanOptions};
+use acroboter::planning::{DurationOverride, Plan, PlanOptions};
 use acroboter::plant::simulate_with_contacts;
 use acroboter::plant::{simulate, Disturbance, PlantKind, SimOptions};
+use common::{rectangle_plan_default_rate, waypoint_plan};
 
-const RECTANGLE: &str = include_str!("../assets/moves/paper_rectangle.ron");
-
+/// The paper's rectangle, spatial model, k = 6.
 fn spatial_rectangle() -> Plan {
-    let mut opts = PlanOptions::new(Model::Spatial);
-    opts.smoothness = Some(6);
-    plan(
-        &Scene::prototype(),
-        &MovePath::from_ron_str(RECTANGLE, "r").unwrap(),
-        &opts,
-    )
-    .unwrap()
+    rectangle_plan_default_rate(Model::Spatial, 6)
 }
 
 /// What limits the tracking: the ropes' iterated, slightly soft constraint solver
@@ -47,14 +40,7 @@ fn rapier_platform_tracks_the_spatial_plan_within_2_mm() {
 #[test]
 fn a_spatial_plan_is_required() {
     let scene = Scene::prototype();
-    let mut opts = PlanOptions::new(Model::Single);
-    opts.smoothness = Some(4);
-    let p = plan(
-        &scene,
-        &MovePath::from_ron_str(RECTANGLE, "r").unwrap(),
-        &opts,
-    )
-    .unwrap();
+    let p = rectangle_plan_default_rate(Model::Single, 4);
     let e = simulate(&scene, &p, &SimOptions::new(&scene, PlantKind::Rapier))
         .unwrap_err()
         .to_string();
@@ -66,12 +52,7 @@ fn rapier_ropes_go_slack_when_the_winch_pays_out_too_fast() {
     let scene = Scene::prototype();
     let mut opts = PlanOptions::new(Model::Spatial);
     opts.durations = Some(DurationOverride::Seconds(0.6));
-    let p = plan(
-        &scene,
-        &MovePath::from_waypoint_list("1.5,1.5,-0.8;1.5,1.5,-2.0").unwrap(),
-        &opts,
-    )
-    .unwrap();
+    let p = waypoint_plan(&scene, "1.5,1.5,-0.8;1.5,1.5,-2.0", &opts);
     let run = simulate(&scene, &p, &SimOptions::new(&scene, PlantKind::Rapier)).unwrap();
     assert!(!run.slack.is_empty(), "a rope must go slack");
     assert!(run.slack[0].t0_s < 0.6, "{:?}", run.slack);
@@ -83,12 +64,7 @@ fn contacts_with_obstacles_are_reported() {
     // Lower the SU onto the table (top at z = −1.83 m) and hold it there.
     let mut opts = PlanOptions::new(Model::Spatial);
     opts.durations = Some(DurationOverride::Seconds(4.0));
-    let p = plan(
-        &scene,
-        &MovePath::from_waypoint_list("2.2,2.8,-1.2;2.2,2.8,-1.85").unwrap(),
-        &opts,
-    )
-    .unwrap();
+    let p = waypoint_plan(&scene, "2.2,2.8,-1.2;2.2,2.8,-1.85", &opts);
     assert!(
         p.violations.iter().any(|v| v.rule == "obstacle:table"),
         "the plan warns first"
@@ -138,12 +114,7 @@ fn crawler_bodies_follow_the_gait() {
     let scene = Scene::prototype();
     // automatic duration: as fast as the cables and the crawler allow
     let opts = PlanOptions::new(Model::Spatial);
-    let p = plan(
-        &scene,
-        &MovePath::from_waypoint_list("0.3,1.2,-0.9;2.4,1.2,-0.9").unwrap(),
-        &opts,
-    )
-    .unwrap();
+    let p = waypoint_plan(&scene, "0.3,1.2,-0.9;2.4,1.2,-0.9", &opts);
     assert!(p.feasible(), "{:?}", p.violations);
     assert!(!p.gait.swaps.is_empty());
     let so = SimOptions::new(&scene, PlantKind::Rapier);

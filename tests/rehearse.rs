@@ -8,20 +8,10 @@ use acroboter::inputs::{MoveProgram, ProgramDisturbance, ProgramError, ProgramMo
 use acroboter::planning::forward_kinematics;
 use acroboter::planning::Model;
 use acroboter::plant::PlantKind;
-use acroboter::plant::{Session, SessionConfig};
-use std::process::Command;
+use acroboter::plant::Session;
 
 mod common;
-
-const DEMO: &str = include_str!("../assets/programs/demo.ron");
-
-fn demo() -> MoveProgram {
-    MoveProgram::from_ron_str(DEMO, "demo.ron").expect("the shipped demo parses")
-}
-
-fn acroboter() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_acroboter"))
-}
+use common::{acroboter, demo, read_json, read_png, session_config, temp_dir, Csv};
 
 /// A short program: one fine move, one far too fast ("dash").
 const SHORT: &str = r#"MoveProgram(
@@ -92,7 +82,7 @@ fn every_kind_of_program() -> MoveProgram {
 
 #[test]
 fn a_program_round_trips_through_save_and_load() {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = temp_dir();
     for p in [every_kind_of_program(), demo()] {
         let path = dir.path().join("p.ron");
         p.save(&path).unwrap();
@@ -138,13 +128,7 @@ fn the_same_program_gives_identical_csv_bytes() {
 
 #[test]
 fn a_recorded_session_replays_bit_identically_from_its_program() {
-    let cfg = SessionConfig {
-        model: Model::Spatial,
-        plant: PlantKind::Rapier,
-        stabilise: true,
-        smoothness: None,
-        rate_hz: Some(500.0),
-    };
+    let cfg = session_config(Model::Spatial, PlantKind::Rapier, true, 500.0);
     let start = [0.6, 0.6, -0.9];
     let mut a = Session::new(Scene::prototype(), start, cfg.clone()).unwrap();
     a.advance(0.1);
@@ -196,21 +180,6 @@ fn a_recorded_session_replays_bit_identically_from_its_program() {
     }
 }
 
-/// Parse a CSV into its header and rows of strings.
-fn read_csv(text: &str) -> (Vec<String>, Vec<Vec<String>>) {
-    let mut lines = text.lines();
-    let header = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(str::to_string)
-        .collect();
-    let rows = lines
-        .map(|l| l.split(',').map(str::to_string).collect())
-        .collect();
-    (header, rows)
-}
-
 #[test]
 fn the_exported_joints_reproduce_the_planned_winch_path() {
     let scene = Scene::prototype();
@@ -218,9 +187,10 @@ fn the_exported_joints_reproduce_the_planned_winch_path() {
     let r = rehearse(scene, &demo(), Some(PlantKind::Rapier), 200.0).unwrap();
     let mut csv = Vec::new();
     r.write_actuators_csv(&mut csv).unwrap();
-    let (header, rows) = read_csv(std::str::from_utf8(&csv).unwrap());
-    assert_eq!(header, ACTUATOR_COLUMNS);
-    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let table = Csv::parse(std::str::from_utf8(&csv).unwrap());
+    let (header, rows) = (&table.header, &table.rows);
+    assert_eq!(*header, ACTUATOR_COLUMNS);
+    let col = |name: &str| table.col(name);
     let (ct, cq1, cq2, cq3, ci, cj, cev) = (
         col("t_s"),
         col("cu_q1_rad"),
@@ -232,7 +202,7 @@ fn the_exported_joints_reproduce_the_planned_winch_path() {
     );
     let plans = r.session.plans();
     let (mut compared, mut worst) = (0, 0.0f64);
-    for row in &rows {
+    for row in rows {
         let f = |c: usize| row[c].parse::<f64>().unwrap();
         let t = f(ct);
         let active = plans.iter().rev().find(|a| a.t0_s <= t).unwrap();
@@ -278,29 +248,21 @@ fn the_exported_joints_reproduce_the_planned_winch_path() {
 
 #[test]
 fn an_infeasible_move_is_reported_with_its_name_and_time_and_exit_code_3() {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = temp_dir();
     let program = dir.path().join("short.ron");
     std::fs::write(&program, SHORT).unwrap();
     let out = dir.path().join("out");
-    let run = acroboter()
-        .args(["rehearse", "--plant", "double", "--rate", "250", "--out"])
+    let stdout = acroboter(["rehearse", "--plant", "double", "--rate", "250", "--out"])
         .arg(&out)
         .arg(&program)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&run.stdout);
-    assert_eq!(
-        run.status.code(),
-        Some(3),
-        "{stdout}{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+        .run()
+        .fails_with(3)
+        .stdout;
     assert!(
         stdout.contains("dash") && stdout.contains("INFEASIBLE"),
         "{stdout}"
     );
-    let report: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
+    let report = read_json(&out.join("report.json"));
     let moves = report["moves"].as_array().unwrap();
     assert_eq!(moves[0]["name"], "step");
     assert_eq!(moves[0]["feasible"], true);
@@ -350,7 +312,9 @@ fn a_move_may_name_its_own_plan_model() {
 
 /// Line and column (1-based, bytes) of the first `needle` in `text`.
 fn position_of(text: &str, needle: &str) -> (usize, usize) {
-    let at = text.find(needle).unwrap();
+    let at = text
+        .find(needle)
+        .unwrap_or_else(|| panic!("no `{needle}` in {text}"));
     let line = text[..at].matches('\n').count() + 1;
     let col = at - text[..at].rfind('\n').map_or(0, |k| k + 1) + 1;
     (line, col)
@@ -359,19 +323,17 @@ fn position_of(text: &str, needle: &str) -> (usize, usize) {
 #[test]
 fn a_malformed_program_names_file_line_column_and_field() {
     // a value that breaks a rule, through the command line: one line, exit 1
-    let dir = tempfile::tempdir().unwrap();
+    let dir = temp_dir();
     let bad = SHORT.replace("dwell_s: 0.2", "dwell_s: -0.2");
     let path = dir.path().join("bad.ron");
     std::fs::write(&path, &bad).unwrap();
-    let run = acroboter()
-        .arg("rehearse")
+    let err = acroboter(["rehearse"])
         .arg(&path)
         .arg("--out")
         .arg(dir.path().join("out"))
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&run.stderr);
-    assert_eq!(run.status.code(), Some(1), "{err}");
+        .run()
+        .fails_with(1)
+        .stderr;
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     let (line, col) = position_of(&bad, "-0.2");
     assert!(
@@ -423,37 +385,26 @@ fn a_malformed_program_names_file_line_column_and_field() {
 
 #[test]
 fn frames_are_rendered_and_not_blank() {
-    let dir = tempfile::tempdir().unwrap();
-    let runtime = common::private_dir(dir.path(), "xdg");
+    let dir = temp_dir();
     let program = dir.path().join("short.ron");
     std::fs::write(&program, SHORT.replace("Seconds(0.35)", "Auto")).unwrap();
     let out = dir.path().join("out");
-    let run = acroboter()
-        .env("XDG_RUNTIME_DIR", &runtime)
-        .args([
-            "rehearse", "--frames", "--no-ui", "--size", "160x90", "--fps", "2",
-        ])
-        .arg(&program)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&run.stderr);
-    assert_eq!(run.status.code(), Some(0), "{err}");
+    acroboter([
+        "rehearse", "--frames", "--no-ui", "--size", "160x90", "--fps", "2",
+    ])
+    .runtime_dir_in(dir.path())
+    .arg(&program)
+    .arg("--out")
+    .arg(&out)
+    .run()
+    .ok();
     let frames = out.join("frames");
-    let info: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(frames.join("render.json")).unwrap()).unwrap();
+    let info = read_json(&frames.join("render.json"));
     let n = info["frames"].as_u64().unwrap() as usize;
     assert!(n >= 6, "{info}");
     for f in [0, n - 1] {
-        let file = std::fs::File::open(frames.join(format!("frame_{f:05}.png"))).unwrap();
-        let mut reader = png::Decoder::new(std::io::BufReader::new(file))
-            .read_info()
-            .unwrap();
-        let mut buf = vec![0; reader.output_buffer_size()];
-        let info = reader.next_frame(&mut buf).unwrap();
-        assert_eq!((info.width, info.height), (160, 90));
-        let px = &buf[..info.buffer_size()];
+        let (w, h, px) = read_png(&frames.join(format!("frame_{f:05}.png")));
+        assert_eq!((w, h), (160, 90));
         let mut colours: Vec<&[u8]> = px.chunks(4).collect();
         colours.sort();
         colours.dedup();
@@ -468,28 +419,20 @@ fn frames_are_rendered_and_not_blank() {
 
 #[test]
 fn frames_show_the_viewer_window_with_its_panels_and_the_3d_view() {
-    let dir = tempfile::tempdir().unwrap();
-    let runtime = common::private_dir(dir.path(), "xdg");
+    let dir = temp_dir();
     let program = dir.path().join("short.ron");
     std::fs::write(&program, SHORT.replace("Seconds(0.35)", "Auto")).unwrap();
     let out = dir.path().join("out");
     // Twice: the same program renders the same frames, byte for byte.
     let again = dir.path().join("again");
     for to in [&out, &again] {
-        let run = acroboter()
-            .env("XDG_RUNTIME_DIR", &runtime)
-            .args(["rehearse", "--frames", "--size", "800x500", "--fps", "1"])
+        acroboter(["rehearse", "--frames", "--size", "800x500", "--fps", "1"])
+            .runtime_dir_in(dir.path())
             .arg(&program)
             .arg("--out")
             .arg(to)
-            .output()
-            .unwrap();
-        assert_eq!(
-            run.status.code(),
-            Some(0),
-            "{}",
-            String::from_utf8_lossy(&run.stderr)
-        );
+            .run()
+            .ok();
     }
     for f in 0..2 {
         let name = format!("frame_{f:05}.png");
@@ -500,13 +443,8 @@ fn frames_show_the_viewer_window_with_its_panels_and_the_3d_view() {
             "{name} differs between two renders of the same program"
         );
     }
-    let file = std::fs::File::open(out.join("frames").join("frame_00001.png")).unwrap();
-    let mut reader = png::Decoder::new(std::io::BufReader::new(file))
-        .read_info()
-        .unwrap();
-    let mut buf = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    assert_eq!((info.width, info.height), (800, 500));
+    let (w, h, buf) = read_png(&out.join("frames").join("frame_00001.png"));
+    assert_eq!((w, h), (800, 500));
     let at = |x: usize, y: usize| {
         let i = (y * 800 + x) * 4;
         [buf[i], buf[i + 1], buf[i + 2]]

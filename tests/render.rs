@@ -5,23 +5,17 @@
 
 use acroboter::draw::{palette, DrawScene};
 use acroboter::draw::{Camera, CameraPreset};
-use acroboter::inputs::MovePath;
 use acroboter::inputs::Scene;
 use acroboter::planning::Model;
-use acroboter::planning::{plan, Plan, PlanOptions};
+use acroboter::planning::Plan;
 use acroboter::render::Headless;
 
-const RECTANGLE: &str = include_str!("../assets/moves/paper_rectangle.ron");
+mod common;
+use common::{acroboter, read_json, read_png, repo_path, temp_dir, RECTANGLE_PATH};
 
-fn rectangle() -> Plan {
-    let mut opts = PlanOptions::new(Model::Spatial);
-    opts.smoothness = Some(6);
-    plan(
-        &Scene::prototype(),
-        &MovePath::from_ron_str(RECTANGLE, "r").unwrap(),
-        &opts,
-    )
-    .unwrap()
+/// The paper's rectangle, spatial model, k = 6.
+fn spatial_rectangle() -> Plan {
+    common::rectangle_plan_default_rate(Model::Spatial, 6)
 }
 
 fn srgb_byte(linear: f32) -> u8 {
@@ -41,7 +35,7 @@ fn pixel(rgba: &[u8], w: u32, x: u32, y: u32) -> [u8; 3] {
 #[test]
 fn the_su_is_where_the_camera_projects_it_and_the_background_elsewhere() {
     let scene = Scene::prototype();
-    let p = rectangle();
+    let p = spatial_rectangle();
     let (w, h) = (320, 180);
     let mut gpu = Headless::new(w, h).expect("a GPU adapter (lavapipe in CI)");
     for preset in [
@@ -101,7 +95,7 @@ fn the_su_is_where_the_camera_projects_it_and_the_background_elsewhere() {
 #[test]
 fn two_renders_of_the_same_scene_are_identical() {
     let scene = Scene::prototype();
-    let p = rectangle();
+    let p = spatial_rectangle();
     let ds = DrawScene::build(&scene, &p, 4.5, None, &[]);
     let cam = Camera::framing(CameraPreset::Iso, &ds);
     let mut gpu = Headless::new(256, 144).unwrap();
@@ -119,26 +113,17 @@ fn two_renders_of_the_same_scene_are_identical() {
     );
 }
 
-fn read_png(path: &std::path::Path) -> (u32, u32, Vec<u8>) {
-    let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
-    let mut reader = dec.read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    buf.truncate(info.buffer_size());
-    (info.width, info.height, buf)
-}
-
 /// Golden images: per channel, the mean absolute difference must stay under 1.0
 /// (of 255) and at most 0.5% of the pixels may differ by more than 32. Set
 /// `ACROBOTER_BLESS=1` to rewrite the goldens.
 #[test]
 fn frames_match_the_golden_images() {
     let scene = Scene::prototype();
-    let p = rectangle();
+    let p = spatial_rectangle();
     let (w, h) = (320, 180);
     let mut gpu = Headless::new(w, h).unwrap();
-    let golden_dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
-    let fail_dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/golden-failures");
+    let golden_dir = repo_path("tests/golden");
+    let fail_dir = repo_path("target/golden-failures");
     for (name, preset, t) in [
         ("rectangle_iso_t3", CameraPreset::Iso, 3.0),
         ("rectangle_top_t5", CameraPreset::Top, 5.0),
@@ -197,87 +182,63 @@ fn frames_match_the_golden_images() {
 
 #[test]
 fn render_command_writes_frames_and_a_report() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_acroboter"))
-        .args([
-            "render",
-            "--path",
-            "assets/moves/paper_rectangle.ron",
-            "--smoothness",
-            "6",
-            "--plant",
-            "single",
-        ])
-        .args([
-            "--plan-model",
-            "single",
-            "--size",
-            "160x90",
-            "--fps",
-            "10",
-            "--frames",
-            "4",
-            "--camera",
-            "top",
-            "--out",
-        ])
-        .arg(dir.path())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let dir = temp_dir();
+    acroboter([
+        "render",
+        "--path",
+        RECTANGLE_PATH,
+        "--smoothness",
+        "6",
+        "--plant",
+        "single",
+    ])
+    .args([
+        "--plan-model",
+        "single",
+        "--size",
+        "160x90",
+        "--fps",
+        "10",
+        "--frames",
+        "4",
+        "--camera",
+        "top",
+        "--out",
+    ])
+    .arg(dir.path())
+    .runtime_dir_in(dir.path())
+    .run()
+    .ok();
     for f in 0..4 {
         let (w, h, _) = read_png(&dir.path().join(format!("frame_{f:05}.png")));
         assert_eq!((w, h), (160, 90));
     }
     assert!(!dir.path().join("frame_00004.png").exists());
-    let info: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("render.json")).unwrap())
-            .unwrap();
+    let info = read_json(&dir.path().join("render.json"));
     assert_eq!(info["frames"], 4);
     assert_eq!(info["width"], 160);
     assert!(info["adapter"]["name"].as_str().unwrap().len() > 1);
     assert!(info["frames_per_second"].as_f64().unwrap() > 0.0);
     // bad input: one line
-    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_acroboter"))
-        .args([
-            "render",
-            "--path",
-            "assets/moves/paper_rectangle.ron",
-            "--size",
-            "abc",
-            "--out",
-        ])
+    let bad = acroboter(["render", "--path", RECTANGLE_PATH, "--size", "abc", "--out"])
         .arg(dir.path())
-        .output()
-        .unwrap();
-    assert_eq!(bad.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("--size abc"));
+        .run()
+        .fails_with(1);
+    assert!(bad.stderr.contains("--size abc"));
 }
 
 #[test]
 fn no_adapter_is_a_clear_error_not_a_panic() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_acroboter"))
+    let dir = temp_dir();
+    let err = acroboter(["render", "--path", RECTANGLE_PATH, "--frames", "1", "--out"])
+        .arg(dir.path())
         .env("WGPU_BACKEND", "vulkan")
         .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
         .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
-        .args([
-            "render",
-            "--path",
-            "assets/moves/paper_rectangle.ron",
-            "--frames",
-            "1",
-            "--out",
-        ])
-        .arg(dir.path())
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{err}");
+        .runtime_dir_in(dir.path())
+        .run()
+        .fails_with(1)
+        .stderr;
     assert!(
         err.contains("no GPU adapter") && err.contains("apt-get install -y mesa-vulkan-drivers"),
         "{err}"
@@ -286,26 +247,25 @@ fn no_adapter_is_a_clear_error_not_a_panic() {
 
 #[test]
 fn video_without_ffmpeg_says_how_to_get_it() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_acroboter"))
-        .env("PATH", "")
-        .args([
-            "render",
-            "--path",
-            "assets/moves/paper_rectangle.ron",
-            "--size",
-            "64x36",
-            "--frames",
-            "2",
-            "--video",
-        ])
-        .arg(dir.path().join("v.mp4"))
-        .arg("--out")
-        .arg(dir.path())
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{err}");
+    let dir = temp_dir();
+    let err = acroboter([
+        "render",
+        "--path",
+        RECTANGLE_PATH,
+        "--size",
+        "64x36",
+        "--frames",
+        "2",
+        "--video",
+    ])
+    .arg(dir.path().join("v.mp4"))
+    .arg("--out")
+    .arg(dir.path())
+    .env("PATH", "")
+    .runtime_dir_in(dir.path())
+    .run()
+    .fails_with(1)
+    .stderr;
     assert!(
         err.contains("ffmpeg is not on the PATH") && err.contains("apt-get install -y ffmpeg"),
         "{err}"
@@ -319,7 +279,7 @@ fn video_without_ffmpeg_says_how_to_get_it() {
 fn the_drawn_plate_follows_the_simulated_attitude() {
     use acroboter::plant::{simulate, Disturbance, PlantKind, SimOptions};
     let scene = Scene::prototype();
-    let p = rectangle();
+    let p = spatial_rectangle();
     let mut so = SimOptions::new(&scene, PlantKind::Rapier);
     so.disturbances
         .push(Disturbance::parse("t=3.0,dur=0.2,fx=6,fy=-3").unwrap());

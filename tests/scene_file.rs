@@ -3,6 +3,8 @@
 
 use acroboter::inputs::{Scene, SceneError, PROTOTYPE_RON};
 
+mod common;
+
 #[test]
 fn prototype_carries_the_design_defaults() {
     let s = Scene::prototype();

@@ -6,14 +6,11 @@ use acroboter::planning::Model;
 use acroboter::plant::PlantKind;
 use acroboter::plant::{Session, SessionConfig};
 
+mod common;
+
+/// `model` plans on `plant`, fans off, at 500 Hz.
 fn config(model: Model, plant: PlantKind) -> SessionConfig {
-    SessionConfig {
-        model,
-        plant,
-        stabilise: false,
-        smoothness: None,
-        rate_hz: Some(500.0),
-    }
+    common::session_config(model, plant, false, 500.0)
 }
 
 const START: [f64; 3] = [0.0, 0.0, -0.82];

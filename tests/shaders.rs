@@ -1,9 +1,11 @@
 //! Every shader under `shaders/` parses and validates with naga: a broken shader
 //! fails here without a GPU.
 
+mod common;
+
 #[test]
 fn every_wgsl_shader_validates() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
+    let dir = common::repo_path("shaders");
     let mut count = 0;
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();

@@ -2,23 +2,16 @@
 //! plan; DESIGN.md's cross-model figure; energy conservation; slack; the fan
 //! stabiliser against open loop; a failed fan; model mismatch.
 
-use acroboter::inputs::MovePath;
+mod common;
 use acroboter::inputs::Scene;
 use acroboter::planning::Model;
-use acroboter::planning::{plan, DurationOverride, Plan, PlanOptions};
+use acroboter::planning::{DurationOverride, Plan, PlanOptions};
 use acroboter::plant::{simulate, Disturbance, Integrator, PlantKind, SimOptions};
+use common::{acroboter, read_json, temp_dir, waypoint_plan, Csv, RECTANGLE_PATH};
 
-const RECTANGLE: &str = include_str!("../assets/moves/paper_rectangle.ron");
-
+/// The paper's rectangle planned with `model`, smoothness `k`.
 fn rectangle(model: Model, k: usize) -> Plan {
-    let mut opts = PlanOptions::new(model);
-    opts.smoothness = Some(k);
-    plan(
-        &Scene::prototype(),
-        &MovePath::from_ron_str(RECTANGLE, "r").unwrap(),
-        &opts,
-    )
-    .unwrap()
+    common::rectangle_plan_default_rate(model, k)
 }
 
 #[test]
@@ -78,15 +71,11 @@ fn the_double_plant_driven_by_the_single_plan_misses_by_about_10_mm() {
     );
 }
 
+/// A single-model plan that holds the SU at `at` (`x,y,z`) for `seconds`.
 fn hold_plan(scene: &Scene, at: &str, seconds: f64) -> Plan {
     let mut opts = PlanOptions::new(Model::Single);
     opts.durations = Some(DurationOverride::Seconds(seconds));
-    plan(
-        scene,
-        &MovePath::from_waypoint_list(&format!("{at};{at}")).unwrap(),
-        &opts,
-    )
-    .unwrap()
+    waypoint_plan(scene, &format!("{at};{at}"), &opts)
 }
 
 /// A pendulum pushed once and then left alone for 60 s keeps its energy: RK4 at
@@ -139,12 +128,7 @@ fn a_winch_paying_out_faster_than_the_su_can_fall_goes_slack() {
     let scene = Scene::prototype();
     let mut opts = PlanOptions::new(Model::Single);
     opts.durations = Some(DurationOverride::Seconds(0.6));
-    let p = plan(
-        &scene,
-        &MovePath::from_waypoint_list("1.5,1.5,-0.6;1.5,1.5,-2.0").unwrap(),
-        &opts,
-    )
-    .unwrap();
+    let p = waypoint_plan(&scene, "1.5,1.5,-0.6;1.5,1.5,-2.0", &opts);
     assert!(
         p.violations.iter().any(|v| v.rule == "tension_margin"),
         "the plan itself says so"
@@ -248,39 +232,32 @@ fn disturbance_specs_are_checked() {
 
 #[test]
 fn simulate_command_writes_csv_and_summary() {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = temp_dir();
     let csv = dir.path().join("sim.csv");
     let json = dir.path().join("sim.json");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_acroboter"))
-        .args([
-            "simulate",
-            "--path",
-            "assets/moves/paper_rectangle.ron",
-            "--plant",
-            "double",
-            "--smoothness",
-            "6",
-        ])
-        .args([
-            "--stabilise",
-            "--disturb",
-            "t=3,dur=0.2,fx=5",
-            "--rate",
-            "100",
-        ])
-        .arg("--out")
-        .arg(&csv)
-        .arg("--summary")
-        .arg(&json)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = std::fs::read_to_string(&csv).unwrap();
-    let header = text.lines().next().unwrap();
+    acroboter([
+        "simulate",
+        "--path",
+        RECTANGLE_PATH,
+        "--plant",
+        "double",
+        "--smoothness",
+        "6",
+    ])
+    .args([
+        "--stabilise",
+        "--disturb",
+        "t=3,dur=0.2,fx=5",
+        "--rate",
+        "100",
+    ])
+    .arg("--out")
+    .arg(&csv)
+    .arg("--summary")
+    .arg(&json)
+    .run()
+    .ok();
+    let table = Csv::read(&csv);
     for c in [
         "t",
         "su_x",
@@ -294,11 +271,14 @@ fn simulate_command_writes_csv_and_summary() {
         "fan1",
         "fan6",
     ] {
-        assert!(header.split(',').any(|h| h == c), "{c} in {header}");
+        assert!(
+            table.header.iter().any(|h| h == c),
+            "{c} in {:?}",
+            table.header
+        );
     }
-    assert_eq!(text.lines().count(), 1 + 1101, "11 s at 100 Hz");
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(table.rows.len(), 1101, "11 s at 100 Hz, after the header");
+    let s = read_json(&json);
     for k in [
         "max_err_m",
         "rms_err_m",
@@ -308,18 +288,10 @@ fn simulate_command_writes_csv_and_summary() {
     ] {
         assert!(s[k].is_number(), "{k}: {}", s[k]);
     }
-    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_acroboter"))
-        .args([
-            "simulate",
-            "--path",
-            "assets/moves/paper_rectangle.ron",
-            "--disturb",
-            "t=1",
-        ])
-        .output()
-        .unwrap();
-    assert_eq!(bad.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("dur"));
+    let bad = acroboter(["simulate", "--path", RECTANGLE_PATH, "--disturb", "t=1"])
+        .run()
+        .fails_with(1);
+    assert!(bad.stderr.contains("dur"));
 }
 
 /// The plant interface on its own, with a command source of the test's making: a
@@ -367,37 +339,30 @@ fn plant_interface_steps_a_reference_plant_with_any_command_source() {
 
 #[test]
 fn compare_shows_open_loop_and_stabilised_side_by_side() {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = temp_dir();
     let json = dir.path().join("c.json");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_acroboter"))
-        .args([
-            "simulate",
-            "--path",
-            "assets/moves/paper_rectangle.ron",
-            "--plant",
-            "double",
-            "--smoothness",
-            "6",
-        ])
-        .args(["--disturb", "t=3,dur=0.2,fx=6,fy=-3", "--compare"])
-        .arg("--summary")
-        .arg(&json)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8_lossy(&out.stdout);
+    let text = acroboter([
+        "simulate",
+        "--path",
+        RECTANGLE_PATH,
+        "--plant",
+        "double",
+        "--smoothness",
+        "6",
+    ])
+    .args(["--disturb", "t=3,dur=0.2,fx=6,fy=-3", "--compare"])
+    .arg("--summary")
+    .arg(&json)
+    .run()
+    .ok()
+    .stdout;
     assert!(
         text.contains("open loop")
             && text.contains("stabilised")
             && text.contains("residual swing (mm)"),
         "{text}"
     );
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let s = read_json(&json);
     let open = s["open_loop"]["residual_swing_m"].as_f64().unwrap();
     let closed = s["residual_swing_m"].as_f64().unwrap();
     assert!(closed * 100.0 < open, "open {open}, stabilised {closed}");

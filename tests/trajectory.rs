@@ -7,6 +7,8 @@ use acroboter::planning::{
 };
 use proptest::prelude::*;
 
+mod common;
+
 /// Central finite difference of derivative `n − 1` gives derivative `n`. The error
 /// of the difference is rounding (∝ |f⁽ⁿ⁻¹⁾|/h) plus truncation (∝ h²|f⁽ⁿ⁺²⁾|), so
 /// the tolerance is relative to the neighbouring orders' size.

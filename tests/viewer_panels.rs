@@ -7,19 +7,19 @@ use acroboter::inputs::Duration;
 use acroboter::inputs::Scene;
 use acroboter::planning::Model;
 use acroboter::plant::PlantKind;
-use acroboter::plant::{EventKind, Session, SessionConfig};
+use acroboter::plant::{EventKind, Session};
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 
+mod common;
+use common::{session_config, temp_dir, DEMO_PATH};
+
+/// A viewer on a double plan and plant, fans on, 3D view off.
 fn model() -> ViewerModel {
-    let cfg = SessionConfig {
-        model: Model::Double,
-        plant: PlantKind::Double,
-        stabilise: true,
-        smoothness: None,
-        rate_hz: Some(200.0),
-    };
-    let mut m = ViewerModel::new(Session::new(Scene::prototype(), [0.6, 0.6, -0.82], cfg).unwrap());
+    let cfg = session_config(Model::Double, PlantKind::Double, true, 200.0);
+    let session = Session::new(Scene::prototype(), [0.6, 0.6, -0.82], cfg)
+        .expect("a session at the start point");
+    let mut m = ViewerModel::new(session);
     m.show_3d = false;
     m
 }
@@ -156,7 +156,7 @@ fn a_recording_saved_from_the_viewer_loads_back_as_the_same_program() {
     m.jog([0.0, 0.1, 0.0]);
     m.execute_target(true);
     m.tick(0.05);
-    let dir = tempfile::tempdir().unwrap();
+    let dir = temp_dir();
     let path = dir.path().join("rec.ron");
     assert_eq!(m.save_recording(&path).unwrap(), 2);
     m.load_program(&path).unwrap();
@@ -171,8 +171,7 @@ fn a_recording_saved_from_the_viewer_loads_back_as_the_same_program() {
 #[test]
 fn a_program_replayed_in_the_viewer_matches_the_headless_run() {
     let mut m = model();
-    m.load_program(std::path::Path::new("assets/programs/demo.ron"))
-        .unwrap();
+    m.load_program(std::path::Path::new(DEMO_PATH)).unwrap();
     m.program.as_mut().unwrap().plant = Some(PlantKind::Double);
     m.start_replay().unwrap();
     // Uneven frame times, as a window gives them.
