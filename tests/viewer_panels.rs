@@ -19,7 +19,9 @@ fn model() -> ViewerModel {
         smoothness: None,
         rate_hz: Some(200.0),
     };
-    let mut m = ViewerModel::new(Session::new(Scene::prototype(), [0.6, 0.6, -0.82], cfg).unwrap());
+    let mut m = ViewerModel::new(
+        Session::new(Scene::prototype(), [0.6, 0.6, -0.82], cfg).expect("the prototype starts"),
+    );
     m.show_3d = false;
     m
 }
@@ -218,7 +220,7 @@ fn ctrl_drag_picks_the_su_on_a_high_dpi_screen_too() {
 
 /// Ctrl+drag from the SU's projected position (window points) at `ppp` pixels per point.
 fn ctrl_drag_pulls(ppp: f32) {
-    use acroboter::apps::viewer::model::Drag;
+    use acroboter::apps::viewer::Drag;
     let mut h = Harness::builder()
         .with_size([1280.0, 800.0])
         .with_pixels_per_point(ppp)

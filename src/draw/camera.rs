@@ -8,10 +8,15 @@ use glam::{Mat4, Vec3};
 /// horizontal, at `distance`; `world_from_view` and `clip_from_world` named as such.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
+    /// The point the camera orbits and looks at, world frame, m.
     pub target: Vec3,
+    /// From the target to the eye, m.
     pub distance: f32,
+    /// The eye's direction from the target, from +x about z, rad.
     pub yaw_rad: f32,
+    /// The eye's elevation above the target's horizontal plane, rad.
     pub pitch_rad: f32,
+    /// The vertical field of view, rad.
     pub fov_y_rad: f32,
 }
 

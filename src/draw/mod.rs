@@ -6,6 +6,7 @@
 //! matrices, shared by the renderer and the viewer's picking.
 
 mod camera;
+pub mod palette;
 mod scene;
 
 pub use camera::*;

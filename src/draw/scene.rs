@@ -5,8 +5,9 @@
 //! and thick line segments, all in the world frame (m, z up). The renderer draws
 //! whatever is here; the window and the headless export build it the same way.
 
+use super::palette;
 use crate::inputs::Scene;
-use crate::planning::Plan;
+use crate::planning::{Anchor, JointState, Plan, Sample};
 use crate::plant::SimSample;
 use glam::{Mat4, Quat, Vec3};
 
@@ -26,70 +27,46 @@ pub enum Shape {
 /// One mesh drawn with a transform and a colour (linear RGB, alpha 1).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MeshInstance {
+    /// Which mesh.
     pub shape: Shape,
+    /// The mesh's local frame to the world frame (scale, rotation, translation in m).
     pub world_from_local: Mat4,
+    /// Linear RGBA.
     pub color: [f32; 4],
 }
 
 /// A thick line segment, `width_px` wide on screen.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LineSegment {
+    /// One end, world frame, m.
     pub a: [f32; 3],
+    /// The other end, world frame, m.
     pub b: [f32; 3],
+    /// Linear RGBA.
     pub color: [f32; 4],
+    /// Width on screen, physical pixels.
     pub width_px: f32,
-}
-
-/// Colours of the parts (linear RGB).
-pub mod palette {
-    pub const BACKGROUND: [f32; 4] = [0.93, 0.94, 0.96, 1.0];
-    pub const FLOOR: [f32; 4] = [0.62, 0.63, 0.65, 1.0];
-    pub const GRID: [f32; 4] = [0.45, 0.46, 0.48, 1.0];
-    pub const ROOM_EDGE: [f32; 4] = [0.55, 0.56, 0.60, 1.0];
-    pub const ANCHOR: [f32; 4] = [0.20, 0.20, 0.22, 1.0];
-    pub const ANCHOR_GRIPPED: [f32; 4] = [0.95, 0.45, 0.05, 1.0];
-    pub const CRAWLER: [f32; 4] = [0.85, 0.55, 0.10, 1.0];
-    pub const ARM: [f32; 4] = [0.70, 0.40, 0.05, 1.0];
-    pub const WINCH: [f32; 4] = [0.25, 0.25, 0.28, 1.0];
-    pub const CABLE: [f32; 4] = [0.10, 0.10, 0.10, 1.0];
-    pub const CABLE_SLACK: [f32; 4] = [0.70, 0.70, 0.70, 1.0];
-    pub const CABLE_NOMINAL: [f32; 4] = [0.05, 0.55, 0.15, 1.0];
-    pub const CABLE_NEAR_LIMIT: [f32; 4] = [0.95, 0.55, 0.05, 1.0];
-    pub const CC: [f32; 4] = [0.15, 0.15, 0.15, 1.0];
-    /// The SU plate: a saturated blue no other part uses (the tests look for it).
-    pub const SU: [f32; 4] = [0.08, 0.25, 0.90, 1.0];
-    pub const FAN: [f32; 4] = [0.12, 0.12, 0.14, 1.0];
-    pub const THRUST: [f32; 4] = [0.90, 0.05, 0.05, 1.0];
-    pub const SU_PATH: [f32; 4] = [0.00, 0.65, 0.75, 1.0];
-    pub const CU_PATH: [f32; 4] = [0.75, 0.10, 0.65, 1.0];
-    pub const TRAIL: [f32; 4] = [0.95, 0.80, 0.05, 1.0];
-    pub const TARGET: [f32; 4] = [0.10, 0.75, 0.20, 1.0];
-    pub const OBSTACLE: [f32; 4] = [0.55, 0.38, 0.22, 1.0];
-    pub const SHADOW: [f32; 4] = [0.30, 0.30, 0.32, 1.0];
-    /// The viewer's target gizmo: reachable, being dragged or hovered, unreachable.
-    pub const GIZMO: [f32; 4] = [0.10, 0.80, 0.25, 1.0];
-    pub const GIZMO_HOT: [f32; 4] = [0.55, 1.00, 0.35, 1.0];
-    pub const GIZMO_BAD: [f32; 4] = [0.95, 0.10, 0.10, 1.0];
-    /// A previewed plan's SU path where it is feasible, and where a rule is broken.
-    pub const PREVIEW: [f32; 4] = [0.15, 0.45, 1.00, 1.0];
-    pub const PREVIEW_BAD: [f32; 4] = [1.00, 0.10, 0.10, 1.0];
-    /// The spring pull (Ctrl+drag on the SU).
-    pub const PULL: [f32; 4] = [0.95, 0.10, 0.75, 1.0];
 }
 
 /// How the viewer's target gizmo looks.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum GizmoLook {
+    /// The target is reachable and left alone.
     Idle,
+    /// Hovered or being dragged.
     Hot,
+    /// The move there is infeasible or could not be planned.
     Unreachable,
 }
 
 /// Everything one frame shows.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct DrawScene {
+    /// The mesh instances, in the order they were added.
     pub meshes: Vec<MeshInstance>,
+    /// The line segments, drawn after the meshes in this order.
     pub lines: Vec<LineSegment>,
+    /// The clear colour, linear RGBA.
     pub background: [f32; 4],
     /// Where the SU's centre is (for cameras and tests).
     pub su_centre_m: [f32; 3],
@@ -99,6 +76,60 @@ pub struct DrawScene {
 
 fn f3(a: [f64; 3]) -> Vec3 {
     Vec3::new(a[0] as f32, a[1] as f32, a[2] as f32)
+}
+
+/// The room's twelve edges, as pairs of corner numbers (bit 0: x, 1: y, 2: z high).
+const ROOM_EDGES: [(usize, usize); 12] = [
+    (0, 1),
+    (2, 3),
+    (4, 5),
+    (6, 7),
+    (0, 2),
+    (1, 3),
+    (4, 6),
+    (5, 7),
+    (0, 4),
+    (1, 5),
+    (2, 6),
+    (3, 7),
+];
+
+/// Where the SU and the CC are drawn: simulated, else planned.
+struct SuPose {
+    /// The SU's centre, world frame, m.
+    centre: Vec3,
+    /// The CC (the SU's centre when the model has none), world frame, m.
+    cc: Vec3,
+    /// The plate's attitude: simulated, else level at the scene's yaw.
+    attitude: Quat,
+    /// The orienting cables' attachment points from the centre, world axes, m.
+    attach: Vec<Vec3>,
+}
+
+impl SuPose {
+    fn new(scene: &Scene, planned: &Sample, state: Option<&SimSample>) -> SuPose {
+        let centre = state.map_or(f3(planned.su_m), |s| f3(s.su_m));
+        let cc = match state {
+            Some(s) if s.cc_m[0].is_finite() => f3(s.cc_m),
+            _ if planned.cc_m[0].is_finite() => f3(planned.cc_m),
+            _ => centre,
+        };
+        let attitude = state.map_or(Quat::from_rotation_z(scene.su.yaw_rad as f32), |s| {
+            let q = s.su_attitude_xyzw;
+            Quat::from_xyzw(q[0] as f32, q[1] as f32, q[2] as f32, q[3] as f32).normalize()
+        });
+        let attach = scene
+            .attachments_in_su_m()
+            .iter()
+            .map(|p| attitude * f3(*p))
+            .collect();
+        SuPose {
+            centre,
+            cc,
+            attitude,
+            attach,
+        }
+    }
 }
 
 impl DrawScene {
@@ -153,11 +184,30 @@ impl DrawScene {
         };
         let (lo, hi) = scene.room_bounds_m();
         ds.bounds_m = (f3(lo).into(), f3(hi).into());
-        let (lo, hi) = (f3(lo), f3(hi));
-        let ceiling = scene.room.ceiling_offset_m as f32;
+        ds.add_room(scene);
+        // The plan at t and the crawler.
+        let params = crate::planning::ModelParams::from_scene(scene);
+        let tc = t_s.clamp(0.0, plan.path.duration_s());
+        let planned = crate::planning::solve(plan.model, &params, tc, &plan.path.eval(tc));
+        let joints = plan
+            .gait
+            .joints_at(tc, planned.cu_m, planned.cu_vel_mps, planned.cu_acc_mps2);
+        ds.add_anchors(scene, joints.anchor);
+        let winch = ds.add_crawler(scene, &joints, &planned);
+        let su = SuPose::new(scene, &planned, state);
+        ds.su_centre_m = su.centre.into();
+        ds.add_cables(scene, &planned, winch, &su);
+        ds.add_su(scene, &su, state, f3(lo).z);
+        ds.add_paths(plan, trail);
+        ds
+    }
 
-        // Floor, its grid, the room's edges (lines, so walls never hide the robot).
-        ds.mesh(
+    /// The floor, its grid, the room's edges (lines, so walls never hide the
+    /// robot) and the obstacles.
+    fn add_room(&mut self, scene: &Scene) {
+        let (lo, hi) = scene.room_bounds_m();
+        let (lo, hi) = (f3(lo), f3(hi));
+        self.mesh(
             Shape::Box,
             Mat4::from_scale_rotation_translation(
                 Vec3::new(hi.x - lo.x, hi.y - lo.y, 0.02),
@@ -170,7 +220,7 @@ impl DrawScene {
         let z_grid = lo.z + 0.002;
         let mut x = (lo.x / d).ceil() * d;
         while x <= hi.x + 1e-4 {
-            ds.line(
+            self.line(
                 Vec3::new(x, lo.y, z_grid),
                 Vec3::new(x, hi.y, z_grid),
                 palette::GRID,
@@ -180,7 +230,7 @@ impl DrawScene {
         }
         let mut y = (lo.y / d).ceil() * d;
         while y <= hi.y + 1e-4 {
-            ds.line(
+            self.line(
                 Vec3::new(lo.x, y, z_grid),
                 Vec3::new(hi.x, y, z_grid),
                 palette::GRID,
@@ -188,63 +238,43 @@ impl DrawScene {
             );
             y += d;
         }
-        let corners: Vec<Vec3> = (0..8)
-            .map(|k| {
-                Vec3::new(
-                    if k & 1 == 0 { lo.x } else { hi.x },
-                    if k & 2 == 0 { lo.y } else { hi.y },
-                    if k & 4 == 0 { lo.z } else { hi.z },
-                )
-            })
-            .collect();
-        for (a, b) in [
-            (0, 1),
-            (2, 3),
-            (4, 5),
-            (6, 7),
-            (0, 2),
-            (1, 3),
-            (4, 6),
-            (5, 7),
-            (0, 4),
-            (1, 5),
-            (2, 6),
-            (3, 7),
-        ] {
-            ds.line(corners[a], corners[b], palette::ROOM_EDGE, 1.5);
+        let corner = |k: usize| {
+            Vec3::new(
+                if k & 1 == 0 { lo.x } else { hi.x },
+                if k & 2 == 0 { lo.y } else { hi.y },
+                if k & 4 == 0 { lo.z } else { hi.z },
+            )
+        };
+        for (a, b) in ROOM_EDGES {
+            self.line(corner(a), corner(b), palette::ROOM_EDGE, 1.5);
         }
         for o in &scene.obstacles {
             let (a, b) = (f3(o.min_m), f3(o.max_m));
-            ds.mesh(
+            self.mesh(
                 Shape::Box,
                 Mat4::from_scale_rotation_translation(b - a, Quat::IDENTITY, (a + b) * 0.5),
                 palette::OBSTACLE,
             );
         }
+    }
 
-        // The plan at t and the crawler.
-        let params = crate::planning::ModelParams::from_scene(scene);
-        let end = plan.path.duration_s();
-        let tc = t_s.clamp(0.0, end);
-        let planned = crate::planning::solve(plan.model, &params, tc, &plan.path.eval(tc));
-        let j = plan
-            .gait
-            .joints_at(tc, planned.cu_m, planned.cu_vel_mps, planned.cu_acc_mps2);
+    /// The ceiling's anchors, the `gripped` one larger and coloured.
+    fn add_anchors(&mut self, scene: &Scene, gripped: Anchor) {
         for i in 0..scene.grid.count_x {
-            for jj in 0..scene.grid.count_y {
-                if !scene.anchor_present(i, jj) {
+            for j in 0..scene.grid.count_y {
+                if !scene.anchor_present(i, j) {
                     continue;
                 }
-                let gripped = (i, jj) == j.anchor;
-                let r = if gripped { 0.045 } else { 0.03 };
-                ds.mesh(
+                let held = (i, j) == gripped;
+                let r = if held { 0.045 } else { 0.03 };
+                self.mesh(
                     Shape::Sphere,
                     Mat4::from_scale_rotation_translation(
                         Vec3::splat(r),
                         Quat::IDENTITY,
-                        f3(scene.anchor_m(i, jj)),
+                        f3(scene.anchor_m(i, j)),
                     ),
-                    if gripped {
+                    if held {
                         palette::ANCHOR_GRIPPED
                     } else {
                         palette::ANCHOR
@@ -252,6 +282,13 @@ impl DrawScene {
                 );
             }
         }
+    }
+
+    /// The crawler at its joints `j` (bar, grippers, telescopic arm) and the
+    /// winch hanging to the CU's plane; returns where the main cable leaves the
+    /// winch.
+    fn add_crawler(&mut self, scene: &Scene, j: &JointState, planned: &Sample) -> Vec3 {
+        let d = scene.grid.spacing_m as f32;
         let a = f3(scene.anchor_m(j.anchor.0, j.anchor.1));
         let (s1, c1) = (j.q[0] as f32).sin_cos();
         let free = a + Vec3::new(c1, s1, 0.0) * d;
@@ -262,9 +299,9 @@ impl DrawScene {
             0.0,
         );
         let tip = mid + arm_dir * j.q[2] as f32;
-        ds.bar(a, free, 0.06, 0.04, palette::CRAWLER);
+        self.bar(a, free, 0.06, 0.04, palette::CRAWLER);
         for g in [a, free] {
-            ds.mesh(
+            self.mesh(
                 Shape::Cylinder,
                 Mat4::from_scale_rotation_translation(
                     Vec3::new(0.04, 0.04, 0.08),
@@ -274,15 +311,16 @@ impl DrawScene {
                 palette::CRAWLER,
             );
         }
-        ds.bar(
+        self.bar(
             mid - Vec3::Z * 0.04,
             tip - Vec3::Z * 0.04,
             0.04,
             0.03,
             palette::ARM,
         );
+        let ceiling = scene.room.ceiling_offset_m as f32;
         let winch = Vec3::new(planned.cu_m[0] as f32, planned.cu_m[1] as f32, 0.0);
-        ds.mesh(
+        self.mesh(
             Shape::Cylinder,
             Mat4::from_scale_rotation_translation(
                 Vec3::new(0.05, 0.05, ceiling),
@@ -291,64 +329,59 @@ impl DrawScene {
             ),
             palette::WINCH,
         );
+        winch
+    }
 
-        // Where the SU and the CC are: simulated, else planned.
-        let su = state.map_or(f3(planned.su_m), |s| f3(s.su_m));
-        let cc = match state {
-            Some(s) if s.cc_m[0].is_finite() => f3(s.cc_m),
-            _ if planned.cc_m[0].is_finite() => f3(planned.cc_m),
-            _ => su,
-        };
-        ds.su_centre_m = su.into();
-        // The plate's attitude: simulated, else level at the scene's yaw.
-        let attitude = state.map_or(Quat::from_rotation_z(scene.su.yaw_rad as f32), |s| {
-            let q = s.su_attitude_xyzw;
-            Quat::from_xyzw(q[0] as f32, q[1] as f32, q[2] as f32, q[3] as f32).normalize()
-        });
-        let attach: Vec<Vec3> = scene
-            .attachments_in_su_m()
-            .iter()
-            .map(|p| attitude * f3(*p))
-            .collect();
-        ds.line(winch, cc, palette::CABLE, 2.5);
-        if cc != su {
-            ds.mesh(
-                Shape::Sphere,
-                Mat4::from_scale_rotation_translation(Vec3::splat(0.03), Quat::IDENTITY, cc),
-                palette::CC,
-            );
-            let t_min = scene.limits.cable_tension_min_n;
-            for (k, p) in attach.iter().enumerate() {
-                let tension = planned.oc_tension_n[k];
-                let color = if !tension.is_finite() {
-                    palette::CABLE
-                } else if tension < t_min {
-                    palette::CABLE_SLACK
-                } else if tension < 2.0 * t_min {
-                    palette::CABLE_NEAR_LIMIT
-                } else {
-                    palette::CABLE_NOMINAL
-                };
-                ds.line(cc, su + *p, color, 2.0);
-            }
+    /// The main cable from the winch to the CC, the CC, and the orienting
+    /// cables coloured by the plan's tension against the scene's minimum.
+    fn add_cables(&mut self, scene: &Scene, planned: &Sample, winch: Vec3, su: &SuPose) {
+        self.line(winch, su.cc, palette::CABLE, 2.5);
+        if su.cc == su.centre {
+            return;
         }
+        self.mesh(
+            Shape::Sphere,
+            Mat4::from_scale_rotation_translation(Vec3::splat(0.03), Quat::IDENTITY, su.cc),
+            palette::CC,
+        );
+        let t_min = scene.limits.cable_tension_min_n;
+        for (k, p) in su.attach.iter().enumerate() {
+            let tension = planned.oc_tension_n[k];
+            let color = if !tension.is_finite() {
+                palette::CABLE
+            } else if tension < t_min {
+                palette::CABLE_SLACK
+            } else if tension < 2.0 * t_min {
+                palette::CABLE_NEAR_LIMIT
+            } else {
+                palette::CABLE_NOMINAL
+            };
+            self.line(su.cc, su.centre + *p, color, 2.0);
+        }
+    }
+
+    /// The SU's plate, the posts up to the cables' attachments, the fans (with
+    /// their thrusts where `state` has them) and a blob shadow on the floor at
+    /// `floor_z`.
+    fn add_su(&mut self, scene: &Scene, su: &SuPose, state: Option<&SimSample>, floor_z: f32) {
         let (r, th) = (
             scene.su.plate_radius_m as f32,
             scene.su.plate_thickness_m as f32,
         );
-        ds.mesh(
+        let (centre, attitude) = (su.centre, su.attitude);
+        self.mesh(
             Shape::Cylinder,
-            Mat4::from_scale_rotation_translation(Vec3::new(r, r, th), attitude, su),
+            Mat4::from_scale_rotation_translation(Vec3::new(r, r, th), attitude, centre),
             palette::SU,
         );
         // Posts from the plate up to the orienting cables' attachment points
         // (c above the centre of mass).
         let c = scene.su.attachment_height_m as f32;
         let post = (c - 0.5 * th).max(1e-3);
-        for p in &attach {
-            let top = su + *p;
+        for p in &su.attach {
+            let top = centre + *p;
             let base = top - attitude * Vec3::Z * post;
-            ds.mesh(
+            self.mesh(
                 Shape::Cylinder,
                 Mat4::from_scale_rotation_translation(
                     Vec3::new(0.01, 0.01, post),
@@ -358,17 +391,33 @@ impl DrawScene {
                 palette::FAN,
             );
         }
+        self.add_fans(scene, su, state);
+        // A blob shadow on the floor under the SU, for depth.
+        self.mesh(
+            Shape::Cylinder,
+            Mat4::from_scale_rotation_translation(
+                Vec3::new(r * 1.1, r * 1.1, 0.004),
+                Quat::IDENTITY,
+                Vec3::new(centre.x, centre.y, floor_z + 0.003),
+            ),
+            palette::SHADOW,
+        );
+    }
+
+    /// The fan ducts round the plate, each along its thrust (the tangent), and
+    /// the thrust as a red line where `state` has one.
+    fn add_fans(&mut self, scene: &Scene, su: &SuPose, state: Option<&SimSample>) {
+        let th = scene.su.plate_thickness_m as f32;
         let n = scene.fans.count as usize;
         for i in 0..n {
             let ang =
                 scene.fans.first_angle_rad as f32 + i as f32 * std::f32::consts::TAU / n as f32;
             let local = Vec3::new(ang.cos(), ang.sin(), 0.0) * scene.fans.radius_m as f32
                 + Vec3::Z * (0.5 * th + 0.02);
-            let c = su + attitude * local;
-            // The duct's axis is along the thrust (the tangent).
-            let tangent = attitude * Vec3::new(-ang.sin(), ang.cos(), 0.0);
+            let c = su.centre + su.attitude * local;
+            let tangent = su.attitude * Vec3::new(-ang.sin(), ang.cos(), 0.0);
             let rot = Quat::from_rotation_arc(Vec3::Z, tangent);
-            ds.mesh(
+            self.mesh(
                 Shape::Ring,
                 Mat4::from_scale_rotation_translation(Vec3::new(0.035, 0.035, 0.04), rot, c),
                 palette::FAN,
@@ -376,22 +425,15 @@ impl DrawScene {
             if let Some(s) = state {
                 let f = s.fan_thrust_n[i.min(5)] as f32;
                 if f.abs() > 1e-3 {
-                    ds.line(c, c + tangent * f * 0.06, palette::THRUST, 3.0);
+                    self.line(c, c + tangent * f * 0.06, palette::THRUST, 3.0);
                 }
             }
         }
-        // A blob shadow on the floor under the SU, for depth.
-        ds.mesh(
-            Shape::Cylinder,
-            Mat4::from_scale_rotation_translation(
-                Vec3::new(r * 1.1, r * 1.1, 0.004),
-                Quat::IDENTITY,
-                Vec3::new(su.x, su.y, lo.z + 0.003),
-            ),
-            palette::SHADOW,
-        );
+    }
 
-        // Paths: the SU's desired path, the CU's on its plane, the SU's trail, the target.
+    /// Paths: the SU's desired path, the CU's on its plane, the SU's `trail`,
+    /// and the plan's target.
+    fn add_paths(&mut self, plan: &Plan, trail: &[[f64; 3]]) {
         let stride = (plan.samples.len() / 400).max(1);
         let su_path: Vec<Vec3> = plan
             .samples
@@ -405,12 +447,12 @@ impl DrawScene {
             .step_by(stride)
             .map(|s| Vec3::new(s.cu_m[0] as f32, s.cu_m[1] as f32, 0.0))
             .collect();
-        ds.strip(&su_path, palette::SU_PATH, 2.0);
-        ds.strip(&cu_path, palette::CU_PATH, 2.0);
+        self.strip(&su_path, palette::SU_PATH, 2.0);
+        self.strip(&cu_path, palette::CU_PATH, 2.0);
         let trail: Vec<Vec3> = trail.iter().map(|p| f3(*p)).collect();
-        ds.strip(&trail, palette::TRAIL, 2.0);
+        self.strip(&trail, palette::TRAIL, 2.0);
         if let Some(last) = plan.samples.last() {
-            ds.mesh(
+            self.mesh(
                 Shape::Sphere,
                 Mat4::from_scale_rotation_translation(
                     Vec3::splat(0.025),
@@ -420,7 +462,6 @@ impl DrawScene {
                 palette::TARGET,
             );
         }
-        ds
     }
 
     /// The viewer's target gizmo at `at_m`: a sphere, a horizontal ring (drag in

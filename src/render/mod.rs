@@ -1,10 +1,15 @@
 //! Layer 5, render: the wgpu renderer, headless frames and their files.
 //!
-//! How it works: a long-lived [`Renderer`] owns the pipelines and meshes and
-//! draws a [`crate::draw::DrawScene`] per frame; [`Headless`] adds an
-//! off-screen target and the read-back; PNG encoding lives beside it. The
-//! renderer imports only draw data: it knows nothing of plans, plants or apps.
+//! How it works: a long-lived [`Renderer`] owns the pipelines and the
+//! procedural meshes (`meshes.rs`) and draws a [`crate::draw::DrawScene`] per
+//! frame; `headless.rs` holds what every off-screen caller shares: the device,
+//! the target textures ([`RenderTargets`]), the read-back ([`ReadBack`]),
+//! [`Headless`] and PNG encoding. The renderer imports only draw data: it
+//! knows nothing of plans, plants or apps.
 
+mod headless;
+mod meshes;
 mod renderer;
 
+pub use headless::*;
 pub use renderer::*;

@@ -10,33 +10,55 @@
 //! and `--bench-drag` drags the target in a circle for that many frames and
 //! writes the frame times and the share spent planning.
 
-pub mod model;
-pub mod offscreen;
-pub mod orbit;
-pub mod view3d;
+//!
+//! `app.rs` is the eframe app around the model (the automation options);
+//! the model is split by concern: `state.rs` (what the viewer holds),
+//! `controller.rs` (the operator's actions), `input.rs` (pointer and
+//! keyboard), `panels/` (one file per panel, and the window's layout),
+//! `plots.rs` (the plots as a table of curves); `view3d.rs` draws the 3D view
+//! inside egui, `offscreen.rs` the whole window without one, `orbit.rs` is the
+//! camera's math.
 
-pub use model::ViewerModel;
-pub use offscreen::render_rehearsal_ui_frames;
+mod app;
+mod controller;
+mod input;
+mod offscreen;
+mod orbit;
+mod panels;
+mod plots;
+mod state;
+mod view3d;
+
+pub use offscreen::{render_rehearsal_ui_frames, OffscreenViewer};
+pub use plots::{swing_rad, PlotSettings};
+pub use state::{
+    Drag, FrameStats, GustSettings, ProgramFile, Replay, ViewerModel, GRAB_RADIUS_PT,
+    PULL_FORCE_MAX_N, PULL_STIFFNESS_N_PER_M,
+};
 
 use crate::plant::{Session, SessionConfig};
 use serde::Serialize;
 use std::path::PathBuf;
-use std::sync::{Arc, Mutex};
-use std::time::Instant;
 
 /// Errors of the viewer.
 #[derive(Debug, thiserror::Error)]
 pub enum ViewerError {
+    /// The session could not start (a bad scene, start or configuration).
     #[error(transparent)]
     Session(#[from] crate::plant::SessionError),
+    /// eframe could not open the window (with its reason).
     #[error(
         "the window could not be opened: {0}. Is there a display? (`xvfb-run acroboter view` runs it on a virtual one; for pictures without a window use `acroboter render`)"
     )]
     Window(String),
+    /// An automation option out of its range.
     #[error("{option} = {value}: {rule}")]
     Option {
+        /// The option as typed on the command line (`--size`, …).
         option: &'static str,
+        /// The value given.
         value: String,
+        /// What it must be.
         rule: &'static str,
     },
 }
@@ -44,49 +66,79 @@ pub enum ViewerError {
 /// How the viewer starts.
 #[derive(Clone, Debug)]
 pub struct ViewerOptions {
+    /// The room, the robot and its limits.
     pub scene: crate::inputs::Scene,
+    /// Where the SU starts, at rest, world frame, m.
     pub start_m: [f64; 3],
+    /// Plan model, plant, stabiliser, smoothness, rate.
     pub config: SessionConfig,
     /// A move file to carry out from the start (its waypoints in order, as a
     /// program the Program panel shows and can replay).
     pub initial_path: Option<crate::inputs::MovePath>,
+    /// The window's inner width, points.
     pub width_pt: f32,
+    /// The window's inner height, points.
     pub height_pt: f32,
     /// Samples per pixel of the 3D view (1 or 4; 0: 4, or 1 on a software adapter).
     pub msaa: u32,
+    /// Close the window after this many seconds of wall time.
     pub exit_after_s: Option<f64>,
+    /// Save the whole window as PNG here just before closing (with `exit_after_s`).
     pub screenshot: Option<PathBuf>,
+    /// Write a [`StateDump`] here every second and on exit.
     pub dump_state: Option<PathBuf>,
     /// Drag the target in a circle for this many frames, then write `bench_out`.
     pub bench_drag_frames: Option<u32>,
+    /// Where the [`DragBench`] goes (None: standard output).
     pub bench_out: Option<PathBuf>,
 }
 
 /// What `--dump-state` writes.
 #[derive(Clone, Debug, Serialize)]
 pub struct StateDump {
+    /// Wall time since the window opened, s.
     pub wall_s: f64,
+    /// The session's clock, s.
     pub sim_t_s: f64,
+    /// Frames the model has laid out.
     pub frames: u64,
+    /// Frames the 3D view has drawn.
     pub frames_3d: u64,
+    /// Frame rate over the last 60 frames, Hz.
     pub fps: f64,
+    /// The window's inner size, physical pixels.
     pub window_size_px: [f32; 2],
+    /// Physical pixels per point.
     pub pixels_per_point: f32,
+    /// The 3D view: left, top, width, height, physical pixels.
     pub view_rect_px: [f32; 4],
+    /// The target gizmo, world frame, m.
     pub target_m: [f64; 3],
     /// The gizmo in window pixels (physical, from the window's top-left).
     pub target_window_px: Option<[f32; 2]>,
+    /// The SU's centre, world frame, m.
     pub su_m: [f64; 3],
+    /// The SU in window pixels (physical, from the window's top-left).
     pub su_window_px: Option<[f32; 2]>,
+    /// The SU's distance from the plan, m.
     pub tracking_error_m: f64,
+    /// Plans made so far (previews included).
     pub plans_made: u64,
+    /// Moves executed so far.
     pub moves_executed: usize,
+    /// A move is under way.
     pub moving: bool,
+    /// The simulation is paused.
     pub paused: bool,
+    /// Simulated seconds per wall second.
     pub speed: f64,
+    /// The session's warnings, `[kind] text`, oldest first.
     pub warnings: Vec<String>,
+    /// The plan model's name.
     pub model: String,
+    /// The plant, lower case (`single`, `double`, `rapier`).
     pub plant: String,
+    /// The GPU adapter: name (device type, backend).
     pub adapter: String,
     /// The camera: target (m), distance (m), yaw and pitch (rad).
     pub camera: [f32; 6],
@@ -97,247 +149,30 @@ pub struct StateDump {
 /// What `--bench-drag` writes.
 #[derive(Clone, Debug, Serialize)]
 pub struct DragBench {
+    /// Frames measured (the first ones skipped).
     pub frames: usize,
+    /// The window's inner size, physical pixels.
     pub window_size_px: [f32; 2],
+    /// The GPU adapter: name (device type, backend).
     pub adapter: String,
+    /// Frame time (start to start), median, ms.
     pub frame_ms_median: f64,
+    /// Frame time, 99th percentile, ms.
     pub frame_ms_p99: f64,
+    /// Frame time, longest, ms.
     pub frame_ms_max: f64,
+    /// Planning time per frame, median, ms.
     pub plan_ms_median: f64,
+    /// Planning time per frame, 99th percentile, ms.
     pub plan_ms_p99: f64,
     /// Time in the app's own code each frame (simulation, planning, layout of
     /// the panels and plots, building the 3D scene), ms; the rest of a frame is
     /// egui's tessellation, the GPU work and presenting.
     pub app_ms_median: f64,
+    /// Time in the app's own code per frame, 99th percentile, ms.
     pub app_ms_p99: f64,
     /// Planning time / frame time, summed over the frames.
     pub plan_share: f64,
-}
-
-fn percentile(sorted: &[f64], p: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    let i = ((sorted.len() - 1) as f64 * p).round() as usize;
-    sorted[i.min(sorted.len() - 1)]
-}
-
-struct App {
-    model: ViewerModel,
-    opts: ViewerOptions,
-    started: Instant,
-    last_frame: Option<Instant>,
-    frame_ms: Vec<f64>,
-    plan_ms: Vec<f64>,
-    app_ms: Vec<f64>,
-    last_dump_s: f64,
-    screenshot: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
-    screenshot_requested: bool,
-    closing: bool,
-    adapter: String,
-    bench_frame: u32,
-    bench_centre: [f64; 3],
-    window_size_px: [f32; 2],
-    /// Frames the 3D view has drawn (read from the renderer's resources).
-    frames_3d: u64,
-}
-
-impl App {
-    fn dump(&self) -> StateDump {
-        let m = &self.model;
-        let ppp = m.pixels_per_point;
-        let px = |p: egui::Pos2| [p.x * ppp, p.y * ppp];
-        let recent: Vec<f64> = self.frame_ms.iter().rev().take(60).copied().collect();
-        let fps = if recent.is_empty() {
-            0.0
-        } else {
-            1e3 * recent.len() as f64 / recent.iter().sum::<f64>().max(1e-9)
-        };
-        let s = m.session.state();
-        StateDump {
-            wall_s: self.started.elapsed().as_secs_f64(),
-            sim_t_s: m.session.time_s(),
-            frames: m.frames,
-            frames_3d: self.frames_3d,
-            fps,
-            window_size_px: self.window_size_px,
-            pixels_per_point: ppp,
-            view_rect_px: [
-                m.view_rect.min.x * ppp,
-                m.view_rect.min.y * ppp,
-                m.view_rect.width() * ppp,
-                m.view_rect.height() * ppp,
-            ],
-            target_m: m.target_m,
-            target_window_px: m.to_window_pt(m.target_m).map(px),
-            su_m: s.su_m,
-            su_window_px: m.to_window_pt(s.su_m).map(px),
-            tracking_error_m: s.err_m,
-            plans_made: m.session.plans_made(),
-            moves_executed: m.moves_executed(),
-            moving: m.session.moving(),
-            paused: m.paused,
-            speed: m.speed,
-            warnings: m
-                .session
-                .warnings()
-                .iter()
-                .map(|w| format!("[{}] {}", w.kind, w.text))
-                .collect(),
-            model: m.session.config().model.name().to_string(),
-            plant: format!("{:?}", m.session.config().plant).to_lowercase(),
-            adapter: self.adapter.clone(),
-            camera: [
-                m.camera.target.x,
-                m.camera.target.y,
-                m.camera.target.z,
-                m.camera.distance,
-                m.camera.yaw_rad,
-                m.camera.pitch_rad,
-            ],
-            drag: format!("{:?}", m.drag),
-        }
-    }
-
-    fn write_dump(&self) {
-        if let Some(path) = &self.opts.dump_state {
-            let text = serde_json::to_string_pretty(&self.dump()).unwrap_or_default();
-            // Write then rename, so a reader never sees half a file.
-            let tmp = path.with_extension("json.partial");
-            if std::fs::write(&tmp, text).is_ok() {
-                let _ = std::fs::rename(&tmp, path);
-            }
-        }
-    }
-
-    fn write_bench(&self) {
-        let n = self.frame_ms.len();
-        // Skip the first frames (window mapping, first pipelines).
-        let skip = (n / 10).min(10);
-        let mut f: Vec<f64> = self.frame_ms[skip..].to_vec();
-        let mut p: Vec<f64> = self.plan_ms[skip.min(self.plan_ms.len())..].to_vec();
-        let mut a: Vec<f64> = self.app_ms[skip.min(self.app_ms.len())..].to_vec();
-        a.sort_by(f64::total_cmp);
-        let share = p.iter().sum::<f64>() / f.iter().sum::<f64>().max(1e-9);
-        f.sort_by(f64::total_cmp);
-        p.sort_by(f64::total_cmp);
-        let b = DragBench {
-            frames: f.len(),
-            window_size_px: self.window_size_px,
-            adapter: self.adapter.clone(),
-            frame_ms_median: percentile(&f, 0.5),
-            frame_ms_p99: percentile(&f, 0.99),
-            frame_ms_max: f.last().copied().unwrap_or(f64::NAN),
-            plan_ms_median: percentile(&p, 0.5),
-            plan_ms_p99: percentile(&p, 0.99),
-            app_ms_median: percentile(&a, 0.5),
-            app_ms_p99: percentile(&a, 0.99),
-            plan_share: share,
-        };
-        let text = serde_json::to_string_pretty(&b).unwrap_or_default();
-        match &self.opts.bench_out {
-            Some(path) => {
-                let _ = std::fs::write(path, &text);
-            }
-            None => println!("{text}"),
-        }
-    }
-}
-
-impl eframe::App for App {
-    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
-        let now = Instant::now();
-        if let Some(rs) = frame.wgpu_render_state() {
-            if let Some(r) = rs
-                .renderer
-                .read()
-                .callback_resources
-                .get::<view3d::ViewResources>()
-            {
-                self.frames_3d = r.frames;
-            }
-        }
-        if let Some(last) = self.last_frame {
-            self.frame_ms
-                .push(now.duration_since(last).as_secs_f64() * 1e3);
-            self.plan_ms.push(self.model.plan_ms_this_frame);
-        }
-        self.last_frame = Some(now);
-        let ctx = ui.ctx().clone();
-        self.window_size_px = ctx.input(|i| {
-            let r = i.viewport().inner_rect.unwrap_or(i.content_rect());
-            [
-                r.width() * i.pixels_per_point,
-                r.height() * i.pixels_per_point,
-            ]
-        });
-        // The drag benchmark moves the target as a hand would, every frame.
-        if let Some(n) = self.opts.bench_drag_frames {
-            if self.bench_frame < n {
-                let a = self.bench_frame as f64 * 0.05;
-                let c = self.bench_centre;
-                self.model.target_m = [c[0] + 0.3 * a.cos(), c[1] + 0.3 * a.sin(), c[2]];
-                self.model.drag = model::Drag::Target { offset: [0.0; 2] };
-                self.bench_frame += 1;
-            } else if !self.closing {
-                self.model.drag = model::Drag::None;
-                self.write_bench();
-                self.closing = true;
-                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
-            }
-        }
-        self.model.ui(ui);
-        if self.opts.bench_drag_frames.is_some()
-            && matches!(self.model.drag, model::Drag::Target { .. })
-        {
-            self.model.replan_preview();
-        }
-        self.app_ms.push(now.elapsed().as_secs_f64() * 1e3);
-        let wall = self.started.elapsed().as_secs_f64();
-        if wall - self.last_dump_s >= 1.0 {
-            self.last_dump_s = wall;
-            self.write_dump();
-        }
-        if let Some(limit) = self.opts.exit_after_s {
-            if wall >= limit && !self.closing {
-                if let Some(path) = self.opts.screenshot.clone() {
-                    if !self.screenshot_requested {
-                        self.screenshot_requested = true;
-                        let slot = self.screenshot.clone();
-                        let c2 = ctx.clone();
-                        ctx.request_screenshot(move |img| {
-                            *slot.lock().unwrap_or_else(|e| e.into_inner()) = Some(img);
-                            c2.request_repaint();
-                        });
-                    }
-                    let img = self
-                        .screenshot
-                        .lock()
-                        .unwrap_or_else(|e| e.into_inner())
-                        .take();
-                    if let Some(img) = img {
-                        if let Err(e) = save_color_image(&img, &path) {
-                            eprintln!("error: --screenshot {}: {e}", path.display());
-                        }
-                        self.closing = true;
-                    } else if wall >= limit + 10.0 {
-                        eprintln!("error: --screenshot: no screenshot arrived within 10 s");
-                        self.closing = true;
-                    }
-                } else {
-                    self.closing = true;
-                }
-                if self.closing {
-                    self.write_dump();
-                    ctx.send_viewport_cmd(egui::ViewportCommand::Close);
-                }
-            }
-        }
-    }
-
-    fn on_exit(&mut self) {
-        self.write_dump();
-    }
 }
 
 /// Save an egui screenshot as PNG.
@@ -384,8 +219,8 @@ pub fn program_of_path(
     }
 }
 
-/// Open the viewer and run it until the window closes.
-pub fn run(opts: ViewerOptions) -> Result<(), ViewerError> {
+/// The options' sizes and times, checked before a window opens.
+fn check_options(opts: &ViewerOptions) -> Result<(), ViewerError> {
     if !(opts.width_pt >= 200.0
         && opts.height_pt >= 150.0
         && opts.width_pt <= 8192.0
@@ -406,12 +241,18 @@ pub fn run(opts: ViewerOptions) -> Result<(), ViewerError> {
             });
         }
     }
+    Ok(())
+}
+
+/// Open the viewer and run it until the window closes.
+pub fn run(opts: ViewerOptions) -> Result<(), ViewerError> {
+    check_options(&opts)?;
     let session = Session::new(opts.scene.clone(), opts.start_m, opts.config.clone())?;
     let program = opts
         .initial_path
         .as_ref()
         .map(|m| program_of_path(m, &opts.config));
-    let native = eframe::NativeOptions {
+    let mut native = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("acroboter")
             .with_app_id("acroboter")
@@ -420,59 +261,14 @@ pub fn run(opts: ViewerOptions) -> Result<(), ViewerError> {
         renderer: eframe::Renderer::Wgpu,
         ..Default::default()
     };
-    let mut native = native;
     if opts.bench_drag_frames.is_some() {
         // Measure the frame, not the display's refresh.
         native.wgpu_options.surface.present_mode = wgpu::PresentMode::AutoNoVsync;
     }
-    let msaa = opts.msaa;
     let result = eframe::run_native(
         "acroboter",
         native,
-        Box::new(move |cc| {
-            let rs = cc
-                .wgpu_render_state
-                .as_ref()
-                .ok_or("eframe started without its wgpu renderer")?;
-            let info = rs.adapter.get_info();
-            let adapter = format!("{} ({:?}, {:?})", info.name, info.device_type, info.backend);
-            // 4× MSAA, except on a software adapter (lavapipe), where it costs
-            // more than the frame budget allows; `--msaa` chooses.
-            let samples = match msaa {
-                0 if info.device_type == wgpu::DeviceType::Cpu => 1,
-                0 => crate::render::MSAA_SAMPLES,
-                n => n,
-            };
-            let res = view3d::ViewResources::new(&rs.device, &rs.queue, rs.target_format, samples);
-            rs.renderer.write().callback_resources.insert(res);
-            let mut model = ViewerModel::new(session);
-            if let Some(p) = program {
-                model.program = Some(p);
-                if let Err(e) = model.start_replay() {
-                    model.program_status = Some(e);
-                }
-            }
-            model.fit_camera(crate::draw::CameraPreset::Iso);
-            let bench_centre = model.session.target_m();
-            Ok(Box::new(App {
-                model,
-                started: Instant::now(),
-                last_frame: None,
-                frame_ms: Vec::new(),
-                plan_ms: Vec::new(),
-                app_ms: Vec::new(),
-                last_dump_s: f64::NEG_INFINITY,
-                screenshot: Arc::new(Mutex::new(None)),
-                screenshot_requested: false,
-                closing: false,
-                adapter,
-                bench_frame: 0,
-                bench_centre,
-                window_size_px: [0.0; 2],
-                opts,
-                frames_3d: 0,
-            }))
-        }),
+        Box::new(move |cc| Ok(Box::new(app::App::new(cc, session, program, opts)?))),
     );
     result.map_err(|e| ViewerError::Window(e.to_string()))
 }

@@ -6,13 +6,14 @@
 //! tessellates it, uploads egui's textures, lets the 3D view's paint callback
 //! draw the scene ([`super::view3d::ViewResources`], as in the window), renders
 //! egui's primitives into an `Rgba8Unorm` target (egui blends in gamma space, so
-//! the bytes are sRGB as they stand) and copies the rows back (padded to 256 bytes).
+//! the bytes are sRGB as they stand) and copies the rows back with the
+//! renderer's [`ReadBack`].
 
 use super::view3d::ViewResources;
 use super::ViewerModel;
 use crate::apps::rehearse::{write_frames, FrameOptions, FramesInfo, RehearseError};
 use crate::plant::Session;
-use crate::render::{open_device, read_back_rgba, AdapterDescription, RenderError};
+use crate::render::{open_device, target_texture, AdapterDescription, ReadBack, RenderError};
 use eframe::egui_wgpu;
 use std::path::Path;
 
@@ -26,11 +27,11 @@ pub struct OffscreenViewer {
     renderer: egui_wgpu::Renderer,
     target: wgpu::Texture,
     view: wgpu::TextureView,
-    readback: wgpu::Buffer,
-    padded_row: u32,
+    readback: ReadBack,
     width: u32,
     height: u32,
     time_s: f64,
+    /// The adapter it draws on.
     pub adapter: AdapterDescription,
 }
 
@@ -50,28 +51,17 @@ impl OffscreenViewer {
         renderer
             .callback_resources
             .insert(ViewResources::new(&device, &queue, FORMAT, samples));
-        let target = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("offscreen window"),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
+        let target = target_texture(
+            &device,
+            "offscreen window",
+            [width, height],
+            FORMAT,
+            1,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            &[],
+        );
         let view = target.create_view(&Default::default());
-        let padded_row = (width * 4).div_ceil(256) * 256;
-        let readback = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("offscreen readback"),
-            size: padded_row as u64 * height as u64,
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
+        let readback = ReadBack::new(&device, width, height);
         let ctx = egui::Context::default();
         ctx.set_visuals(egui::Visuals::dark());
         Ok(OffscreenViewer {
@@ -82,7 +72,6 @@ impl OffscreenViewer {
             target,
             view,
             readback,
-            padded_row,
             width,
             height,
             time_s: 0.0,
@@ -129,12 +118,29 @@ impl OffscreenViewer {
         }
         let mut out = self.pass(model, dt_s);
         let ppp = out.pixels_per_point;
-        let jobs = self.ctx.tessellate(out.shapes, ppp);
+        let jobs = self.ctx.tessellate(std::mem::take(&mut out.shapes), ppp);
+        self.upload_textures(&out.textures_delta);
+        self.draw(&jobs, ppp);
+        for id in &out.textures_delta.free {
+            self.renderer.free_texture(id);
+        }
+        out.textures_delta.clear();
+        let mut rgba = self
+            .readback
+            .read_back_rgba(&self.device, &self.queue, &self.target)?;
+        for px in rgba.chunks_mut(4) {
+            px[3] = 255;
+        }
+        Ok(rgba)
+    }
+
+    /// Render egui's tessellated `jobs` (with the 3D view's paint callback)
+    /// into the target, and submit.
+    fn draw(&mut self, jobs: &[egui::ClippedPrimitive], pixels_per_point: f32) {
         let screen = egui_wgpu::ScreenDescriptor {
             size_in_pixels: [self.width, self.height],
-            pixels_per_point: ppp,
+            pixels_per_point,
         };
-        self.upload_textures(&out.textures_delta);
         let mut encoder = self
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -142,7 +148,7 @@ impl OffscreenViewer {
             });
         let mut buffers =
             self.renderer
-                .update_buffers(&self.device, &self.queue, &mut encoder, &jobs, &screen);
+                .update_buffers(&self.device, &self.queue, &mut encoder, jobs, &screen);
         {
             let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("offscreen egui"),
@@ -161,25 +167,10 @@ impl OffscreenViewer {
                 multiview_mask: None,
             });
             self.renderer
-                .render(&mut pass.forget_lifetime(), &jobs, &screen);
+                .render(&mut pass.forget_lifetime(), jobs, &screen);
         }
         buffers.push(encoder.finish());
         self.queue.submit(buffers);
-        for id in &out.textures_delta.free {
-            self.renderer.free_texture(id);
-        }
-        out.textures_delta.clear();
-        let mut rgba = read_back_rgba(
-            &self.device,
-            &self.queue,
-            &self.target,
-            &self.readback,
-            self.padded_row,
-        )?;
-        for px in rgba.chunks_mut(4) {
-            px[3] = 255;
-        }
-        Ok(rgba)
     }
 }
 

@@ -11,12 +11,13 @@ use crate::draw::Camera;
 use glam::{Vec2, Vec3, Vec4Swizzles};
 
 /// Radians of orbit per point dragged.
-pub const ORBIT_RAD_PER_PT: f32 = 0.008;
+pub(crate) const ORBIT_RAD_PER_PT: f32 = 0.008;
 const PITCH_LIMIT_RAD: f32 = 1.54;
 
 /// A ray in the world frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Ray {
+pub(crate) struct Ray {
+    /// Where the ray starts (on the near plane), world frame, m.
     pub origin: Vec3,
     /// Unit direction.
     pub dir: Vec3,
@@ -58,7 +59,7 @@ impl Ray {
 }
 
 /// The camera's projection for a view of `size_pt` points.
-pub fn project(camera: &Camera, size_pt: Vec2, world: Vec3) -> Option<Vec2> {
+pub(crate) fn project(camera: &Camera, size_pt: Vec2, world: Vec3) -> Option<Vec2> {
     let m = camera.clip_from_world(size_pt.x / size_pt.y.max(1.0));
     let c = m * world.extend(1.0);
     if c.w <= 1e-6 {
@@ -72,7 +73,7 @@ pub fn project(camera: &Camera, size_pt: Vec2, world: Vec3) -> Option<Vec2> {
 }
 
 /// The ray through the view position `at_pt`.
-pub fn ray(camera: &Camera, size_pt: Vec2, at_pt: Vec2) -> Ray {
+pub(crate) fn ray(camera: &Camera, size_pt: Vec2, at_pt: Vec2) -> Ray {
     let inv = camera
         .clip_from_world(size_pt.x / size_pt.y.max(1.0))
         .inverse();
@@ -90,7 +91,7 @@ pub fn ray(camera: &Camera, size_pt: Vec2, at_pt: Vec2) -> Ray {
 }
 
 /// Orbit by a drag of `delta_pt` points.
-pub fn orbit(camera: &mut Camera, delta_pt: Vec2) {
+pub(crate) fn orbit(camera: &mut Camera, delta_pt: Vec2) {
     camera.yaw_rad -= delta_pt.x * ORBIT_RAD_PER_PT;
     camera.pitch_rad =
         (camera.pitch_rad + delta_pt.y * ORBIT_RAD_PER_PT).clamp(-PITCH_LIMIT_RAD, PITCH_LIMIT_RAD);
@@ -102,7 +103,7 @@ fn metres_per_pt(camera: &Camera, size_pt: Vec2) -> f32 {
 }
 
 /// Pan so that what was under the cursor follows a drag of `delta_pt`.
-pub fn pan(camera: &mut Camera, size_pt: Vec2, delta_pt: Vec2) {
+pub(crate) fn pan(camera: &mut Camera, size_pt: Vec2, delta_pt: Vec2) {
     let k = metres_per_pt(camera, size_pt);
     let view = camera.world_from_view();
     let right = view.x_axis.xyz();
@@ -112,7 +113,7 @@ pub fn pan(camera: &mut Camera, size_pt: Vec2, delta_pt: Vec2) {
 
 /// Zoom by `steps` (positive: closer; one wheel notch is about 1) towards the
 /// view position `at_pt`.
-pub fn zoom(camera: &mut Camera, size_pt: Vec2, at_pt: Vec2, steps: f32) {
+pub(crate) fn zoom(camera: &mut Camera, size_pt: Vec2, at_pt: Vec2, steps: f32) {
     let factor = (-steps * 0.15).exp().clamp(0.2, 5.0);
     let new_distance = (camera.distance * factor).clamp(0.05, 500.0);
     let factor = new_distance / camera.distance;

@@ -2,8 +2,8 @@
 //!
 //! Long-lived GPU objects live in egui_wgpu's `CallbackResources` as
 //! [`ViewResources`]: the [`Renderer`] (the same one the headless export uses),
-//! the view's own colour/depth attachments (re-made when the view's size in
-//! pixels changes) and a blit pipeline. Each frame's callback carries only values:
+//! the view's own colour/depth attachments ([`RenderTargets`], re-made when the
+//! view's size in pixels changes) and a blit pipeline. Each frame's callback carries only values:
 //! the [`DrawScene`], the [`Camera`] and the size in pixels. `prepare` draws the
 //! scene into the view's attachments with [`Renderer::render`]; `paint` copies the
 //! resolved image into egui's render pass (one triangle over the viewport egui
@@ -11,21 +11,18 @@
 
 use crate::draw::Camera;
 use crate::draw::DrawScene;
-use crate::render::{Renderer, TargetViews, COLOR_FORMAT};
+use crate::render::{RenderTargets, Renderer, COLOR_FORMAT};
 use eframe::egui_wgpu;
 
-/// The view's attachments at one size.
+/// The view's attachments at one size, and the blit's bind group that samples
+/// the resolved image.
 struct Targets {
-    width: u32,
-    height: u32,
-    msaa: wgpu::TextureView,
-    depth: wgpu::TextureView,
-    resolve: wgpu::TextureView,
+    targets: RenderTargets,
     bind_group: wgpu::BindGroup,
 }
 
 /// GPU objects kept for the life of the window.
-pub struct ViewResources {
+pub(crate) struct ViewResources {
     renderer: Renderer,
     blit: wgpu::RenderPipeline,
     blit_layout: wgpu::BindGroupLayout,
@@ -119,94 +116,62 @@ impl ViewResources {
         }
     }
 
+    /// Make the attachments for `width × height` pixels unless they are that size.
     fn ensure_targets(&mut self, width: u32, height: u32) {
         if self
             .targets
             .as_ref()
-            .is_some_and(|t| t.width == width && t.height == height)
+            .is_some_and(|t| t.targets.size() == [width, height])
         {
             return;
         }
-        let device = self.renderer.device();
-        let size = wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        };
-        let samples = self.renderer.samples();
-        let tex = |label: &str, format, samples, usage, view_formats: &[wgpu::TextureFormat]| {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size,
-                mip_level_count: 1,
-                sample_count: samples,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage,
-                view_formats,
-            })
-        };
-        let msaa = tex(
-            "view msaa",
-            COLOR_FORMAT,
-            samples,
-            wgpu::TextureUsages::RENDER_ATTACHMENT,
-            &[],
-        )
-        .create_view(&Default::default());
-        let depth = tex(
-            "view depth",
-            wgpu::TextureFormat::Depth32Float,
-            samples,
-            wgpu::TextureUsages::RENDER_ATTACHMENT,
-            &[],
-        )
-        .create_view(&Default::default());
         let plain = wgpu::TextureFormat::Rgba8Unorm;
-        let resolve_tex = tex(
-            "view resolve",
-            COLOR_FORMAT,
-            1,
-            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+        let targets = RenderTargets::new(
+            &self.renderer,
+            "view",
+            [width, height],
+            wgpu::TextureUsages::TEXTURE_BINDING,
             &[plain],
         );
-        let resolve = resolve_tex.create_view(&Default::default());
-        let sampled = resolve_tex.create_view(&wgpu::TextureViewDescriptor {
-            format: Some(if self.sample_srgb {
-                COLOR_FORMAT
-            } else {
-                plain
-            }),
-            ..Default::default()
-        });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("blit"),
-            layout: &self.blit_layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&sampled),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::Sampler(&self.sampler),
-                },
-            ],
-        });
+        let sampled = targets
+            .resolve_texture()
+            .create_view(&wgpu::TextureViewDescriptor {
+                format: Some(if self.sample_srgb {
+                    COLOR_FORMAT
+                } else {
+                    plain
+                }),
+                ..Default::default()
+            });
+        let bind_group = self
+            .renderer
+            .device()
+            .create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("blit"),
+                layout: &self.blit_layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: wgpu::BindingResource::TextureView(&sampled),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: wgpu::BindingResource::Sampler(&self.sampler),
+                    },
+                ],
+            });
         self.targets = Some(Targets {
-            width,
-            height,
-            msaa,
-            depth,
-            resolve,
+            targets,
             bind_group,
         });
     }
 }
 
 /// One frame of the 3D view: values only.
-pub struct ViewCallback {
+pub(crate) struct ViewCallback {
+    /// What the view shows (line widths already in physical pixels).
     pub scene: DrawScene,
+    /// Where it is seen from.
     pub camera: Camera,
     /// The view's size in physical pixels.
     pub size_px: [u32; 2],
@@ -229,15 +194,11 @@ impl egui_wgpu::CallbackTrait for ViewCallback {
             return Vec::new();
         }
         res.ensure_targets(w, h);
-        let t = res.targets.as_ref().expect("just made");
-        let views = TargetViews {
-            msaa: &t.msaa,
-            depth: &t.depth,
-            resolve: &t.resolve,
-            width: w,
-            height: h,
+        let Some(t) = res.targets.as_ref() else {
+            return Vec::new();
         };
-        res.renderer.render(&self.scene, &self.camera, &views);
+        res.renderer
+            .render(&self.scene, &self.camera, &t.targets.views());
         res.frames += 1;
         Vec::new()
     }
@@ -254,7 +215,7 @@ impl egui_wgpu::CallbackTrait for ViewCallback {
         let Some(t) = res.targets.as_ref() else {
             return;
         };
-        if [t.width, t.height] != self.size_px {
+        if t.targets.size() != self.size_px {
             return;
         }
         pass.set_pipeline(&res.blit);

@@ -1,0 +1,316 @@
+//! The eframe app around the [`ViewerModel`]: each frame it measures the
+//! frame time, lets the drag benchmark move the target, lets the model lay
+//! the window out, writes `--dump-state` every second and carries out
+//! `--exit-after` (with `--screenshot`).
+//!
+//! The screenshot is asked of egui at the limit and arrives a frame or more
+//! later through a shared slot; the window closes when it has been saved, or
+//! 10 s after the limit if none came.
+
+use super::view3d;
+use super::{save_color_image, DragBench, StateDump, ViewerOptions};
+use super::{Drag, ViewerModel};
+use crate::plant::Session;
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let i = ((sorted.len() - 1) as f64 * p).round() as usize;
+    sorted[i.min(sorted.len() - 1)]
+}
+
+/// The eframe app: the model and the automation's bookkeeping.
+pub(crate) struct App {
+    model: ViewerModel,
+    opts: ViewerOptions,
+    started: Instant,
+    last_frame: Option<Instant>,
+    frame_ms: Vec<f64>,
+    plan_ms: Vec<f64>,
+    app_ms: Vec<f64>,
+    last_dump_s: f64,
+    screenshot: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
+    screenshot_requested: bool,
+    closing: bool,
+    adapter: String,
+    bench_frame: u32,
+    bench_centre: [f64; 3],
+    window_size_px: [f32; 2],
+    /// Frames the 3D view has drawn (read from the renderer's resources).
+    frames_3d: u64,
+}
+
+impl App {
+    fn dump(&self) -> StateDump {
+        let m = &self.model;
+        let ppp = m.pixels_per_point;
+        let px = |p: egui::Pos2| [p.x * ppp, p.y * ppp];
+        let recent: Vec<f64> = self.frame_ms.iter().rev().take(60).copied().collect();
+        let fps = if recent.is_empty() {
+            0.0
+        } else {
+            1e3 * recent.len() as f64 / recent.iter().sum::<f64>().max(1e-9)
+        };
+        let s = m.session.state();
+        StateDump {
+            wall_s: self.started.elapsed().as_secs_f64(),
+            sim_t_s: m.session.time_s(),
+            frames: m.stats.frames,
+            frames_3d: self.frames_3d,
+            fps,
+            window_size_px: self.window_size_px,
+            pixels_per_point: ppp,
+            view_rect_px: [
+                m.view_rect.min.x * ppp,
+                m.view_rect.min.y * ppp,
+                m.view_rect.width() * ppp,
+                m.view_rect.height() * ppp,
+            ],
+            target_m: m.target_m,
+            target_window_px: m.to_window_pt(m.target_m).map(px),
+            su_m: s.su_m,
+            su_window_px: m.to_window_pt(s.su_m).map(px),
+            tracking_error_m: s.err_m,
+            plans_made: m.session.plans_made(),
+            moves_executed: m.moves_executed(),
+            moving: m.session.moving(),
+            paused: m.paused,
+            speed: m.speed,
+            warnings: m
+                .session
+                .warnings()
+                .iter()
+                .map(|w| format!("[{}] {}", w.kind, w.text))
+                .collect(),
+            model: m.session.config().model.name().to_string(),
+            plant: format!("{:?}", m.session.config().plant).to_lowercase(),
+            adapter: self.adapter.clone(),
+            camera: [
+                m.camera.target.x,
+                m.camera.target.y,
+                m.camera.target.z,
+                m.camera.distance,
+                m.camera.yaw_rad,
+                m.camera.pitch_rad,
+            ],
+            drag: format!("{:?}", m.drag),
+        }
+    }
+
+    fn write_dump(&self) {
+        if let Some(path) = &self.opts.dump_state {
+            let text = serde_json::to_string_pretty(&self.dump()).unwrap_or_default();
+            // Write then rename, so a reader never sees half a file.
+            let tmp = path.with_extension("json.partial");
+            if std::fs::write(&tmp, text).is_ok() {
+                let _ = std::fs::rename(&tmp, path);
+            }
+        }
+    }
+
+    fn write_bench(&self) {
+        let n = self.frame_ms.len();
+        // Skip the first frames (window mapping, first pipelines).
+        let skip = (n / 10).min(10);
+        let mut f: Vec<f64> = self.frame_ms[skip..].to_vec();
+        let mut p: Vec<f64> = self.plan_ms[skip.min(self.plan_ms.len())..].to_vec();
+        let mut a: Vec<f64> = self.app_ms[skip.min(self.app_ms.len())..].to_vec();
+        a.sort_by(f64::total_cmp);
+        let share = p.iter().sum::<f64>() / f.iter().sum::<f64>().max(1e-9);
+        f.sort_by(f64::total_cmp);
+        p.sort_by(f64::total_cmp);
+        let b = DragBench {
+            frames: f.len(),
+            window_size_px: self.window_size_px,
+            adapter: self.adapter.clone(),
+            frame_ms_median: percentile(&f, 0.5),
+            frame_ms_p99: percentile(&f, 0.99),
+            frame_ms_max: f.last().copied().unwrap_or(f64::NAN),
+            plan_ms_median: percentile(&p, 0.5),
+            plan_ms_p99: percentile(&p, 0.99),
+            app_ms_median: percentile(&a, 0.5),
+            app_ms_p99: percentile(&a, 0.99),
+            plan_share: share,
+        };
+        let text = serde_json::to_string_pretty(&b).unwrap_or_default();
+        match &self.opts.bench_out {
+            Some(path) => {
+                let _ = std::fs::write(path, &text);
+            }
+            None => println!("{text}"),
+        }
+    }
+}
+
+impl App {
+    /// Before the model's frame: the 3D view's frame count, the frame time,
+    /// the window's size.
+    fn measure(&mut self, ctx: &egui::Context, frame: &eframe::Frame, now: Instant) {
+        if let Some(rs) = frame.wgpu_render_state() {
+            if let Some(r) = rs
+                .renderer
+                .read()
+                .callback_resources
+                .get::<view3d::ViewResources>()
+            {
+                self.frames_3d = r.frames;
+            }
+        }
+        if let Some(last) = self.last_frame {
+            self.frame_ms
+                .push(now.duration_since(last).as_secs_f64() * 1e3);
+            self.plan_ms.push(self.model.stats.plan_ms_this_frame);
+        }
+        self.last_frame = Some(now);
+        self.window_size_px = ctx.input(|i| {
+            let r = i.viewport().inner_rect.unwrap_or(i.content_rect());
+            [
+                r.width() * i.pixels_per_point,
+                r.height() * i.pixels_per_point,
+            ]
+        });
+    }
+
+    /// The drag benchmark moves the target as a hand would, every frame; after
+    /// its frames it writes the result and closes the window.
+    fn bench_step(&mut self, ctx: &egui::Context) {
+        let Some(n) = self.opts.bench_drag_frames else {
+            return;
+        };
+        if self.bench_frame < n {
+            let a = self.bench_frame as f64 * 0.05;
+            let c = self.bench_centre;
+            self.model.target_m = [c[0] + 0.3 * a.cos(), c[1] + 0.3 * a.sin(), c[2]];
+            self.model.drag = Drag::Target { offset: [0.0; 2] };
+            self.bench_frame += 1;
+        } else if !self.closing {
+            self.model.drag = Drag::None;
+            self.write_bench();
+            self.closing = true;
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        }
+    }
+
+    /// `--exit-after`: at the limit, take the screenshot if one is asked for
+    /// (waiting up to 10 s for it), write the last dump and close.
+    fn exit_when_due(&mut self, ctx: &egui::Context, wall: f64) {
+        let Some(limit) = self.opts.exit_after_s else {
+            return;
+        };
+        if wall < limit || self.closing {
+            return;
+        }
+        if let Some(path) = self.opts.screenshot.clone() {
+            if !self.screenshot_requested {
+                self.screenshot_requested = true;
+                let slot = self.screenshot.clone();
+                let c2 = ctx.clone();
+                ctx.request_screenshot(move |img| {
+                    *slot.lock().unwrap_or_else(|e| e.into_inner()) = Some(img);
+                    c2.request_repaint();
+                });
+            }
+            let img = self
+                .screenshot
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .take();
+            if let Some(img) = img {
+                if let Err(e) = save_color_image(&img, &path) {
+                    eprintln!("error: --screenshot {}: {e}", path.display());
+                }
+                self.closing = true;
+            } else if wall >= limit + 10.0 {
+                eprintln!("error: --screenshot: no screenshot arrived within 10 s");
+                self.closing = true;
+            }
+        } else {
+            self.closing = true;
+        }
+        if self.closing {
+            self.write_dump();
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        }
+    }
+}
+
+impl eframe::App for App {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        let now = Instant::now();
+        let ctx = ui.ctx().clone();
+        self.measure(&ctx, frame, now);
+        self.bench_step(&ctx);
+        self.model.ui(ui);
+        if self.opts.bench_drag_frames.is_some() && matches!(self.model.drag, Drag::Target { .. }) {
+            self.model.replan_preview();
+        }
+        self.app_ms.push(now.elapsed().as_secs_f64() * 1e3);
+        let wall = self.started.elapsed().as_secs_f64();
+        if wall - self.last_dump_s >= 1.0 {
+            self.last_dump_s = wall;
+            self.write_dump();
+        }
+        self.exit_when_due(&ctx, wall);
+    }
+
+    fn on_exit(&mut self) {
+        self.write_dump();
+    }
+}
+
+impl App {
+    /// The app once eframe's wgpu renderer is up: the 3D view's resources in
+    /// its callback resources, the model (replaying `program` if there is one).
+    pub(crate) fn new(
+        cc: &eframe::CreationContext,
+        session: Session,
+        program: Option<crate::inputs::MoveProgram>,
+        opts: ViewerOptions,
+    ) -> Result<App, &'static str> {
+        let rs = cc
+            .wgpu_render_state
+            .as_ref()
+            .ok_or("eframe started without its wgpu renderer")?;
+        let info = rs.adapter.get_info();
+        let adapter = format!("{} ({:?}, {:?})", info.name, info.device_type, info.backend);
+        // 4× MSAA, except on a software adapter (lavapipe), where it costs
+        // more than the frame budget allows; `--msaa` chooses.
+        let samples = match opts.msaa {
+            0 if info.device_type == wgpu::DeviceType::Cpu => 1,
+            0 => crate::render::MSAA_SAMPLES,
+            n => n,
+        };
+        let res = view3d::ViewResources::new(&rs.device, &rs.queue, rs.target_format, samples);
+        rs.renderer.write().callback_resources.insert(res);
+        let mut model = ViewerModel::new(session);
+        if let Some(p) = program {
+            model.program = Some(p);
+            if let Err(e) = model.start_replay() {
+                model.program_file.status = Some(e);
+            }
+        }
+        model.fit_camera(crate::draw::CameraPreset::Iso);
+        let bench_centre = model.session.target_m();
+        Ok(App {
+            model,
+            started: Instant::now(),
+            last_frame: None,
+            frame_ms: Vec::new(),
+            plan_ms: Vec::new(),
+            app_ms: Vec::new(),
+            last_dump_s: f64::NEG_INFINITY,
+            screenshot: Arc::new(Mutex::new(None)),
+            screenshot_requested: false,
+            closing: false,
+            adapter,
+            bench_frame: 0,
+            bench_centre,
+            window_size_px: [0.0; 2],
+            opts,
+            frames_3d: 0,
+        })
+    }
+}

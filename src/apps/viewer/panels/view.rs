@@ -1,0 +1,92 @@
+//! The 3D view: the frame's [`DrawScene`] (the platform live or at the
+//! timeline's cursor, the trail, the gizmo, the preview, the pull) handed to
+//! the renderer as a paint callback, the pointer's input, and the target's
+//! coordinates beside the gizmo while it is hovered or dragged.
+
+use crate::apps::viewer::view3d::ViewCallback;
+use crate::apps::viewer::{Drag, ViewerModel};
+use crate::draw::{DrawScene, GizmoLook};
+use eframe::egui_wgpu;
+use egui::{Color32, Sense};
+
+impl ViewerModel {
+    /// The frame's scene: the platform (live or at the timeline's cursor), the
+    /// trail, the gizmo, the preview and the pull.
+    pub fn draw_scene(&self) -> DrawScene {
+        let s = self.shown_sample();
+        let active = self.session.active_at(s.t_s);
+        let h = self.session.history();
+        let from = h.partition_point(|x| x.t_s < s.t_s - 10.0);
+        let to = h.partition_point(|x| x.t_s <= s.t_s);
+        let trail: Vec<[f64; 3]> = h.range(from..to).map(|x| x.su_m).collect();
+        let mut ds = DrawScene::build(
+            self.session.scene(),
+            &active.plan,
+            active.plan_time_s(s.t_s),
+            Some(&s),
+            &trail,
+        );
+        let look = if self.preview.as_ref().is_some_and(|p| !p.feasible())
+            || self.preview_error.is_some()
+        {
+            GizmoLook::Unreachable
+        } else if self.hover_target || matches!(self.drag, Drag::Target { .. }) {
+            GizmoLook::Hot
+        } else {
+            GizmoLook::Idle
+        };
+        ds.add_target_gizmo(self.target_m, self.session.scene().floor_z_m(), look);
+        if let Some(p) = &self.preview {
+            ds.add_preview(p);
+        }
+        if let Drag::Pull { to_m } = self.drag {
+            ds.add_pull(s.su_m, to_m);
+        }
+        ds
+    }
+
+    /// The 3D view and its input.
+    pub fn view_ui(&mut self, ui: &mut egui::Ui) {
+        let rect = ui.available_rect_before_wrap();
+        let resp = ui.allocate_rect(rect, Sense::click_and_drag());
+        self.view_rect = rect;
+        self.view_input(ui, &resp);
+        if !self.show_3d {
+            ui.painter()
+                .rect_filled(rect, 0.0, Color32::from_rgb(237, 240, 245));
+            return;
+        }
+        let ppp = self.pixels_per_point;
+        let size_px = [
+            (rect.width() * ppp).round().max(0.0) as u32,
+            (rect.height() * ppp).round().max(0.0) as u32,
+        ];
+        if size_px[0] == 0 || size_px[1] == 0 {
+            return;
+        }
+        let mut scene = self.draw_scene();
+        scene.scale_line_widths(ppp);
+        ui.painter().add(egui_wgpu::Callback::new_paint_callback(
+            rect,
+            ViewCallback {
+                scene,
+                camera: self.camera,
+                size_px,
+            },
+        ));
+        if let Some(p) = self.to_window_pt(self.target_m) {
+            if self.hover_target || matches!(self.drag, Drag::Target { .. }) {
+                ui.painter().text(
+                    p + egui::vec2(12.0, -12.0),
+                    egui::Align2::LEFT_BOTTOM,
+                    format!(
+                        "{:.3}, {:.3}, {:.3} m",
+                        self.target_m[0], self.target_m[1], self.target_m[2]
+                    ),
+                    egui::FontId::proportional(13.0),
+                    Color32::BLACK,
+                );
+            }
+        }
+    }
+}
