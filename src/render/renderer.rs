@@ -7,7 +7,7 @@
 //! headless export share [`Renderer::render`]; [`super::Headless`] adds an
 //! off-screen target and the read-back.
 //!
-//! Meshes are procedural ([`super::meshes`]), uploaded once; each frame uploads
+//! Meshes are procedural (`meshes.rs`), uploaded once; each frame uploads
 //! only the instance and segment arrays and one uniform block
 //! (`clip_from_world`, the light direction, the ambient term, the viewport).
 

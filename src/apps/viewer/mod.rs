@@ -1,7 +1,7 @@
 //! The interactive viewer: an eframe (wgpu) window around a [`ViewerModel`].
 //!
 //! [`run`] opens the window, puts the renderer's long-lived objects
-//! ([`view3d::ViewResources`]) into egui_wgpu's callback resources, and each
+//! (`view3d::ViewResources`) into egui_wgpu's callback resources, and each
 //! frame lets the model lay out the panels and the 3D view. The automation
 //! options make it scriptable and testable: `--exit-after` closes it after that
 //! many seconds of wall time, `--screenshot` saves the whole window (UI included)
