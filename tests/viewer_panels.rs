@@ -217,7 +217,7 @@ fn ctrl_drag_picks_the_su_on_a_high_dpi_screen_too() {
 
 /// Ctrl+drag from the SU's projected position (window points) at `ppp` pixels per point.
 fn ctrl_drag_pulls(ppp: f32) {
-    use acroboter::apps::viewer::model::Drag;
+    use acroboter::apps::viewer::Drag;
     let mut h = Harness::builder()
         .with_size([1280.0, 800.0])
         .with_pixels_per_point(ppp)
