@@ -13,6 +13,7 @@ mod export;
 mod feasibility;
 mod inverse;
 mod jet;
+mod lengthen;
 mod plan;
 mod trajectory;
 
@@ -21,6 +22,7 @@ pub use export::*;
 pub use feasibility::*;
 pub use inverse::*;
 pub use jet::*;
+pub use lengthen::*;
 pub use plan::*;
 pub use trajectory::*;
 

@@ -19,6 +19,7 @@ use crate::inputs::Scene;
 use crate::inputs::{Duration, MovePath};
 use crate::planning::inverse::{self, norm2, ModelParams, Sample};
 use crate::planning::Gait;
+use crate::planning::{lengthen_until_feasible, lengthened_s};
 use crate::planning::{Checker, Violation};
 use crate::planning::{Path, Segment, SegmentKind, TrajectoryError, MAX_SMOOTHNESS};
 use rayon::prelude::*;
@@ -541,45 +542,58 @@ pub fn plan_reusing(
         from = wp.position_m;
     }
     // The crawler may not keep up with the fastest move the cables allow: lengthen
-    // the automatic segments during which the gait breaks a limit, 20% at a time.
-    let mut buffer = buffer;
+    // the automatic segments during which the gait breaks a limit.
     let t_max = scene.planner.auto_duration_max_s;
-    for attempt in 0.. {
-        let total: f64 = durations.iter().map(|d| d.0).sum::<f64>()
-            + moves.waypoints.iter().map(|w| w.dwell_s).sum::<f64>();
-        if total * rate_hz > MAX_SAMPLES {
-            return Err(PlanError::TooManySamples {
-                samples: total * rate_hz,
-                duration_s: total,
-                rate_hz,
-            });
-        }
-        let (path, reports) = build_path(moves, opts, k, &durations)?;
-        let mut plan = evaluate_path_reusing(scene, path, opts.model, k, rate_hz, buffer);
-        plan.segments = reports;
-        let gait_trouble: Vec<(f64, f64)> = plan
-            .gait
-            .violations
-            .iter()
-            .map(|v| (v.first_t_s, v.last_t_s))
-            .collect();
-        let mut lengthened = false;
-        if attempt < 12 {
-            for (seg, d) in plan.segments.iter().zip(durations.iter_mut()) {
-                let (t0, t1) = (seg.t0_s, seg.t0_s + seg.duration_s + seg.dwell_s);
-                if d.1 && d.0 < t_max && gait_trouble.iter().any(|&(a, b)| a <= t1 && b >= t0) {
-                    d.0 = ((d.0 * 1.2 * 1000.0).ceil() / 1000.0).min(t_max);
-                    d.2 = Some("crawler gait".into());
-                    lengthened = true;
-                }
+    let mut first_buffer = Some(buffer);
+    lengthen_until_feasible(
+        &mut durations,
+        |durations, previous: Option<Plan>| {
+            let buffer = match previous {
+                Some(p) => p.samples,
+                None => first_buffer.take().unwrap_or_default(),
+            };
+            let total: f64 = durations.iter().map(|d| d.0).sum::<f64>()
+                + moves.waypoints.iter().map(|w| w.dwell_s).sum::<f64>();
+            if total * rate_hz > MAX_SAMPLES {
+                return Err(PlanError::TooManySamples {
+                    samples: total * rate_hz,
+                    duration_s: total,
+                    rate_hz,
+                });
             }
+            let (path, reports) = build_path(moves, opts, k, durations)?;
+            let mut plan = evaluate_path_reusing(scene, path, opts.model, k, rate_hz, buffer);
+            plan.segments = reports;
+            Ok(plan)
+        },
+        |durations, plan| lengthen_for_gait(durations, plan, t_max),
+    )
+}
+
+/// Lengthen (up to `t_max`, s) the automatic durations of the segments during
+/// which `plan`'s gait breaks a limit, marking them limited by the gait;
+/// whether any was.
+fn lengthen_for_gait(
+    durations: &mut [(f64, bool, Option<String>)],
+    plan: &Plan,
+    t_max: f64,
+) -> bool {
+    let gait_trouble: Vec<(f64, f64)> = plan
+        .gait
+        .violations
+        .iter()
+        .map(|v| (v.first_t_s, v.last_t_s))
+        .collect();
+    let mut lengthened = false;
+    for (seg, d) in plan.segments.iter().zip(durations.iter_mut()) {
+        let (t0, t1) = (seg.t0_s, seg.t0_s + seg.duration_s + seg.dwell_s);
+        if d.1 && d.0 < t_max && gait_trouble.iter().any(|&(a, b)| a <= t1 && b >= t0) {
+            d.0 = lengthened_s(d.0, t_max);
+            d.2 = Some("crawler gait".into());
+            lengthened = true;
         }
-        if !lengthened {
-            return Ok(plan);
-        }
-        buffer = plan.samples;
     }
-    unreachable!("the loop returns by its 13th attempt")
+    lengthened
 }
 
 /// The path and its segment reports for the given `(duration, auto, limited_by)`s.

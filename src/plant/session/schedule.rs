@@ -12,14 +12,18 @@
 //! move gets its `at_s`, so the program replays the recorded session step for
 //! step, bit-identically.
 
-use super::session::{
-    plan_from, Active, EventKind, Session, SessionConfig, SessionError, SessionEvent,
-};
+use super::{plan_from, Active, EventKind, Session, SessionConfig, SessionError, SessionEvent};
 use crate::inputs::{
     bad, MoveProgram, PlantKind, ProgramDisturbance, ProgramError, ProgramMove, DEFAULT_SETTLE_S,
 };
 use std::sync::Arc;
 
+/// The time of the whole step of `session` at or nearest to `t`, s.
+fn snap(session: &Session, t: f64) -> f64 {
+    session.step_of(t) as f64 * session.step_s()
+}
+
+/// A program error: `field` = `value` breaks `rule`.
 fn rule(
     field: impl Into<String>,
     value: impl std::fmt::Display,
@@ -87,8 +91,29 @@ impl MoveProgram {
     /// Moves without `at_s` are planned here exactly as `session` will plan them,
     /// to know when they end; nothing is simulated and `session` is not changed.
     pub fn schedule(&self, session: &Session) -> Result<Schedule, ScheduleError> {
+        let (moves, starts, end) = self.schedule_moves(session)?;
+        let (mut events, end) = self.schedule_disturbances(session, end)?;
+        events.extend(moves);
+        // Stable: ties keep disturbances first, each list in the program's order.
+        events.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
+        let end_s = match self.end_s {
+            Some(e) => snap(session, e),
+            None => snap(session, end + self.settle_s),
+        };
+        Ok(Schedule {
+            events,
+            starts_s: starts,
+            end_s,
+        })
+    }
+
+    /// The moves' events and starts on the clock of `session`, and the latest
+    /// end (plus dwell) of the moves that had to be planned, s.
+    fn schedule_moves(
+        &self,
+        session: &Session,
+    ) -> Result<(Vec<SessionEvent>, Vec<f64>, f64), ScheduleError> {
         let step = session.step_s();
-        let snap = |t: f64| session.step_of(t) as f64 * step;
         // Up to which move the durations are needed: the last one that is
         // followed by a move without `at_s`, or the last of all without `end_s`.
         let need_plans = match self.moves.iter().rposition(|m| m.at_s.is_none()) {
@@ -104,7 +129,7 @@ impl MoveProgram {
         let mut end = session.time_s();
         for (i, m) in self.moves.iter().enumerate() {
             let t = match m.at_s {
-                Some(t) => snap(t),
+                Some(t) => snap(session, t),
                 // The first whole step at or after the previous end plus dwell.
                 None => (next_free / step - 1e-9).ceil().max(0.0) as u64 as f64 * step,
             };
@@ -117,8 +142,7 @@ impl MoveProgram {
                             "is before the start of moves[{j}] (`{}`) at {tj} s: the previous move's end plus its dwell",
                             self.moves[j].name
                         ),
-                    )
-                    .into());
+                    ));
                 }
             }
             prev = Some((i, t));
@@ -144,10 +168,20 @@ impl MoveProgram {
                 },
             });
         }
+        Ok((moves, starts, end))
+    }
+
+    /// The disturbances' events on the clock of `session` (room left for the
+    /// moves), and `end` pushed past each of them and every gust's end, s.
+    fn schedule_disturbances(
+        &self,
+        session: &Session,
+        mut end: f64,
+    ) -> Result<(Vec<SessionEvent>, f64), ScheduleError> {
         let fans = session.scene().fans.count as usize;
-        let mut events = Vec::with_capacity(moves.len() + self.disturbances.len());
+        let mut events = Vec::with_capacity(self.moves.len() + self.disturbances.len());
         for (i, d) in self.disturbances.iter().enumerate() {
-            let t = snap(d.at_s());
+            let t = snap(session, d.at_s());
             let kind = match d {
                 ProgramDisturbance::Gust {
                     duration_s,
@@ -167,8 +201,7 @@ impl MoveProgram {
                             format!("disturbances[{i}].fan"),
                             fan,
                             format!("the scene has fans 1 … {fans}"),
-                        )
-                        .into());
+                        ));
                     }
                     EventKind::Fan {
                         fan: fan - 1,
@@ -180,18 +213,7 @@ impl MoveProgram {
             end = end.max(t);
             events.push(SessionEvent { t_s: t, kind });
         }
-        events.extend(moves);
-        // Stable: ties keep disturbances first, each list in the program's order.
-        events.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
-        let end_s = match self.end_s {
-            Some(e) => snap(e),
-            None => snap(end + self.settle_s),
-        };
-        Ok(Schedule {
-            events,
-            starts_s: starts,
-            end_s,
-        })
+        Ok((events, end))
     }
 
     /// Schedule the program on `session` and run it there to its end.

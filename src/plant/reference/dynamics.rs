@@ -1,0 +1,298 @@
+//! The reference plants' equations of motion, in minimal coordinates.
+//!
+//! How it works: every cable direction is two angles, `u(α, β) = (sin β,
+//! −sin α cos β, −cos α cos β)` (singular only when the cable is horizontal).
+//! Projecting Newton's law on `∂u/∂α` and `∂u/∂β` (both ⟂ u) removes the
+//! tensions (Kane's method); the tensions then follow from the motion. The
+//! `single` plant has one cable of length `l(t)` from the winch point, the
+//! `double` plant the MC to the CC and the link to the SU (four angles, a 4×4
+//! mass matrix solved by blocks).
+
+use crate::plant::{dot, ActuatorCommand};
+
+/// Direction `u(α, β)` and its partial derivatives up to second order.
+struct Dir {
+    u: [f64; 3],
+    ua: [f64; 3],
+    ub: [f64; 3],
+    uaa: [f64; 3],
+    uab: [f64; 3],
+    ubb: [f64; 3],
+}
+
+fn dir(a: f64, b: f64) -> Dir {
+    let (sa, ca) = a.sin_cos();
+    let (sb, cb) = b.sin_cos();
+    Dir {
+        u: [sb, -sa * cb, -ca * cb],
+        ua: [0.0, -ca * cb, sa * cb],
+        ub: [cb, sa * sb, ca * sb],
+        uaa: [0.0, sa * cb, ca * cb],
+        uab: [0.0, ca * sb, -sa * sb],
+        ubb: [-sb, sa * cb, ca * cb],
+    }
+}
+
+/// Angles of a unit direction `u` (inverse of [`dir`]).
+pub(super) fn angles_of(u: [f64; 3]) -> (f64, f64) {
+    let b = u[0].clamp(-1.0, 1.0).asin();
+    let a = (-u[1]).atan2(-u[2]);
+    (a, b)
+}
+
+impl Dir {
+    /// `u̇` and the velocity-product part of `ü` for angle rates `(ad, bd)`.
+    fn rates(&self, ad: f64, bd: f64) -> ([f64; 3], [f64; 3]) {
+        let mut ud = [0.0; 3];
+        let mut h = [0.0; 3];
+        for k in 0..3 {
+            ud[k] = self.ua[k] * ad + self.ub[k] * bd;
+            h[k] = self.uaa[k] * ad * ad + 2.0 * self.uab[k] * ad * bd + self.ubb[k] * bd * bd;
+        }
+        (ud, h)
+    }
+}
+
+/// The reference plants' state: angles then rates. Single uses the first 2 + 2.
+pub(super) type State = [f64; 8];
+
+/// The two reference plants.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Reference {
+    Single,
+    Double,
+}
+
+/// A reference plant's dynamics: which pendulum and its physical parameters.
+pub(super) struct Dyn {
+    pub(super) kind: Reference,
+    /// SU mass, kg.
+    pub(super) m_su: f64,
+    /// CC mass, kg (`double` only).
+    pub(super) m_cc: f64,
+    /// Gravity, world frame, m/s².
+    pub(super) g: [f64; 3],
+}
+
+/// What a state shows (world frame): SU position m and velocity m/s, the CC
+/// (NaN for `single`), the MC and link tensions N (link NaN for `single`).
+pub(super) struct Out {
+    pub(super) su: [f64; 3],
+    pub(super) su_vel: [f64; 3],
+    pub(super) cc: [f64; 3],
+    pub(super) mc_tension: f64,
+    pub(super) link_tension: f64,
+}
+
+impl Dyn {
+    /// State derivative for commands `c` and external force on the SU `f_su`.
+    pub(super) fn deriv(&self, c: &ActuatorCommand, x: &State, f_su: [f64; 3]) -> State {
+        match self.kind {
+            Reference::Single => self.deriv_single(c, x, f_su),
+            Reference::Double => self.deriv_double(c, x, f_su),
+        }
+    }
+
+    /// [`Dyn::deriv`] of the single pendulum: one cable from the winch point.
+    fn deriv_single(&self, c: &ActuatorCommand, x: &State, f_su: [f64; 3]) -> State {
+        let mut dx = [0.0; 8];
+        let (a, b, ad, bd) = (x[0], x[1], x[2], x[3]);
+        let d = dir(a, b);
+        let (ud, h) = d.rates(ad, bd);
+        let [l, lr, la] = c.l1;
+        let mut rhs = [0.0; 3];
+        for k in 0..3 {
+            rhs[k] = self.g[k] + f_su[k] / self.m_su
+                - c.s_acc[k]
+                - la * d.u[k]
+                - 2.0 * lr * ud[k]
+                - l * h[k];
+        }
+        let cb2 = d.ub[0] * d.ub[0]; // cos²β
+        dx[0] = ad;
+        dx[1] = bd;
+        dx[2] = dot(rhs, d.ua) / (l * cb2);
+        dx[3] = dot(rhs, d.ub) / l;
+        dx
+    }
+
+    /// [`Dyn::deriv`] of the double pendulum: the MC to the CC, the link to the SU.
+    fn deriv_double(&self, c: &ActuatorCommand, x: &State, f_su: [f64; 3]) -> State {
+        let mut dx = [0.0; 8];
+        let d1 = dir(x[0], x[1]);
+        let d2 = dir(x[2], x[3]);
+        let (q1d, q2d) = ([x[4], x[5]], [x[6], x[7]]);
+        let (u1d, h1) = d1.rates(q1d[0], q1d[1]);
+        let (u2d, h2) = d2.rates(q2d[0], q2d[1]);
+        let [l1, l1r, l1a] = c.l1;
+        let [l2, l2r, l2a] = c.l2;
+        let mt = self.m_su + self.m_cc;
+        let mut a_cc0 = [0.0; 3];
+        let mut a2 = [0.0; 3];
+        for k in 0..3 {
+            a_cc0[k] = c.s_acc[k] + l1a * d1.u[k] + 2.0 * l1r * u1d[k] + l1 * h1[k];
+            a2[k] = l2a * d2.u[k] + 2.0 * l2r * u2d[k] + l2 * h2[k];
+        }
+        let j1 = [d1.ua, d1.ub];
+        let j2 = [d2.ua, d2.ub];
+        let mut r1 = [0.0; 3];
+        let mut r2 = [0.0; 3];
+        for k in 0..3 {
+            r1[k] = mt * self.g[k] + f_su[k] - mt * a_cc0[k] - self.m_su * a2[k];
+            r2[k] = self.m_su * self.g[k] + f_su[k] - self.m_su * (a_cc0[k] + a2[k]);
+        }
+        // [A B; C D] [q̈₁; q̈₂] = [b₁; b₂] with 2×2 blocks. The columns of each
+        // J are orthogonal (|u_α|² = cos²β, |u_β|² = 1), so A and D are
+        // diagonal: eliminate q̈₁, solve the 2×2 Schur complement for q̈₂.
+        let a = [mt * l1 * dot(j1[0], j1[0]), mt * l1 * dot(j1[1], j1[1])];
+        let d = [
+            self.m_su * l2 * dot(j2[0], j2[0]),
+            self.m_su * l2 * dot(j2[1], j2[1]),
+        ];
+        let bm = [
+            [
+                self.m_su * l2 * dot(j1[0], j2[0]),
+                self.m_su * l2 * dot(j1[0], j2[1]),
+            ],
+            [
+                self.m_su * l2 * dot(j1[1], j2[0]),
+                self.m_su * l2 * dot(j1[1], j2[1]),
+            ],
+        ];
+        let cm = [
+            [
+                self.m_su * l1 * dot(j2[0], j1[0]),
+                self.m_su * l1 * dot(j2[0], j1[1]),
+            ],
+            [
+                self.m_su * l1 * dot(j2[1], j1[0]),
+                self.m_su * l1 * dot(j2[1], j1[1]),
+            ],
+        ];
+        let b1 = [dot(j1[0], r1), dot(j1[1], r1)];
+        let b2 = [dot(j2[0], r2), dot(j2[1], r2)];
+        let (q1dd, q2dd) = solve_blocks(a, d, bm, cm, b1, b2);
+        let qdd = [q1dd[0], q1dd[1], q2dd[0], q2dd[1]];
+        dx[0] = q1d[0];
+        dx[1] = q1d[1];
+        dx[2] = q2d[0];
+        dx[3] = q2d[1];
+        dx[4..8].copy_from_slice(&qdd);
+        dx
+    }
+
+    /// Positions, velocities and cable tensions of state `x` under commands `c`.
+    pub(super) fn output(&self, c: &ActuatorCommand, x: &State, f_su: [f64; 3]) -> Out {
+        let dx = self.deriv(c, x, f_su);
+        match self.kind {
+            Reference::Single => self.output_single(c, x, f_su, &dx),
+            Reference::Double => self.output_double(c, x, f_su, &dx),
+        }
+    }
+
+    /// [`Dyn::output`] of the single pendulum, with `dx` its state derivative.
+    fn output_single(&self, c: &ActuatorCommand, x: &State, f_su: [f64; 3], dx: &State) -> Out {
+        let d = dir(x[0], x[1]);
+        let (ud, h) = d.rates(x[2], x[3]);
+        let [l, lr, la] = c.l1;
+        let mut su = [0.0; 3];
+        let mut v = [0.0; 3];
+        let mut acc = [0.0; 3];
+        for k in 0..3 {
+            su[k] = c.s[k] + l * d.u[k];
+            v[k] = c.s_vel[k] + lr * d.u[k] + l * ud[k];
+            acc[k] = c.s_acc[k]
+                + la * d.u[k]
+                + 2.0 * lr * ud[k]
+                + l * (h[k] + d.ua[k] * dx[2] + d.ub[k] * dx[3]);
+        }
+        // The cable pulls the SU along −u with tension T: m r̈ = m g + F − T u.
+        let t = dot(
+            [
+                self.m_su * (self.g[0] - acc[0]) + f_su[0],
+                self.m_su * (self.g[1] - acc[1]) + f_su[1],
+                self.m_su * (self.g[2] - acc[2]) + f_su[2],
+            ],
+            d.u,
+        );
+        Out {
+            su,
+            su_vel: v,
+            cc: [f64::NAN; 3],
+            mc_tension: t,
+            link_tension: f64::NAN,
+        }
+    }
+
+    /// [`Dyn::output`] of the double pendulum, with `dx` its state derivative.
+    fn output_double(&self, c: &ActuatorCommand, x: &State, f_su: [f64; 3], dx: &State) -> Out {
+        let d1 = dir(x[0], x[1]);
+        let d2 = dir(x[2], x[3]);
+        let (u1d, h1) = d1.rates(x[4], x[5]);
+        let (u2d, h2) = d2.rates(x[6], x[7]);
+        let [l1, l1r, l1a] = c.l1;
+        let [l2, l2r, l2a] = c.l2;
+        let mut cc = [0.0; 3];
+        let mut su = [0.0; 3];
+        let mut v = [0.0; 3];
+        let mut a_cc = [0.0; 3];
+        let mut a_su = [0.0; 3];
+        for k in 0..3 {
+            cc[k] = c.s[k] + l1 * d1.u[k];
+            su[k] = cc[k] + l2 * d2.u[k];
+            let v_cc = c.s_vel[k] + l1r * d1.u[k] + l1 * u1d[k];
+            v[k] = v_cc + l2r * d2.u[k] + l2 * u2d[k];
+            a_cc[k] = c.s_acc[k]
+                + l1a * d1.u[k]
+                + 2.0 * l1r * u1d[k]
+                + l1 * (h1[k] + d1.ua[k] * dx[4] + d1.ub[k] * dx[5]);
+            a_su[k] = a_cc[k]
+                + l2a * d2.u[k]
+                + 2.0 * l2r * u2d[k]
+                + l2 * (h2[k] + d2.ua[k] * dx[6] + d2.ub[k] * dx[7]);
+        }
+        let f_link: [f64; 3] = std::array::from_fn(|k| self.m_su * (self.g[k] - a_su[k]) + f_su[k]);
+        let link_t = dot(f_link, d2.u);
+        // The MC carries the CC and what the link pulls on it.
+        let f_mc: [f64; 3] = std::array::from_fn(|k| self.m_cc * (self.g[k] - a_cc[k]) + f_link[k]);
+        Out {
+            su,
+            su_vel: v,
+            cc,
+            mc_tension: dot(f_mc, d1.u),
+            link_tension: link_t,
+        }
+    }
+}
+
+/// Solve `[A B; C D] [q̈₁; q̈₂] = [b₁; b₂]` for 2×2 blocks with `A`, `D` diagonal
+/// (given as their diagonals): eliminate q̈₁, solve the Schur complement for q̈₂.
+fn solve_blocks(
+    a: [f64; 2],
+    d: [f64; 2],
+    bm: [[f64; 2]; 2],
+    cm: [[f64; 2]; 2],
+    b1: [f64; 2],
+    b2: [f64; 2],
+) -> ([f64; 2], [f64; 2]) {
+    // S = D − C A⁻¹ B, t = b₂ − C A⁻¹ b₁
+    let mut sm = [[0.0; 2]; 2];
+    let mut t = [0.0; 2];
+    for i in 0..2 {
+        for j in 0..2 {
+            sm[i][j] = if i == j { d[i] } else { 0.0 }
+                - (cm[i][0] * bm[0][j] / a[0] + cm[i][1] * bm[1][j] / a[1]);
+        }
+        t[i] = b2[i] - (cm[i][0] * b1[0] / a[0] + cm[i][1] * b1[1] / a[1]);
+    }
+    let det = sm[0][0] * sm[1][1] - sm[0][1] * sm[1][0];
+    let q2dd = [
+        (t[0] * sm[1][1] - sm[0][1] * t[1]) / det,
+        (sm[0][0] * t[1] - sm[1][0] * t[0]) / det,
+    ];
+    let q1dd = [
+        (b1[0] - bm[0][0] * q2dd[0] - bm[0][1] * q2dd[1]) / a[0],
+        (b1[1] - bm[1][0] * q2dd[0] - bm[1][1] * q2dd[1]) / a[1],
+    ];
+    (q1dd, q2dd)
+}

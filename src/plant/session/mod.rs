@@ -1,0 +1,310 @@
+//! A live session: the plant running step by step while moves are planned and
+//! switched in from wherever the SU is.
+//!
+//! The viewer and the rehearsal run the same [`Session`]: it owns the scene, a
+//! plant ([`crate::plant::Plant`]: reference or rapier, from
+//! [`crate::plant::new_plant`]), the plan being carried out (with its start on
+//! the session clock), the fans' stabiliser, the external forces, the recorded
+//! history and a log of every [`SessionEvent`].
+//!
+//! How a move is made ([`moves`]): [`Session::plan_move`] takes the desired SU
+//! motion at the current step (position and derivatives up to the smoothness
+//! order, zero when the SU rests) and plans one from-state segment to rest at
+//! the target, its duration given or automatic (the rest-to-rest estimate,
+//! lengthened by [`crate::planning::lengthen_until_feasible`] while a
+//! time-scalable rule or the crawler's gait is broken). The plan's time 0 is
+//! the switch step, so commands are continuous up to order `k` there.
+//! [`Session::execute`] plans again at the step it acts on (a preview is only
+//! for drawing) and switches. Every event ([`events`]) is applied at a whole
+//! step, which is what makes replaying the log ([`Session::replay_events`])
+//! bit-identical. A move may name its own plan model ([`EventKind::Move`]'s
+//! `model`); every plan carried out is kept with its start
+//! ([`Session::plans`]), so what the actuators were told can be exported
+//! afterwards (`crate::apps::rehearse`). The steps themselves ([`stepping`])
+//! read the plant through the stabiliser once a step, record the history and
+//! raise warnings; [`schedule`] lays move programs out on the session clock.
+
+mod config;
+mod events;
+mod moves;
+mod schedule;
+mod stepping;
+
+pub use config::*;
+pub use events::*;
+pub use moves::*;
+pub use schedule::*;
+
+use crate::inputs::Scene;
+use crate::planning::{evaluate_path, Path, Plan, Segment};
+use crate::plant::{new_plant, CommandSource, FanArray, PlanCommands, Plant, Stabiliser};
+use crate::plant::{SimOptions, SimSample};
+use serde::Serialize;
+use std::sync::Arc;
+use stepping::Shifted;
+
+/// A condition an operator should know of, with when it began.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Warning {
+    /// When it began on the session clock, s.
+    pub t_s: f64,
+    /// `feasibility`, `crawler`, `slack`, `fan_saturation`, `contact`.
+    pub kind: &'static str,
+    /// What happened, for the operator.
+    pub text: String,
+}
+
+/// The plan being carried out and where its time 0 is on the session clock.
+#[derive(Clone)]
+pub struct Active {
+    /// The plan.
+    pub plan: Arc<Plan>,
+    /// Its time 0 on the session clock, s.
+    pub t0_s: f64,
+}
+
+impl Active {
+    /// Plan time at session time `t_s`.
+    pub fn plan_time_s(&self, t_s: f64) -> f64 {
+        t_s - self.t0_s
+    }
+    /// Session time at which the plan ends.
+    pub fn end_s(&self) -> f64 {
+        self.t0_s + self.plan.path.duration_s()
+    }
+}
+
+/// Most samples the history keeps (at 100 Hz: 1 h 23 min); older ones are dropped.
+pub const HISTORY_CAP: usize = 500_000;
+
+/// Most plans [`Session::plans`] keeps; older ones are dropped.
+pub const PLANS_CAP: usize = 1000;
+
+/// A running session. See the module notes.
+pub struct Session {
+    scene: Scene,
+    config: SessionConfig,
+    opts: SimOptions,
+    plant: Box<dyn Plant>,
+    stabiliser: Stabiliser,
+    failed: Vec<bool>,
+    active: Active,
+    /// Every plan carried out, oldest first (the first holds the SU at its start).
+    plans: Vec<Active>,
+    step_index: u64,
+    /// The steady external force on the SU, N.
+    force_n: [f64; 3],
+    /// Gusts: start s, end s, force N.
+    gusts: Vec<(f64, f64, [f64; 3])>,
+    last: SimSample,
+    history: std::collections::VecDeque<SimSample>,
+    moves: Vec<MoveRecord>,
+    events: Vec<SessionEvent>,
+    warnings: Vec<Warning>,
+    plans_made: u64,
+    slack_now: bool,
+    contacts_seen: usize,
+    start_m: [f64; 3],
+}
+
+impl Session {
+    /// A session with the SU at rest at `start_m`.
+    pub fn new(
+        scene: Scene,
+        start_m: [f64; 3],
+        config: SessionConfig,
+    ) -> Result<Session, SessionError> {
+        finite3("start_m", start_m)?;
+        config.for_move(None)?;
+        let rest = rest_plan(&scene, &config, start_m)?;
+        let mut opts = sim_options(&scene, &config);
+        opts.settle_window_s = 0.0;
+        let plant = new_plant(
+            &scene,
+            &rest,
+            &opts,
+            &PlanCommands::new(&scene, &rest, &opts).at(0.0),
+        )?;
+        let n_fans = scene.fans.count as usize;
+        let mut s = Session {
+            stabiliser: Stabiliser::new(FanArray::from_scene(&scene, &[]), config.stabilise),
+            failed: vec![false; n_fans],
+            opts,
+            plant,
+            active: Active {
+                plan: Arc::new(rest),
+                t0_s: 0.0,
+            },
+            plans: Vec::new(),
+            step_index: 0,
+            force_n: [0.0; 3],
+            gusts: Vec::new(),
+            last: resting_sample(start_m),
+            history: Default::default(),
+            moves: Vec::new(),
+            events: Vec::new(),
+            warnings: Vec::new(),
+            plans_made: 0,
+            slack_now: false,
+            contacts_seen: 0,
+            start_m,
+            scene,
+            config,
+        };
+        s.plans.push(s.active.clone());
+        let plan = s.active.plan.clone();
+        let cmds = Shifted::new(PlanCommands::new(&s.scene, &plan, &s.opts), 0.0);
+        s.sense(&cmds, true);
+        Ok(s)
+    }
+
+    /// The same session restarted at its start, with `scene` and `config`
+    /// (history, moves, events and warnings cleared).
+    pub fn restarted(&self, scene: Scene, config: SessionConfig) -> Result<Session, SessionError> {
+        Session::new(scene, self.start_m, config)
+    }
+
+    /// Plan and stabilise with `scene` from now on (the plant keeps the physical
+    /// parameters it was built with: a changed mass is then a model error the
+    /// stabiliser meets, as on the real robot). The scene must be valid.
+    pub fn set_scene(&mut self, scene: Scene) -> Result<(), crate::inputs::SceneError> {
+        scene.validate("scene")?;
+        self.stabiliser
+            .set_fans(FanArray::from_scene(&scene, &self.failed_fans()));
+        self.scene = scene;
+        Ok(())
+    }
+
+    /// The scene moves are planned and stabilised with.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+    /// How the session plans and simulates.
+    pub fn config(&self) -> &SessionConfig {
+        &self.config
+    }
+    /// The plan being carried out.
+    pub fn active(&self) -> &Active {
+        &self.active
+    }
+    /// Every plan carried out, oldest first, each with its start on the session
+    /// clock: the rest hold the session starts with, then one per move (the
+    /// latest is [`Session::active`]; at most [`PLANS_CAP`], older ones dropped).
+    /// The plan in force at `t` is the last one whose `t0_s ≤ t`.
+    pub fn plans(&self) -> &[Active] {
+        &self.plans
+    }
+    /// Record a history sample every `steps` plant steps (default: every 10 ms);
+    /// what is simulated does not change.
+    pub fn set_history_every(&mut self, steps: usize) {
+        self.opts.output_every = steps.max(1);
+    }
+    /// The index in [`Session::plans`] of the plan in force at session time `t_s`.
+    pub fn plan_index_at(&self, t_s: f64) -> usize {
+        self.plans
+            .partition_point(|a| a.t0_s <= t_s)
+            .saturating_sub(1)
+    }
+    /// The plan that was being carried out at session time `t_s`.
+    pub fn active_at(&self, t_s: f64) -> &Active {
+        &self.plans[self.plan_index_at(t_s)]
+    }
+    /// The session clock, s (a whole number of plant steps).
+    pub fn time_s(&self) -> f64 {
+        self.step_index as f64 * self.opts.step_s
+    }
+    /// The plant step, s.
+    pub fn step_s(&self) -> f64 {
+        self.opts.step_s
+    }
+    /// The latest state.
+    pub fn state(&self) -> &SimSample {
+        &self.last
+    }
+    /// Samples every `output_every` steps (10 ms by default), oldest first.
+    pub fn history(&self) -> &std::collections::VecDeque<SimSample> {
+        &self.history
+    }
+    /// Every executed move, oldest first, with how the plant followed it.
+    pub fn moves(&self) -> &[MoveRecord] {
+        &self.moves
+    }
+    /// Every event recorded, oldest first.
+    pub fn events(&self) -> &[SessionEvent] {
+        &self.events
+    }
+    /// Every warning raised, oldest first.
+    pub fn warnings(&self) -> &[Warning] {
+        &self.warnings
+    }
+    /// How many moves were planned (previews included).
+    pub fn plans_made(&self) -> u64 {
+        self.plans_made
+    }
+    /// Whether the active move is still running.
+    pub fn moving(&self) -> bool {
+        self.time_s() < self.active.end_s()
+    }
+    /// The failed fans, 0-based.
+    pub fn failed_fans(&self) -> Vec<usize> {
+        (0..self.failed.len()).filter(|&i| self.failed[i]).collect()
+    }
+    /// The steady external force now (the spring pull), N.
+    pub fn force_n(&self) -> [f64; 3] {
+        self.force_n
+    }
+    /// Where the SU starts.
+    pub fn start_m(&self) -> [f64; 3] {
+        self.start_m
+    }
+    /// Where the active plan ends: the target of the latest move.
+    pub fn target_m(&self) -> [f64; 3] {
+        self.active
+            .plan
+            .path
+            .segments
+            .last()
+            .map_or(self.start_m, |s| s.end_m)
+    }
+}
+
+/// A position must be finite: `field` names it in the error.
+fn finite3(field: &'static str, p: [f64; 3]) -> Result<(), SessionError> {
+    for v in p {
+        if !v.is_finite() {
+            return Err(SessionError::Target {
+                field,
+                value: v,
+                rule: "must be a finite position in metres",
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The placeholder sample of an SU at rest at `at` (until the plant is read).
+fn resting_sample(at: [f64; 3]) -> SimSample {
+    SimSample {
+        t_s: 0.0,
+        su_m: at,
+        su_vel_mps: [0.0; 3],
+        su_des_m: at,
+        err_m: 0.0,
+        cc_m: [f64::NAN; 3],
+        cu_m: [at[0], at[1]],
+        mc_length_m: f64::NAN,
+        mc_tension_n: f64::NAN,
+        link_tension_n: f64::NAN,
+        fan_thrust_n: [0.0; 6],
+        fans_saturated: false,
+        su_attitude_xyzw: [0.0, 0.0, 0.0, 1.0],
+    }
+}
+
+/// A plan that holds the SU at rest at `at`.
+fn rest_plan(scene: &Scene, config: &SessionConfig, at: [f64; 3]) -> Result<Plan, SessionError> {
+    let mut path = Path::new();
+    path.push(Segment::dwell(0.0, 0.1, at));
+    let rate = config.rate_hz.unwrap_or(scene.planner.rate_hz);
+    Ok(evaluate_path(scene, path, config.model, config.k(), rate))
+}

@@ -1,0 +1,102 @@
+//! The fan stabiliser: a PD law on the SU's horizontal error from the plan,
+//! allocated to the fans.
+//!
+//! How it works: [`stabiliser_force`] wants `−kp e − kd ė` of the horizontal
+//! error; [`stabiliser_thrust`] adds the yaw moment (P and D on the yaw error)
+//! and lets the [`FanArray`] allocate both over the working fans, each clipped
+//! at its limit. A [`Stabiliser`] is what a driver holds: the fans, whether it
+//! runs, and the thrusts it commands now; [`Stabiliser::sense`] is the one
+//! reading of a plant a step, for the `simulate` loop and a session alike.
+
+use crate::inputs::Scene;
+use crate::plant::{ActuatorCommand, FanArray, Plant, PlantState, SimSample};
+
+/// The stabiliser's wanted horizontal force (N, world) for the SU at `su`
+/// moving at `su_vel` when the plan wants `su_des` moving at `v_des`.
+fn stabiliser_force(
+    scene: &Scene,
+    su: [f64; 3],
+    su_vel: [f64; 3],
+    su_des: [f64; 3],
+    v_des: [f64; 2],
+) -> [f64; 2] {
+    let g = &scene.sim;
+    [
+        -g.kp_n_per_m * (su[0] - su_des[0]) - g.kd_ns_per_m * (su_vel[0] - v_des[0]),
+        -g.kp_n_per_m * (su[1] - su_des[1]) - g.kd_ns_per_m * (su_vel[1] - v_des[1]),
+    ]
+}
+
+/// The fans' thrusts (and whether any saturated) that hold the SU in state `st`
+/// on the plan's motion in `c`: the PD force on the position, the damping (and
+/// any P gain) on the yaw, allocated over the working fans.
+fn stabiliser_thrust(
+    scene: &Scene,
+    fans: &FanArray,
+    st: &PlantState,
+    c: &ActuatorCommand,
+) -> ([f64; 6], bool) {
+    let want = stabiliser_force(scene, st.su_m, st.su_vel_mps, c.su_des, c.su_des_vel);
+    let yaw_err = crate::planning::wrap_angle(st.su_yaw_rad - scene.su.yaw_rad);
+    let moment = -scene.sim.kp_yaw_nm_per_rad * yaw_err
+        - scene.sim.kd_yaw_nms_per_rad * st.su_yaw_rate_radps;
+    fans.allocate(want, moment)
+}
+
+/// The stabiliser a driver runs: the fans it allocates over, whether it runs,
+/// and the thrusts it commands until the next reading.
+pub(crate) struct Stabiliser {
+    fans: FanArray,
+    on: bool,
+    thrust: [f64; 6],
+    saturated: bool,
+}
+
+impl Stabiliser {
+    /// A stabiliser over `fans`, running when `on`, commanding no thrust yet.
+    pub(crate) fn new(fans: FanArray, on: bool) -> Stabiliser {
+        Stabiliser {
+            fans,
+            on,
+            thrust: [0.0; 6],
+            saturated: false,
+        }
+    }
+
+    /// Allocate over `fans` from the next reading on (a fan failed or came back).
+    pub(crate) fn set_fans(&mut self, fans: FanArray) {
+        self.fans = fans;
+    }
+
+    /// Run or stop; a stopped stabiliser commands no thrust.
+    pub(crate) fn set_on(&mut self, on: bool) {
+        self.on = on;
+        if !on {
+            self.thrust = [0.0; 6];
+            self.saturated = false;
+        }
+    }
+
+    /// The thrusts commanded now, N.
+    pub(crate) fn thrust(&self) -> &[f64; 6] {
+        &self.thrust
+    }
+
+    /// Read `plant` at the instant of `c` with `push_n` (N) on the SU: its
+    /// state under the thrusts commanded so far, then (when running) the new
+    /// thrusts for that state, and the sample of both.
+    pub(crate) fn sense(
+        &mut self,
+        scene: &Scene,
+        plant: &dyn Plant,
+        c: &ActuatorCommand,
+        push_n: [f64; 3],
+    ) -> (PlantState, SimSample) {
+        let st = plant.state(c, &self.thrust, push_n);
+        if self.on {
+            // The allocation gives failed fans no thrust.
+            (self.thrust, self.saturated) = stabiliser_thrust(scene, &self.fans, &st, c);
+        }
+        (st, SimSample::of(&st, c, self.thrust, self.saturated))
+    }
+}
