@@ -51,7 +51,7 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "N", value_parser = fan_number)]
     fail_fan: Vec<usize>,
     /// The plant's SU mass when it differs from the planner's, kg.
-    #[arg(long, value_name = "KG", value_parser = positive)]
+    #[arg(long, value_name = "KG", value_parser = positive, allow_negative_numbers = true)]
     plant_su_mass: Option<f64>,
     /// Added to every cable length the winches realise, m.
     #[arg(
@@ -72,7 +72,7 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "S")]
     duration: Option<f64>,
     /// Output rate of the CSV, Hz (default 100 Hz; the metrics use every step).
-    #[arg(long, value_name = "HZ", value_parser = positive)]
+    #[arg(long, value_name = "HZ", value_parser = positive, allow_negative_numbers = true)]
     rate: Option<f64>,
     /// Write the simulated samples as CSV.
     #[arg(long, value_name = "FILE.csv")]
