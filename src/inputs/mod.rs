@@ -3,16 +3,23 @@
 //! How it works: a scene (`assets/scenes/*.ron`), a move (`assets/moves/*.ron`
 //! or `--waypoints`) and a move program (`assets/programs/*.ron`) are parsed
 //! here into plain data and checked for physical and formal sense; every error
-//! names the file, line and column, the field, its value and the rule. Nothing
-//! here plans, simulates or draws: later layers read these types.
+//! names the file, line and column, the field, its value and the rule. One RON
+//! loader (`loader`, with the `locator` that finds each field's place in the
+//! text) serves all three; the rules they share live in `rules`. Nothing here
+//! plans, simulates or draws: later layers read these types.
 
 mod kinds;
+mod loader;
+mod locator;
 mod moves;
 mod program;
+mod rules;
 mod scene;
 
 pub(crate) use kinds::kind_enum;
 pub use kinds::*;
+pub use loader::Origin;
 pub use moves::*;
 pub use program::*;
+pub(crate) use rules::{bad, Bad};
 pub use scene::*;

@@ -4,7 +4,14 @@
 //! each reached by one rest-to-rest segment with its own duration (seconds or
 //! `Auto`) and an optional dwell after it. Positions are the SU's centre of mass
 //! in the world frame, m.
+//!
+//! How it works: the file goes through the inputs' RON loader; the checks after
+//! parsing return the broken rule by its field's path (`waypoints[0].dwell_s`),
+//! which the loader places at its line and column. A waypoint list has no file:
+//! its errors name the point (`point 2 y`).
 
+use super::loader::{parse, read_text, Origin, ReadError};
+use super::rules::{bad, check_duration, check_position, check_rest, Bad};
 use serde::{Deserialize, Serialize};
 
 /// Highest supported smoothness order `k`: paths are polynomials of degree
@@ -14,26 +21,61 @@ pub const MAX_SMOOTHNESS: usize = 7;
 /// Errors reading moves.
 #[derive(Debug, thiserror::Error)]
 pub enum MoveError {
-    #[error("{file}:{line}:{col}: {message}")]
+    /// RON that does not parse into a move (with the field being read).
+    #[error("{file}:{line}:{col}: in `{field}`: {message}")]
     Syntax {
+        /// The file's name.
         file: String,
+        /// Line of the error, from 1.
         line: usize,
+        /// Column of the error, from 1, in bytes.
         col: usize,
+        /// Path of the field being read (`waypoints[0].duration`), or `MovePath`.
+        field: String,
+        /// What RON says.
         message: String,
     },
+    /// A move file that cannot be read.
     #[error("{file}: cannot read: {source}")]
     Io {
+        /// The file's name.
         file: String,
+        /// Why not.
         #[source]
         source: std::io::Error,
     },
-    #[error("{file}: `{field}` = {value}: {rule}")]
+    /// A value that parses but breaks a rule.
+    #[error("{origin}: `{field}` = {value}: {rule}")]
     Invalid {
-        file: String,
+        /// The file (and the place in it), or the waypoint list.
+        origin: Origin,
+        /// Path of the field (`waypoints[1].dwell_s`, `point 2 y`).
         field: String,
+        /// The value as written.
         value: String,
+        /// The rule it breaks.
         rule: String,
     },
+}
+
+impl From<ReadError> for MoveError {
+    fn from(e: ReadError) -> MoveError {
+        MoveError::Io {
+            file: e.file,
+            source: e.source,
+        }
+    }
+}
+
+impl MoveError {
+    fn invalid(origin: Origin, b: Bad) -> MoveError {
+        MoveError::Invalid {
+            origin,
+            field: b.field,
+            value: b.value,
+            rule: b.rule,
+        }
+    }
 }
 
 /// How long a segment takes.
@@ -70,8 +112,10 @@ fn auto() -> Duration {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MovePath {
+    /// A name for titles and reports.
     #[serde(default)]
     pub name: String,
+    /// Free text for people (not used).
     #[serde(default)]
     pub notes: String,
     /// Where the SU starts, at rest, world frame, m.
@@ -79,74 +123,35 @@ pub struct MovePath {
     /// Smoothness order `k` (the CLI's `--smoothness` overrides it).
     #[serde(default)]
     pub smoothness: Option<u32>,
+    /// The targets in order, each reached by one segment.
     pub waypoints: Vec<Waypoint>,
 }
 
 impl MovePath {
-    /// Parse and check a move file's text.
+    /// Parse and check a move file's text (`file` names it in errors).
     pub fn from_ron_str(text: &str, file: &str) -> Result<MovePath, MoveError> {
-        let m: MovePath = ron::from_str(text).map_err(|e| MoveError::Syntax {
+        let m: MovePath = parse(text, "MovePath").map_err(|e| MoveError::Syntax {
             file: file.to_string(),
-            line: e.position.line,
-            col: e.position.col,
-            message: e.code.to_string(),
+            line: e.line,
+            col: e.col,
+            field: e.field,
+            message: e.message,
         })?;
-        m.validate(file)?;
+        m.check()
+            .map_err(|b| MoveError::invalid(Origin::place(file, text, &b.field), b))?;
         Ok(m)
     }
 
     /// Read a move file.
     pub fn load(path: &std::path::Path) -> Result<MovePath, MoveError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| MoveError::Io {
-            file: file.clone(),
-            source,
-        })?;
+        let (file, text) = read_text(path)?;
         MovePath::from_ron_str(&text, &file)
     }
 
     /// From `"x,y,z;x,y,z;…"`: the first point is the start.
     pub fn from_waypoint_list(text: &str) -> Result<MovePath, MoveError> {
-        let file = "--waypoints";
-        let bad = |field: String, value: String, rule: &str| MoveError::Invalid {
-            file: file.into(),
-            field,
-            value,
-            rule: rule.into(),
-        };
-        let mut points = Vec::new();
-        for (k, part) in text.split(';').enumerate() {
-            let part = part.trim();
-            if part.is_empty() {
-                continue;
-            }
-            let nums: Vec<&str> = part.split(',').map(str::trim).collect();
-            if nums.len() != 3 {
-                return Err(bad(
-                    format!("point {}", k + 1),
-                    format!("\"{part}\""),
-                    "must be three numbers x,y,z (m), points separated by ';'",
-                ));
-            }
-            let mut p = [0.0; 3];
-            for (a, s) in nums.iter().enumerate() {
-                p[a] = s.parse::<f64>().map_err(|_| {
-                    bad(
-                        format!("point {} {}", k + 1, ["x", "y", "z"][a]),
-                        format!("\"{s}\""),
-                        "must be a number (m)",
-                    )
-                })?;
-            }
-            points.push(p);
-        }
-        if points.len() < 2 {
-            return Err(bad(
-                "waypoints".into(),
-                format!("\"{text}\""),
-                "needs at least two points: the start and one target",
-            ));
-        }
+        let points =
+            waypoint_list(text).map_err(|b| MoveError::invalid(Origin::WaypointList, b))?;
         let m = MovePath {
             name: "waypoints".into(),
             notes: String::new(),
@@ -163,84 +168,75 @@ impl MovePath {
                 })
                 .collect(),
         };
-        m.validate(file)?;
+        m.check()
+            .map_err(|b| MoveError::invalid(Origin::WaypointList, b))?;
         Ok(m)
     }
 
-    /// Finite numbers, positive durations, non-negative dwells, at least one waypoint.
+    /// Finite numbers, positive durations, non-negative dwells, at least one
+    /// waypoint; `file` names the source in errors.
     pub fn validate(&self, file: &str) -> Result<(), MoveError> {
-        let bad = |field: String, value: String, rule: &str| MoveError::Invalid {
-            file: file.into(),
-            field,
-            value,
-            rule: rule.into(),
-        };
-        for a in 0..3 {
-            if !self.start[a].is_finite() {
-                return Err(bad(
-                    format!("start[{a}]"),
-                    format!("{}", self.start[a]),
-                    "must be a finite number (m)",
-                ));
-            }
-        }
-        if self.start[2] >= 0.0 {
-            return Err(bad(
-                "start[2]".into(),
-                format!("{}", self.start[2]),
-                "the SU hangs below the winch exit: z must be < 0 m",
-            ));
-        }
+        self.check()
+            .map_err(|b| MoveError::invalid(Origin::File(file.to_string()), b))
+    }
+
+    fn check(&self) -> Result<(), Bad> {
+        check_position("start", self.start)?;
         if self.waypoints.is_empty() {
-            return Err(bad(
-                "waypoints".into(),
-                "[]".into(),
-                "needs at least one waypoint",
-            ));
+            return Err(bad("waypoints", "[]", "needs at least one waypoint"));
         }
         if let Some(k) = self.smoothness {
             if !(1..=MAX_SMOOTHNESS as u32).contains(&k) {
                 return Err(bad(
-                    "smoothness".into(),
-                    k.to_string(),
-                    &format!("must be 1 … {}", MAX_SMOOTHNESS),
+                    "smoothness",
+                    k,
+                    format!("must be 1 … {}", MAX_SMOOTHNESS),
                 ));
             }
         }
         for (i, w) in self.waypoints.iter().enumerate() {
-            for a in 0..3 {
-                if !w.position_m[a].is_finite() {
-                    return Err(bad(
-                        format!("waypoints[{i}].position_m[{a}]"),
-                        format!("{}", w.position_m[a]),
-                        "must be a finite number (m)",
-                    ));
-                }
-            }
-            if w.position_m[2] >= 0.0 {
-                return Err(bad(
-                    format!("waypoints[{i}].position_m[2]"),
-                    format!("{}", w.position_m[2]),
-                    "the SU hangs below the winch exit: z must be < 0 m",
-                ));
-            }
-            if let Duration::Seconds(s) = w.duration {
-                if !(s.is_finite() && s > 0.0) {
-                    return Err(bad(
-                        format!("waypoints[{i}].duration"),
-                        format!("Seconds({s})"),
-                        "must be a finite number of seconds > 0, or Auto",
-                    ));
-                }
-            }
-            if !(w.dwell_s.is_finite() && w.dwell_s >= 0.0) {
-                return Err(bad(
-                    format!("waypoints[{i}].dwell_s"),
-                    format!("{}", w.dwell_s),
-                    "must be a finite number of seconds ≥ 0",
-                ));
-            }
+            check_position(&format!("waypoints[{i}].position_m"), w.position_m)?;
+            check_duration(format!("waypoints[{i}].duration"), w.duration)?;
+            check_rest(format!("waypoints[{i}].dwell_s"), w.dwell_s)?;
         }
         Ok(())
     }
+}
+
+/// The points of `"x,y,z;x,y,z;…"` (at least two), m.
+fn waypoint_list(text: &str) -> Result<Vec<[f64; 3]>, Bad> {
+    let mut points = Vec::new();
+    for (k, part) in text.split(';').enumerate() {
+        let part = part.trim();
+        if part.is_empty() {
+            continue;
+        }
+        let nums: Vec<&str> = part.split(',').map(str::trim).collect();
+        if nums.len() != 3 {
+            return Err(bad(
+                format!("point {}", k + 1),
+                format!("\"{part}\""),
+                "must be three numbers x,y,z (m), points separated by ';'",
+            ));
+        }
+        let mut p = [0.0; 3];
+        for (a, s) in nums.iter().enumerate() {
+            p[a] = s.parse::<f64>().map_err(|_| {
+                bad(
+                    format!("point {} {}", k + 1, ["x", "y", "z"][a]),
+                    format!("\"{s}\""),
+                    "must be a number (m)",
+                )
+            })?;
+        }
+        points.push(p);
+    }
+    if points.len() < 2 {
+        return Err(bad(
+            "waypoints",
+            format!("\"{text}\""),
+            "needs at least two points: the start and one target",
+        ));
+    }
+    Ok(points)
 }

@@ -12,49 +12,84 @@
 //! reads, checks and writes the file.
 //!
 //! Errors name the file, line and column, the field (`moves[1].dwell_s`), its
-//! value and the rule. RON's own errors carry a position; rules checked after
-//! parsing are placed with a small scanner ([`Locator`]) that records where each
-//! field's value starts in the text.
+//! value and the rule: the file goes through the inputs' RON loader, which
+//! places RON's own errors and the rules checked after parsing alike.
 
-use crate::inputs::Duration;
-use crate::inputs::Model;
+use super::loader::{locate, parse, read_text, ReadError};
+use super::rules::{bad, check_duration, check_position, check_rest, Bad};
+use crate::inputs::{Duration, Model};
 use crate::inputs::{PlantKind, MAX_SMOOTHNESS};
 use serde::{Deserialize, Serialize};
 
 /// Errors reading, checking or scheduling a program.
 #[derive(Debug, thiserror::Error)]
 pub enum ProgramError {
+    /// A program file that cannot be read.
     #[error("{file}: cannot read: {cause}")]
-    Io { file: String, cause: std::io::Error },
+    Io {
+        /// The file's name.
+        file: String,
+        /// Why not.
+        cause: std::io::Error,
+    },
+    /// A program that cannot be written.
     #[error("{file}: cannot write: {cause}")]
-    Write { file: String, cause: std::io::Error },
+    Write {
+        /// The file's name.
+        file: String,
+        /// Why not.
+        cause: std::io::Error,
+    },
     /// RON that does not parse into a program (with the field being read).
     #[error("{file}:{line}:{col}: in `{field}`: {message}")]
     Syntax {
+        /// The file's name.
         file: String,
+        /// Line of the error, from 1.
         line: usize,
+        /// Column of the error, from 1, in bytes.
         col: usize,
+        /// Path of the field being read (`moves[1].dwell_s`), or `MoveProgram`.
         field: String,
+        /// What RON says.
         message: String,
     },
     /// A value that parses but breaks a rule.
     #[error("{file}:{line}:{col}: `{field}` = {value}: {rule}")]
     Invalid {
+        /// The file's name.
         file: String,
+        /// Line where the value starts, from 1.
         line: usize,
+        /// Column where the value starts, from 1, in bytes.
         col: usize,
+        /// Path of the field (`moves[1].dwell_s`).
         field: String,
+        /// The value as written.
         value: String,
+        /// The rule it breaks.
         rule: String,
     },
     /// A rule broken by a program that has no file (built in code), or found
     /// only when it is scheduled on a session.
     #[error("`{field}` = {value}: {rule}")]
     Rule {
+        /// Path of the field (`moves[1].at_s`).
         field: String,
+        /// The value.
         value: String,
+        /// The rule it breaks.
         rule: String,
     },
+}
+
+impl From<ReadError> for ProgramError {
+    fn from(e: ReadError) -> ProgramError {
+        ProgramError::Io {
+            file: e.file,
+            cause: e.source,
+        }
+    }
 }
 
 /// A timed disturbance or operator action, on the session clock.
@@ -63,26 +98,43 @@ pub enum ProgramError {
 pub enum ProgramDisturbance {
     /// A push on the SU: `force_n` (N, world frame) for `duration_s` from `at_s`.
     Gust {
+        /// Start on the session clock, s.
         at_s: f64,
+        /// How long it pushes, s.
         duration_s: f64,
+        /// The force, world frame, N.
         force_n: [f64; 3],
     },
     /// The steady external force on the SU becomes `force_n` at `at_s` (N, world
     /// frame; until the next `Force`; `(0, 0, 0)` ends it).
-    Force { at_s: f64, force_n: [f64; 3] },
+    Force {
+        /// When, on the session clock, s.
+        at_s: f64,
+        /// The force from then on, world frame, N.
+        force_n: [f64; 3],
+    },
     /// Fan `fan` (1-based, as `--fail-fan`) fails at `at_s` (or comes back,
     /// with `failed: false`).
     Fan {
+        /// When, on the session clock, s.
         at_s: f64,
+        /// Which fan, from 1.
         fan: usize,
+        /// Whether it fails (`false`: it comes back).
         #[serde(default = "yes")]
         failed: bool,
     },
     /// The fan stabiliser is switched on or off at `at_s`.
-    Stabilise { at_s: f64, on: bool },
+    Stabilise {
+        /// When, on the session clock, s.
+        at_s: f64,
+        /// Whether the stabiliser runs from then on.
+        on: bool,
+    },
 }
 
 impl ProgramDisturbance {
+    /// When it happens on the session clock, s.
     pub fn at_s(&self) -> f64 {
         match self {
             ProgramDisturbance::Gust { at_s, .. }
@@ -124,8 +176,10 @@ pub struct ProgramMove {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MoveProgram {
+    /// A name for the report.
     #[serde(default)]
     pub name: String,
+    /// Free text for people (not used).
     #[serde(default)]
     pub notes: String,
     /// Where the SU starts, at rest, world frame, m.
@@ -145,7 +199,9 @@ pub struct MoveProgram {
     /// Plan sample rate, Hz; `None`: the scene's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rate_hz: Option<f64>,
+    /// The moves, in order.
     pub moves: Vec<ProgramMove>,
+    /// Timed disturbances and operator actions, on the session clock.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub disturbances: Vec<ProgramDisturbance>,
     /// Where the run ends on the session clock, s; `None`: the last move's end
@@ -176,25 +232,6 @@ fn settle_default() -> f64 {
     DEFAULT_SETTLE_S
 }
 
-/// A rule broken: the field's path, its value, the rule.
-pub(crate) struct Bad {
-    field: String,
-    value: String,
-    rule: String,
-}
-
-pub(crate) fn bad(
-    field: impl Into<String>,
-    value: impl std::fmt::Display,
-    rule: impl Into<String>,
-) -> Bad {
-    Bad {
-        field: field.into(),
-        value: value.to_string(),
-        rule: rule.into(),
-    }
-}
-
 impl From<Bad> for ProgramError {
     fn from(b: Bad) -> ProgramError {
         ProgramError::Rule {
@@ -205,25 +242,8 @@ impl From<Bad> for ProgramError {
     }
 }
 
-fn check_position(field: &str, p: [f64; 3]) -> Result<(), Bad> {
-    for (a, v) in p.iter().enumerate() {
-        if !v.is_finite() {
-            return Err(bad(
-                format!("{field}[{a}]"),
-                v,
-                "must be a finite number (m)",
-            ));
-        }
-    }
-    if p[2] >= 0.0 {
-        return Err(bad(
-            format!("{field}[2]"),
-            p[2],
-            "the SU hangs below the winch exit: z must be < 0 m",
-        ));
-    }
-    Ok(())
-}
+/// What a plan model other than `spatial` on the rapier plant breaks.
+const NEEDS_SPATIAL: &str = "the rapier plant needs the spatial plan model (three orienting cables): use `spatial` or another plant";
 
 fn check_time(field: String, t: f64) -> Result<(), Bad> {
     if !(t.is_finite() && t >= 0.0) {
@@ -262,33 +282,24 @@ impl MoveProgram {
         file: &str,
         plant: Option<PlantKind>,
     ) -> Result<MoveProgram, ProgramError> {
-        let p: MoveProgram = ron::from_str(text).map_err(|e| {
-            let (line, col) = (e.position.line, e.position.col);
-            let field = Locator::path_at(text, line, col);
-            ProgramError::Syntax {
-                file: file.to_string(),
-                line,
-                col,
-                field: if field.is_empty() {
-                    "MoveProgram".into()
-                } else {
-                    field
-                },
-                message: e.code.to_string(),
-            }
+        let p: MoveProgram = parse(text, "MoveProgram").map_err(|e| ProgramError::Syntax {
+            file: file.to_string(),
+            line: e.line,
+            col: e.col,
+            field: e.field,
+            message: e.message,
         })?;
-        if let Err(b) = p.check(plant) {
-            let loc = Locator::new(text);
-            let (line, col) = loc.find(&b.field);
-            return Err(ProgramError::Invalid {
+        p.check(plant).map_err(|b| {
+            let (line, col) = locate(text, &b.field);
+            ProgramError::Invalid {
                 file: file.to_string(),
                 line,
                 col,
                 field: b.field,
                 value: b.value,
                 rule: b.rule,
-            });
-        }
+            }
+        })?;
         Ok(p)
     }
 
@@ -302,11 +313,7 @@ impl MoveProgram {
         path: &std::path::Path,
         plant: Option<PlantKind>,
     ) -> Result<MoveProgram, ProgramError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|cause| ProgramError::Io {
-            file: file.clone(),
-            cause,
-        })?;
+        let (file, text) = read_text(path)?;
         MoveProgram::from_ron_str_for(&text, &file, plant)
     }
 
@@ -338,6 +345,15 @@ impl MoveProgram {
     }
 
     fn check(&self, plant: Option<PlantKind>) -> Result<(), Bad> {
+        let plant = plant.or(self.plant).unwrap_or(PlantKind::Rapier);
+        self.check_session(plant)?;
+        self.check_moves(plant)?;
+        self.check_disturbances()?;
+        self.check_end()
+    }
+
+    /// The start, the smoothness, the rate and the program's plan model.
+    fn check_session(&self, plant: PlantKind) -> Result<(), Bad> {
         check_position("start_m", self.start_m)?;
         if let Some(k) = self.smoothness {
             if !(1..=MAX_SMOOTHNESS).contains(&k) {
@@ -357,39 +373,29 @@ impl MoveProgram {
                 ));
             }
         }
-        let plant = plant.or(self.plant).unwrap_or(PlantKind::Rapier);
-        let needs_spatial = "the rapier plant needs the spatial plan model (three orienting cables): use `spatial` or another plant";
         if plant == PlantKind::Rapier && self.model != Model::Spatial {
-            return Err(bad("model", self.model, needs_spatial));
+            return Err(bad("model", self.model, NEEDS_SPATIAL));
         }
+        Ok(())
+    }
+
+    /// At least one move; each with a sound target, duration, dwell and model,
+    /// the timed ones in order.
+    fn check_moves(&self, plant: PlantKind) -> Result<(), Bad> {
         if self.moves.is_empty() {
             return Err(bad("moves", "[]", "needs at least one move"));
         }
         let mut last_at: Option<(usize, f64)> = None;
         for (i, m) in self.moves.iter().enumerate() {
             check_position(&format!("moves[{i}].target_m"), m.target_m)?;
-            if let Duration::Seconds(s) = m.duration {
-                if !(s.is_finite() && s > 0.0) {
-                    return Err(bad(
-                        format!("moves[{i}].duration"),
-                        format!("Seconds({s})"),
-                        "must be a finite number of seconds > 0, or Auto",
-                    ));
-                }
-            }
-            if !(m.dwell_s.is_finite() && m.dwell_s >= 0.0) {
-                return Err(bad(
-                    format!("moves[{i}].dwell_s"),
-                    m.dwell_s,
-                    "must be a finite number of seconds ≥ 0",
-                ));
-            }
+            check_duration(format!("moves[{i}].duration"), m.duration)?;
+            check_rest(format!("moves[{i}].dwell_s"), m.dwell_s)?;
             if let Some(model) = m.model {
                 if plant == PlantKind::Rapier && model != Model::Spatial {
                     return Err(bad(
                         format!("moves[{i}].model"),
                         format!("Some({model})"),
-                        needs_spatial,
+                        NEEDS_SPATIAL,
                     ));
                 }
             }
@@ -407,6 +413,11 @@ impl MoveProgram {
                 last_at = Some((i, t));
             }
         }
+        Ok(())
+    }
+
+    /// Every disturbance at a time ≥ 0 with sound values.
+    fn check_disturbances(&self) -> Result<(), Bad> {
         for (i, d) in self.disturbances.iter().enumerate() {
             let f = |name: &str| format!("disturbances[{i}].{name}");
             check_time(f("at_s"), d.at_s())?;
@@ -438,6 +449,11 @@ impl MoveProgram {
                 ProgramDisturbance::Stabilise { .. } => {}
             }
         }
+        Ok(())
+    }
+
+    /// The end after every timed event; the settling time.
+    fn check_end(&self) -> Result<(), Bad> {
         if let Some(e) = self.end_s {
             check_time("end_s".into(), e)?;
             let last = self
@@ -454,229 +470,6 @@ impl MoveProgram {
                 ));
             }
         }
-        if !(self.settle_s.is_finite() && self.settle_s >= 0.0) {
-            return Err(bad(
-                "settle_s",
-                self.settle_s,
-                "must be a finite number of seconds ≥ 0",
-            ));
-        }
-        Ok(())
+        check_rest("settle_s".into(), self.settle_s)
     }
-}
-
-/// Where each field's value starts in a RON text, by its path
-/// (`moves[1].dwell_s`): a scanner that skips strings and comments and tracks
-/// brackets, commas and `name:` pairs. Lines and columns count from 1, columns
-/// in bytes, as RON's own errors do.
-pub struct Locator {
-    spots: Vec<(String, usize, usize)>,
-}
-
-struct Frame {
-    index: usize,
-    field: Option<String>,
-    is_struct: bool,
-}
-
-fn path_of(frames: &[Frame]) -> String {
-    let mut p = String::new();
-    for (k, f) in frames.iter().enumerate() {
-        match &f.field {
-            Some(name) => {
-                if !p.is_empty() {
-                    p.push('.');
-                }
-                p.push_str(name);
-            }
-            None if !f.is_struct && k > 0 => p.push_str(&format!("[{}]", f.index)),
-            None => {}
-        }
-    }
-    p
-}
-
-impl Locator {
-    /// Scan `text`.
-    pub fn new(text: &str) -> Locator {
-        let mut spots = Vec::new();
-        scan(text, None, &mut spots);
-        Locator { spots }
-    }
-
-    /// Where the value of `path` starts; else where its nearest recorded parent
-    /// starts; else the top (1, 1).
-    pub fn find(&self, path: &str) -> (usize, usize) {
-        let mut p = path;
-        loop {
-            if let Some(s) = self.spots.iter().find(|s| s.0 == p) {
-                return (s.1, s.2);
-            }
-            match p.rfind(['.', '[']) {
-                Some(k) => p = &p[..k],
-                None => return (1, 1),
-            }
-        }
-    }
-
-    /// The path being read at `line`, `col` of `text` (where RON stopped).
-    pub fn path_at(text: &str, line: usize, col: usize) -> String {
-        let mut spots = Vec::new();
-        scan(text, Some((line, col)), &mut spots).unwrap_or_default()
-    }
-}
-
-/// Scan `text`, recording `(path, line, col)` of every `name:` value; with
-/// `stop`, return the path at that position.
-fn scan(
-    text: &str,
-    stop: Option<(usize, usize)>,
-    spots: &mut Vec<(String, usize, usize)>,
-) -> Option<String> {
-    let b = text.as_bytes();
-    let (mut i, mut line, mut col) = (0usize, 1usize, 1usize);
-    let mut frames: Vec<Frame> = Vec::new();
-    // Advance one byte, keeping line and column.
-    let step = |i: &mut usize, line: &mut usize, col: &mut usize| {
-        if b[*i] == b'\n' {
-            *line += 1;
-            *col = 1;
-        } else {
-            *col += 1;
-        }
-        *i += 1;
-    };
-    while i < b.len() {
-        if let Some(s) = stop {
-            if (line, col) >= s {
-                // At a closing bracket the field is done: name its container.
-                if matches!(b[i], b')' | b']' | b'}') {
-                    if let Some(f) = frames.last_mut() {
-                        f.field = None;
-                    }
-                }
-                return Some(path_of(&frames));
-            }
-        }
-        let c = b[i];
-        match c {
-            b'/' if b.get(i + 1) == Some(&b'/') => {
-                while i < b.len() && b[i] != b'\n' {
-                    step(&mut i, &mut line, &mut col);
-                }
-            }
-            b'/' if b.get(i + 1) == Some(&b'*') => {
-                let mut depth = 0usize;
-                while i < b.len() {
-                    if b[i] == b'/' && b.get(i + 1) == Some(&b'*') {
-                        depth += 1;
-                        step(&mut i, &mut line, &mut col);
-                    } else if b[i] == b'*' && b.get(i + 1) == Some(&b'/') {
-                        depth -= 1;
-                        step(&mut i, &mut line, &mut col);
-                        if depth == 0 {
-                            step(&mut i, &mut line, &mut col);
-                            break;
-                        }
-                    }
-                    step(&mut i, &mut line, &mut col);
-                }
-            }
-            b'"' | b'\'' => {
-                step(&mut i, &mut line, &mut col);
-                while i < b.len() && b[i] != c {
-                    if b[i] == b'\\' {
-                        step(&mut i, &mut line, &mut col);
-                        if i >= b.len() {
-                            break;
-                        }
-                    }
-                    step(&mut i, &mut line, &mut col);
-                }
-                if i < b.len() {
-                    step(&mut i, &mut line, &mut col);
-                }
-            }
-            b'(' | b'[' | b'{' => {
-                frames.push(Frame {
-                    index: 0,
-                    field: None,
-                    is_struct: false,
-                });
-                step(&mut i, &mut line, &mut col);
-            }
-            b')' | b']' | b'}' => {
-                frames.pop();
-                step(&mut i, &mut line, &mut col);
-            }
-            b',' => {
-                if let Some(f) = frames.last_mut() {
-                    f.index += 1;
-                    f.field = None;
-                }
-                step(&mut i, &mut line, &mut col);
-            }
-            c if c.is_ascii_alphabetic() || c == b'_' => {
-                let start = i;
-                // A raw string r"…" / r#"…"#.
-                if c == b'r' && matches!(b.get(i + 1), Some(b'"') | Some(b'#')) {
-                    let mut hashes = 0;
-                    step(&mut i, &mut line, &mut col);
-                    while i < b.len() && b[i] == b'#' {
-                        hashes += 1;
-                        step(&mut i, &mut line, &mut col);
-                    }
-                    if i < b.len() && b[i] == b'"' {
-                        step(&mut i, &mut line, &mut col);
-                        loop {
-                            if i >= b.len() {
-                                break;
-                            }
-                            if b[i] == b'"'
-                                && b[i + 1..]
-                                    .iter()
-                                    .take(hashes)
-                                    .filter(|&&h| h == b'#')
-                                    .count()
-                                    == hashes
-                            {
-                                for _ in 0..=hashes {
-                                    if i < b.len() {
-                                        step(&mut i, &mut line, &mut col);
-                                    }
-                                }
-                                break;
-                            }
-                            step(&mut i, &mut line, &mut col);
-                        }
-                        continue;
-                    }
-                }
-                while i < b.len() && (b[i].is_ascii_alphanumeric() || b[i] == b'_') {
-                    step(&mut i, &mut line, &mut col);
-                }
-                let ident = &text[start..i];
-                // `name:` (after spaces) makes a field.
-                let mut j = i;
-                while j < b.len() && (b[j] == b' ' || b[j] == b'\t') {
-                    j += 1;
-                }
-                if j < b.len() && b[j] == b':' {
-                    while i <= j {
-                        step(&mut i, &mut line, &mut col);
-                    }
-                    while i < b.len() && b[i].is_ascii_whitespace() {
-                        step(&mut i, &mut line, &mut col);
-                    }
-                    if let Some(f) = frames.last_mut() {
-                        f.field = Some(ident.to_string());
-                        f.is_struct = true;
-                    }
-                    spots.push((path_of(&frames), line, col));
-                }
-            }
-            _ => step(&mut i, &mut line, &mut col),
-        }
-    }
-    stop.map(|_| path_of(&frames))
 }
