@@ -87,6 +87,16 @@ pub enum Duration {
     Auto,
 }
 
+impl Duration {
+    /// The fixed duration, s; `None` for `Auto`.
+    pub fn seconds(self) -> Option<f64> {
+        match self {
+            Duration::Seconds(s) => Some(s),
+            Duration::Auto => None,
+        }
+    }
+}
+
 /// One waypoint of a move.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -196,7 +206,7 @@ impl MovePath {
         }
         for (i, w) in self.waypoints.iter().enumerate() {
             check_position(&format!("waypoints[{i}].position_m"), w.position_m)?;
-            check_duration(format!("waypoints[{i}].duration"), w.duration)?;
+            check_duration(format!("waypoints[{i}].duration"), w.duration.seconds())?;
             check_rest(format!("waypoints[{i}].dwell_s"), w.dwell_s)?;
         }
         Ok(())

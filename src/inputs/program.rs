@@ -388,7 +388,7 @@ impl MoveProgram {
         let mut last_at: Option<(usize, f64)> = None;
         for (i, m) in self.moves.iter().enumerate() {
             check_position(&format!("moves[{i}].target_m"), m.target_m)?;
-            check_duration(format!("moves[{i}].duration"), m.duration)?;
+            check_duration(format!("moves[{i}].duration"), m.duration.seconds())?;
             check_rest(format!("moves[{i}].dwell_s"), m.dwell_s)?;
             if let Some(model) = m.model {
                 if plant == PlantKind::Rapier && model != Model::Spatial {

@@ -8,7 +8,6 @@
 //! file: an SU position hangs below the winch exit, a segment's duration is a
 //! positive number of seconds or `Auto`, a dwell is a finite time ≥ 0.
 
-use crate::inputs::Duration;
 use std::fmt;
 
 /// A rule broken: the field's path, its value as messages show it, the rule.
@@ -53,9 +52,10 @@ pub(crate) fn check_position(field: &str, p: [f64; 3]) -> Result<(), Bad> {
     Ok(())
 }
 
-/// A segment's duration: `Seconds(s)` with `s` finite and > 0, or `Auto`.
-pub(crate) fn check_duration(field: String, d: Duration) -> Result<(), Bad> {
-    if let Duration::Seconds(s) = d {
+/// A segment's duration, `Seconds(s)` with `s` finite and > 0 or `Auto`, given
+/// as its seconds (`None`: `Auto`).
+pub(crate) fn check_duration(field: String, seconds: Option<f64>) -> Result<(), Bad> {
+    if let Some(s) = seconds {
         if !(s.is_finite() && s > 0.0) {
             return Err(bad(
                 field,

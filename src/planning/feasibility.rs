@@ -37,6 +37,7 @@ pub struct Violation {
     pub limit: f64,
     /// "max" (value must not exceed the limit) or "min" (must not fall under it).
     pub bound: &'static str,
+    /// Unit of `worst_value` and `limit` ("m/s", "N", …).
     pub unit: &'static str,
     /// Samples in which it is broken.
     pub samples: usize,
@@ -77,7 +78,7 @@ impl std::fmt::Display for Violation {
 /// One rule tracked over a time series: `see` each value in time order, then
 /// `violation()` says whether, when and how badly it was broken.
 #[derive(Clone, Debug)]
-pub struct Track {
+pub(crate) struct Track {
     rule: String,
     what: String,
     limit: f64,
@@ -86,13 +87,13 @@ pub struct Track {
     time_scalable: bool,
     hit: Option<Violation>,
     /// Whose position is recorded with the worst value ("SU" or "CU").
-    pub subject: &'static str,
+    pub(crate) subject: &'static str,
 }
 
 impl Track {
     /// `is_max`: the value must not exceed `limit` (else: must not fall under it).
     /// `ts`: whether slowing the move down can cure it.
-    pub fn new(
+    pub(crate) fn new(
         rule: &str,
         what: &str,
         limit: f64,
@@ -114,7 +115,7 @@ impl Track {
 
     /// Record `value` at `t`; NaN counts as broken (the model has no valid answer there).
     #[inline(always)]
-    pub fn see(&mut self, t: f64, value: f64, su: [f64; 3]) {
+    pub(crate) fn see(&mut self, t: f64, value: f64, su: [f64; 3]) {
         let ok = if self.is_max {
             value <= self.limit
         } else {
@@ -126,7 +127,7 @@ impl Track {
     }
 
     /// The violation, if the rule was broken.
-    pub fn violation(&self) -> Option<Violation> {
+    pub(crate) fn violation(&self) -> Option<Violation> {
         self.hit.clone()
     }
 
@@ -203,134 +204,9 @@ const T_OC: usize = 13; // 3 of them
 const T_OBST: usize = 16;
 
 impl Checker {
+    /// Every limit of `scene` that applies to `model`, nothing seen yet.
     pub fn new(scene: &Scene, model: Model) -> Checker {
-        let l = &scene.limits;
-        let mut tracks = vec![
-            Track::new(
-                "tension_margin",
-                "SU z̈ + g (MC tension margin)",
-                l.tension_margin_min_mps2,
-                false,
-                "m/s²",
-                true,
-            ),
-            Track::new(
-                "mc_tension",
-                "MC tension",
-                l.cable_tension_min_n,
-                false,
-                "N",
-                true,
-            ),
-            Track::new(
-                "swing",
-                "swing angle of the SU's load line",
-                l.swing_max_rad,
-                true,
-                "rad",
-                true,
-            ),
-            Track::new(
-                "mc_swing",
-                "swing angle of the MC",
-                l.swing_max_rad,
-                true,
-                "rad",
-                true,
-            ),
-            Track::new(
-                "cu_speed",
-                "CU speed",
-                l.cu_speed_max_mps,
-                true,
-                "m/s",
-                true,
-            ),
-            Track::new(
-                "cu_accel",
-                "CU acceleration",
-                l.cu_accel_max_mps2,
-                true,
-                "m/s²",
-                true,
-            ),
-            Track::new(
-                "winch_speed",
-                "winch speed |dl/dt|",
-                l.winch_speed_max_mps,
-                true,
-                "m/s",
-                true,
-            ),
-            Track::new(
-                "mc_length_min",
-                "MC length",
-                l.mc_length_min_m,
-                false,
-                "m",
-                false,
-            ),
-            Track::new(
-                "mc_length_max",
-                "MC length",
-                l.mc_length_max_m,
-                true,
-                "m",
-                false,
-            ),
-            Track::new(
-                "cu_reach",
-                "distance of the CU point outside the crawler's reach over the grid",
-                0.0,
-                true,
-                "m",
-                false,
-            ),
-            Track::new(
-                "room_clearance",
-                "SU clearance to the walls, floor and ceiling",
-                l.clearance_min_m,
-                false,
-                "m",
-                false,
-            ),
-            Track::new(
-                "link_tension",
-                "CC–SU link tension",
-                l.cable_tension_min_n,
-                false,
-                "N",
-                true,
-            ),
-            Track::new(
-                "planar_out_of_plane",
-                "out-of-plane load the planar rod cannot carry (|residual|)",
-                1e-6,
-                true,
-                "N",
-                true,
-            ),
-        ];
-        for k in 0..3 {
-            tracks.push(Track::new(
-                &format!("oc{}_tension", k + 1),
-                &format!("orienting cable {} tension", k + 1),
-                l.cable_tension_min_n,
-                false,
-                "N",
-                true,
-            ));
-        }
-        for o in &scene.obstacles {
-            tracks.push(Track::new(
-                &format!("obstacle:{}", o.name),
-                &format!("SU clearance to obstacle `{}`", o.name),
-                l.clearance_min_m,
-                false,
-                "m",
-                false,
-            ));
-        }
+        let tracks = limit_tracks(scene);
         let (room_min, room_max) = scene.room_bounds_m();
         Checker {
             model,
@@ -438,6 +314,139 @@ impl Checker {
     }
 }
 
+/// Every limit of `scene` as a track, in the fixed order of the `T_…` indices
+/// (then one per orienting cable and one per obstacle).
+fn limit_tracks(scene: &Scene) -> Vec<Track> {
+    let l = &scene.limits;
+    let mut tracks = vec![
+        Track::new(
+            "tension_margin",
+            "SU z̈ + g (MC tension margin)",
+            l.tension_margin_min_mps2,
+            false,
+            "m/s²",
+            true,
+        ),
+        Track::new(
+            "mc_tension",
+            "MC tension",
+            l.cable_tension_min_n,
+            false,
+            "N",
+            true,
+        ),
+        Track::new(
+            "swing",
+            "swing angle of the SU's load line",
+            l.swing_max_rad,
+            true,
+            "rad",
+            true,
+        ),
+        Track::new(
+            "mc_swing",
+            "swing angle of the MC",
+            l.swing_max_rad,
+            true,
+            "rad",
+            true,
+        ),
+        Track::new(
+            "cu_speed",
+            "CU speed",
+            l.cu_speed_max_mps,
+            true,
+            "m/s",
+            true,
+        ),
+        Track::new(
+            "cu_accel",
+            "CU acceleration",
+            l.cu_accel_max_mps2,
+            true,
+            "m/s²",
+            true,
+        ),
+        Track::new(
+            "winch_speed",
+            "winch speed |dl/dt|",
+            l.winch_speed_max_mps,
+            true,
+            "m/s",
+            true,
+        ),
+        Track::new(
+            "mc_length_min",
+            "MC length",
+            l.mc_length_min_m,
+            false,
+            "m",
+            false,
+        ),
+        Track::new(
+            "mc_length_max",
+            "MC length",
+            l.mc_length_max_m,
+            true,
+            "m",
+            false,
+        ),
+        Track::new(
+            "cu_reach",
+            "distance of the CU point outside the crawler's reach over the grid",
+            0.0,
+            true,
+            "m",
+            false,
+        ),
+        Track::new(
+            "room_clearance",
+            "SU clearance to the walls, floor and ceiling",
+            l.clearance_min_m,
+            false,
+            "m",
+            false,
+        ),
+        Track::new(
+            "link_tension",
+            "CC–SU link tension",
+            l.cable_tension_min_n,
+            false,
+            "N",
+            true,
+        ),
+        Track::new(
+            "planar_out_of_plane",
+            "out-of-plane load the planar rod cannot carry (|residual|)",
+            1e-6,
+            true,
+            "N",
+            true,
+        ),
+    ];
+    for k in 0..3 {
+        tracks.push(Track::new(
+            &format!("oc{}_tension", k + 1),
+            &format!("orienting cable {} tension", k + 1),
+            l.cable_tension_min_n,
+            false,
+            "N",
+            true,
+        ));
+    }
+    for o in &scene.obstacles {
+        tracks.push(Track::new(
+            &format!("obstacle:{}", o.name),
+            &format!("SU clearance to obstacle `{}`", o.name),
+            l.clearance_min_m,
+            false,
+            "m",
+            false,
+        ));
+    }
+    tracks
+}
+
 /// `v ≤ limit`, false for NaN.
 #[inline(always)]
 fn at_most(v: f64, limit: f64) -> bool {
@@ -446,7 +455,13 @@ fn at_most(v: f64, limit: f64) -> bool {
 
 /// Distance between a vertical cylinder (centre `c`, radius `r`, half height `ht`)
 /// and the box `[lo, hi]`; 0 when they overlap.
-pub fn cylinder_box_distance_m(c: [f64; 3], r: f64, ht: f64, lo: &[f64; 3], hi: &[f64; 3]) -> f64 {
+pub(crate) fn cylinder_box_distance_m(
+    c: [f64; 3],
+    r: f64,
+    ht: f64,
+    lo: &[f64; 3],
+    hi: &[f64; 3],
+) -> f64 {
     let dx = (lo[0] - c[0]).max(0.0).max(c[0] - hi[0]);
     let dy = (lo[1] - c[1]).max(0.0).max(c[1] - hi[1]);
     let horiz = (norm2(dx, dy) - r).max(0.0);
@@ -460,7 +475,7 @@ pub fn cylinder_box_distance_m(c: [f64; 3], r: f64, ht: f64, lo: &[f64; 3], hi: 
 /// `d/2 − arm_max ≤ |p − A| ≤ d/2 + arm_max` and `|p − A| + d/2 ≥ arm_min`.
 /// A point is reachable when some present anchor reaches it and it is inside the room.
 #[derive(Clone, Debug)]
-pub struct Reach {
+pub(crate) struct Reach {
     d: f64,
     nx: i64,
     ny: i64,
@@ -473,13 +488,11 @@ pub struct Reach {
 }
 
 impl Reach {
-    pub fn from_scene(scene: &Scene) -> Reach {
+    /// The scene's grid, crawler and room.
+    pub(crate) fn from_scene(scene: &Scene) -> Reach {
         let g = &scene.grid;
         let (nx, ny) = (g.count_x as i64, g.count_y as i64);
-        let mut present = vec![true; (nx * ny) as usize];
-        for &(i, j) in &g.missing {
-            present[(j as i64 * nx + i as i64) as usize] = false;
-        }
+        let present = g.presence();
         let half = 0.5 * g.spacing_m;
         let (lo, hi) = scene.room_bounds_m();
         Reach {
@@ -497,7 +510,7 @@ impl Reach {
 
     /// How far (m) the point is from the reachable set: 0 when reachable.
     #[inline]
-    pub fn deficit_m(&self, x: f64, y: f64) -> f64 {
+    pub(crate) fn deficit_m(&self, x: f64, y: f64) -> f64 {
         let outside_room = (self.room_min[0] - x)
             .max(x - self.room_max[0])
             .max(self.room_min[1] - y)

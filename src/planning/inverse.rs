@@ -55,8 +55,11 @@ impl Model {
 /// What the inverse models need from the scene, precomputed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ModelParams {
+    /// Mass of the SU, kg.
     pub m_su_kg: f64,
+    /// Mass of the CC, kg.
     pub m_cc_kg: f64,
+    /// Gravitational acceleration along −z, m/s².
     pub g_mps2: f64,
     /// CC elevation `h` above the SU (double) or above the attachment plane, m.
     pub h_m: f64,
@@ -71,6 +74,7 @@ pub struct ModelParams {
 }
 
 impl ModelParams {
+    /// The masses, gravity and geometry of `scene`, the SU at its yaw.
     pub fn from_scene(scene: &Scene) -> ModelParams {
         let su = &scene.su;
         let (sy, cy) = su.yaw_rad.sin_cos();
@@ -106,12 +110,15 @@ impl ModelParams {
 /// `spatial`, the link's tension outside `double`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample {
+    /// Time, s.
     pub t_s: f64,
     /// SU centre of mass, m.
     pub su_m: [f64; 3],
     /// CU (winch exit) position in the plane z = 0, m.
     pub cu_m: [f64; 2],
+    /// CU velocity, m/s.
     pub cu_vel_mps: [f64; 2],
+    /// CU acceleration, m/s².
     pub cu_acc_mps2: [f64; 2],
     /// Main cable length, CU to SU (single) or CU to CC, m.
     pub mc_length_m: f64,
@@ -123,23 +130,27 @@ pub struct Sample {
     pub mc_tension_n: f64,
     /// Force the MC exerts on the CU, N (pulls towards the load; z < 0).
     pub mc_force_on_cu_n: [f64; 3],
-    /// Cable connector position and acceleration.
+    /// Cable connector position, m.
     pub cc_m: [f64; 3],
+    /// Cable connector acceleration, m/s².
     pub cc_acc_mps2: [f64; 3],
     /// SU acceleration (from the path), m/s².
     pub su_acc_mps2: [f64; 3],
     /// `z̈ + g` of the SU, m/s²: the MC is taut while it is positive.
     pub tension_margin_mps2: f64,
-    /// CC to SU centre of mass distance, its rate and acceleration (the rigid link
-    /// in `double`; NaN in `single`), and the link's tension (`double` only).
+    /// CC to SU centre of mass distance, m (the rigid link in `double`; NaN in `single`).
     pub link_length_m: f64,
+    /// Its rate, m/s.
     pub link_rate_mps: f64,
+    /// Its acceleration, m/s².
     pub link_acc_mps2: f64,
+    /// The link's tension, N (`double` only).
     pub link_tension_n: f64,
     /// Orienting cables (planar: 2, spatial: 3), CC to attachment point.
     pub oc_length_m: [f64; 3],
     /// Orienting cable rates `d/dt` of their lengths, m/s (`spatial`).
     pub oc_rate_mps: [f64; 3],
+    /// Orienting cable tensions, N.
     pub oc_tension_n: [f64; 3],
     /// `planar`: out-of-plane force the rod's two cables cannot supply, N.
     pub planar_residual_n: f64,
@@ -292,56 +303,68 @@ fn solve_with_cc(model: Model, p: &ModelParams, t_s: f64, d: &Derivs) -> Sample 
         Model::Double => {
             out.link_tension_n = p.m_su_kg * ag_mag;
         }
-        Model::Planar => {
-            let mut u = [[0.0; 3]; 2];
-            for k in 0..2 {
-                let a = p.rod_ends_from_com_m[k];
-                let v = [
-                    cc[0] - su[0] - a[0],
-                    cc[1] - su[1] - a[1],
-                    cc[2] - su[2] - a[2],
-                ];
-                let len = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-                out.oc_length_m[k] = len;
-                u[k] = [v[0] / len, v[1] / len, v[2] / len];
-            }
-            let e = p.rod_axis;
-            let n = [-e[1], e[0], 0.0];
-            let dot = |a: &[f64; 3], b: &[f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-            // [u1·e u2·e; u1z u2z] T = [load·e; load_z]
-            let (a11, a12, a21, a22) = (dot(&u[0], &e), dot(&u[1], &e), u[0][2], u[1][2]);
-            let (b1, b2) = (dot(&load, &e), load[2]);
-            let det = a11 * a22 - a12 * a21;
-            let t1 = (b1 * a22 - a12 * b2) / det;
-            let t2 = (a11 * b2 - a21 * b1) / det;
-            out.oc_tension_n[0] = t1;
-            out.oc_tension_n[1] = t2;
-            out.planar_residual_n = dot(&load, &n) - t1 * dot(&u[0], &n) - t2 * dot(&u[1], &n);
-        }
-        Model::Spatial => {
-            let mut u = [[0.0; 3]; 3];
-            // CC minus centre of mass, as jets: (he·q, he).
-            let (qx3, qy3): (Jet<3>, Jet<3>) = (qx.truncate(), qy.truncate());
-            for k in 0..3 {
-                let a = p.attach_from_com_m[k];
-                let v = [
-                    cc[0] - su[0] - a[0],
-                    cc[1] - su[1] - a[1],
-                    cc[2] - su[2] - a[2],
-                ];
-                let len = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-                out.oc_length_m[k] = len;
-                u[k] = [v[0] / len, v[1] / len, v[2] / len];
-                let jx = qx3.scale(he).offset(-a[0]);
-                let jy = qy3.scale(he).offset(-a[1]);
-                let jz = Jet::<3>::constant(he - a[2]);
-                out.oc_rate_mps[k] = (jx * jx + jy * jy + jz * jz).sqrt().derivative(1);
-            }
-            out.oc_tension_n = solve3_columns(&u, &load);
-        }
+        Model::Planar => planar_cables(&mut out, p, cc, su, load),
+        Model::Spatial => spatial_cables(&mut out, p, (cc, su, load), (qx, qy), he),
         Model::Single => unreachable!("single has no CC"),
     }
     out
+}
+
+/// The cable from the point `a` of the SU (relative to its centre of mass
+/// `su`, world axes, m) to the CC at `cc`: its length, m, and unit vector.
+fn cable_to_cc(cc: [f64; 3], su: [f64; 3], a: [f64; 3]) -> (f64, [f64; 3]) {
+    let v = [
+        cc[0] - su[0] - a[0],
+        cc[1] - su[1] - a[1],
+        cc[2] - su[2] - a[2],
+    ];
+    let len = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    (len, [v[0] / len, v[1] / len, v[2] / len])
+}
+
+/// `planar`: the rod's two cables (unit vectors from its ends to the CC), their
+/// tensions carrying the load in the vertical plane of the rod, and the
+/// out-of-plane residual they cannot carry.
+fn planar_cables(out: &mut Sample, p: &ModelParams, cc: [f64; 3], su: [f64; 3], load: [f64; 3]) {
+    let mut u = [[0.0; 3]; 2];
+    for k in 0..2 {
+        (out.oc_length_m[k], u[k]) = cable_to_cc(cc, su, p.rod_ends_from_com_m[k]);
+    }
+    let e = p.rod_axis;
+    let n = [-e[1], e[0], 0.0];
+    let dot = |a: &[f64; 3], b: &[f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    // [u1·e u2·e; u1z u2z] T = [load·e; load_z]
+    let (a11, a12, a21, a22) = (dot(&u[0], &e), dot(&u[1], &e), u[0][2], u[1][2]);
+    let (b1, b2) = (dot(&load, &e), load[2]);
+    let det = a11 * a22 - a12 * a21;
+    let t1 = (b1 * a22 - a12 * b2) / det;
+    let t2 = (a11 * b2 - a21 * b1) / det;
+    out.oc_tension_n[0] = t1;
+    out.oc_tension_n[1] = t2;
+    out.planar_residual_n = dot(&load, &n) - t1 * dot(&u[0], &n) - t2 * dot(&u[1], &n);
+}
+
+/// `spatial`: the three orienting cables' lengths, rates (from the CC's motion
+/// relative to the centre of mass, `he·q`) and the tensions that carry the load.
+fn spatial_cables(
+    out: &mut Sample,
+    p: &ModelParams,
+    (cc, su, load): ([f64; 3], [f64; 3], [f64; 3]),
+    (qx, qy): (Jet<5>, Jet<5>),
+    he: f64,
+) {
+    let mut u = [[0.0; 3]; 3];
+    // CC minus centre of mass, as jets: (he·q, he).
+    let (qx3, qy3): (Jet<3>, Jet<3>) = (qx.truncate(), qy.truncate());
+    for k in 0..3 {
+        let a = p.attach_from_com_m[k];
+        (out.oc_length_m[k], u[k]) = cable_to_cc(cc, su, a);
+        let jx = qx3.scale(he).offset(-a[0]);
+        let jy = qy3.scale(he).offset(-a[1]);
+        let jz = Jet::<3>::constant(he - a[2]);
+        out.oc_rate_mps[k] = (jx * jx + jy * jy + jz * jz).sqrt().derivative(1);
+    }
+    out.oc_tension_n = solve3_columns(&u, &load);
 }
 
 /// `√(x² + y²)` without `hypot`'s overflow care (5× faster; the plan's values are

@@ -27,20 +27,37 @@ use serde::Serialize;
 /// Errors making a plan (bad requests; infeasible moves are not errors, they are reported).
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum PlanError {
+    /// A smoothness order outside 1 … [`MAX_SMOOTHNESS`].
     #[error("--smoothness {k}: must be between 1 and {MAX_SMOOTHNESS}")]
-    Smoothness { k: usize },
+    Smoothness {
+        /// The order asked for.
+        k: usize,
+    },
+    /// A sample rate that is not a finite number > 0.
     #[error("--rate {rate_hz}: must be a finite number of hertz > 0")]
-    Rate { rate_hz: f64 },
+    Rate {
+        /// The rate asked for, Hz.
+        rate_hz: f64,
+    },
+    /// More samples than a plan may hold.
     #[error(
         "{samples} samples ({duration_s} s at {rate_hz} Hz): at most {MAX_SAMPLES} (lower --rate)"
     )]
     TooManySamples {
+        /// How many the plan would take.
         samples: f64,
+        /// The plan's duration, s.
         duration_s: f64,
+        /// The sample rate, Hz.
         rate_hz: f64,
     },
+    /// A fixed segment duration that is not a finite number > 0.
     #[error("--segment-duration {duration_s}: must be a finite number of seconds > 0")]
-    SegmentDuration { duration_s: f64 },
+    SegmentDuration {
+        /// The duration asked for, s.
+        duration_s: f64,
+    },
+    /// A segment that cannot be built.
     #[error(transparent)]
     Trajectory(#[from] TrajectoryError),
 }
@@ -57,6 +74,7 @@ pub enum DurationOverride {
 /// Options of a plan.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlanOptions {
+    /// The inverse model.
     pub model: Model,
     /// Smoothness `k`; `None`: the move file's, else what the model needs (4 single, 6 others).
     pub smoothness: Option<usize>,
@@ -64,10 +82,12 @@ pub struct PlanOptions {
     pub rate_hz: Option<f64>,
     /// Use the paper's degree-6 least-squares segments instead of rest-to-rest polynomials.
     pub paper_fit: bool,
+    /// Segment durations for every segment; `None`: the move file's.
     pub durations: Option<DurationOverride>,
 }
 
 impl PlanOptions {
+    /// The defaults for `model`: smoothness, rate and durations from the files.
     pub fn new(model: Model) -> PlanOptions {
         PlanOptions {
             model,
@@ -82,18 +102,26 @@ impl PlanOptions {
 /// One segment of the plan, as reported.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SegmentReport {
+    /// Position in the path, from 0.
     pub index: usize,
+    /// The waypoint's name.
     pub name: String,
+    /// How the segment was made.
     pub kind: SegmentKind,
+    /// Start of the SU, world frame, m.
     pub from_m: [f64; 3],
+    /// End of the SU, world frame, m.
     pub to_m: [f64; 3],
+    /// Start time, s.
     pub t0_s: f64,
+    /// Duration, s.
     pub duration_s: f64,
     /// Whether the duration was chosen automatically.
     pub auto: bool,
     /// For automatic durations: the rule that stops the segment from being shorter
     /// (`None` when the shortest allowed duration already satisfies every rule).
     pub limited_by: Option<String>,
+    /// Rest at the end, s.
     pub dwell_s: f64,
 }
 
@@ -101,44 +129,69 @@ pub struct SegmentReport {
 /// smooth enough for the model).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct JoinReport {
+    /// Time of the join, s.
     pub t_s: f64,
+    /// Jump of the CU's position across it, m.
     pub cu_position_jump_m: f64,
+    /// Jump of the CU's velocity, m/s.
     pub cu_velocity_jump_mps: f64,
+    /// Jump of the CU's acceleration, m/s².
     pub cu_accel_jump_mps2: f64,
 }
 
 /// Extremes over a plan.
 #[derive(Clone, Debug, PartialEq, Serialize, Default)]
 pub struct PlanStats {
+    /// The plan's duration, s.
     pub duration_s: f64,
+    /// Number of samples.
     pub samples: usize,
+    /// Largest swing of the SU's load line from the vertical, rad.
     pub max_swing_rad: f64,
+    /// Largest swing of the main cable from the vertical, rad.
     pub max_mc_swing_rad: f64,
+    /// Largest CU speed, m/s.
     pub max_cu_speed_mps: f64,
+    /// Largest CU acceleration, m/s².
     pub max_cu_accel_mps2: f64,
+    /// Largest winch rate (magnitude), m/s.
     pub max_winch_speed_mps: f64,
     /// Largest horizontal distance between the CU and the SU, m.
     pub max_cu_lead_m: f64,
+    /// Shortest main cable, m.
     pub mc_length_min_m: f64,
+    /// Longest main cable, m.
     pub mc_length_max_m: f64,
+    /// Smallest main cable tension, N.
     pub mc_tension_min_n: f64,
+    /// Largest main cable tension, N.
     pub mc_tension_max_n: f64,
     /// Smallest orienting-cable (or, in `double`, link) tension, N (`None` in `single`).
     pub cable_tension_min_n: Option<f64>,
+    /// Smallest `z̈ + g` of the SU, m/s².
     pub min_tension_margin_mps2: f64,
 }
 
 /// A complete plan.
 #[derive(Clone, Debug)]
 pub struct Plan {
+    /// The inverse model.
     pub model: Model,
+    /// Smoothness order `k` of the segments.
     pub smoothness: usize,
+    /// Sample rate, Hz.
     pub rate_hz: f64,
+    /// The SU's path.
     pub path: Path,
+    /// The inverse model's answer at every sample time.
     pub samples: Vec<Sample>,
+    /// Each segment, as reported.
     pub segments: Vec<SegmentReport>,
+    /// What happens to the CU at each join.
     pub joins: Vec<JoinReport>,
+    /// Every limit broken (the crawler's too).
     pub violations: Vec<Violation>,
+    /// Extremes over the plan.
     pub stats: PlanStats,
     /// The crawler's gait along the CU path (its violations are in `violations` too).
     pub gait: Gait,
@@ -148,6 +201,7 @@ pub struct Plan {
 const JUMP_TOLERANCE: f64 = 1e-9;
 
 impl Plan {
+    /// Whether every limit holds.
     pub fn feasible(&self) -> bool {
         self.violations.is_empty()
     }

@@ -52,6 +52,19 @@ pub struct Grid {
     pub missing: Vec<(u32, u32)>,
 }
 
+impl Grid {
+    /// Whether each anchor is there, anchor `(i, j)` at index `j·count_x + i`
+    /// (for lookups in loops; [`Scene::anchor_present`] answers one).
+    pub fn presence(&self) -> Vec<bool> {
+        let nx = self.count_x as usize;
+        let mut present = vec![true; nx * self.count_y as usize];
+        for &(i, j) in &self.missing {
+            present[j as usize * nx + i as usize] = false;
+        }
+        present
+    }
+}
+
 /// The climbing unit (planar RRT: bar R, midpoint R, telescopic arm T).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

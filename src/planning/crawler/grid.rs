@@ -48,10 +48,7 @@ impl Geometry {
     pub(super) fn from_scene(scene: &Scene) -> Geometry {
         let g = &scene.grid;
         let (nx, ny) = (g.count_x as i64, g.count_y as i64);
-        let mut present = vec![true; (nx * ny) as usize];
-        for &(i, j) in &g.missing {
-            present[(j as i64 * nx + i as i64) as usize] = false;
-        }
+        let present = g.presence();
         // Extremes of the unit step's first two derivatives.
         let unit = Segment::rest_to_rest(0.0, 1.0, [0.0; 3], [1.0, 0.0, 0.0], BAR_SMOOTHNESS)
             .expect("supported order");
