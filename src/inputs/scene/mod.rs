@@ -12,7 +12,7 @@
 //! `validate` one check per section, `overrides` the `key=value` overrides
 //! ([`Scene::set`]) and `fields` the list of numeric fields they reach. Field
 //! paths are dotted here (`obstacles.0.min_m.1`); the RON loader's
-//! [`Locator`](super::locator) spells entries in brackets
+//! `Locator` spells entries in brackets
 //! (`obstacles[0].min_m[1]`), and [`locator_path`] / [`dotted_path`] convert.
 //!
 //! Frames (DESIGN.md): world z up, `z = 0` is the winch exit of the main cable,
