@@ -15,6 +15,7 @@ mod inverse;
 mod jet;
 mod lengthen;
 mod plan;
+mod plan_types;
 mod trajectory;
 
 pub use crawler::*;
@@ -24,6 +25,7 @@ pub use inverse::*;
 pub use jet::*;
 pub use lengthen::*;
 pub use plan::*;
+pub use plan_types::*;
 pub use trajectory::*;
 
 /// The model names, from the inputs layer (files and the command line name them).

@@ -200,6 +200,6 @@ pub fn render_rehearsal_ui_frames(
             .segments
             .last()
             .map_or(model.target_m, |s| s.end_m);
-        Ok(window.render(&mut model, 1.0 / opts.fps)?)
+        window.render(&mut model, 1.0 / opts.fps)
     })
 }
