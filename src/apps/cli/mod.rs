@@ -8,6 +8,7 @@
 //! shape by [`parse_error`].
 
 mod args;
+mod check;
 mod plan;
 mod rehearse;
 mod render;
@@ -16,6 +17,7 @@ mod simulate;
 mod view;
 
 pub use args::{DurationArgs, MoveSource, SceneSource};
+pub use check::CheckArgs;
 pub use plan::PlanArgs;
 pub use rehearse::RehearseArgs;
 pub use render::RenderArgs;
@@ -28,6 +30,11 @@ use std::process::ExitCode;
 
 /// Exit code of a plan that breaks a limit (without --allow-infeasible).
 pub const EXIT_INFEASIBLE: u8 = 3;
+/// Exit code of a run whose plans hold but whose simulated outcome breaks a
+/// tolerance or a rule (error, residual swing, contact, slack, divergence).
+pub const EXIT_OUTCOME: u8 = 4;
+/// Exit code of an export that fails `acroboter check`.
+pub const EXIT_CHECK_FAILED: u8 = 5;
 
 /// The command line.
 #[derive(Parser, Debug)]
@@ -57,6 +64,8 @@ pub enum Command {
     View(ViewArgs),
     /// Rehearse a move program: plan, check and simulate every move; report and export.
     Rehearse(RehearseArgs),
+    /// Pre-flight check of an actuator export against a scene before it goes to a robot.
+    Check(CheckArgs),
 }
 
 impl Command {
@@ -69,6 +78,7 @@ impl Command {
             Command::Render(a) => render::run(a),
             Command::View(a) => view::run(a),
             Command::Rehearse(a) => rehearse::run(a),
+            Command::Check(a) => check::run(a),
         }
     }
 

@@ -1,9 +1,12 @@
 //! `acroboter rehearse`: run a move program headless; write the report and the
 //! exports, and optionally the frames (the viewer's window, or the 3D view).
 
-use super::args::{kind, size, SceneSource};
-use super::EXIT_INFEASIBLE;
-use crate::apps::rehearse::{self, FrameOptions, DEFAULT_RATE_HZ};
+use super::args::{kind, positive, size, SceneSource};
+use super::{EXIT_CHECK_FAILED, EXIT_INFEASIBLE, EXIT_OUTCOME};
+use crate::apps::rehearse::{
+    self, ExportOptions, FrameOptions, Tolerances, DEFAULT_MAX_ERR_M, DEFAULT_RATE_HZ,
+    DEFAULT_RESIDUAL_SWING_M,
+};
 use crate::draw::CameraPreset;
 use crate::inputs::{MoveProgram, PlantKind};
 use anyhow::Result;
@@ -47,7 +50,20 @@ pub struct RehearseArgs {
     /// Encode the frames as a video with ffmpeg (with --frames).
     #[arg(long, value_name = "FILE.mp4", requires = "frames")]
     video: Option<PathBuf>,
-    /// Print nothing unless a move is infeasible.
+    /// Tolerance on the SU's distance from the plan during a move, m.
+    #[arg(long, value_name = "M", default_value_t = DEFAULT_MAX_ERR_M, value_parser = positive)]
+    max_error: f64,
+    /// Tolerance on the SU's horizontal distance from the target after a move, m.
+    #[arg(long, value_name = "M", default_value_t = DEFAULT_RESIDUAL_SWING_M, value_parser = positive)]
+    max_residual_swing: f64,
+    /// Write actuators.csv/json even when a plan or the simulated outcome fails
+    /// (the metadata says so, and `acroboter check` refuses it).
+    #[arg(long)]
+    allow_infeasible: bool,
+    /// Leave the fans' feedforward columns out of actuators.csv.
+    #[arg(long)]
+    no_fans: bool,
+    /// Print nothing unless a move fails.
     #[arg(long, short)]
     quiet: bool,
 }
@@ -63,14 +79,34 @@ pub fn run(a: RehearseArgs) -> Result<ExitCode> {
         camera: a.camera,
         video: a.video.clone(),
     });
-    let run = rehearse::rehearse(scene, &program, a.plant, a.rate)?;
-    let report = run.write_outputs(&a.out)?;
-    if !a.quiet || !report.totals.feasible {
-        print!("{}", rehearse::summary_text(&report));
-        println!(
-            "  wrote {}/report.json, report.md, sim.csv, actuators.csv",
-            a.out.display()
-        );
+    let mut run = rehearse::rehearse(scene, &program, a.plant, a.rate)?;
+    run.tolerances = Tolerances {
+        max_err_m: a.max_error,
+        residual_swing_m: a.max_residual_swing,
+    };
+    let opts = ExportOptions {
+        allow_infeasible: a.allow_infeasible,
+        fans: !a.no_fans,
+    };
+    let written = run.write_outputs_with(&a.out, &opts)?;
+    let report = &written.report;
+    let passed = report.totals.feasible && report.totals.outcome_ok;
+    let check_failed = written.export_check.as_ref().is_some_and(|c| !c.passed());
+    if !a.quiet || !passed || check_failed {
+        print!("{}", rehearse::summary_text(report));
+        match &written.export_check {
+            Some(c) => {
+                println!(
+                    "  wrote {}/report.json, report.md, sim.csv, actuators.csv, actuators.json",
+                    a.out.display()
+                );
+                print!("{}", super::check::check_text(c));
+            }
+            None => println!(
+                "  wrote {}/report.json, report.md, sim.csv; no actuator export for a failing program (--allow-infeasible writes one)",
+                a.out.display()
+            ),
+        }
     }
     if let Some(opts) = frames {
         let dir = a.out.join("frames");
@@ -92,9 +128,13 @@ pub fn run(a: RehearseArgs) -> Result<ExitCode> {
             );
         }
     }
-    Ok(if report.totals.feasible {
-        ExitCode::SUCCESS
-    } else {
+    Ok(if !report.totals.feasible {
         ExitCode::from(EXIT_INFEASIBLE)
+    } else if !report.totals.outcome_ok {
+        ExitCode::from(EXIT_OUTCOME)
+    } else if check_failed {
+        ExitCode::from(EXIT_CHECK_FAILED)
+    } else {
+        ExitCode::SUCCESS
     })
 }

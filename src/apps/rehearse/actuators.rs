@@ -1,61 +1,93 @@
-//! The actuator export (`actuators.csv`): what each actuator was told at every
-//! recorded instant, and where a new plan's crawler gait does not continue the
-//! old one.
+//! The actuator export (`actuators.csv`): what each physical actuator is told
+//! at every recorded instant, in a form a robot controller can execute.
 //!
 //! At each history sample's time the plan in force then ([`Session::plans`]) is
 //! evaluated through the plant's own command path ([`PlanCommands`]) and the
-//! plan's crawler gait ([`crate::planning::Gait::joints_at`]); the fans'
-//! thrusts come from the sample (what the stabiliser commanded for the next
-//! step). Floats are printed in Rust's shortest round-trip form.
+//! plan's crawler gait ([`crate::planning::Gait::joints_at`]). The gait speaks
+//! of the *gripped* end (`q1` from the gripped anchor to the free end, `q2`
+//! relative to that), which flips by π at every anchor swap: a re-expression,
+//! not a motion. The export names the bar's two physical ends instead (end 1
+//! grips first): `bar_heading_rad` points from end 1 to end 2 and
+//! `arm_angle_rad` is the arm relative to that heading, so both are continuous
+//! across swaps; they are unwrapped (no 2π jumps), with their rates. Which end
+//! grips which anchor changes only with a `grip`/`release` event.
+//!
+//! The fans' columns are the plan's feedforward (the closed-form plans move the
+//! SU without fan thrust, so 0 N): the stabiliser's feedback to the simulated
+//! state, test gusts included, is the simulation's and belongs on the robot.
+//! Floats are printed in Rust's shortest round-trip form.
 
 use super::report::{move_label, CrawlerJump};
 use crate::planning::{wrap_angle, JointState};
-use crate::plant::{Active, ActuatorCommand, CommandSource, PlanCommands, Session, SimOptions};
+use crate::plant::{ActuatorCommand, Active, CommandSource, PlanCommands, Session, SimOptions};
+use std::f64::consts::PI;
 use std::io::Write;
 
-/// The columns of `actuators.csv`, SI units in their names.
-pub const ACTUATOR_COLUMNS: [&str; 19] = [
-    "t_s",
-    "cu_q1_rad",
-    "cu_q2_rad",
-    "cu_q3_m",
-    "anchor_i",
-    "anchor_j",
-    "gripper_event",
-    "mc_length_m",
-    "oc1_length_m",
-    "oc2_length_m",
-    "oc3_length_m",
-    "fan1_thrust_n",
-    "fan2_thrust_n",
-    "fan3_thrust_n",
-    "fan4_thrust_n",
-    "fan5_thrust_n",
-    "fan6_thrust_n",
-    "cu_x_m",
-    "cu_y_m",
+/// The columns of `actuators.csv` with their units, SI in their names.
+pub const ACTUATOR_COLUMNS: [(&str, &str); 27] = [
+    ("t_s", "s"),
+    ("bar_heading_rad", "rad"),
+    ("bar_rate_radps", "rad/s"),
+    ("arm_angle_rad", "rad"),
+    ("arm_rate_radps", "rad/s"),
+    ("arm_length_m", "m"),
+    ("arm_rate_mps", "m/s"),
+    ("gripping_end", "1|2"),
+    ("anchor_i", "index"),
+    ("anchor_j", "index"),
+    ("gripper_event", "text"),
+    ("mc_length_m", "m"),
+    ("mc_rate_mps", "m/s"),
+    ("oc1_length_m", "m"),
+    ("oc2_length_m", "m"),
+    ("oc3_length_m", "m"),
+    ("oc1_rate_mps", "m/s"),
+    ("oc2_rate_mps", "m/s"),
+    ("oc3_rate_mps", "m/s"),
+    ("fan1_feedforward_n", "N"),
+    ("fan2_feedforward_n", "N"),
+    ("fan3_feedforward_n", "N"),
+    ("fan4_feedforward_n", "N"),
+    ("fan5_feedforward_n", "N"),
+    ("fan6_feedforward_n", "N"),
+    ("cu_x_m", "m"),
+    ("cu_y_m", "m"),
 ];
 
-/// What the actuators were told at one recorded instant.
+/// The fan columns' names (left out with `--no-fans`).
+pub fn is_fan_column(name: &str) -> bool {
+    name.starts_with("fan") && name.ends_with("_feedforward_n")
+}
+
+/// What the actuators are told at one recorded instant.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ActuatorRow {
     /// Session time, s.
     pub t_s: f64,
-    /// The crawler's joints and gripped anchor.
-    pub joints: JointState,
-    /// `grip i j` at the first row; `swap i j` at the first row on a new anchor
-    /// within one plan (the gait clamped `(i, j)` and released the other, at
-    /// rest); `regrip i j` where a new plan's gait starts on another anchor; else
-    /// empty.
+    /// From the bar's end 1 to its end 2, world frame, unwrapped, rad; its rate, rad/s.
+    pub bar_heading_rad: [f64; 2],
+    /// The arm relative to the bar's heading, unwrapped, rad; its rate, rad/s.
+    pub arm_angle_rad: [f64; 2],
+    /// The telescopic arm's length, m; its rate, m/s.
+    pub arm_length_m: [f64; 2],
+    /// Which of the bar's ends (1 or 2) grips `anchor`.
+    pub gripping_end: u8,
+    /// The gripped anchor `(i, j)`.
+    pub anchor: (u32, u32),
+    /// Gripper events at this row, `;`-separated: `grip E i j` (end E clamps
+    /// anchor (i, j)), `release E i j`; empty when nothing changes.
     pub gripper_event: String,
-    /// The commanded winch point (z = 0), m.
-    pub cu_m: [f64; 2],
-    /// The main cable's commanded length (winch), m.
-    pub mc_length_m: f64,
+    /// The main cable's commanded length (winch), m; its rate, m/s.
+    pub mc_length_m: [f64; 2],
     /// The orienting cables' commanded lengths, m (0 where a model has none).
     pub oc_length_m: [f64; 3],
-    /// Each fan's commanded thrust, N (0 beyond the scene's fan count).
-    pub fan_thrust_n: [f64; 6],
+    /// Their rates, m/s.
+    pub oc_rate_mps: [f64; 3],
+    /// Each fan's feedforward thrust, N (what the plan needs: 0 for the
+    /// closed-form plans).
+    pub fan_feedforward_n: [f64; 6],
+    /// The commanded winch point (z = 0), world frame, m.
+    pub cu_m: [f64; 2],
 }
 
 /// The crawler's joints and the actuator commands of the plan `active` at
@@ -72,70 +104,154 @@ fn joints(cmds: &PlanCommands, active: &Active, t_s: f64) -> (JointState, Actuat
     (j, c)
 }
 
+/// `a` plus the multiple of 2π that brings it nearest `prev`.
+fn unwrap_near(a: f64, prev: f64) -> f64 {
+    prev + wrap_angle(a - prev)
+}
+
+/// The bar's two ends in the plane for joints `j` (gripped end first), m.
+fn ends(spacing_m: f64, j: &JointState) -> [[f64; 2]; 2] {
+    let a = [j.anchor.0 as f64 * spacing_m, j.anchor.1 as f64 * spacing_m];
+    [
+        a,
+        [a[0] + spacing_m * j.q[0].cos(), a[1] + spacing_m * j.q[0].sin()],
+    ]
+}
+
+/// Follows the bar's physical ends from row to row.
+struct EndTracker {
+    spacing_m: f64,
+    /// Where ends 1 and 2 were at the previous row.
+    ends_m: [[f64; 2]; 2],
+    gripping_end: u8,
+    anchor: (u32, u32),
+    heading_rad: f64,
+    arm_rad: f64,
+}
+
+impl EndTracker {
+    fn start(spacing_m: f64, j: &JointState) -> EndTracker {
+        EndTracker {
+            spacing_m,
+            ends_m: ends(spacing_m, j),
+            gripping_end: 1,
+            anchor: j.anchor,
+            heading_rad: j.q[0],
+            arm_rad: j.q[1],
+        }
+    }
+
+    /// The row's physical joints and events for the gait's joints `j`.
+    fn next(&mut self, j: &JointState) -> (u8, f64, f64, String) {
+        let mut event = String::new();
+        if j.anchor != self.anchor {
+            let grip = ends(self.spacing_m, j)[0];
+            let near = |p: [f64; 2]| (p[0] - grip[0]).hypot(p[1] - grip[1]);
+            // The end that was over the new anchor clamps it (a swap at rest);
+            // otherwise (a regrip elsewhere) the same end grips the new anchor.
+            let other = 3 - self.gripping_end;
+            let new_end = if near(self.ends_m[other as usize - 1]) < 1e-6 {
+                other
+            } else {
+                self.gripping_end
+            };
+            event = format!(
+                "grip {new_end} {} {};release {} {} {}",
+                j.anchor.0, j.anchor.1, self.gripping_end, self.anchor.0, self.anchor.1
+            );
+            self.gripping_end = new_end;
+            self.anchor = j.anchor;
+        }
+        let flip = if self.gripping_end == 2 { PI } else { 0.0 };
+        self.heading_rad = unwrap_near(j.q[0] + flip, self.heading_rad);
+        self.arm_rad = unwrap_near(j.q[1] + flip, self.arm_rad);
+        let e = ends(self.spacing_m, j);
+        self.ends_m = if self.gripping_end == 1 {
+            e
+        } else {
+            [e[1], e[0]]
+        };
+        (self.gripping_end, self.heading_rad, self.arm_rad, event)
+    }
+}
+
 /// The actuator commands of `session` at every history sample.
 pub fn actuator_rows(session: &Session) -> Vec<ActuatorRow> {
     let scene = session.scene();
     let plans = session.plans();
     let opts = SimOptions::new(scene, session.config().plant);
+    let spacing_m = scene.grid.spacing_m;
     let mut rows: Vec<ActuatorRow> = Vec::with_capacity(session.history().len());
     let mut current: Option<(usize, PlanCommands)> = None;
-    let mut prev: Option<(usize, JointState)> = None;
+    let mut tracker: Option<EndTracker> = None;
     for s in session.history() {
         let k = session.plan_index_at(s.t_s);
-        if current.as_ref().is_none_or(|(i, _)| *i != k) {
-            current = Some((k, PlanCommands::new(scene, &plans[k].plan, &opts)));
-        }
-        let (_, cmds) = current.as_ref().expect("set above");
-        let active = &plans[k];
-        let (j, c) = joints(cmds, active, s.t_s);
-        let event = match &prev {
-            None => format!("grip {} {}", j.anchor.0, j.anchor.1),
-            Some((_, p)) if p.anchor == j.anchor => String::new(),
-            // The first row on the new anchor: a swap of the gait within one
-            // plan or onto the same bar's other gripper at a plan switch, or a
-            // new plan whose gait starts elsewhere.
-            Some((k_prev, _)) if *k_prev == k => format!("swap {} {}", j.anchor.0, j.anchor.1),
-            Some((_, p)) if same_bar(scene.grid.spacing_m, p, &j) => {
-                format!("swap {} {}", j.anchor.0, j.anchor.1)
-            }
-            Some(_) => format!("regrip {} {}", j.anchor.0, j.anchor.1),
+        let cmds = match &current {
+            Some((i, c)) if *i == k => c,
+            _ => &current.insert((k, PlanCommands::new(scene, &plans[k].plan, &opts))).1,
         };
-        prev = Some((k, j));
+        let (j, c) = joints(cmds, &plans[k], s.t_s);
+        let (end, heading, arm, event) = match &mut tracker {
+            None => {
+                let t = tracker.insert(EndTracker::start(spacing_m, &j));
+                (1, t.heading_rad, t.arm_rad, format!("grip 1 {} {}", j.anchor.0, j.anchor.1))
+            }
+            Some(t) => t.next(&j),
+        };
         rows.push(ActuatorRow {
             t_s: s.t_s,
-            joints: j,
+            bar_heading_rad: [heading, j.qd[0]],
+            arm_angle_rad: [arm, j.qd[1]],
+            arm_length_m: [j.q[2], j.qd[2]],
+            gripping_end: end,
+            anchor: j.anchor,
             gripper_event: event,
-            cu_m: [c.s[0], c.s[1]],
-            mc_length_m: c.l1[0],
+            mc_length_m: [c.l1[0], c.l1[1]],
             oc_length_m: c.oc_length_m,
-            fan_thrust_n: s.fan_thrust_n,
+            oc_rate_mps: c.oc_rate_mps,
+            fan_feedforward_n: [0.0; 6],
+            cu_m: [c.s[0], c.s[1]],
         });
     }
     rows
 }
 
-/// Write `rows` as CSV ([`ACTUATOR_COLUMNS`]; floats in shortest round-trip form).
-pub fn write_actuators_csv(rows: &[ActuatorRow], w: impl Write) -> std::io::Result<()> {
+/// Write `rows` as CSV ([`ACTUATOR_COLUMNS`], without the fan columns unless
+/// `fans`; floats in shortest round-trip form).
+pub fn write_actuators_csv(rows: &[ActuatorRow], fans: bool, w: impl Write) -> std::io::Result<()> {
     let mut w = std::io::BufWriter::new(w);
-    writeln!(w, "{}", ACTUATOR_COLUMNS.join(","))?;
+    let names: Vec<&str> = ACTUATOR_COLUMNS
+        .iter()
+        .map(|c| c.0)
+        .filter(|n| fans || !is_fan_column(n))
+        .collect();
+    writeln!(w, "{}", names.join(","))?;
     for r in rows {
-        let q = r.joints.q;
         write!(
             w,
-            "{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{}",
             r.t_s,
-            q[0],
-            q[1],
-            q[2],
-            r.joints.anchor.0,
-            r.joints.anchor.1,
-            r.gripper_event,
-            r.mc_length_m
+            r.bar_heading_rad[0],
+            r.bar_heading_rad[1],
+            r.arm_angle_rad[0],
+            r.arm_angle_rad[1],
+            r.arm_length_m[0],
+            r.arm_length_m[1],
+            r.gripping_end,
+            r.anchor.0,
+            r.anchor.1,
+            r.gripper_event
         )?;
-        for v in r.oc_length_m.iter().chain(&r.fan_thrust_n).chain(&r.cu_m) {
+        write!(w, ",{},{}", r.mc_length_m[0], r.mc_length_m[1])?;
+        for v in r.oc_length_m.iter().chain(&r.oc_rate_mps) {
             write!(w, ",{v}")?;
         }
-        writeln!(w)?;
+        if fans {
+            for v in &r.fan_feedforward_n {
+                write!(w, ",{v}")?;
+            }
+        }
+        writeln!(w, ",{},{}", r.cu_m[0], r.cu_m[1])?;
     }
     w.flush()
 }
@@ -150,7 +266,7 @@ fn same_bar(spacing_m: f64, a: &JointState, b: &JointState) -> bool {
         ]
     };
     let (ma, mb) = (mid(a), mid(b));
-    let flipped = wrap_angle(b.q[0] - a.q[0] - std::f64::consts::PI).abs() < 1e-6;
+    let flipped = wrap_angle(b.q[0] - a.q[0] - PI).abs() < 1e-6;
     (ma[0] - mb[0]).hypot(ma[1] - mb[1]) < 1e-9 && (flipped || a.anchor == b.anchor)
 }
 

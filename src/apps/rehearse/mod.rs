@@ -23,10 +23,14 @@
 //! [`render_rehearsal_frames`] draws the run to PNG frames.
 
 mod actuators;
+mod check;
+mod export;
 mod frames;
 mod report;
 
 pub use actuators::*;
+pub use check::*;
+pub use export::*;
 pub use frames::*;
 pub use report::*;
 
@@ -75,6 +79,9 @@ pub enum RehearseError {
     /// Writing the frames or the video failed.
     #[error(transparent)]
     Frames(#[from] FramesError),
+    /// The export could not be read back for its check.
+    #[error(transparent)]
+    Check(#[from] CheckError),
 }
 
 /// The default export rate, Hz.
@@ -95,6 +102,36 @@ pub struct Rehearsal {
     /// Of which laying the program out on the clock (planning the moves that
     /// need their durations known), s.
     pub schedule_s: f64,
+    /// What the simulated outcome is judged by.
+    pub tolerances: Tolerances,
+}
+
+/// What [`Rehearsal::write_outputs_with`] writes besides the report.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ExportOptions {
+    /// Write the actuator export even for a program that fails its plans or
+    /// its outcome (the metadata then says so).
+    pub allow_infeasible: bool,
+    /// Include the fans' feedforward columns.
+    pub fans: bool,
+}
+
+impl Default for ExportOptions {
+    fn default() -> Self {
+        ExportOptions {
+            allow_infeasible: false,
+            fans: true,
+        }
+    }
+}
+
+/// What a rehearsal wrote.
+#[derive(Clone, Debug)]
+pub struct Written {
+    /// The report (`report.json`).
+    pub report: Report,
+    /// The check of the actuator export, when one was written.
+    pub export_check: Option<CheckReport>,
 }
 
 /// Plant steps per export sample at `rate_hz`, if it divides the step rate.
@@ -148,6 +185,7 @@ pub fn rehearse(
         rate_hz,
         wall_s: started.elapsed().as_secs_f64(),
         schedule_s,
+        tolerances: Tolerances::default(),
     })
 }
 
@@ -169,12 +207,24 @@ impl Rehearsal {
 
     /// `actuators.csv` (columns: [`ACTUATOR_COLUMNS`]).
     pub fn write_actuators_csv(&self, w: impl Write) -> std::io::Result<()> {
-        write_actuators_csv(&self.actuator_rows(), w)
+        write_actuators_csv(&self.actuator_rows(), true, w)
     }
 
-    /// Write `report.json`, `report.md`, `sim.csv` and `actuators.csv` into `dir`
-    /// (created if missing), each through a temporary file.
+    /// [`Rehearsal::write_outputs_with`] with the default [`ExportOptions`].
     pub fn write_outputs(&self, dir: &Path) -> Result<Report, RehearseError> {
+        Ok(self.write_outputs_with(dir, &ExportOptions::default())?.report)
+    }
+
+    /// Write `report.json`, `report.md` and `sim.csv` into `dir` (created if
+    /// missing), each through a temporary file; and `actuators.csv` with
+    /// `actuators.json` when the program passes its plans and its outcome (or
+    /// `opts.allow_infeasible`), checked by [`check_export`] once written. A
+    /// failing program's old export is removed, so nothing stale is left to send.
+    pub fn write_outputs_with(
+        &self,
+        dir: &Path,
+        opts: &ExportOptions,
+    ) -> Result<Written, RehearseError> {
         std::fs::create_dir_all(dir).map_err(|cause| RehearseError::Io {
             path: dir.display().to_string(),
             cause,
@@ -185,7 +235,47 @@ impl Rehearsal {
             f.write_all(report_markdown(&report).as_bytes())
         })?;
         write_atomic(&dir.join("sim.csv"), |f| self.write_sim_csv(f))?;
-        write_atomic(&dir.join("actuators.csv"), |f| self.write_actuators_csv(f))?;
-        Ok(report)
+        let (csv_path, meta_path) = (dir.join("actuators.csv"), dir.join("actuators.json"));
+        let passed = report.totals.feasible && report.totals.outcome_ok;
+        if !passed && !opts.allow_infeasible {
+            for stale in [&csv_path, &meta_path] {
+                match std::fs::remove_file(stale) {
+                    Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                        return Err(RehearseError::Io {
+                            path: stale.display().to_string(),
+                            cause: e,
+                        })
+                    }
+                    _ => {}
+                }
+            }
+            return Ok(Written {
+                report,
+                export_check: None,
+            });
+        }
+        let rows = self.actuator_rows();
+        let mut csv = Vec::new();
+        write_actuators_csv(&rows, opts.fans, &mut csv).map_err(|cause| RehearseError::Io {
+            path: csv_path.display().to_string(),
+            cause,
+        })?;
+        let scene = self.session.scene();
+        let meta = export_meta(
+            scene,
+            &self.program,
+            &report,
+            &rows,
+            &csv,
+            opts.fans,
+            !passed,
+        );
+        write_atomic(&csv_path, |f| f.write_all(&csv))?;
+        write_json_atomic(&meta_path, &meta)?;
+        let check = check_export(&csv_path, scene, Some(&self.program))?;
+        Ok(Written {
+            report,
+            export_check: Some(check),
+        })
     }
 }

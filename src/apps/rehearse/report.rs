@@ -68,6 +68,44 @@ impl Serialize for ViolationReport {
     }
 }
 
+/// How far the simulated run may stray before a move fails its outcome.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Tolerances {
+    /// Largest distance of the SU from the plan while the move is in force, m.
+    pub max_err_m: f64,
+    /// Largest horizontal distance from the target after the move's end, m.
+    pub residual_swing_m: f64,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Tolerances {
+            max_err_m: DEFAULT_MAX_ERR_M,
+            residual_swing_m: DEFAULT_RESIDUAL_SWING_M,
+        }
+    }
+}
+
+/// Default tolerance on the SU's distance from the plan, m.
+pub const DEFAULT_MAX_ERR_M: f64 = 0.10;
+/// Default tolerance on the residual swing after a move, m.
+pub const DEFAULT_RESIDUAL_SWING_M: f64 = 0.03;
+
+/// A rule the simulated run broke while a move was in force.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct OutcomeViolation {
+    /// `max_error`, `residual_swing`, `contact`, `slack` or `divergence`.
+    pub rule: String,
+    /// When it was first broken, session clock, s.
+    pub t_s: f64,
+    /// The worst value (for `max_error` and `residual_swing`), m; NaN otherwise.
+    pub value: f64,
+    /// The tolerance it broke, m; NaN where any occurrence breaks the rule.
+    pub limit: f64,
+    /// For people.
+    pub message: String,
+}
+
 /// One move of the rehearsal.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct MoveReport {
@@ -97,6 +135,10 @@ pub struct MoveReport {
     pub residual_swing_m: f64,
     /// The limits its plan breaks, on the session clock.
     pub violations: Vec<ViolationReport>,
+    /// Whether the simulated run kept within the tolerances while the move was in force.
+    pub outcome_ok: bool,
+    /// What the simulated run broke while the move was in force.
+    pub outcome_violations: Vec<OutcomeViolation>,
 }
 
 /// A switch between plans where the new plan's crawler gait does not start
@@ -125,6 +167,12 @@ pub struct Totals {
     pub infeasible_moves: usize,
     /// Whether every move holds every limit.
     pub feasible: bool,
+    /// Moves whose simulated outcome broke a tolerance or a rule.
+    pub failed_outcomes: usize,
+    /// Whether every move's simulated outcome kept within its tolerances.
+    pub outcome_ok: bool,
+    /// The tolerances the outcome was judged by.
+    pub tolerances: Tolerances,
     /// Session time simulated, s.
     pub simulated_s: f64,
     /// Wall time to schedule, plan and simulate, s (`schedule_s` of it to lay
@@ -212,6 +260,8 @@ impl Rehearsal {
                         .iter()
                         .map(|v| ViolationReport::new(v, m.t0_s, &name))
                         .collect(),
+                    outcome_ok: true,
+                    outcome_violations: Vec::new(),
                 }
             })
             .collect();
@@ -221,8 +271,11 @@ impl Rehearsal {
             max_err = max_err.max(x.err_m);
             sum_sq += x.err_m * x.err_m;
         }
+        let mut moves = moves;
+        judge_outcomes(&mut moves, s, &self.tolerances);
         let simulated_s = s.time_s();
         let infeasible = moves.iter().filter(|m| !m.feasible).count();
+        let failed_outcomes = moves.iter().filter(|m| !m.outcome_ok).count();
         Report {
             program: self.program.name.clone(),
             scene: s.scene().name.clone(),
@@ -233,6 +286,9 @@ impl Rehearsal {
                 moves: moves.len(),
                 infeasible_moves: infeasible,
                 feasible: infeasible == 0,
+                failed_outcomes,
+                outcome_ok: failed_outcomes == 0,
+                tolerances: self.tolerances,
                 simulated_s,
                 wall_s: self.wall_s,
                 schedule_s: self.schedule_s,
@@ -257,6 +313,67 @@ impl Rehearsal {
             crawler_jumps: crawler_jumps(s),
             disturbances: self.program.disturbances.clone(),
         }
+    }
+}
+
+/// Judge each move's simulated outcome against `tol` and the session's
+/// warnings (contacts and slack cables while the move was in force).
+fn judge_outcomes(moves: &mut [MoveReport], s: &crate::plant::Session, tol: &Tolerances) {
+    let n = moves.len();
+    for i in 0..n {
+        let until = if i + 1 < n {
+            moves[i + 1].start_s
+        } else {
+            f64::INFINITY
+        };
+        let m = &mut moves[i];
+        let label = move_label(m.index, &m.name);
+        let mut out = Vec::new();
+        if m.max_err_m > tol.max_err_m || m.max_err_m.is_nan() {
+            out.push(OutcomeViolation {
+                rule: "max_error".into(),
+                t_s: m.start_s,
+                value: m.max_err_m,
+                limit: tol.max_err_m,
+                message: format!(
+                    "{label}: the SU strayed {:.1} mm from the plan (tolerance {:.1} mm)",
+                    m.max_err_m * 1e3,
+                    tol.max_err_m * 1e3
+                ),
+            });
+        }
+        if m.residual_swing_m > tol.residual_swing_m || m.residual_swing_m.is_nan() {
+            out.push(OutcomeViolation {
+                rule: "residual_swing".into(),
+                t_s: m.end_s,
+                value: m.residual_swing_m,
+                limit: tol.residual_swing_m,
+                message: format!(
+                    "{label}: the SU still swung {:.1} mm from the target after the move (tolerance {:.1} mm)",
+                    m.residual_swing_m * 1e3,
+                    tol.residual_swing_m * 1e3
+                ),
+            });
+        }
+        for w in s.warnings() {
+            let rule = match w.kind {
+                "contact" => "contact",
+                "slack" => "slack",
+                "divergence" => "divergence",
+                _ => continue,
+            };
+            if w.t_s >= m.start_s && w.t_s < until {
+                out.push(OutcomeViolation {
+                    rule: rule.into(),
+                    t_s: w.t_s,
+                    value: f64::NAN,
+                    limit: f64::NAN,
+                    message: format!("{label}: {}", w.text),
+                });
+            }
+        }
+        m.outcome_ok = out.is_empty();
+        m.outcome_violations = out;
     }
 }
 
@@ -288,11 +405,11 @@ pub fn report_markdown(r: &Report) -> String {
         r.totals.real_time_factor,
         r.totals.rate_hz
     );
-    s += "| # | move | model | start (s) | duration (s) | max error (mm) | RMS error (mm) | residual swing (mm) | feasible |\n";
-    s += "|---|---|---|---:|---:|---:|---:|---:|---|\n";
+    s += "| # | move | model | start (s) | duration (s) | max error (mm) | RMS error (mm) | residual swing (mm) | plan feasible | outcome |\n";
+    s += "|---|---|---|---:|---:|---:|---:|---:|---|---|\n";
     for m in &r.moves {
         s += &format!(
-            "| {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {}{} |\n",
+            "| {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {}{} | {} |\n",
             m.index + 1,
             move_label(m.index, &m.name),
             m.model,
@@ -302,12 +419,13 @@ pub fn report_markdown(r: &Report) -> String {
             m.rms_err_m * 1e3,
             m.residual_swing_m * 1e3,
             if m.feasible { "yes" } else { "**no**" },
-            if m.interrupted { " (interrupted)" } else { "" }
+            if m.interrupted { " (interrupted)" } else { "" },
+            if m.outcome_ok { "ok" } else { "**failed**" }
         );
     }
     let t = &r.totals;
     s += &format!(
-        "| | **total** | | | {:.3} | {:.3} | {:.3} | {:.3} | {} |\n\n",
+        "| | **total** | | | {:.3} | {:.3} | {:.3} | {:.3} | {} | {} |\n\n",
         t.simulated_s,
         t.max_err_m * 1e3,
         t.rms_err_m * 1e3,
@@ -316,8 +434,25 @@ pub fn report_markdown(r: &Report) -> String {
             "yes".to_string()
         } else {
             format!("**{} of {} infeasible**", t.infeasible_moves, t.moves)
+        },
+        if t.outcome_ok {
+            "ok".to_string()
+        } else {
+            format!("**{} of {} failed**", t.failed_outcomes, t.moves)
         }
     );
+    let failed: Vec<&OutcomeViolation> = r.moves.iter().flat_map(|m| &m.outcome_violations).collect();
+    if !failed.is_empty() {
+        s += &format!(
+            "## Outcome violations (tolerances: error {:.1} mm, residual swing {:.1} mm)\n\n",
+            t.tolerances.max_err_m * 1e3,
+            t.tolerances.residual_swing_m * 1e3
+        );
+        for v in &failed {
+            s += &format!("- `{}` at t = {:.3} s: {}\n", v.rule, v.t_s, v.message);
+        }
+        s += "\n";
+    }
     let broken: Vec<&ViolationReport> = r.moves.iter().flat_map(|m| &m.violations).collect();
     if broken.is_empty() {
         s += "Every move's plan holds every limit of the scene.\n";
@@ -359,19 +494,20 @@ pub fn summary_text(r: &Report) -> String {
         t.moves, r.plant, t.simulated_s, t.wall_s, t.real_time_factor
     );
     s += &format!(
-        "  {:<16}{:>10}{:>10}{:>12}{:>12}{:>12}  feasible\n",
+        "  {:<16}{:>10}{:>10}{:>12}{:>12}{:>12}  plan   outcome\n",
         "move", "start s", "dur s", "max err mm", "RMS mm", "swing mm"
     );
     for m in &r.moves {
         s += &format!(
-            "  {:<16}{:>10.3}{:>10.3}{:>12.3}{:>12.3}{:>12.3}  {}\n",
+            "  {:<16}{:>10.3}{:>10.3}{:>12.3}{:>12.3}{:>12.3}  {}   {}\n",
             move_label(m.index, &m.name),
             m.start_s,
             m.duration_s,
             m.max_err_m * 1e3,
             m.rms_err_m * 1e3,
             m.residual_swing_m * 1e3,
-            if m.feasible { "yes" } else { "NO" }
+            if m.feasible { "ok  " } else { "NO  " },
+            if m.outcome_ok { "ok" } else { "FAILED" }
         );
     }
     for v in r.moves.iter().flat_map(|m| &m.violations) {
@@ -380,12 +516,27 @@ pub fn summary_text(r: &Report) -> String {
     for w in &r.warnings {
         s += &format!("  warning: {}\n", w.text);
     }
+    for v in r.moves.iter().flat_map(|m| &m.outcome_violations) {
+        s += &format!("  - outcome {}: {}\n", v.rule, v.message);
+    }
     if t.feasible {
-        s += "  feasible: every move holds every limit\n";
+        s += "  plans: every move holds every limit\n";
     } else {
         s += &format!(
-            "  INFEASIBLE: {} of {} moves break a limit\n",
+            "  plans INFEASIBLE: {} of {} moves break a limit\n",
             t.infeasible_moves, t.moves
+        );
+    }
+    if t.outcome_ok {
+        s += &format!(
+            "  outcome: every move kept within {:.1} mm of its plan and {:.1} mm of residual swing, no contact, no slack cable\n",
+            t.tolerances.max_err_m * 1e3,
+            t.tolerances.residual_swing_m * 1e3
+        );
+    } else {
+        s += &format!(
+            "  outcome FAILED: {} of {} moves broke a tolerance or a rule of the simulated run\n",
+            t.failed_outcomes, t.moves
         );
     }
     s
