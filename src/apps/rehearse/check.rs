@@ -239,6 +239,10 @@ fn joints(m: &ExportMeta) -> [Joint; 4] {
     ]
 }
 
+/// The bar counts as at rest for a swap below this rate, rad/s (a rotation's
+/// polynomial starts within one row of the swap).
+const BAR_REST_RADPS: f64 = 1e-3;
+
 /// Relative slack on speed and acceleration limits (the plan samples the
 /// limits exactly; finite differences of a smooth curve overshoot a little).
 const LIMIT_SLACK: f64 = 1.02;
@@ -433,13 +437,12 @@ fn check_step(
                 scene.grid.spacing_m
             ));
         }
-        for name in ["bar_rate_radps", "arm_rate_radps"] {
-            if get(name).abs() > 1e-6 {
-                p.push(format!(
-                    "row {line}: a swap while `{name}` = {}: grippers change only at rest",
-                    get(name)
-                ));
-            }
+        // The bar must be at rest when its grippers change (the arm may turn).
+        if get("bar_rate_radps").abs() > BAR_REST_RADPS {
+            p.push(format!(
+                "row {line}: a swap while `bar_rate_radps` = {}: grippers change only with the bar at rest",
+                get("bar_rate_radps")
+            ));
         }
     } else if !event.is_empty() {
         p.push(format!(
