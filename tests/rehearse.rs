@@ -181,7 +181,7 @@ fn a_recorded_session_replays_bit_identically_from_its_program() {
 }
 
 #[test]
-fn the_exported_joints_reproduce_the_planned_winch_path() {
+fn the_exported_joints_reproduce_the_planned_winch_path_and_are_continuous() {
     let scene = Scene::prototype();
     let d = scene.grid.spacing_m;
     let r = rehearse(scene, &demo(), Some(PlantKind::Rapier), 200.0).unwrap();
@@ -189,13 +189,15 @@ fn the_exported_joints_reproduce_the_planned_winch_path() {
     r.write_actuators_csv(&mut csv).unwrap();
     let table = Csv::parse(std::str::from_utf8(&csv).unwrap());
     let (header, rows) = (&table.header, &table.rows);
-    assert_eq!(*header, ACTUATOR_COLUMNS);
+    let names: Vec<&str> = ACTUATOR_COLUMNS.iter().map(|c| c.0).collect();
+    assert_eq!(*header, names);
     let col = |name: &str| table.col(name);
-    let (ct, cq1, cq2, cq3, ci, cj, cev) = (
+    let (ct, ch, ca, cl, cend, ci, cj, cev) = (
         col("t_s"),
-        col("cu_q1_rad"),
-        col("cu_q2_rad"),
-        col("cu_q3_m"),
+        col("bar_heading_rad"),
+        col("arm_angle_rad"),
+        col("arm_length_m"),
+        col("gripping_end"),
         col("anchor_i"),
         col("anchor_j"),
         col("gripper_event"),
@@ -216,8 +218,14 @@ fn the_exported_joints_reproduce_the_planned_winch_path() {
         else {
             continue;
         };
+        // back from the physical ends to the gait's gripped-end joints
+        let flip = if f(cend) == 2.0 {
+            std::f64::consts::PI
+        } else {
+            0.0
+        };
         let anchor = [f(ci) * d, f(cj) * d];
-        let p = forward_kinematics(d, anchor, [f(cq1), f(cq2), f(cq3)]);
+        let p = forward_kinematics(d, anchor, [f(ch) + flip, f(ca) + flip, f(cl)]);
         let e = (p[0] - s.cu_m[0]).hypot(p[1] - s.cu_m[1]);
         worst = worst.max(e);
         compared += 1;
@@ -231,10 +239,14 @@ fn the_exported_joints_reproduce_the_planned_winch_path() {
         worst < 1e-9,
         "forward kinematics of the exported joints misses the plan's CU by {worst} m"
     );
-    // the run includes anchor swaps, marked where they happen
+    // the run includes anchor swaps, marked where they happen, and no joint
+    // column jumps there (no re-expression by π, no 2π wrap)
     let events: Vec<&str> = rows.iter().map(|r| r[cev].as_str()).collect();
-    assert!(events[0].starts_with("grip "), "{:?}", events[0]);
-    assert!(events.iter().any(|e| e.starts_with("swap ")), "no swap");
+    assert!(events[0].starts_with("grip 1 "), "{:?}", events[0]);
+    assert!(
+        events.iter().filter(|e| e.contains(";release ")).count() >= 3,
+        "no swap"
+    );
     for w in rows.windows(2) {
         let changed = (&w[0][ci], &w[0][cj]) != (&w[1][ci], &w[1][cj]);
         assert_eq!(
@@ -243,6 +255,15 @@ fn the_exported_joints_reproduce_the_planned_winch_path() {
             "anchor change and gripper event disagree at t = {}",
             w[1][ct]
         );
+        for c in [ch, ca, cl] {
+            let jump = (w[1][c].parse::<f64>().unwrap() - w[0][c].parse::<f64>().unwrap()).abs();
+            assert!(
+                jump < 0.05,
+                "`{}` jumps {jump} at t = {}",
+                header[c],
+                w[1][ct]
+            );
+        }
     }
 }
 
@@ -283,9 +304,41 @@ fn an_infeasible_move_is_reported_with_its_name_and_time_and_exit_code_3() {
     assert_eq!(report["totals"]["infeasible_moves"], 1);
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("| 2 | dash |") && md.contains("**no**"), "{md}");
-    for f in ["sim.csv", "actuators.csv"] {
-        assert!(std::fs::metadata(out.join(f)).unwrap().len() > 1000, "{f}");
+    assert!(std::fs::metadata(out.join("sim.csv")).unwrap().len() > 1000);
+    // nothing to send to a robot for a failing program …
+    for f in ["actuators.csv", "actuators.json"] {
+        assert!(
+            !out.join(f).exists(),
+            "{f} written for an infeasible program"
+        );
     }
+    assert!(stdout.contains("no actuator export"), "{stdout}");
+    // … unless asked, and then the metadata says so and the check refuses it
+    acroboter([
+        "rehearse",
+        "--plant",
+        "double",
+        "--rate",
+        "250",
+        "--allow-infeasible",
+        "--out",
+    ])
+    .arg(&out)
+    .arg(&program)
+    .run()
+    .fails_with(3);
+    let meta = read_json(&out.join("actuators.json"));
+    assert_eq!(meta["verdict"]["allowed_infeasible"], true);
+    assert_eq!(meta["verdict"]["plans_feasible"], false);
+    let check = acroboter(["check"])
+        .arg(out.join("actuators.csv"))
+        .run()
+        .fails_with(5)
+        .stdout;
+    assert!(
+        check.contains("verdict") && check.contains("dash"),
+        "{check}"
+    );
 }
 
 #[test]

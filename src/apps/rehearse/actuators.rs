@@ -19,7 +19,7 @@
 
 use super::report::{move_label, CrawlerJump};
 use crate::planning::{wrap_angle, JointState};
-use crate::plant::{ActuatorCommand, Active, CommandSource, PlanCommands, Session, SimOptions};
+use crate::plant::{Active, ActuatorCommand, CommandSource, PlanCommands, Session, SimOptions};
 use std::f64::consts::PI;
 use std::io::Write;
 
@@ -114,7 +114,10 @@ fn ends(spacing_m: f64, j: &JointState) -> [[f64; 2]; 2] {
     let a = [j.anchor.0 as f64 * spacing_m, j.anchor.1 as f64 * spacing_m];
     [
         a,
-        [a[0] + spacing_m * j.q[0].cos(), a[1] + spacing_m * j.q[0].sin()],
+        [
+            a[0] + spacing_m * j.q[0].cos(),
+            a[1] + spacing_m * j.q[0].sin(),
+        ],
     ]
 }
 
@@ -188,13 +191,22 @@ pub fn actuator_rows(session: &Session) -> Vec<ActuatorRow> {
         let k = session.plan_index_at(s.t_s);
         let cmds = match &current {
             Some((i, c)) if *i == k => c,
-            _ => &current.insert((k, PlanCommands::new(scene, &plans[k].plan, &opts))).1,
+            _ => {
+                &current
+                    .insert((k, PlanCommands::new(scene, &plans[k].plan, &opts)))
+                    .1
+            }
         };
         let (j, c) = joints(cmds, &plans[k], s.t_s);
         let (end, heading, arm, event) = match &mut tracker {
             None => {
                 let t = tracker.insert(EndTracker::start(spacing_m, &j));
-                (1, t.heading_rad, t.arm_rad, format!("grip 1 {} {}", j.anchor.0, j.anchor.1))
+                (
+                    1,
+                    t.heading_rad,
+                    t.arm_rad,
+                    format!("grip 1 {} {}", j.anchor.0, j.anchor.1),
+                )
             }
             Some(t) => t.next(&j),
         };

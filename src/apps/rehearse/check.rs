@@ -284,7 +284,10 @@ fn check_rows(
                 continue;
             }
             if !row[c].parse::<f64>().is_ok_and(f64::is_finite) {
-                p.push(format!("row {line}: `{name}` = {:?}: must be a finite number", row[c]));
+                p.push(format!(
+                    "row {line}: `{name}` = {:?}: must be a finite number",
+                    row[c]
+                ));
             }
         }
         let get = |name: &str| cols.get(row, name).unwrap_or(f64::NAN);
@@ -292,7 +295,10 @@ fn check_rows(
             let (q, qd) = (get(j.pos), get(j.rate));
             if let Some([lo, hi]) = j.range {
                 if !(q >= lo - 1e-9 && q <= hi + 1e-9) {
-                    p.push(format!("row {line}: `{}` = {q}: outside {lo} … {hi}", j.pos));
+                    p.push(format!(
+                        "row {line}: `{}` = {q}: outside {lo} … {hi}",
+                        j.pos
+                    ));
                 }
             }
             if qd.abs() > j.speed_max * LIMIT_SLACK + 1e-9 {
@@ -318,7 +324,16 @@ fn check_rows(
         }
         if let Some(prev) = prev {
             let pget = |name: &str| cols.get(prev, name).unwrap_or(f64::NAN);
-            check_step(&js, dt, line, &get, &pget, &text(row, "gripper_event"), scene, p);
+            check_step(
+                &js,
+                dt,
+                line,
+                &get,
+                &pget,
+                &text(row, "gripper_event"),
+                scene,
+                p,
+            );
         }
         prev = Some(row);
     }
@@ -335,13 +350,23 @@ fn check_kinematics(
     if !(i >= 0.0 && j >= 0.0 && i.fract() == 0.0 && j.fract() == 0.0)
         || !scene.anchor_present(i as u32, j as u32)
     {
-        p.push(format!("row {line}: anchor ({i}, {j}) is not a present anchor of the scene"));
+        p.push(format!(
+            "row {line}: anchor ({i}, {j}) is not a present anchor of the scene"
+        ));
         return;
     }
     let end = get("gripping_end");
-    let flip = if end == 2.0 { std::f64::consts::PI } else { 0.0 };
+    let flip = if end == 2.0 {
+        std::f64::consts::PI
+    } else {
+        0.0
+    };
     let heading = get("bar_heading_rad");
-    let q = [heading + flip, get("arm_angle_rad") + flip, get("arm_length_m")];
+    let q = [
+        heading + flip,
+        get("arm_angle_rad") + flip,
+        get("arm_length_m"),
+    ];
     let d = scene.grid.spacing_m;
     let cu = forward_kinematics(d, [i * d, j * d], q);
     let err = (cu[0] - get("cu_x_m")).hypot(cu[1] - get("cu_y_m"));
@@ -406,7 +431,9 @@ fn check_step(
         // millimetre or milliradian plus what the limits allow per row.
         let mean_rate = 0.5 * (get(j.rate) + pget(j.rate));
         let jump = (dq - mean_rate * h).abs();
-        if jump > 1e-3 + 0.5 * j.accel_max.min(1e3) * h * h || dq.abs() > j.speed_max * LIMIT_SLACK * h + 1e-6 {
+        if jump > 1e-3 + 0.5 * j.accel_max.min(1e3) * h * h
+            || dq.abs() > j.speed_max * LIMIT_SLACK * h + 1e-6
+        {
             p.push(format!(
                 "row {line}: `{}` jumps {dq:+.6} in {h} s (its rate allows {:.6}): not continuous",
                 j.pos,

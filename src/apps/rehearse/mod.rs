@@ -212,7 +212,9 @@ impl Rehearsal {
 
     /// [`Rehearsal::write_outputs_with`] with the default [`ExportOptions`].
     pub fn write_outputs(&self, dir: &Path) -> Result<Report, RehearseError> {
-        Ok(self.write_outputs_with(dir, &ExportOptions::default())?.report)
+        Ok(self
+            .write_outputs_with(dir, &ExportOptions::default())?
+            .report)
     }
 
     /// Write `report.json`, `report.md` and `sim.csv` into `dir` (created if

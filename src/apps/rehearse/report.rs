@@ -441,7 +441,8 @@ pub fn report_markdown(r: &Report) -> String {
             format!("**{} of {} failed**", t.failed_outcomes, t.moves)
         }
     );
-    let failed: Vec<&OutcomeViolation> = r.moves.iter().flat_map(|m| &m.outcome_violations).collect();
+    let failed: Vec<&OutcomeViolation> =
+        r.moves.iter().flat_map(|m| &m.outcome_violations).collect();
     if !failed.is_empty() {
         s += &format!(
             "## Outcome violations (tolerances: error {:.1} mm, residual swing {:.1} mm)\n\n",
