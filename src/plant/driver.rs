@@ -5,11 +5,14 @@
 //! factory, for [`simulate`] and a session alike) at rest where the plan's
 //! first command puts it. [`simulate_with_contacts`] then reads the plant at
 //! every step (state, stabiliser, sample: [`Stabiliser::sense`]), records it,
-//! and steps the plant on, over the plan and the settle window after it.
+//! and steps the plant on, over the plan and the settle window after it; the
+//! [`crate::plant::Guard`] stops a run whose plant diverged, at that step.
 
 use crate::inputs::{PlantKind, Scene};
 use crate::planning::Plan;
-use crate::plant::{check_options, disturbance_at, Recorder, ReferencePlant, Stabiliser};
+use crate::plant::{
+    check_options, disturbance_at, Guard, GuardInput, Recorder, ReferencePlant, Stabiliser,
+};
 use crate::plant::{
     ActuatorCommand, CommandSource, ContactEvent, FanArray, PlanCommands, Plant, RapierPlant,
     SimError, SimOptions, SimRun,
@@ -49,6 +52,8 @@ pub fn simulate_with_contacts(
         opts.stabilise,
     );
     let mut rec = Recorder::new(scene, plan, opts);
+    let guard = Guard::new(scene);
+    let mut divergence = None;
     let steps = rec.steps();
     let dt = opts.step_s;
     for i in 0..=steps {
@@ -56,8 +61,10 @@ pub fn simulate_with_contacts(
         let c = cmds.at(t);
         let push = disturbance_at(opts, t);
         let (st, sample) = stabiliser.sense(scene, plant.as_ref(), &c, push);
-        rec.record(sample, st.slack, i == steps);
-        if i == steps {
+        // A diverged plant stops the run at this step, recorded as the last sample.
+        divergence = guard.check(t, &GuardInput::of(&st));
+        rec.record(sample, st.slack, i == steps || divergence.is_some());
+        if i == steps || divergence.is_some() {
             break;
         }
         plant.step(&cmds, t, dt, stabiliser.thrust(), push);
@@ -68,7 +75,12 @@ pub fn simulate_with_contacts(
         PlantKind::Double => c_end.l1[0] + c_end.l2[0],
         PlantKind::Rapier => c_end.l1[0] + plan.samples.last().map_or(0.0, |s| s.link_length_m),
     };
-    Ok((rec.finish(hang), plant.contacts()))
+    let mut run = rec.finish(hang);
+    if let Some(d) = &divergence {
+        run.metrics.simulated_s = d.t_s;
+    }
+    run.divergence = divergence;
+    Ok((run, plant.contacts()))
 }
 
 /// Every cable the winches realise must stay longer than zero.

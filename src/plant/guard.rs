@@ -53,6 +53,18 @@ pub struct GuardInput {
     pub mc_tension_n: f64,
 }
 
+impl GuardInput {
+    /// The guard's view of a plant's state.
+    pub fn of(st: &crate::plant::PlantState) -> GuardInput {
+        GuardInput {
+            su_m: st.su_m,
+            su_vel_mps: st.su_vel_mps,
+            su_attitude_xyzw: st.su_attitude_xyzw,
+            mc_tension_n: st.mc_tension_n,
+        }
+    }
+}
+
 /// The limits of the guard for one scene.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Guard {

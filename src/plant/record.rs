@@ -119,6 +119,8 @@ pub struct SimRun {
     pub slack: Vec<Interval>,
     /// While the fans saturated.
     pub saturation: Vec<Interval>,
+    /// Where the run stopped because the plant diverged (see [`crate::plant::Guard`]).
+    pub divergence: Option<crate::plant::Divergence>,
 }
 
 /// Collects the samples and the metrics of a run, plant by plant alike.
@@ -241,6 +243,7 @@ impl Recorder {
             },
             slack: self.slack,
             saturation: self.saturation,
+            divergence: None,
         }
     }
 }

@@ -166,6 +166,7 @@ pub fn run(a: SimulateArgs) -> Result<ExitCode> {
             "slack": run.slack,
             "fan_saturation": run.saturation,
             "contacts": contacts,
+            "divergence": run.divergence,
             "open_loop": open_loop.as_ref().map(|r| &r.metrics),
             "scene": scene.name,
             "move": moves.name,
@@ -183,6 +184,17 @@ pub fn run(a: SimulateArgs) -> Result<ExitCode> {
             "{}",
             summary_text(&header, &run, open_loop.as_ref(), &contacts)
         );
+    }
+    let diverged = [Some(&run), open_loop.as_ref()]
+        .into_iter()
+        .flatten()
+        .find_map(|r| r.divergence.as_ref());
+    if let Some(d) = diverged {
+        println!(
+            "  DIVERGED ({}): {}; the run stopped there",
+            d.rule, d.message
+        );
+        return Ok(ExitCode::from(super::EXIT_OUTCOME));
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -105,6 +105,10 @@ pub struct Session {
     slack_now: bool,
     contacts_seen: usize,
     start_m: [f64; 3],
+    guard: crate::plant::Guard,
+    /// Set when the plant diverged: the plant is not stepped again (the clock
+    /// runs on, nothing more is recorded) until the session is rebuilt.
+    diverged: Option<crate::plant::Divergence>,
 }
 
 impl Session {
@@ -148,6 +152,8 @@ impl Session {
             slack_now: false,
             contacts_seen: 0,
             start_m,
+            guard: crate::plant::Guard::new(&scene),
+            diverged: None,
             scene,
             config,
         };
@@ -236,6 +242,12 @@ impl Session {
     /// Every warning raised, oldest first.
     pub fn warnings(&self) -> &[Warning] {
         &self.warnings
+    }
+
+    /// Where the plant diverged, if it did (the run stopped there; see
+    /// [`crate::plant::Guard`]).
+    pub fn divergence(&self) -> Option<&crate::plant::Divergence> {
+        self.diverged.as_ref()
     }
     /// How many moves were planned (previews included).
     pub fn plans_made(&self) -> u64 {

@@ -7,7 +7,9 @@
 //! thrusts, the sample: the same reading as the `simulate` loop). The sample
 //! goes to the history every `output_every` steps and into the running move's
 //! figures; a cable going slack, the fans saturating (at most one warning a
-//! second) and every new contact raise a warning.
+//! second) and every new contact raise a warning. A state the
+//! [`crate::plant::Guard`] calls diverged raises a `divergence` warning and
+//! stops the plant there.
 
 use super::{Session, Warning, HISTORY_CAP};
 use crate::plant::{ActuatorCommand, CommandSource, PlanCommands};
@@ -75,6 +77,12 @@ impl Session {
         let t = self.time_s();
         let dt = self.opts.step_s;
         let push = self.push_now(t);
+        if self.diverged.is_some() {
+            // The run stopped where the plant diverged: the clock runs on (so a
+            // replay reaches its end), the plant and the records do not.
+            self.step_index += 1;
+            return;
+        }
         self.plant.step(cmds, t, dt, self.stabiliser.thrust(), push);
         self.step_index += 1;
         self.sense(cmds, false);
@@ -99,6 +107,14 @@ impl Session {
         }
         self.slack_now = st.slack;
         self.observe(first);
+        if let Some(d) = self.guard.check(t, &crate::plant::GuardInput::of(&st)) {
+            self.warnings.push(Warning {
+                t_s: t,
+                kind: "divergence",
+                text: format!("the run stopped: {}", d.message),
+            });
+            self.diverged = Some(d);
+        }
     }
 
     /// Record the latest state: history, the running move's figures, warnings.
