@@ -197,6 +197,10 @@ pub struct Totals {
 /// A session warning (slack cable, fan saturation, contact) on the session clock.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct WarningReport {
+    /// Until when, s.
+    pub t_end_s: f64,
+    /// How many separate times within the interval.
+    pub count: usize,
     /// When, session clock, s.
     pub t_s: f64,
     /// `slack`, `saturation`, `contact`, …
@@ -305,6 +309,8 @@ impl Rehearsal {
                 .iter()
                 .filter(|w| w.kind != "feasibility")
                 .map(|w| WarningReport {
+                    t_end_s: w.t_end_s,
+                    count: w.count,
                     t_s: w.t_s,
                     kind: w.kind.into(),
                     text: w.text.clone(),
@@ -368,7 +374,7 @@ fn judge_outcomes(moves: &mut [MoveReport], s: &crate::plant::Session, tol: &Tol
                     t_s: w.t_s,
                     value: f64::NAN,
                     limit: f64::NAN,
-                    message: format!("{label}: {}", w.text),
+                    message: format!("{label}: {} at t = {:.2} s", w.text, w.t_s),
                 });
             }
         }
@@ -471,8 +477,12 @@ pub fn report_markdown(r: &Report) -> String {
     }
     if !r.warnings.is_empty() {
         s += "\n## Warnings\n\n";
+        s += "| kind | from (s) | to (s) | times | what |\n|---|---:|---:|---:|---|\n";
         for w in &r.warnings {
-            s += &format!("- t = {:.3} s, {}: {}\n", w.t_s, w.kind, w.text);
+            s += &format!(
+                "| {} | {:.3} | {:.3} | {} | {} |\n",
+                w.kind, w.t_s, w.t_end_s, w.count, w.text
+            );
         }
     }
     if !r.crawler_jumps.is_empty() {
@@ -515,7 +525,13 @@ pub fn summary_text(r: &Report) -> String {
         s += &format!("  - {}: {}\n", v.violation.rule, v.message);
     }
     for w in &r.warnings {
-        s += &format!("  warning: {}\n", w.text);
+        let span = if w.t_end_s > w.t_s {
+            format!("t = {:.2}…{:.2} s", w.t_s, w.t_end_s)
+        } else {
+            format!("t = {:.2} s", w.t_s)
+        };
+        let times = if w.count > 1 { format!(", {}×", w.count) } else { String::new() };
+        s += &format!("  warning: {} ({span}{times})\n", w.text);
     }
     for v in r.moves.iter().flat_map(|m| &m.outcome_violations) {
         s += &format!("  - outcome {}: {}\n", v.rule, v.message);

@@ -83,7 +83,7 @@ impl App {
                 .session
                 .warnings()
                 .iter()
-                .map(|w| format!("[{}] {}", w.kind, w.text))
+                .map(|w| format!("[{}] {}", w.kind, w.summary()))
                 .collect(),
             model: m.session.config().model.name().to_string(),
             plant: format!("{:?}", m.session.config().plant).to_lowercase(),

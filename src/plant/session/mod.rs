@@ -43,15 +43,39 @@ use serde::Serialize;
 use std::sync::Arc;
 use stepping::Shifted;
 
-/// A condition an operator should know of, with when it began.
+/// A condition an operator should know of, as an interval: repeats of the
+/// same condition within [`WARNING_MERGE_S`] of each other are one warning.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Warning {
     /// When it began on the session clock, s.
     pub t_s: f64,
-    /// `feasibility`, `crawler`, `slack`, `fan_saturation`, `contact`.
+    /// When it last held, s.
+    pub t_end_s: f64,
+    /// How many separate times it began within the interval.
+    pub count: usize,
+    /// `feasibility`, `crawler`, `slack`, `fan_saturation`, `contact`, `divergence`.
     pub kind: &'static str,
-    /// What happened, for the operator.
+    /// What happened, for the operator (without the times: see [`Warning::summary`]).
     pub text: String,
+}
+
+/// Repeats of one warning closer than this are merged into one interval, s.
+pub const WARNING_MERGE_S: f64 = 1.0;
+
+impl Warning {
+    /// The warning with its interval and count, for people.
+    pub fn summary(&self) -> String {
+        let span = if self.t_end_s > self.t_s {
+            format!("t = {:.2}…{:.2} s", self.t_s, self.t_end_s)
+        } else {
+            format!("t = {:.2} s", self.t_s)
+        };
+        if self.count > 1 {
+            format!("{} ({span}, {}×)", self.text, self.count)
+        } else {
+            format!("{} ({span})", self.text)
+        }
+    }
 }
 
 /// The plan being carried out and where its time 0 is on the session clock.
@@ -242,6 +266,32 @@ impl Session {
     /// Every warning raised, oldest first.
     pub fn warnings(&self) -> &[Warning] {
         &self.warnings
+    }
+
+    /// Raise `text` of `kind` at `t`: a condition that still holds (it held
+    /// a step ago) extends its interval; one that begins again within
+    /// [`WARNING_MERGE_S`] of its last end counts once more; else a new warning.
+    pub(super) fn warn(&mut self, t: f64, kind: &'static str, text: String) {
+        let step = self.opts.step_s;
+        let last = self
+            .warnings
+            .iter_mut()
+            .rev()
+            .find(|w| w.kind == kind && w.text == text);
+        match last {
+            Some(w) if t - w.t_end_s <= 1.5 * step => w.t_end_s = w.t_end_s.max(t),
+            Some(w) if t - w.t_end_s <= WARNING_MERGE_S => {
+                w.t_end_s = t;
+                w.count += 1;
+            }
+            _ => self.warnings.push(Warning {
+                t_s: t,
+                t_end_s: t,
+                count: 1,
+                kind,
+                text,
+            }),
+        }
     }
 
     /// Where the plant diverged, if it did (the run stopped there; see

@@ -150,21 +150,14 @@ impl Session {
     /// A `feasibility` warning for every limit `plan`, starting at `t`, breaks.
     fn warn_of_violations(&mut self, label: &str, plan: &Plan, t: f64) {
         for v in &plan.violations {
-            self.warnings.push(Warning {
-                t_s: t + v.first_t_s,
-                kind: "feasibility",
-                text: format!(
-                    "{}: {} {:.4} {} against the limit {:.4} ({}), t = {:.2}…{:.2} s",
-                    label,
-                    v.what,
-                    v.worst_value,
-                    v.unit,
-                    v.limit,
-                    v.bound,
-                    t + v.first_t_s,
-                    t + v.last_t_s
-                ),
-            });
+            let text = format!(
+                "{}: {} {:.4} {} against the limit {:.4} ({})",
+                label, v.what, v.worst_value, v.unit, v.limit, v.bound
+            );
+            self.warn(t + v.first_t_s, "feasibility", text);
+            if let Some(w) = self.warnings.last_mut() {
+                w.t_end_s = w.t_end_s.max(t + v.last_t_s);
+            }
         }
     }
 
@@ -175,16 +168,16 @@ impl Session {
         let old_gait = &self.active.plan.gait;
         if let Some(from) = GaitStart::of(old_gait, tau) {
             if !from.continued_by(&plan.gait, tau, old_gait) {
-                self.warnings.push(Warning {
-                    t_s: t,
-                    kind: "crawler",
-                    text: format!(
-                        "{}: the crawler cannot carry on from anchor {:?} (the winch would leave the arm's reach); the new gait starts from anchor {:?}, a regrip the robot must make at t = {t:.2} s",
+                self.warn(
+                    t,
+                    "crawler",
+                    format!(
+                        "{}: the crawler cannot carry on from anchor {:?} (the winch would leave the arm's reach); the new gait starts from anchor {:?}, a regrip the robot must make",
                         label,
                         from.anchor,
                         plan.gait.phases.first().map(|p| p.anchor).unwrap_or(from.anchor)
                     ),
-                });
+                );
             }
         }
     }

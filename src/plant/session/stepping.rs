@@ -6,12 +6,12 @@
 //! now, steps the plant, and reads it through the stabiliser (state, new
 //! thrusts, the sample: the same reading as the `simulate` loop). The sample
 //! goes to the history every `output_every` steps and into the running move's
-//! figures; a cable going slack, the fans saturating (at most one warning a
-//! second) and every new contact raise a warning. A state the
+//! figures; a cable going slack, the fans saturating and every new contact
+//! raise a warning, merged into intervals ([`Session::warn`]). A state the
 //! [`crate::plant::Guard`] calls diverged raises a `divergence` warning and
 //! stops the plant there.
 
-use super::{Session, Warning, HISTORY_CAP};
+use super::{Session, HISTORY_CAP};
 use crate::plant::{ActuatorCommand, CommandSource, PlanCommands};
 
 /// Commands of a plan whose time 0 is at `t0_s` on the session clock.
@@ -98,21 +98,13 @@ impl Session {
             .stabiliser
             .sense(&self.scene, self.plant.as_ref(), &c, push);
         self.last = sample;
-        if st.slack && !self.slack_now {
-            self.warnings.push(Warning {
-                t_s: t,
-                kind: "slack",
-                text: format!("a cable went slack at t = {t:.2} s"),
-            });
+        if st.slack {
+            self.warn(t, "slack", "a cable went slack".into());
         }
         self.slack_now = st.slack;
         self.observe(first);
         if let Some(d) = self.guard.check(t, &crate::plant::GuardInput::of(&st)) {
-            self.warnings.push(Warning {
-                t_s: t,
-                kind: "divergence",
-                text: format!("the run stopped: {}", d.message),
-            });
+            self.warn(t, "divergence", format!("the run stopped: {}", d.message));
             self.diverged = Some(d);
         }
     }
@@ -139,17 +131,8 @@ impl Session {
                 m.residual_swing_m = m.residual_swing_m.max(r);
             }
         }
-        if s.fans_saturated
-            && !self
-                .warnings
-                .last()
-                .is_some_and(|w| w.kind == "fan_saturation" && s.t_s - w.t_s < 1.0)
-        {
-            self.warnings.push(Warning {
-                t_s: s.t_s,
-                kind: "fan_saturation",
-                text: format!("the fans saturated at t = {:.2} s", s.t_s),
-            });
+        if s.fans_saturated {
+            self.warn(s.t_s, "fan_saturation", "the fans saturated".into());
         }
         self.note_new_contacts();
     }
@@ -160,11 +143,7 @@ impl Session {
         if self.plant.contact_count() > self.contacts_seen {
             let contacts = self.plant.contacts();
             for c in &contacts[self.contacts_seen..] {
-                self.warnings.push(Warning {
-                    t_s: c.interval.t0_s,
-                    kind: "contact",
-                    text: format!("the SU touched {} at t = {:.2} s", c.with, c.interval.t0_s),
-                });
+                self.warn(c.interval.t0_s, "contact", format!("the SU touched {}", c.with));
             }
             self.contacts_seen = contacts.len();
         }

@@ -19,14 +19,22 @@ impl ViewerModel {
         let w = self.session.warnings();
         if w.is_empty() {
             ui.label("none");
+        } else {
+            ui.label(format!("{} (newest first)", w.len()));
         }
-        for x in w.iter().rev().take(40) {
-            let color = match x.kind {
-                "feasibility" | "contact" => ERROR_RED,
-                _ => Color32::from_rgb(220, 160, 30),
-            };
-            ui.colored_label(color, format!("[{}] {}", x.kind, x.text));
-        }
+        // Intervals, newest first, in a scrolled list of their own.
+        egui::ScrollArea::vertical()
+            .id_salt("warnings")
+            .max_height(160.0)
+            .show(ui, |ui| {
+                for x in w.iter().rev() {
+                    let color = match x.kind {
+                        "feasibility" | "contact" | "divergence" => ERROR_RED,
+                        _ => Color32::from_rgb(220, 160, 30),
+                    };
+                    ui.colored_label(color, format!("[{}] {}", x.kind, x.summary()));
+                }
+            });
     }
 
     /// The grid of name–value rows, for the shown sample.
