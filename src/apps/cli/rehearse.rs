@@ -3,10 +3,7 @@
 
 use super::args::{kind, positive, size, SceneSource};
 use super::{EXIT_CHECK_FAILED, EXIT_INFEASIBLE, EXIT_OUTCOME};
-use crate::apps::rehearse::{
-    self, ExportOptions, FrameOptions, Tolerances, DEFAULT_MAX_ERR_M, DEFAULT_RATE_HZ,
-    DEFAULT_RESIDUAL_SWING_M,
-};
+use crate::apps::rehearse::{self, ExportOptions, FrameOptions, DEFAULT_RATE_HZ};
 use crate::draw::CameraPreset;
 use crate::inputs::{MoveProgram, PlantKind};
 use anyhow::Result;
@@ -50,12 +47,14 @@ pub struct RehearseArgs {
     /// Encode the frames as a video with ffmpeg (with --frames).
     #[arg(long, value_name = "FILE.mp4", requires = "frames")]
     video: Option<PathBuf>,
-    /// Tolerance on the SU's distance from the plan during a move, m.
-    #[arg(long, value_name = "M", default_value_t = DEFAULT_MAX_ERR_M, value_parser = positive)]
-    max_error: f64,
-    /// Tolerance on the SU's horizontal distance from the target after a move, m.
-    #[arg(long, value_name = "M", default_value_t = DEFAULT_RESIDUAL_SWING_M, value_parser = positive)]
-    max_residual_swing: f64,
+    /// Tolerance on the SU's distance from the plan during a move, m (default:
+    /// the scene's limits.outcome_max_err_m).
+    #[arg(long, value_name = "M", value_parser = positive, allow_negative_numbers = true)]
+    max_error: Option<f64>,
+    /// Tolerance on the SU's horizontal distance from the target after a move, m
+    /// (default: the scene's limits.outcome_residual_swing_m).
+    #[arg(long, value_name = "M", value_parser = positive, allow_negative_numbers = true)]
+    max_residual_swing: Option<f64>,
     /// Write actuators.csv/json even when a plan or the simulated outcome fails
     /// (the metadata says so, and `acroboter check` refuses it).
     #[arg(long)]
@@ -80,10 +79,12 @@ pub fn run(a: RehearseArgs) -> Result<ExitCode> {
         video: a.video.clone(),
     });
     let mut run = rehearse::rehearse(scene, &program, a.plant, a.rate)?;
-    run.tolerances = Tolerances {
-        max_err_m: a.max_error,
-        residual_swing_m: a.max_residual_swing,
-    };
+    if let Some(m) = a.max_error {
+        run.tolerances.max_err_m = m;
+    }
+    if let Some(m) = a.max_residual_swing {
+        run.tolerances.residual_swing_m = m;
+    }
     let opts = ExportOptions {
         allow_infeasible: a.allow_infeasible,
         fans: !a.no_fans,

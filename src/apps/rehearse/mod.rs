@@ -178,6 +178,7 @@ pub fn rehearse(
         });
     }
     session.replay_events(&schedule.events, schedule.end_s)?;
+    let tolerances = Tolerances::of(session.scene());
     Ok(Rehearsal {
         program: program.clone(),
         session,
@@ -185,7 +186,7 @@ pub fn rehearse(
         rate_hz,
         wall_s: started.elapsed().as_secs_f64(),
         schedule_s,
-        tolerances: Tolerances::default(),
+        tolerances,
     })
 }
 

@@ -77,19 +77,15 @@ pub struct Tolerances {
     pub residual_swing_m: f64,
 }
 
-impl Default for Tolerances {
-    fn default() -> Self {
+impl Tolerances {
+    /// The scene's tolerances (`limits.outcome_max_err_m`, `limits.outcome_residual_swing_m`).
+    pub fn of(scene: &crate::inputs::Scene) -> Tolerances {
         Tolerances {
-            max_err_m: DEFAULT_MAX_ERR_M,
-            residual_swing_m: DEFAULT_RESIDUAL_SWING_M,
+            max_err_m: scene.limits.outcome_max_err_m,
+            residual_swing_m: scene.limits.outcome_residual_swing_m,
         }
     }
 }
-
-/// Default tolerance on the SU's distance from the plan, m.
-pub const DEFAULT_MAX_ERR_M: f64 = 0.10;
-/// Default tolerance on the residual swing after a move, m.
-pub const DEFAULT_RESIDUAL_SWING_M: f64 = 0.03;
 
 /// A rule the simulated run broke while a move was in force.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -530,7 +526,11 @@ pub fn summary_text(r: &Report) -> String {
         } else {
             format!("t = {:.2} s", w.t_s)
         };
-        let times = if w.count > 1 { format!(", {}×", w.count) } else { String::new() };
+        let times = if w.count > 1 {
+            format!(", {}×", w.count)
+        } else {
+            String::new()
+        };
         s += &format!("  warning: {} ({span}{times})\n", w.text);
     }
     for v in r.moves.iter().flat_map(|m| &m.outcome_violations) {

@@ -162,6 +162,27 @@ pub struct Limits {
     pub mc_length_max_m: f64,
     /// Smallest clearance between the SU and the walls, floor and obstacles, m.
     pub clearance_min_m: f64,
+    /// Outcome tolerance: the largest distance of the simulated SU from the
+    /// plan while a move is in force, m (a rehearsal fails the move beyond it).
+    #[serde(default = "default_outcome_max_err_m")]
+    pub outcome_max_err_m: f64,
+    /// Outcome tolerance: the largest horizontal distance of the simulated SU
+    /// from the target after a move's end, m.
+    #[serde(default = "default_outcome_residual_swing_m")]
+    pub outcome_residual_swing_m: f64,
+}
+
+/// The default outcome tolerance on the SU's distance from the plan, m.
+pub const DEFAULT_OUTCOME_MAX_ERR_M: f64 = 0.10;
+/// The default outcome tolerance on the residual swing after a move, m.
+pub const DEFAULT_OUTCOME_RESIDUAL_SWING_M: f64 = 0.03;
+
+fn default_outcome_max_err_m() -> f64 {
+    DEFAULT_OUTCOME_MAX_ERR_M
+}
+
+fn default_outcome_residual_swing_m() -> f64 {
+    DEFAULT_OUTCOME_RESIDUAL_SWING_M
 }
 
 /// Planner defaults.

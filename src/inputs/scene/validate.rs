@@ -245,6 +245,11 @@ fn fans(f: &Fans, plate_radius_m: f64) -> Result<(), Bad> {
 /// the horizontal, a cable range.
 fn limits(l: &Limits, gravity_mps2: f64) -> Result<(), Bad> {
     positive("limits.cu_speed_max_mps", l.cu_speed_max_mps)?;
+    positive("limits.outcome_max_err_m", l.outcome_max_err_m)?;
+    positive(
+        "limits.outcome_residual_swing_m",
+        l.outcome_residual_swing_m,
+    )?;
     positive("limits.cu_accel_max_mps2", l.cu_accel_max_mps2)?;
     positive("limits.winch_speed_max_mps", l.winch_speed_max_mps)?;
     non_negative("limits.cable_tension_min_n", l.cable_tension_min_n)?;

@@ -11,8 +11,8 @@
 //! logs the move, warns of broken limits and of a crawler that must regrip,
 //! and switches the plant's commands and gait to the new plan.
 
+use super::PLANS_CAP;
 use super::{finite3, Active, EventKind, Session, SessionConfig, SessionError, SessionEvent};
-use super::{Warning, PLANS_CAP};
 use crate::inputs::{Duration, Model, Scene};
 use crate::planning::{lengthen_until_feasible, lengthened_s, GaitStart, Violation};
 use crate::planning::{Derivs, Path, Plan, PlanError, Segment};

@@ -143,7 +143,11 @@ impl Session {
         if self.plant.contact_count() > self.contacts_seen {
             let contacts = self.plant.contacts();
             for c in &contacts[self.contacts_seen..] {
-                self.warn(c.interval.t0_s, "contact", format!("the SU touched {}", c.with));
+                self.warn(
+                    c.interval.t0_s,
+                    "contact",
+                    format!("the SU touched {}", c.with),
+                );
             }
             self.contacts_seen = contacts.len();
         }
