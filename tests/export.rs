@@ -34,11 +34,12 @@ fn corrupt(dir: &Path, row: usize, edit: impl Fn(&mut Vec<String>, &Csv)) {
     edit(&mut cells, &table);
     lines[row + 1] = cells.join(",");
     let new = lines.join("\n") + "\n";
-    std::fs::write(&csv_path, &new).unwrap();
+    std::fs::write(&csv_path, &new).expect("write the corrupted CSV");
     let meta_path = dir.join("actuators.json");
     let mut meta = read_json(&meta_path);
     meta["csv_sha256"] = acroboter::apps::rehearse::sha256_hex(new.as_bytes()).into();
-    std::fs::write(&meta_path, serde_json::to_string_pretty(&meta).unwrap()).unwrap();
+    let json = serde_json::to_string_pretty(&meta).expect("metadata as JSON");
+    std::fs::write(&meta_path, json).expect("write the metadata");
 }
 
 fn check(dir: &Path, extra: &[&str]) -> common::Output {

@@ -200,7 +200,8 @@ mod tests {
             let h = deg.to_radians() / 2.0;
             [h.sin(), 0.0, 0.0, h.cos()]
         };
-        let cases: [(&str, Box<dyn Fn(&mut GuardInput)>); 7] = [
+        type Edit = Box<dyn Fn(&mut GuardInput)>;
+        let cases: [(&str, Edit); 7] = [
             ("not_finite", Box::new(|s| s.su_m[0] = f64::NAN)),
             ("not_finite", Box::new(|s| s.su_vel_mps[2] = f64::INFINITY)),
             ("tension", Box::new(|s| s.mc_tension_n = 4499.0)),

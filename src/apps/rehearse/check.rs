@@ -347,9 +347,8 @@ fn check_kinematics(
     p: &mut Vec<String>,
 ) {
     let (i, j) = (get("anchor_i"), get("anchor_j"));
-    if !(i >= 0.0 && j >= 0.0 && i.fract() == 0.0 && j.fract() == 0.0)
-        || !scene.anchor_present(i as u32, j as u32)
-    {
+    let whole = i >= 0.0 && j >= 0.0 && i.fract() == 0.0 && j.fract() == 0.0;
+    if !(whole && scene.anchor_present(i as u32, j as u32)) {
         p.push(format!(
             "row {line}: anchor ({i}, {j}) is not a present anchor of the scene"
         ));
@@ -370,7 +369,7 @@ fn check_kinematics(
     let d = scene.grid.spacing_m;
     let cu = forward_kinematics(d, [i * d, j * d], q);
     let err = (cu[0] - get("cu_x_m")).hypot(cu[1] - get("cu_y_m"));
-    if !(err < 1e-6) {
+    if err.is_nan() || err >= 1e-6 {
         p.push(format!(
             "row {line}: the joints put the winch at ({:.6}, {:.6}) m, the row says ({}, {}): {:.3e} m apart",
             cu[0],
