@@ -143,6 +143,73 @@ impl ProgramDisturbance {
             | ProgramDisturbance::Stabilise { at_s, .. } => *at_s,
         }
     }
+
+    /// In words, for a report: "gust 5.4 N at 7.00 s for 0.30 s, heading 338°".
+    pub fn describe(&self) -> String {
+        let force = |f: &[f64; 3]| {
+            let horizontal = f[0].hypot(f[1]);
+            let heading = f[1].atan2(f[0]).to_degrees().rem_euclid(360.0);
+            let up = if f[2] != 0.0 {
+                format!(", {:+.1} N vertical", f[2])
+            } else {
+                String::new()
+            };
+            format!("{horizontal:.1} N heading {heading:.0}°{up}")
+        };
+        match self {
+            ProgramDisturbance::Gust {
+                at_s,
+                duration_s,
+                force_n,
+            } => format!(
+                "gust of {} at {at_s:.2} s for {duration_s:.2} s",
+                force(force_n)
+            ),
+            ProgramDisturbance::Force { at_s, force_n } if *force_n == [0.0; 3] => {
+                format!("steady force ends at {at_s:.2} s")
+            }
+            ProgramDisturbance::Force { at_s, force_n } => {
+                format!("steady force of {} from {at_s:.2} s", force(force_n))
+            }
+            ProgramDisturbance::Fan { at_s, fan, failed } => format!(
+                "fan {fan} {} at {at_s:.2} s",
+                if *failed { "fails" } else { "comes back" }
+            ),
+            ProgramDisturbance::Stabilise { at_s, on } => format!(
+                "stabiliser switched {} at {at_s:.2} s",
+                if *on { "on" } else { "off" }
+            ),
+        }
+    }
+}
+
+#[cfg(test)]
+mod describe_tests {
+    use super::ProgramDisturbance;
+
+    #[test]
+    fn disturbances_read_as_words() {
+        let g = ProgramDisturbance::Gust {
+            at_s: 7.0,
+            duration_s: 0.3,
+            force_n: [5.0, -2.0, 0.0],
+        };
+        assert_eq!(
+            g.describe(),
+            "gust of 5.4 N heading 338° at 7.00 s for 0.30 s"
+        );
+        let f = ProgramDisturbance::Fan {
+            at_s: 1.5,
+            fan: 3,
+            failed: true,
+        };
+        assert_eq!(f.describe(), "fan 3 fails at 1.50 s");
+        let off = ProgramDisturbance::Force {
+            at_s: 2.0,
+            force_n: [0.0; 3],
+        };
+        assert_eq!(off.describe(), "steady force ends at 2.00 s");
+    }
 }
 
 /// One move of a program.

@@ -179,6 +179,7 @@ pub fn run(a: SimulateArgs) -> Result<ExitCode> {
             model,
             plan: &plan,
             stabilised: so.stabilise,
+            settle_window_s: so.settle_window_s,
         };
         print!(
             "{}",
@@ -205,6 +206,8 @@ struct Header<'a> {
     model: Model,
     plan: &'a Plan,
     stabilised: bool,
+    /// The window simulated after the plan, s.
+    settle_window_s: f64,
 }
 
 /// The terminal summary: the run's figures, open loop beside stabilised with
@@ -229,15 +232,26 @@ fn summary_text(
         m.wall_s,
         m.real_time_factor
     );
+    let settled = if h.settle_window_s > 0.0 && m.settle_s >= h.settle_window_s - 1e-9 {
+        format!(
+            "never settled within the {:.3} s after the end (to {} mm)",
+            h.settle_window_s,
+            m.settle_tol_m * 1e3
+        )
+    } else {
+        format!(
+            "settled {:.3} s after the end (to {} mm)",
+            m.settle_s,
+            m.settle_tol_m * 1e3
+        )
+    };
     let _ = writeln!(
         s,
-        "  SU error: max {:.3e} m, RMS {:.3e} m; residual swing {:.3} mm ({:.3}°); settled {:.3} s after the end (to {} mm)",
+        "  SU error: max {:.3e} m, RMS {:.3e} m; residual swing {:.3} mm ({:.3}°); {settled}",
         m.max_err_m,
         m.rms_err_m,
         m.residual_swing_m * 1e3,
         m.residual_swing_deg,
-        m.settle_s,
-        m.settle_tol_m * 1e3
     );
     let _ = writeln!(
         s,

@@ -468,7 +468,7 @@ pub fn report_markdown(r: &Report) -> String {
     if !r.disturbances.is_empty() {
         s += "\n## Disturbances\n\n";
         for d in &r.disturbances {
-            s += &format!("- {d:?}\n");
+            s += &format!("- {}\n", d.describe());
         }
     }
     if !r.warnings.is_empty() {
