@@ -217,7 +217,8 @@ pub struct SimDefaults {
     pub kd_yaw_nms_per_rad: f64,
     /// rapier plant: constraint solver iterations per step.
     pub rapier_solver_iterations: u32,
-    /// rapier plant: gain of the rope motors that drive each winch at its planned rate.
+    /// rapier plant: the part of an orienting cable's length error that its
+    /// winch servo takes out each step (on top of the planned rate), in (0, 1].
     pub rapier_winch_motor_factor: f64,
 }
 

@@ -315,10 +315,18 @@ fn sim(sd: &SimDefaults) -> Result<(), Bad> {
             "must be at least 1",
         ));
     }
-    non_negative(
+    positive(
         "sim.rapier_winch_motor_factor",
         sd.rapier_winch_motor_factor,
-    )
+    )?;
+    if sd.rapier_winch_motor_factor > 1.0 {
+        return Err(bad(
+            "sim.rapier_winch_motor_factor",
+            fmt_f(sd.rapier_winch_motor_factor),
+            "must be at most 1 (the whole length error in one step)",
+        ));
+    }
+    Ok(())
 }
 
 /// The obstacles: finite boxes with each lower corner below the upper one.
