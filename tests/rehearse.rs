@@ -44,6 +44,7 @@ fn every_kind_of_program() -> MoveProgram {
                 model: Some(Model::Single),
                 at_s: None,
                 jog: false,
+                tolerances: None,
             },
             ProgramMove {
                 name: String::new(),
@@ -53,8 +54,10 @@ fn every_kind_of_program() -> MoveProgram {
                 model: None,
                 at_s: Some(1.001),
                 jog: true,
+                tolerances: None,
             },
         ],
+        tolerances: None,
         disturbances: vec![
             ProgramDisturbance::Gust {
                 at_s: 0.5,

@@ -212,6 +212,41 @@ mod describe_tests {
     }
 }
 
+/// Outcome tolerances a program or a move may set (each `None`: the scene's
+/// `limits.outcome_max_err_m` / `limits.outcome_residual_swing_m`, or the
+/// program's for a move).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutcomeTolerances {
+    /// The largest distance of the simulated SU from the plan during the move, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_err_m: Option<f64>,
+    /// The largest horizontal distance from the target after the move's end, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub residual_swing_m: Option<f64>,
+}
+
+impl OutcomeTolerances {
+    /// Each value set must be a finite length > 0.
+    fn check(&self, field: &str) -> Result<(), Bad> {
+        for (name, v) in [
+            ("max_err_m", self.max_err_m),
+            ("residual_swing_m", self.residual_swing_m),
+        ] {
+            if let Some(v) = v {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(bad(
+                        format!("{field}.{name}"),
+                        format!("Some({v})"),
+                        "must be a finite length in m > 0",
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
 /// One move of a program.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -237,6 +272,9 @@ pub struct ProgramMove {
     /// Whether it was a keyboard jog in the viewer (for the record).
     #[serde(default, skip_serializing_if = "is_false")]
     pub jog: bool,
+    /// This move's outcome tolerances (`None`: the program's, else the scene's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tolerances: Option<OutcomeTolerances>,
 }
 
 /// A move program. See the module notes.
@@ -271,6 +309,9 @@ pub struct MoveProgram {
     /// Timed disturbances and operator actions, on the session clock.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub disturbances: Vec<ProgramDisturbance>,
+    /// The program's outcome tolerances (`None`: the scene's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tolerances: Option<OutcomeTolerances>,
     /// Where the run ends on the session clock, s; `None`: the last move's end
     /// plus its dwell plus `settle_s` (and after the last gust).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -422,6 +463,9 @@ impl MoveProgram {
     /// The start, the smoothness, the rate and the program's plan model.
     fn check_session(&self, plant: PlantKind) -> Result<(), Bad> {
         check_position("start_m", self.start_m)?;
+        if let Some(t) = &self.tolerances {
+            t.check("tolerances")?;
+        }
         if let Some(k) = self.smoothness {
             if !(1..=MAX_SMOOTHNESS).contains(&k) {
                 return Err(bad(
@@ -457,6 +501,9 @@ impl MoveProgram {
             check_position(&format!("moves[{i}].target_m"), m.target_m)?;
             check_duration(format!("moves[{i}].duration"), m.duration.seconds())?;
             check_rest(format!("moves[{i}].dwell_s"), m.dwell_s)?;
+            if let Some(t) = &m.tolerances {
+                t.check(&format!("moves[{i}].tolerances"))?;
+            }
             if let Some(model) = m.model {
                 if plant == PlantKind::Rapier && model != Model::Spatial {
                     return Err(bad(

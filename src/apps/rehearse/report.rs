@@ -77,6 +77,27 @@ pub struct Tolerances {
     pub residual_swing_m: f64,
 }
 
+impl Rehearsal {
+    /// Move `i`'s tolerances: the rehearsal's (the scene's, or the command
+    /// line's), refined by the program's `tolerances`, then the move's own.
+    pub fn move_tolerances(&self, i: usize) -> Tolerances {
+        let mut t = self.tolerances;
+        let layers = [
+            self.program.tolerances,
+            self.program.moves.get(i).and_then(|m| m.tolerances),
+        ];
+        for o in layers.into_iter().flatten() {
+            if let Some(v) = o.max_err_m {
+                t.max_err_m = v;
+            }
+            if let Some(v) = o.residual_swing_m {
+                t.residual_swing_m = v;
+            }
+        }
+        t
+    }
+}
+
 impl Tolerances {
     /// The scene's tolerances (`limits.outcome_max_err_m`, `limits.outcome_residual_swing_m`).
     pub fn of(scene: &crate::inputs::Scene) -> Tolerances {
@@ -272,7 +293,9 @@ impl Rehearsal {
             sum_sq += x.err_m * x.err_m;
         }
         let mut moves = moves;
-        judge_outcomes(&mut moves, s, &self.tolerances);
+        let tolerances: Vec<Tolerances> =
+            (0..moves.len()).map(|i| self.move_tolerances(i)).collect();
+        judge_outcomes(&mut moves, s, &tolerances);
         let simulated_s = s.time_s();
         let infeasible = moves.iter().filter(|m| !m.feasible).count();
         let failed_outcomes = moves.iter().filter(|m| !m.outcome_ok).count();
@@ -320,9 +343,10 @@ impl Rehearsal {
 
 /// Judge each move's simulated outcome against `tol` and the session's
 /// warnings (contacts and slack cables while the move was in force).
-fn judge_outcomes(moves: &mut [MoveReport], s: &crate::plant::Session, tol: &Tolerances) {
+fn judge_outcomes(moves: &mut [MoveReport], s: &crate::plant::Session, tols: &[Tolerances]) {
     let n = moves.len();
     for i in 0..n {
+        let tol = &tols[i];
         let until = if i + 1 < n {
             moves[i + 1].start_s
         } else {

@@ -211,9 +211,11 @@ pub fn program_of_path(
                 model: None,
                 at_s: None,
                 jog: false,
+                tolerances: None,
             })
             .collect(),
         disturbances: Vec::new(),
+        tolerances: None,
         end_s: None,
         settle_s: 1.0,
     }

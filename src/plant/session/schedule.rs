@@ -257,6 +257,7 @@ impl MoveProgram {
                     model: *model,
                     at_s: Some(at_s),
                     jog: *jog,
+                    tolerances: None,
                 }),
                 EventKind::Gust {
                     force_n,
@@ -296,6 +297,7 @@ impl MoveProgram {
             rate_hz: config.rate_hz,
             moves,
             disturbances,
+            tolerances: None,
             end_s: Some(session.time_s()),
             settle_s: DEFAULT_SETTLE_S,
         }
