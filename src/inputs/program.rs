@@ -439,11 +439,14 @@ impl MoveProgram {
 
     /// Write the program as pretty RON (through a temporary file, renamed).
     pub fn save(&self, path: &std::path::Path) -> Result<(), ProgramError> {
-        let file = path.display().to_string();
-        let tmp = path.with_extension(format!("ron.tmp{}", std::process::id()));
-        std::fs::write(&tmp, self.to_ron_string())
-            .and_then(|_| std::fs::rename(&tmp, path))
-            .map_err(|cause| ProgramError::Write { file, cause })
+        use std::io::Write;
+        let text = self.to_ron_string();
+        crate::inputs::write_atomic(path, |f| f.write_all(text.as_bytes())).map_err(|e| {
+            ProgramError::Write {
+                file: path.display().to_string(),
+                cause: e.cause,
+            }
+        })
     }
 
     /// Check every rule that needs no scene, for a run on `plant` (`None`: the

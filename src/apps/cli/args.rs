@@ -16,11 +16,6 @@ pub fn kind<T: Kind>() -> impl TypedValueParser<Value = T> {
     clap::builder::PossibleValuesParser::new(values).try_map(|s| s.parse::<T>())
 }
 
-/// `WIDTHxHEIGHT` in pixels (see [`crate::render::parse_size`]).
-pub fn size(text: &str) -> Result<(u32, u32), crate::render::SizeError> {
-    crate::render::parse_size(text)
-}
-
 /// A finite number.
 pub fn finite(text: &str) -> Result<f64, String> {
     match text.trim().parse::<f64>() {

@@ -1,7 +1,7 @@
 //! `acroboter rehearse`: run a move program headless; write the report and the
 //! exports, and optionally the frames (the viewer's window, or the 3D view).
 
-use super::args::{kind, positive, size, SceneSource};
+use super::args::{kind, positive, SceneSource};
 use super::{EXIT_CHECK_FAILED, EXIT_INFEASIBLE, EXIT_OUTCOME};
 use crate::apps::rehearse::{self, ExportOptions, FrameOptions, DEFAULT_RATE_HZ};
 use crate::draw::CameraPreset;
@@ -36,7 +36,7 @@ pub struct RehearseArgs {
     #[arg(long)]
     frames: bool,
     /// Frame size, WIDTHxHEIGHT (with --frames).
-    #[arg(long, default_value = "1280x720", value_parser = size)]
+    #[arg(long, default_value = "1280x720", value_parser = crate::render::parse_size)]
     size: (u32, u32),
     /// Frames per second of session time (with --frames).
     #[arg(long, default_value_t = 30.0)]

@@ -1,7 +1,7 @@
 //! `acroboter render`: plan a move (and simulate it), draw it off-screen to
 //! PNG frames, `render.json` and, optionally, a video.
 
-use super::args::{kind, size, SceneSource};
+use super::args::{kind, SceneSource};
 use super::MoveSource;
 use crate::draw::{Camera, CameraPreset, DrawScene};
 use crate::inputs::{write_json_atomic, Model, PlantKind};
@@ -42,7 +42,7 @@ pub struct RenderArgs {
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
     /// Image size, WIDTHxHEIGHT.
-    #[arg(long, default_value = "1280x720", value_parser = size)]
+    #[arg(long, default_value = "1280x720", value_parser = crate::render::parse_size)]
     size: (u32, u32),
     /// Frames per second of the animation.
     #[arg(long, default_value_t = 30.0)]

@@ -35,7 +35,7 @@ pub struct ViewArgs {
     #[arg(long)]
     no_stabilise: bool,
     /// Window size in points, WIDTHxHEIGHT.
-    #[arg(long, default_value = "1280x800", value_parser = super::args::size)]
+    #[arg(long, default_value = "1280x800", value_parser = crate::render::parse_size)]
     size: (u32, u32),
     /// Samples per pixel of the 3D view: 1 or 4 (default 4, or 1 on a software adapter).
     #[arg(long, value_name = "N", value_parser = msaa)]

@@ -318,7 +318,7 @@ fn check_rows(
                 ));
             }
         }
-        check_kinematics(scene, row, line, &get, p);
+        check_kinematics(scene, line, &get, p);
         if k == 0 {
             check_start(meta, &get, &text(row, "gripper_event"), p);
         }
@@ -339,13 +339,7 @@ fn check_rows(
     }
 }
 
-fn check_kinematics(
-    scene: &Scene,
-    _row: &[String],
-    line: usize,
-    get: &dyn Fn(&str) -> f64,
-    p: &mut Vec<String>,
-) {
+fn check_kinematics(scene: &Scene, line: usize, get: &dyn Fn(&str) -> f64, p: &mut Vec<String>) {
     let (i, j) = (get("anchor_i"), get("anchor_j"));
     let whole = i >= 0.0 && j >= 0.0 && i.fract() == 0.0 && j.fract() == 0.0;
     if !(whole && scene.anchor_present(i as u32, j as u32)) {
