@@ -1,7 +1,7 @@
 //! The `acroboter` binary: parse the command line, run one command of
 //! [`acroboter::apps::cli`], print its error as one line.
 
-use acroboter::apps::cli::{one_line, parse_error, Cli, Command};
+use acroboter::apps::cli::{one_line, parse_error, say_text, Cli, Command};
 use clap::Parser;
 use std::process::ExitCode;
 
@@ -13,7 +13,7 @@ fn main() -> ExitCode {
             if to_stderr {
                 eprintln!("{text}");
             } else {
-                print!("{text}");
+                say_text(&text);
             }
             return code;
         }

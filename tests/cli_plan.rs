@@ -250,7 +250,7 @@ fn review_regressions_give_clear_errors() {
         "--rate",
         "1e12",
     ]);
-    assert!(e.contains("samples") && e.contains("--rate"), "{e}");
+    assert!(e.contains("1e12") && e.contains("--rate"), "{e}");
     let e = one_line_error(&[
         "simulate",
         "--path",
@@ -260,7 +260,10 @@ fn review_regressions_give_clear_errors() {
         "--cable-bias",
         "-2",
     ]);
-    assert!(e.contains("cable_length_bias_m") && e.contains("-2"), "{e}");
+    assert!(
+        e.contains("--cable-bias -2") && e.contains("from -1 to 1 m"),
+        "{e}"
+    );
     let e = one_line_error(&[
         "simulate",
         "--path",

@@ -88,7 +88,7 @@ fn invalid(replace: (&str, &str)) -> String {
 fn bad_values_name_field_value_and_rule() {
     let e = invalid(("mass_kg: 2.8,", "mass_kg: -1.0,"));
     assert!(
-        e.contains("su.mass_kg") && e.contains("-1") && e.contains("> 0"),
+        e.contains("su.mass_kg") && e.contains("-1") && e.contains("from 0.01 to 1000 kg"),
         "{e}"
     );
     let e = invalid(("attachment_radius_m: 0.2,", "attachment_radius_m: 0.3,"));
@@ -147,7 +147,7 @@ fn set_rejects_unknown_keys_bad_types_and_bad_values_without_changing_the_scene(
     assert!(e.contains("heavy"), "{e}");
     let e = s.set("su.mass_kg", "-2").unwrap_err().to_string();
     assert!(
-        e.contains("su.mass_kg") && e.contains("-2") && e.contains("> 0"),
+        e.contains("su.mass_kg") && e.contains("-2") && e.contains("from 0.01 to 1000 kg"),
         "{e}"
     );
     assert_eq!(s, before, "a failed --set must leave the scene as it was");

@@ -119,10 +119,25 @@ fn an_unreachable_target_is_a_plan_with_violations_not_a_panic() {
         config(Model::Spatial, PlantKind::Double),
     )
     .unwrap();
-    let plan = s
+    // Outside the room: refused, naming the coordinate and the room.
+    let e = s
         .execute("far", [50.0, 0.0, -0.8], Duration::Auto, false)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("target_m[0]") && e.contains("50") && e.contains("outside the room"),
+        "{e}"
+    );
+    // In the room but out of the crawler's reach (past the last anchor,
+    // x = 3.6 m, in a room to 3.9 m) or too low for the cable: a plan with
+    // violations.
+    let plan = s
+        .execute("far", [3.85, 4.45, -2.4], Duration::Auto, false)
         .unwrap();
-    assert!(!plan.feasible(), "a target 50 m away was called feasible");
+    assert!(
+        !plan.feasible(),
+        "a target out of reach was called feasible"
+    );
     assert!(
         s.warnings().iter().any(|w| w.kind == "feasibility"),
         "warnings: {:?}",

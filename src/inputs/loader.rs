@@ -69,12 +69,33 @@ pub(crate) struct ReadError {
 
 /// A file's name for messages and its text.
 pub(crate) fn read_text(path: &std::path::Path) -> Result<(String, String), ReadError> {
+    use std::io::Read;
     let file = path.display().to_string();
-    match std::fs::read_to_string(path) {
-        Ok(text) => Ok((file, text)),
-        Err(source) => Err(ReadError { file, source }),
+    let err = |source| ReadError {
+        file: file.clone(),
+        source,
+    };
+    let f = std::fs::File::open(path).map_err(err)?;
+    if f.metadata().map_err(err)?.is_dir() {
+        return Err(err(std::io::Error::other("is a folder, not a file")));
     }
+    // Read at most one byte past the cap, so a huge file or an endless one
+    // (`/dev/zero`) is refused without holding it.
+    let mut text = String::new();
+    f.take(MAX_INPUT_BYTES + 1)
+        .read_to_string(&mut text)
+        .map_err(err)?;
+    if text.len() as u64 > MAX_INPUT_BYTES {
+        return Err(err(std::io::Error::other(format!(
+            "longer than {} MiB, the most a scene, move or program file may be",
+            MAX_INPUT_BYTES >> 20
+        ))));
+    }
+    Ok((file, text))
 }
+
+/// The longest scene, move or program file read, bytes (16 MiB).
+pub const MAX_INPUT_BYTES: u64 = 16 << 20;
 
 /// RON that does not parse into the type: where RON stopped and what it said.
 pub(crate) struct SyntaxError {

@@ -9,19 +9,24 @@
 //! plans, simulates or draws: later layers read these types.
 
 mod atomic;
+mod bad;
 mod kinds;
 mod loader;
 mod locator;
 mod moves;
 mod program;
+mod ranges;
 mod rules;
 mod scene;
 
 pub use atomic::*;
+pub use bad::fmt_num;
+pub(crate) use bad::{bad, Bad};
 pub(crate) use kinds::kind_enum;
 pub use kinds::*;
 pub use loader::Origin;
 pub use moves::*;
 pub use program::*;
-pub(crate) use rules::{bad, Bad};
+pub(crate) use ranges::{count_within, within};
+pub use ranges::{range_of, ranges_table, Range, RANGES};
 pub use scene::*;

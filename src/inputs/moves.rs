@@ -11,12 +11,16 @@
 //! its errors name the point (`point 2 y`).
 
 use super::loader::{parse, read_text, Origin, ReadError};
+use super::ranges::count_within;
 use super::rules::{bad, check_duration, check_position, check_rest, Bad};
 use serde::{Deserialize, Serialize};
 
 /// Highest supported smoothness order `k`: paths are polynomials of degree
 /// 2k + 1 with derivatives up to 8 kept (DESIGN.md, "Smoothness").
 pub const MAX_SMOOTHNESS: usize = 7;
+
+/// The name of a move given as a `--waypoints` list.
+const WAYPOINT_LIST_NAME: &str = "waypoints";
 
 /// Errors reading moves.
 #[derive(Debug, thiserror::Error)]
@@ -163,7 +167,7 @@ impl MovePath {
         let points =
             waypoint_list(text).map_err(|b| MoveError::invalid(Origin::WaypointList, b))?;
         let m = MovePath {
-            name: "waypoints".into(),
+            name: WAYPOINT_LIST_NAME.into(),
             notes: String::new(),
             start: points[0],
             smoothness: None,
@@ -190,11 +194,39 @@ impl MovePath {
             .map_err(|b| MoveError::invalid(Origin::File(file.to_string()), b))
     }
 
+    /// Whether the start and every waypoint lie inside `scene`'s room (the
+    /// first one outside is named by its index).
+    pub fn check_in_scene(&self, scene: &crate::inputs::Scene) -> Result<(), MoveError> {
+        // A `--waypoints` list names its points from 1 (the start is point 1).
+        let listed = self.name == WAYPOINT_LIST_NAME;
+        let origin = if listed {
+            Origin::WaypointList
+        } else {
+            Origin::File(format!("move `{}`", self.name))
+        };
+        let start = if listed { "point 1" } else { "start" };
+        scene
+            .check_in_room(start, self.start)
+            .map_err(|b| MoveError::invalid(origin.clone(), b))?;
+        for (i, w) in self.waypoints.iter().enumerate() {
+            let field = if listed {
+                format!("point {}", i + 2)
+            } else {
+                format!("waypoints[{i}].position_m")
+            };
+            scene
+                .check_in_room(&field, w.position_m)
+                .map_err(|b| MoveError::invalid(origin.clone(), b))?;
+        }
+        Ok(())
+    }
+
     fn check(&self) -> Result<(), Bad> {
         check_position("start", self.start)?;
         if self.waypoints.is_empty() {
             return Err(bad("waypoints", "[]", "needs at least one waypoint"));
         }
+        count_within("count.waypoints", "waypoints (count)", self.waypoints.len())?;
         if let Some(k) = self.smoothness {
             if !(1..=MAX_SMOOTHNESS as u32).contains(&k) {
                 return Err(bad(

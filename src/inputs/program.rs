@@ -16,7 +16,8 @@
 //! places RON's own errors and the rules checked after parsing alike.
 
 use super::loader::{locate, parse, read_text, ReadError};
-use super::rules::{bad, check_duration, check_position, check_rest, Bad};
+use super::ranges::{count_within, within};
+use super::rules::{bad, check_duration, check_force, check_position, check_rest, check_time, Bad};
 use crate::inputs::{Duration, Model};
 use crate::inputs::{PlantKind, MAX_SMOOTHNESS};
 use serde::{Deserialize, Serialize};
@@ -234,13 +235,7 @@ impl OutcomeTolerances {
             ("residual_swing_m", self.residual_swing_m),
         ] {
             if let Some(v) = v {
-                if !(v.is_finite() && v > 0.0) {
-                    return Err(bad(
-                        format!("{field}.{name}"),
-                        format!("Some({v})"),
-                        "must be a finite length in m > 0",
-                    ));
-                }
+                within("tolerance_m", format!("{field}.{name}"), v)?;
             }
         }
         Ok(())
@@ -353,30 +348,6 @@ impl From<Bad> for ProgramError {
 /// What a plan model other than `spatial` on the rapier plant breaks.
 const NEEDS_SPATIAL: &str = "the rapier plant needs the spatial plan model (three orienting cables): use `spatial` or another plant";
 
-fn check_time(field: String, t: f64) -> Result<(), Bad> {
-    if !(t.is_finite() && t >= 0.0) {
-        return Err(bad(
-            field,
-            t,
-            "must be a finite time on the session clock ≥ 0 s",
-        ));
-    }
-    Ok(())
-}
-
-fn check_force(field: String, f: [f64; 3]) -> Result<(), Bad> {
-    for (a, v) in f.iter().enumerate() {
-        if !v.is_finite() {
-            return Err(bad(
-                format!("{field}[{a}]"),
-                v,
-                "must be a finite force (N)",
-            ));
-        }
-    }
-    Ok(())
-}
-
 impl MoveProgram {
     /// Parse and check a program's text (`file` names it in errors).
     pub fn from_ron_str(text: &str, file: &str) -> Result<MoveProgram, ProgramError> {
@@ -463,6 +434,16 @@ impl MoveProgram {
         self.check_end()
     }
 
+    /// Whether the start and every move's target lie inside `scene`'s room
+    /// (the first one outside is named by its index).
+    pub fn check_in_scene(&self, scene: &crate::inputs::Scene) -> Result<(), ProgramError> {
+        scene.check_in_room("start_m", self.start_m)?;
+        for (i, m) in self.moves.iter().enumerate() {
+            scene.check_in_room(&format!("moves[{i}].target_m"), m.target_m)?;
+        }
+        Ok(())
+    }
+
     /// The start, the smoothness, the rate and the program's plan model.
     fn check_session(&self, plant: PlantKind) -> Result<(), Bad> {
         check_position("start_m", self.start_m)?;
@@ -479,13 +460,7 @@ impl MoveProgram {
             }
         }
         if let Some(r) = self.rate_hz {
-            if !(r.is_finite() && r > 0.0) {
-                return Err(bad(
-                    "rate_hz",
-                    format!("Some({r})"),
-                    "must be a finite number of hertz > 0",
-                ));
-            }
+            within("planner.rate_hz", "rate_hz", r)?;
         }
         if plant == PlantKind::Rapier && self.model != Model::Spatial {
             return Err(bad("model", self.model, NEEDS_SPATIAL));
@@ -499,6 +474,7 @@ impl MoveProgram {
         if self.moves.is_empty() {
             return Err(bad("moves", "[]", "needs at least one move"));
         }
+        count_within("count.moves", "moves (count)", self.moves.len())?;
         let mut last_at: Option<(usize, f64)> = None;
         for (i, m) in self.moves.iter().enumerate() {
             check_position(&format!("moves[{i}].target_m"), m.target_m)?;
@@ -535,6 +511,11 @@ impl MoveProgram {
 
     /// Every disturbance at a time ≥ 0 with sound values.
     fn check_disturbances(&self) -> Result<(), Bad> {
+        count_within(
+            "count.disturbances",
+            "disturbances (count)",
+            self.disturbances.len(),
+        )?;
         for (i, d) in self.disturbances.iter().enumerate() {
             let f = |name: &str| format!("disturbances[{i}].{name}");
             check_time(f("at_s"), d.at_s())?;
@@ -544,13 +525,7 @@ impl MoveProgram {
                     force_n,
                     ..
                 } => {
-                    if !(duration_s.is_finite() && *duration_s > 0.0) {
-                        return Err(bad(
-                            f("duration_s"),
-                            duration_s,
-                            "must be a finite number of seconds > 0",
-                        ));
-                    }
+                    within("move.duration_s", f("duration_s"), *duration_s)?;
                     check_force(f("force_n"), *force_n)?;
                 }
                 ProgramDisturbance::Force { force_n, .. } => check_force(f("force_n"), *force_n)?,

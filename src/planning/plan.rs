@@ -353,14 +353,17 @@ pub fn plan_reusing(
         return Err(PlanError::Smoothness { k });
     }
     let rate_hz = opts.rate_hz.unwrap_or(scene.planner.rate_hz);
-    if !(rate_hz.is_finite() && rate_hz > 0.0) {
+    if !crate::inputs::range_of("planner.rate_hz").is_some_and(|r| r.holds(rate_hz)) {
         return Err(PlanError::Rate { rate_hz });
     }
     if let Some(DurationOverride::Seconds(s)) = opts.durations {
-        if !(s.is_finite() && s > 0.0) {
+        if !crate::inputs::range_of("move.duration_s").is_some_and(|r| r.holds(s)) {
             return Err(PlanError::SegmentDuration { duration_s: s });
         }
     }
+    moves
+        .check_in_scene(scene)
+        .map_err(|e| PlanError::Input(e.to_string()))?;
     // Durations first: given, or the shortest the scene's limits allow.
     let mut durations: Vec<(f64, bool, Option<String>)> = Vec::new();
     let mut from = moves.start;

@@ -19,8 +19,8 @@ pub enum PlanError {
         /// The order asked for.
         k: usize,
     },
-    /// A sample rate that is not a finite number > 0.
-    #[error("--rate {rate_hz}: must be a finite number of hertz > 0")]
+    /// A sample rate outside the range of `planner.rate_hz`.
+    #[error("--rate {rate_hz}: must be a finite number of hertz within the range of planner.rate_hz (acroboter scene --ranges)")]
     Rate {
         /// The rate asked for, Hz.
         rate_hz: f64,
@@ -37,12 +37,15 @@ pub enum PlanError {
         /// The sample rate, Hz.
         rate_hz: f64,
     },
-    /// A fixed segment duration that is not a finite number > 0.
-    #[error("--segment-duration {duration_s}: must be a finite number of seconds > 0")]
+    /// A fixed segment duration outside the range of `move.duration_s`.
+    #[error("--segment-duration {duration_s}: must be a finite number of seconds within the range of move.duration_s (acroboter scene --ranges)")]
     SegmentDuration {
         /// The duration asked for, s.
         duration_s: f64,
     },
+    /// A move that does not fit the scene (a waypoint outside the room).
+    #[error("{0}")]
+    Input(String),
     /// A segment that cannot be built.
     #[error(transparent)]
     Trajectory(#[from] TrajectoryError),

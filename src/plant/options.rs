@@ -71,8 +71,18 @@ impl Disturbance {
                 .trim()
                 .parse()
                 .map_err(|_| err(format!("`{}` of {k} is not a number", v.trim())))?;
-            if !v.is_finite() {
-                return Err(err(format!("{k} = {v} must be finite")));
+            let key = match k.trim() {
+                "t" => "time_s",
+                "dur" => "move.duration_s",
+                _ => "force_n.#",
+            };
+            if let Some(r) = crate::inputs::range_of(key).filter(|r| !r.holds(v)) {
+                return Err(err(format!(
+                    "{} = {}: must be a finite number {r} ({})",
+                    k.trim(),
+                    crate::inputs::fmt_num(v),
+                    r.why
+                )));
             }
             match k.trim() {
                 "t" => d.t_s = v,

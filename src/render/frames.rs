@@ -68,14 +68,18 @@ pub fn check_fps(fps: f64) -> Result<f64, FramesError> {
 
 /// A frame size that does not parse.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("expected WIDTHxHEIGHT in pixels, e.g. 1280x720")]
+#[error("expected WIDTHxHEIGHT in pixels, each from 1 to {MAX_SIDE_PX} (the largest texture a GPU must support), e.g. 1280x720")]
 pub struct SizeError;
 
-/// `WIDTHxHEIGHT` (e.g. `1280x720`) as two whole numbers, each at least 1.
+/// The longest side of a frame, px: the largest 2D texture every wgpu
+/// adapter supports (`max_texture_dimension_2d` of the downlevel limits).
+pub const MAX_SIDE_PX: u32 = 8192;
+
+/// `WIDTHxHEIGHT` (e.g. `1280x720`) as two whole numbers, each 1 … [`MAX_SIDE_PX`].
 pub fn parse_size(text: &str) -> Result<(u32, u32), SizeError> {
     text.split_once('x')
         .and_then(|(w, h)| Some((w.trim().parse::<u32>().ok()?, h.trim().parse::<u32>().ok()?)))
-        .filter(|&(w, h)| w > 0 && h > 0)
+        .filter(|&(w, h)| (1..=MAX_SIDE_PX).contains(&w) && (1..=MAX_SIDE_PX).contains(&h))
         .ok_or(SizeError)
 }
 
@@ -184,7 +188,18 @@ mod tests {
     fn sizes_and_rates_parse_or_name_the_rule() {
         assert_eq!(parse_size("1280x720"), Ok((1280, 720)));
         assert_eq!(parse_size(" 3840 x 2160 "), Ok((3840, 2160)));
-        for bad in ["", "abc", "1280", "0x720", "1280x0", "-1x5", "1e3x5", "x"] {
+        for bad in [
+            "",
+            "abc",
+            "1280",
+            "0x720",
+            "1280x0",
+            "-1x5",
+            "1e3x5",
+            "x",
+            "8193x10",
+            "100000x100000",
+        ] {
             assert_eq!(parse_size(bad), Err(SizeError), "{bad:?}");
         }
         for bad in [0.0, -1.0, f64::NAN, f64::INFINITY, 1000.5] {

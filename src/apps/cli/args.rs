@@ -16,19 +16,39 @@ pub fn kind<T: Kind>() -> impl TypedValueParser<Value = T> {
     clap::builder::PossibleValuesParser::new(values).try_map(|s| s.parse::<T>())
 }
 
-/// A finite number.
-pub fn finite(text: &str) -> Result<f64, String> {
-    match text.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() => Ok(v),
-        _ => Err("must be a finite number".into()),
+/// A number within the range of `key` in the one table of ranges
+/// ([`crate::inputs::RANGES`]): clap's value parser for a flag.
+pub fn ranged(key: &'static str) -> impl Fn(&str) -> Result<f64, String> + Clone + Send + Sync {
+    move |text: &str| {
+        let range = crate::inputs::range_of(key).ok_or_else(|| format!("no range for {key}"))?;
+        match text.trim().parse::<f64>() {
+            Ok(v) if range.holds(v) => Ok(v),
+            _ => Err(format!("must be a finite number {range} ({})", range.why)),
+        }
     }
 }
 
-/// A finite number > 0.
-pub fn positive(text: &str) -> Result<f64, String> {
-    match text.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-        _ => Err("must be a finite number > 0".into()),
+/// A whole number within the range of `key` (frames, drag steps).
+pub fn ranged_count(
+    key: &'static str,
+) -> impl Fn(&str) -> Result<usize, String> + Clone + Send + Sync {
+    move |text: &str| {
+        let range = crate::inputs::range_of(key).ok_or_else(|| format!("no range for {key}"))?;
+        match text.trim().parse::<usize>() {
+            Ok(n) if range.holds(n as f64) => Ok(n),
+            _ => Err(format!("must be a whole number {range} ({})", range.why)),
+        }
+    }
+}
+
+/// A smoothness order `k`, 1 … [`crate::inputs::MAX_SMOOTHNESS`].
+pub fn smoothness(text: &str) -> Result<usize, String> {
+    match text.trim().parse::<usize>() {
+        Ok(k) if (1..=crate::inputs::MAX_SMOOTHNESS).contains(&k) => Ok(k),
+        _ => Err(format!(
+            "must be a whole number from 1 to {} (the path's degree is 2k + 1)",
+            crate::inputs::MAX_SMOOTHNESS
+        )),
     }
 }
 
@@ -86,7 +106,8 @@ impl MoveSource {
 #[derive(Args, Clone, Debug)]
 pub struct DurationArgs {
     /// Every segment this long, s (overrides the move file).
-    #[arg(long, value_name = "S", conflicts_with = "auto_duration")]
+    #[arg(long, value_name = "S", conflicts_with = "auto_duration",
+          value_parser = ranged("move.duration_s"), allow_negative_numbers = true)]
     pub segment_duration: Option<f64>,
     /// Every segment as short as the scene's limits allow (the default for --waypoints).
     #[arg(long)]

@@ -53,7 +53,7 @@ pub fn run(a: CheckArgs) -> Result<ExitCode> {
         .map(|p| MoveProgram::load(p))
         .transpose()?;
     let report = check_export(&a.csv, &scene, program.as_ref())?;
-    print!("{}", check_text(&report));
+    say!("{}", check_text(&report));
     Ok(if report.passed() {
         ExitCode::SUCCESS
     } else {

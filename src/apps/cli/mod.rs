@@ -7,6 +7,16 @@
 //! rehearsal that breaks a limit); clap's own errors are brought to the same
 //! shape by [`parse_error`].
 
+/// `print!` that ends quietly on a closed stdout (`| head`): see [`say_text`].
+macro_rules! say {
+    ($($t:tt)*) => { $crate::apps::cli::say_text(&format!($($t)*)) };
+}
+
+/// `println!` that ends quietly on a closed stdout (`| head`): see [`say_text`].
+macro_rules! sayln {
+    ($($t:tt)*) => { $crate::apps::cli::say_text(&(format!($($t)*) + "\n")) };
+}
+
 mod args;
 mod check;
 mod plan;
@@ -88,6 +98,20 @@ impl Command {
             Some(c) => Ok(c),
             None => anyhow::bail!("the view command's defaults did not parse"),
         }
+    }
+}
+
+/// Write `text` to stdout. A reader that went away (`acroboter … | head`)
+/// is not an error of the command: the rest of the text is dropped and the
+/// command goes on (its files are still written) and exits as it would have.
+/// Any other failure to write to stdout is said once on stderr.
+pub fn say_text(text: &str) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {}
+        Err(e) => eprintln!("warning: cannot write to stdout: {e}"),
     }
 }
 
@@ -178,7 +202,7 @@ mod tests {
                     "--out",
                     "x",
                 ],
-                "error: --size abc: expected WIDTHxHEIGHT in pixels, e.g. 1280x720",
+                "error: --size abc: expected WIDTHxHEIGHT in pixels, each from 1 to 8192 (the largest texture a GPU must support), e.g. 1280x720",
             ),
             (
                 vec!["acroboter", "view", "--msaa", "3"],
@@ -197,7 +221,7 @@ mod tests {
                     "--plant-su-mass",
                     "-1",
                 ],
-                "error: --plant-su-mass -1: must be a finite number > 0",
+                "error: --plant-su-mass -1: must be a finite number from 0.01 to 1000 kg (a load the cables and fans can carry)",
             ),
         ] {
             let (text, to_stderr, code) = line(&args);

@@ -1,8 +1,8 @@
 //! `acroboter plan`: plan a move, write its CSV and summary, print the figures.
 
-use super::args::{kind, DurationArgs, MoveSource, SceneSource};
+use super::args::{kind, ranged, smoothness, DurationArgs, MoveSource, SceneSource};
 use super::EXIT_INFEASIBLE;
-use crate::inputs::{write_atomic, write_json_atomic, Model};
+use crate::inputs::{Model, Staged};
 use crate::planning::{self, Plan, PlanOptions};
 use anyhow::Result;
 use clap::Args;
@@ -23,10 +23,10 @@ pub struct PlanArgs {
     model: Model,
     /// Smoothness order k (polynomial degree 2k+1); default: the move file's, else 4 for
     /// single and 6 for the others.
-    #[arg(long, value_name = "K")]
+    #[arg(long, value_name = "K", value_parser = smoothness)]
     smoothness: Option<usize>,
     /// Sample rate, Hz (default: the scene's planner.rate_hz).
-    #[arg(long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ", value_parser = ranged("planner.rate_hz"), allow_negative_numbers = true)]
     rate: Option<f64>,
     /// Use the paper's 6th-order least-squares segments (not C⁴ at the joins).
     #[arg(long)]
@@ -58,8 +58,9 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
     let plan = planning::plan(&scene, &moves, &opts)?;
     let plan_time_s = started.elapsed().as_secs_f64();
 
+    let mut outputs = Staged::new();
     if let Some(out) = &a.out {
-        write_atomic(out, |f| planning::write_csv(&plan, f))?;
+        outputs.file(out, |f| planning::write_csv(&plan, f))?;
     }
     if let Some(path) = &a.summary {
         let context = serde_json::json!({
@@ -69,10 +70,11 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
             "overrides": a.source.set,
             "plan_time_s": plan_time_s,
         });
-        write_json_atomic(path, &planning::summary_json(&plan, context))?;
+        outputs.json(path, &planning::summary_json(&plan, context))?;
     }
+    outputs.commit()?;
     if !a.quiet || !plan.feasible() {
-        print!("{}", summary_text(&plan, &scene.name, plan_time_s));
+        say!("{}", summary_text(&plan, &scene.name, plan_time_s));
     }
     if !plan.feasible() && !a.allow_infeasible {
         return Ok(ExitCode::from(EXIT_INFEASIBLE));

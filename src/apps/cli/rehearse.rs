@@ -1,11 +1,11 @@
 //! `acroboter rehearse`: run a move program headless; write the report and the
 //! exports, and optionally the frames (the viewer's window, or the 3D view).
 
-use super::args::{kind, positive, SceneSource};
+use super::args::{kind, ranged, SceneSource};
 use super::{EXIT_CHECK_FAILED, EXIT_INFEASIBLE, EXIT_OUTCOME};
 use crate::apps::rehearse::{self, ExportOptions, FrameOptions, DEFAULT_RATE_HZ};
 use crate::draw::CameraPreset;
-use crate::inputs::{MoveProgram, PlantKind};
+use crate::inputs::{MoveProgram, PlantKind, Staged};
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
@@ -26,7 +26,7 @@ pub struct RehearseArgs {
     #[arg(long, value_name = "DIR", default_value = "rehearsal")]
     out: PathBuf,
     /// Rate of sim.csv and actuators.csv, Hz (must divide the plant's step rate).
-    #[arg(long, value_name = "HZ", default_value_t = DEFAULT_RATE_HZ)]
+    #[arg(long, value_name = "HZ", default_value_t = DEFAULT_RATE_HZ, value_parser = ranged("planner.rate_hz"), allow_negative_numbers = true)]
     rate: f64,
     /// With --frames: draw the 3D view only, not the viewer's whole window.
     #[arg(long, requires = "frames")]
@@ -39,7 +39,7 @@ pub struct RehearseArgs {
     #[arg(long, default_value = "1280x720", value_parser = crate::render::parse_size)]
     size: (u32, u32),
     /// Frames per second of session time (with --frames).
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = 30.0, value_parser = ranged("flag.fps"), allow_negative_numbers = true)]
     fps: f64,
     /// Camera preset (with --frames).
     #[arg(long, value_parser = kind::<CameraPreset>(), default_value_t = CameraPreset::Iso)]
@@ -49,11 +49,11 @@ pub struct RehearseArgs {
     video: Option<PathBuf>,
     /// Tolerance on the SU's distance from the plan during a move, m (default:
     /// the scene's limits.outcome_max_err_m).
-    #[arg(long, value_name = "M", value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, value_name = "M", value_parser = ranged("tolerance_m"), allow_negative_numbers = true)]
     max_error: Option<f64>,
     /// Tolerance on the SU's horizontal distance from the target after a move, m
     /// (default: the scene's limits.outcome_residual_swing_m).
-    #[arg(long, value_name = "M", value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, value_name = "M", value_parser = ranged("tolerance_m"), allow_negative_numbers = true)]
     max_residual_swing: Option<f64>,
     /// Write actuators.csv/json even when a plan or the simulated outcome fails
     /// (the metadata says so, and `acroboter check` refuses it).
@@ -89,35 +89,55 @@ pub fn run(a: RehearseArgs) -> Result<ExitCode> {
         allow_infeasible: a.allow_infeasible,
         fans: !a.no_fans,
     };
-    let written = run.write_outputs_with(&a.out, &opts)?;
+    let mut outputs = Staged::new();
+    let written = run.stage_outputs(&a.out, &opts, &mut outputs)?;
     let report = &written.report;
     let passed = report.totals.feasible && report.totals.outcome_ok;
     let check_failed = written.export_check.as_ref().is_some_and(|c| !c.passed());
+    let frames_info = match frames {
+        Some(opts) => {
+            let dir = a.out.join("frames");
+            let info = if a.no_ui {
+                rehearse::render_rehearsal_frames(&run.session, &opts, &dir, &mut outputs)?
+            } else {
+                crate::apps::viewer::render_rehearsal_ui_frames(
+                    run.session,
+                    &opts,
+                    &dir,
+                    &mut outputs,
+                )?
+            };
+            Some((opts, dir, info))
+        }
+        None => None,
+    };
+    outputs.commit()?;
     if !a.quiet || !passed || check_failed {
-        print!("{}", rehearse::summary_text(report));
+        say!("{}", rehearse::summary_text(report));
         match &written.export_check {
-            Some(c) => {
-                println!(
+            Some(c) if c.passed() || a.allow_infeasible => {
+                sayln!(
                     "  wrote {}/report.json, report.md, sim.csv, actuators.csv, actuators.json",
                     a.out.display()
                 );
-                print!("{}", super::check::check_text(c));
+                say!("{}", super::check::check_text(c));
             }
-            None => println!(
+            Some(c) => {
+                sayln!(
+                    "  wrote {}/report.json, report.md, sim.csv; the actuator export failed its check and was not written",
+                    a.out.display()
+                );
+                say!("{}", super::check::check_text(c));
+            }
+            None => sayln!(
                 "  wrote {}/report.json, report.md, sim.csv; no actuator export for a failing program (--allow-infeasible writes one)",
                 a.out.display()
             ),
         }
     }
-    if let Some(opts) = frames {
-        let dir = a.out.join("frames");
-        let info = if a.no_ui {
-            rehearse::render_rehearsal_frames(&run.session, &opts, &dir)?
-        } else {
-            crate::apps::viewer::render_rehearsal_ui_frames(run.session, &opts, &dir)?
-        };
+    if let Some((opts, dir, info)) = frames_info {
         if !a.quiet {
-            println!(
+            sayln!(
                 "  {} frames {}×{} to {} ({:.1} frames/s){}",
                 info.frames,
                 info.width,

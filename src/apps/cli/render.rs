@@ -1,7 +1,7 @@
 //! `acroboter render`: plan a move (and simulate it), draw it off-screen to
 //! PNG frames, `render.json` and, optionally, a video.
 
-use super::args::{kind, SceneSource};
+use super::args::{kind, ranged, ranged_count, smoothness, SceneSource};
 use super::MoveSource;
 use crate::draw::{Camera, CameraPreset, DrawScene};
 use crate::inputs::{write_json_atomic, Model, PlantKind};
@@ -21,10 +21,10 @@ pub struct RenderArgs {
     #[command(flatten)]
     moves: MoveSource,
     /// Every segment this long, s.
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", value_parser = ranged("move.duration_s"), allow_negative_numbers = true)]
     segment_duration: Option<f64>,
     /// Smoothness order k of the plan.
-    #[arg(long, value_name = "K")]
+    #[arg(long, value_name = "K", value_parser = smoothness)]
     smoothness: Option<usize>,
     /// The model the plan is made with (default: the plant's own, else spatial).
     #[arg(long, value_parser = kind::<Model>())]
@@ -45,20 +45,33 @@ pub struct RenderArgs {
     #[arg(long, default_value = "1280x720", value_parser = crate::render::parse_size)]
     size: (u32, u32),
     /// Frames per second of the animation.
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = 30.0, value_parser = ranged("flag.fps"), allow_negative_numbers = true)]
     fps: f64,
     /// Camera preset.
     #[arg(long, value_parser = kind::<CameraPreset>(), default_value_t = CameraPreset::Iso)]
     camera: CameraPreset,
     /// Number of frames (default: the whole move at --fps).
-    #[arg(long, value_name = "N", conflicts_with = "duration")]
+    #[arg(long, value_name = "N", conflicts_with = "duration", value_parser = ranged_count("flag.frames"), allow_negative_numbers = true)]
     frames: Option<usize>,
     /// Seconds of the move to render (default: the whole move).
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", value_parser = ranged("flag.duration_s"), allow_negative_numbers = true)]
     duration: Option<f64>,
     /// Also encode the frames as a video with ffmpeg (when it is on the PATH).
     #[arg(long, value_name = "FILE.mp4")]
     video: Option<PathBuf>,
+}
+
+/// Frames for `length_s` at `fps` (the first at 0), within the frame range.
+fn frame_count(length_s: f64, fps: f64) -> Result<usize> {
+    let frames = (length_s * fps).floor() + 1.0;
+    let range = crate::inputs::range_of("flag.frames")
+        .ok_or_else(|| anyhow::anyhow!("no range for flag.frames"))?;
+    if !range.holds(frames) {
+        anyhow::bail!(
+            "--duration {length_s} s at --fps {fps}: {frames} frames; a render takes {range} frames (lower --duration or --fps)"
+        );
+    }
+    Ok(frames as usize)
 }
 
 /// Plan, simulate, draw every frame, write `render.json`, encode the video.
@@ -88,16 +101,15 @@ pub fn run(a: RenderArgs) -> Result<ExitCode> {
         None => None,
     };
     let length_s = match a.duration {
-        Some(d) if d.is_finite() && d > 0.0 => d,
-        Some(d) => anyhow::bail!("--duration {d}: must be a number of seconds > 0"),
+        Some(d) => d,
         None => run
             .as_ref()
             .map_or(plan.stats.duration_s, |r| r.metrics.simulated_s),
     };
-    let frames = a
-        .frames
-        .unwrap_or((length_s * fps).floor() as usize + 1)
-        .max(1);
+    let frames = match a.frames {
+        Some(n) => n,
+        None => frame_count(length_s, fps)?,
+    };
     let mut gpu = Headless::new(w, h)?;
     let mut trail: Vec<[f64; 3]> = Vec::new();
     let wall_s = render::write_png_frames(&a.out, frames, fps, (w, h), |_, t| {
@@ -128,7 +140,7 @@ pub fn run(a: RenderArgs) -> Result<ExitCode> {
         "plan_model": model.name(),
     });
     write_json_atomic(&a.out.join("render.json"), &info)?;
-    println!(
+    sayln!(
         "render: {frames} frames {w}×{h} to {} on {} ({}), {:.1} frames/s",
         a.out.display(),
         gpu.adapter.name,
@@ -137,7 +149,7 @@ pub fn run(a: RenderArgs) -> Result<ExitCode> {
     );
     if let Some(video) = &a.video {
         render::encode_video(&a.out, fps, video)?;
-        println!("  video: {}", video.display());
+        sayln!("  video: {}", video.display());
     }
     Ok(ExitCode::SUCCESS)
 }

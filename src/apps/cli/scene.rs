@@ -4,7 +4,6 @@
 use super::args::SceneSource;
 use anyhow::Result;
 use clap::Args;
-use std::io::Write;
 use std::process::ExitCode;
 
 /// `acroboter scene`'s arguments.
@@ -32,11 +31,6 @@ pub fn run(a: SceneArgs) -> Result<ExitCode> {
     } else {
         text = scene.to_ron_string() + "\n";
     }
-    match std::io::stdout().lock().write_all(text.as_bytes()) {
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(ExitCode::SUCCESS),
-        other => {
-            other?;
-            Ok(ExitCode::SUCCESS)
-        }
-    }
+    super::say_text(&text);
+    Ok(ExitCode::SUCCESS)
 }

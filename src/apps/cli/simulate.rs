@@ -2,8 +2,8 @@
 //! write the samples and the metrics, print them (open loop beside stabilised
 //! with `--compare`).
 
-use super::args::{finite, kind, positive, DurationArgs, MoveSource, SceneSource};
-use crate::inputs::{write_atomic, write_json_atomic, Integrator, Model, PlantKind};
+use super::args::{kind, ranged, smoothness, DurationArgs, MoveSource, SceneSource};
+use crate::inputs::{Integrator, Model, PlantKind, Staged};
 use crate::planning::{self, Plan, PlanOptions};
 use crate::plant::{self, ContactEvent, Disturbance, SimOptions, SimRun};
 use anyhow::Result;
@@ -36,7 +36,7 @@ pub struct SimulateArgs {
     #[arg(long, value_parser = kind::<Model>())]
     plan_model: Option<Model>,
     /// Smoothness order k of the plan (default as for `plan`).
-    #[arg(long, value_name = "K")]
+    #[arg(long, value_name = "K", value_parser = smoothness)]
     smoothness: Option<usize>,
     /// Run the fan stabiliser.
     #[arg(long, overrides_with = "no_stabilise")]
@@ -51,7 +51,7 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "N", value_parser = fan_number)]
     fail_fan: Vec<usize>,
     /// The plant's SU mass when it differs from the planner's, kg.
-    #[arg(long, value_name = "KG", value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, value_name = "KG", value_parser = ranged("su.mass_kg"), allow_negative_numbers = true)]
     plant_su_mass: Option<f64>,
     /// Added to every cable length the winches realise, m.
     #[arg(
@@ -59,20 +59,20 @@ pub struct SimulateArgs {
         value_name = "M",
         default_value_t = 0.0,
         allow_negative_numbers = true,
-        value_parser = finite
+        value_parser = ranged("flag.cable_bias_m")
     )]
     cable_bias: f64,
     /// Integrator of the reference plant.
     #[arg(long, value_parser = kind::<Integrator>(), default_value_t = Integrator::Rk4)]
     integrator: Integrator,
     /// Plant step, s (default: the scene's sim.step_s).
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", value_parser = ranged("sim.step_s"), allow_negative_numbers = true)]
     step: Option<f64>,
     /// Total simulated time, s (default: the plan plus the scene's sim.settle_window_s).
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", value_parser = ranged("flag.duration_s"), allow_negative_numbers = true)]
     duration: Option<f64>,
     /// Output rate of the CSV, Hz (default 100 Hz; the metrics use every step).
-    #[arg(long, value_name = "HZ", value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, value_name = "HZ", value_parser = ranged("planner.rate_hz"), allow_negative_numbers = true)]
     rate: Option<f64>,
     /// Write the simulated samples as CSV.
     #[arg(long, value_name = "FILE.csv")]
@@ -144,10 +144,18 @@ pub fn run(a: SimulateArgs) -> Result<ExitCode> {
         None
     };
     let (run, contacts) = plant::simulate_with_contacts(&scene, &plan, &so)?;
-    if let Some(out) = &a.out {
-        write_atomic(out, |f| plant::write_csv(&run, a.plant, f))?;
-    }
     let m = &run.metrics;
+    if run.divergence.is_none() && !(m.max_err_m.is_finite() && m.rms_err_m.is_finite()) {
+        anyhow::bail!(
+            "the simulation gave non-finite figures (max error {}, RMS {}) without tripping the divergence guard; nothing written",
+            m.max_err_m,
+            m.rms_err_m
+        );
+    }
+    let mut outputs = Staged::new();
+    if let Some(out) = &a.out {
+        outputs.file(out, |f| plant::write_csv(&run, a.plant, f))?;
+    }
     if let Some(path) = &a.summary {
         let json = serde_json::json!({
             "plant": a.plant,
@@ -171,8 +179,9 @@ pub fn run(a: SimulateArgs) -> Result<ExitCode> {
             "scene": scene.name,
             "move": moves.name,
         });
-        write_json_atomic(path, &json)?;
+        outputs.json(path, &json)?;
     }
+    outputs.commit()?;
     if !a.quiet {
         let header = Header {
             plant: a.plant,
@@ -181,7 +190,7 @@ pub fn run(a: SimulateArgs) -> Result<ExitCode> {
             stabilised: so.stabilise,
             settle_window_s: so.settle_window_s,
         };
-        print!(
+        say!(
             "{}",
             summary_text(&header, &run, open_loop.as_ref(), &contacts)
         );
@@ -191,9 +200,10 @@ pub fn run(a: SimulateArgs) -> Result<ExitCode> {
         .flatten()
         .find_map(|r| r.divergence.as_ref());
     if let Some(d) = diverged {
-        println!(
+        sayln!(
             "  DIVERGED ({}): {}; the run stopped there",
-            d.rule, d.message
+            d.rule,
+            d.message
         );
         return Ok(ExitCode::from(super::EXIT_OUTCOME));
     }

@@ -1,6 +1,6 @@
 //! `acroboter view` (and no command): the interactive viewer.
 
-use super::args::{kind, SceneSource};
+use super::args::{kind, ranged, SceneSource};
 use crate::apps::viewer::{self, ViewerOptions};
 use crate::inputs::{Model, MovePath, PlantKind, Scene};
 use crate::plant::SessionConfig;
@@ -41,7 +41,7 @@ pub struct ViewArgs {
     #[arg(long, value_name = "N", value_parser = msaa)]
     msaa: Option<u32>,
     /// Close after this many seconds of wall time.
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", value_parser = ranged("flag.exit_after_s"), allow_negative_numbers = true)]
     exit_after: Option<f64>,
     /// Save the whole window (with its UI) as PNG just before --exit-after closes it.
     #[arg(long, value_name = "FILE.png", requires = "exit_after")]

@@ -91,13 +91,26 @@ pub fn check_export(
     let bytes = read(csv)?;
     let meta_file = meta_path(csv);
     let meta_bytes = read(&meta_file)?;
-    let meta: ExportMeta = serde_json::from_slice(&meta_bytes).map_err(|e| CheckError::Meta {
+    check_export_bytes(csv, &bytes, &meta_bytes, scene, program)
+}
+
+/// [`check_export`] of an export's bytes (before they are written): `csv`
+/// names the CSV in the report, its metadata is `meta_bytes`.
+pub fn check_export_bytes(
+    csv: &Path,
+    bytes: &[u8],
+    meta_bytes: &[u8],
+    scene: &Scene,
+    program: Option<&MoveProgram>,
+) -> Result<CheckReport, CheckError> {
+    let meta_file = meta_path(csv);
+    let meta: ExportMeta = serde_json::from_slice(meta_bytes).map_err(|e| CheckError::Meta {
         path: meta_file.display().to_string(),
         cause: e.to_string(),
     })?;
     let mut p = Vec::new();
-    check_meta(&meta, &bytes, scene, program, &mut p);
-    let text = String::from_utf8_lossy(&bytes);
+    check_meta(&meta, bytes, scene, program, &mut p);
+    let text = String::from_utf8_lossy(bytes);
     let mut lines = text.lines();
     let header: Vec<String> = lines
         .next()

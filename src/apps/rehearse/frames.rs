@@ -5,7 +5,7 @@
 
 use super::RehearseError;
 use crate::draw::{Camera, CameraPreset, DrawScene};
-use crate::inputs::write_json_atomic;
+use crate::inputs::Staged;
 use crate::plant::{Session, SimSample};
 use crate::render::{self, Headless, RenderError};
 use serde::Serialize;
@@ -76,11 +76,12 @@ pub fn render_rehearsal_frames(
     session: &Session,
     opts: &FrameOptions,
     dir: &Path,
+    outputs: &mut Staged,
 ) -> Result<FramesInfo, RehearseError> {
     let mut gpu = Headless::new(opts.width, opts.height)?;
     let adapter = gpu.adapter.clone();
     let mut trail: Vec<[f64; 3]> = Vec::new();
-    write_frames(session.time_s(), opts, dir, adapter, |t| {
+    write_frames(session.time_s(), opts, (dir, outputs), adapter, |t| {
         let active = session.active_at(t);
         let state = sample_at(session.history(), t);
         if let Some(s) = state {
@@ -99,19 +100,33 @@ pub fn render_rehearsal_frames(
 }
 
 /// Frames `0 … end_s·fps` drawn by `draw(t)` (session time), written by
-/// [`render::write_png_frames`], then `render.json` and, with `opts.video`,
-/// the video.
+/// [`render::write_png_frames`] into `outputs`' staging folder for `dir`, then
+/// `render.json` and, with `opts.video`, the video; all in place when the
+/// caller commits `outputs`. More frames than the range of `flag.frames`
+/// allow are refused before any is drawn.
 pub fn write_frames(
     end_s: f64,
     opts: &FrameOptions,
-    dir: &Path,
+    (dir, outputs): (&Path, &mut Staged),
     adapter: render::AdapterDescription,
     mut draw: impl FnMut(f64) -> Result<Vec<u8>, RenderError>,
 ) -> Result<FramesInfo, RehearseError> {
     let fps = render::check_fps(opts.fps)?;
-    let frames = (end_s * fps + 1e-9).floor() as usize + 1;
+    let count = (end_s * fps + 1e-9).floor() + 1.0;
+    if let Some(r) = crate::inputs::range_of("flag.frames").filter(|r| !r.holds(count)) {
+        return Err(RehearseError::Io {
+            path: dir.display().to_string(),
+            cause: std::io::Error::other(format!(
+                "{count} frames ({end_s:.1} s at {fps} frames/s): a run takes {r} frames (lower --fps)"
+            )),
+        });
+    }
+    let frames = count as usize;
+    let staging = outputs.folder(dir)?;
     let wall_s =
-        render::write_png_frames(dir, frames, fps, (opts.width, opts.height), |_, t| draw(t))?;
+        render::write_png_frames(&staging, frames, fps, (opts.width, opts.height), |_, t| {
+            draw(t)
+        })?;
     let info = FramesInfo {
         frames,
         width: opts.width,
@@ -123,9 +138,10 @@ pub fn write_frames(
         frames_per_second: frames as f64 / wall_s.max(1e-9),
         video: opts.video.clone(),
     };
-    write_json_atomic(&dir.join("render.json"), &info)?;
+    outputs.json(&dir.join("render.json"), &info)?;
     if let Some(video) = &opts.video {
-        render::encode_video(dir, fps, video)?;
+        let tmp = outputs.reserve(video)?;
+        render::encode_video(&staging, fps, &tmp)?;
     }
     Ok(info)
 }

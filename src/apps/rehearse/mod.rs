@@ -34,9 +34,7 @@ pub use export::*;
 pub use frames::*;
 pub use report::*;
 
-use crate::inputs::{
-    write_atomic, write_json_atomic, MoveProgram, PlantKind, ProgramError, Scene, WriteError,
-};
+use crate::inputs::{MoveProgram, PlantKind, ProgramError, Scene, Staged, WriteError};
 use crate::plant::{Schedule, ScheduleError, Session, SessionError};
 use crate::render::{FramesError, RenderError};
 use std::io::Write;
@@ -228,30 +226,43 @@ impl Rehearsal {
         dir: &Path,
         opts: &ExportOptions,
     ) -> Result<Written, RehearseError> {
+        let mut outputs = Staged::new();
+        let written = self.stage_outputs(dir, opts, &mut outputs)?;
+        outputs.commit()?;
+        Ok(written)
+    }
+
+    /// [`Rehearsal::write_outputs_with`] into `outputs`, which the caller
+    /// commits with its other outputs (the frames): nothing is in place
+    /// until then. An export that fails [`check_export_bytes`] is not
+    /// written (the old one is removed: nothing unchecked is left to send).
+    pub fn stage_outputs(
+        &self,
+        dir: &Path,
+        opts: &ExportOptions,
+        outputs: &mut Staged,
+    ) -> Result<Written, RehearseError> {
+        if dir.exists() && !dir.is_dir() {
+            return Err(RehearseError::Io {
+                path: dir.display().to_string(),
+                cause: std::io::Error::other("is a file; --out takes a folder"),
+            });
+        }
         std::fs::create_dir_all(dir).map_err(|cause| RehearseError::Io {
             path: dir.display().to_string(),
             cause,
         })?;
         let report = self.report();
-        write_json_atomic(&dir.join("report.json"), &report)?;
-        write_atomic(&dir.join("report.md"), |f| {
+        outputs.json(&dir.join("report.json"), &report)?;
+        outputs.file(&dir.join("report.md"), |f| {
             f.write_all(report_markdown(&report).as_bytes())
         })?;
-        write_atomic(&dir.join("sim.csv"), |f| self.write_sim_csv(f))?;
+        outputs.file(&dir.join("sim.csv"), |f| self.write_sim_csv(f))?;
         let (csv_path, meta_path) = (dir.join("actuators.csv"), dir.join("actuators.json"));
         let passed = report.totals.feasible && report.totals.outcome_ok;
         if !passed && !opts.allow_infeasible {
-            for stale in [&csv_path, &meta_path] {
-                match std::fs::remove_file(stale) {
-                    Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                        return Err(RehearseError::Io {
-                            path: stale.display().to_string(),
-                            cause: e,
-                        })
-                    }
-                    _ => {}
-                }
-            }
+            outputs.remove_at_commit(&csv_path);
+            outputs.remove_at_commit(&meta_path);
             return Ok(Written {
                 report,
                 export_check: None,
@@ -273,9 +284,20 @@ impl Rehearsal {
             opts.fans,
             !passed,
         );
-        write_atomic(&csv_path, |f| f.write_all(&csv))?;
-        write_json_atomic(&meta_path, &meta)?;
-        let check = check_export(&csv_path, scene, Some(&self.program))?;
+        let meta_bytes = serde_json::to_vec_pretty(&meta).map_err(|e| RehearseError::Io {
+            path: meta_path.display().to_string(),
+            cause: std::io::Error::other(e),
+        })?;
+        let check = check_export_bytes(&csv_path, &csv, &meta_bytes, scene, Some(&self.program))?;
+        // Asked for with --allow-infeasible, a failing export is written
+        // (its metadata says so and `acroboter check` refuses it).
+        if check.passed() || opts.allow_infeasible {
+            outputs.file(&csv_path, |f| f.write_all(&csv))?;
+            outputs.json(&meta_path, &meta)?;
+        } else {
+            outputs.remove_at_commit(&csv_path);
+            outputs.remove_at_commit(&meta_path);
+        }
         Ok(Written {
             report,
             export_check: Some(check),

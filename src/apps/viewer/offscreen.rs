@@ -182,6 +182,7 @@ pub fn render_rehearsal_ui_frames(
     session: Session,
     opts: &FrameOptions,
     dir: &Path,
+    outputs: &mut crate::inputs::Staged,
 ) -> Result<FramesInfo, RehearseError> {
     let mut window = OffscreenViewer::new(opts.width, opts.height)?;
     let adapter = window.adapter.clone();
@@ -190,7 +191,7 @@ pub fn render_rehearsal_ui_frames(
     model.paused = true;
     model.scrub_t_s = Some(0.0);
     model.fit_camera(opts.camera);
-    write_frames(end_s, opts, dir, adapter, |t| {
+    write_frames(end_s, opts, (dir, outputs), adapter, |t| {
         model.scrub_t_s = Some(t);
         model.target_m = model
             .session

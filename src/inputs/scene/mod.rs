@@ -146,7 +146,7 @@ impl Scene {
 
 /// A float for messages: shortest round-trip form.
 pub(crate) fn fmt_f(v: f64) -> String {
-    format!("{v}")
+    super::bad::fmt_num(v)
 }
 
 /// A dotted scene path in the locator's spelling: `obstacles.0.min_m.1` →
@@ -199,7 +199,7 @@ mod tests {
         assert_eq!(
             e.to_string(),
             format!(
-                "s.ron:{line}:{col}: scene field `su.mass_kg` = -1: must be a finite number > 0"
+                "s.ron:{line}:{col}: scene field `su.mass_kg` = -1: must be a finite number from 0.01 to 1000 kg (a load the cables and fans can carry)"
             )
         );
     }

@@ -278,6 +278,30 @@ impl Scene {
         [i as f64 * d, j as f64 * d, self.room.ceiling_offset_m]
     }
 
+    /// Whether the SU's centre of mass at `p` (world frame, m; at `field`, for
+    /// the message) lies inside the room: within its walls, above its floor
+    /// and below the winch exit.
+    pub(crate) fn check_in_room(&self, field: &str, p: [f64; 3]) -> Result<(), crate::inputs::Bad> {
+        let (lo, hi) = self.room_bounds_m();
+        let hi = [hi[0], hi[1], 0.0];
+        for axis in 0..3 {
+            if !(p[axis] >= lo[axis] && p[axis] <= hi[axis]) {
+                return Err(crate::inputs::bad(
+                    format!("{field}[{axis}]"),
+                    crate::inputs::fmt_num(p[axis]),
+                    format!(
+                        "outside the room of scene `{}`: {} must be within {} … {} m",
+                        self.name,
+                        ["x", "y", "z"][axis],
+                        crate::inputs::fmt_num((lo[axis] * 1e6).round() / 1e6),
+                        crate::inputs::fmt_num((hi[axis] * 1e6).round() / 1e6)
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// Whether anchor `(i, j)` exists.
     pub fn anchor_present(&self, i: u32, j: u32) -> bool {
         i < self.grid.count_x && j < self.grid.count_y && !self.grid.missing.contains(&(i, j))

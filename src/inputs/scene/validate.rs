@@ -10,34 +10,16 @@
 use super::{
     fmt_f, Crawler, Fans, Limits, Obstacle, PlannerDefaults, Room, Scene, SimDefaults, SwingingUnit,
 };
-use crate::inputs::{bad, Bad};
+use crate::inputs::{bad, count_within, within, Bad};
 
-/// `v` finite and > 0.
-fn positive(field: &str, v: f64) -> Result<(), Bad> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(bad(field, fmt_f(v), "must be a finite number > 0"))
-    }
+/// `v` at `field` within its range in the one table ([`crate::inputs::RANGES`]).
+fn n(field: &str, v: f64) -> Result<(), Bad> {
+    within(field, field, v)
 }
 
-/// `v` finite and ≥ 0.
-fn non_negative(field: &str, v: f64) -> Result<(), Bad> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(bad(field, fmt_f(v), "must be a finite number ≥ 0"))
-    }
-}
-
-/// `v` finite.
-fn finite(field: &str, v: f64) -> Result<(), Bad> {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(bad(field, fmt_f(v), "must be a finite number"))
-    }
-}
+/// Most anchors a grid may have (count_x × count_y): what the gait's search
+/// and the renderer hold comfortably.
+pub const MAX_GRID_ANCHORS: u64 = 250_000;
 
 /// `v` (at `field`) below `upper` (at `upper_field`).
 fn less_than(field: &str, v: f64, upper_field: &str, upper: f64) -> Result<(), Bad> {
@@ -66,12 +48,12 @@ fn on_plate(field: &str, v: f64, plate_radius_m: f64, what: &str) -> Result<(), 
 impl Scene {
     /// Check every value for physical sense; the first broken rule.
     pub(crate) fn check(&self) -> Result<(), Bad> {
-        positive("gravity_mps2", self.gravity_mps2)?;
+        n("gravity_mps2", self.gravity_mps2)?;
         room(&self.room)?;
         self.grid()?;
         crawler(&self.crawler)?;
-        positive("cc.mass_kg", self.cc.mass_kg)?;
-        positive("cc.elevation_m", self.cc.elevation_m)?;
+        n("cc.mass_kg", self.cc.mass_kg)?;
+        n("cc.elevation_m", self.cc.elevation_m)?;
         su(&self.su)?;
         fans(&self.fans, self.su.plate_radius_m)?;
         limits(&self.limits, self.gravity_mps2)?;
@@ -84,13 +66,21 @@ impl Scene {
     /// the grid, and the first and last anchors in the room.
     fn grid(&self) -> Result<(), Bad> {
         let g = &self.grid;
-        positive("grid.spacing_m", g.spacing_m)?;
-        if g.count_x == 0 {
-            return Err(bad("grid.count_x", "0", "must be at least 1"));
+        n("grid.spacing_m", g.spacing_m)?;
+        n("grid.count_x", f64::from(g.count_x))?;
+        n("grid.count_y", f64::from(g.count_y))?;
+        let anchors = u64::from(g.count_x) * u64::from(g.count_y);
+        if anchors > MAX_GRID_ANCHORS {
+            return Err(bad(
+                "grid.count_y",
+                g.count_y,
+                format!(
+                    "a grid of {} × {} = {anchors} anchors: at most {MAX_GRID_ANCHORS}",
+                    g.count_x, g.count_y
+                ),
+            ));
         }
-        if g.count_y == 0 {
-            return Err(bad("grid.count_y", "0", "must be at least 1"));
-        }
+        count_within("count.missing_anchors", "grid.missing", g.missing.len())?;
         for (k, &(i, j)) in g.missing.iter().enumerate() {
             if i >= g.count_x || j >= g.count_y {
                 return Err(bad(
@@ -131,12 +121,12 @@ impl Scene {
 
 /// The room: a finite corner, positive extents, the ceiling below its top.
 fn room(r: &Room) -> Result<(), Bad> {
-    finite("room.min_xy_m.0", r.min_xy_m[0])?;
-    finite("room.min_xy_m.1", r.min_xy_m[1])?;
-    positive("room.size_x_m", r.size_x_m)?;
-    positive("room.size_y_m", r.size_y_m)?;
-    positive("room.height_m", r.height_m)?;
-    non_negative("room.ceiling_offset_m", r.ceiling_offset_m)?;
+    n("room.min_xy_m.0", r.min_xy_m[0])?;
+    n("room.min_xy_m.1", r.min_xy_m[1])?;
+    n("room.size_x_m", r.size_x_m)?;
+    n("room.size_y_m", r.size_y_m)?;
+    n("room.height_m", r.height_m)?;
+    n("room.ceiling_offset_m", r.ceiling_offset_m)?;
     less_than(
         "room.ceiling_offset_m",
         r.ceiling_offset_m,
@@ -147,34 +137,34 @@ fn room(r: &Room) -> Result<(), Bad> {
 
 /// The crawler: an arm range wider than twice its margin, positive limits.
 fn crawler(c: &Crawler) -> Result<(), Bad> {
-    positive("crawler.arm_min_m", c.arm_min_m)?;
-    positive("crawler.arm_max_m", c.arm_max_m)?;
+    n("crawler.arm_min_m", c.arm_min_m)?;
+    n("crawler.arm_max_m", c.arm_max_m)?;
     less_than(
         "crawler.arm_min_m",
         c.arm_min_m,
         "crawler.arm_max_m",
         c.arm_max_m,
     )?;
-    positive("crawler.mass_kg", c.mass_kg)?;
-    positive("crawler.bar_speed_max_radps", c.bar_speed_max_radps)?;
-    positive("crawler.bar_accel_max_radps2", c.bar_accel_max_radps2)?;
-    positive(
+    n("crawler.mass_kg", c.mass_kg)?;
+    n("crawler.bar_speed_max_radps", c.bar_speed_max_radps)?;
+    n("crawler.bar_accel_max_radps2", c.bar_accel_max_radps2)?;
+    n(
         "crawler.arm_turn_speed_max_radps",
         c.arm_turn_speed_max_radps,
     )?;
-    positive(
+    n(
         "crawler.arm_turn_accel_max_radps2",
         c.arm_turn_accel_max_radps2,
     )?;
-    positive(
+    n(
         "crawler.arm_extension_speed_max_mps",
         c.arm_extension_speed_max_mps,
     )?;
-    positive(
+    n(
         "crawler.arm_extension_accel_max_mps2",
         c.arm_extension_accel_max_mps2,
     )?;
-    non_negative("crawler.arm_margin_m", c.arm_margin_m)?;
+    n("crawler.arm_margin_m", c.arm_margin_m)?;
     if 2.0 * c.arm_margin_m >= c.arm_max_m - c.arm_min_m {
         return Err(bad(
             "crawler.arm_margin_m",
@@ -190,23 +180,23 @@ fn crawler(c: &Crawler) -> Result<(), Bad> {
 
 /// The swinging unit: positive sizes, attachment points and rod ends on the plate.
 fn su(su: &SwingingUnit) -> Result<(), Bad> {
-    positive("su.mass_kg", su.mass_kg)?;
-    positive("su.plate_radius_m", su.plate_radius_m)?;
-    positive("su.plate_thickness_m", su.plate_thickness_m)?;
-    positive("su.attachment_radius_m", su.attachment_radius_m)?;
+    n("su.mass_kg", su.mass_kg)?;
+    n("su.plate_radius_m", su.plate_radius_m)?;
+    n("su.plate_thickness_m", su.plate_thickness_m)?;
+    n("su.attachment_radius_m", su.attachment_radius_m)?;
     on_plate(
         "su.attachment_radius_m",
         su.attachment_radius_m,
         su.plate_radius_m,
         "attachment points must lie on the plate",
     )?;
-    finite(
+    n(
         "su.attachment_first_angle_rad",
         su.attachment_first_angle_rad,
     )?;
-    non_negative("su.attachment_height_m", su.attachment_height_m)?;
-    positive("su.planar_a_m", su.planar_a_m)?;
-    positive("su.planar_b_m", su.planar_b_m)?;
+    n("su.attachment_height_m", su.attachment_height_m)?;
+    n("su.planar_a_m", su.planar_a_m)?;
+    n("su.planar_b_m", su.planar_b_m)?;
     for (field, v) in [
         ("su.planar_a_m", su.planar_a_m),
         ("su.planar_b_m", su.planar_b_m),
@@ -218,42 +208,36 @@ fn su(su: &SwingingUnit) -> Result<(), Bad> {
             "the rod's ends must lie on the plate",
         )?;
     }
-    finite("su.yaw_rad", su.yaw_rad)
+    n("su.yaw_rad", su.yaw_rad)
 }
 
 /// The fans: three to six, on the plate, with a positive thrust.
 fn fans(f: &Fans, plate_radius_m: f64) -> Result<(), Bad> {
-    if !(3..=6).contains(&f.count) {
-        return Err(bad(
-            "fans.count",
-            f.count,
-            "must be 3 … 6 (three fans at least to push in any horizontal direction and turn; the fan drivers take six)",
-        ));
-    }
-    positive("fans.radius_m", f.radius_m)?;
+    n("fans.count", f64::from(f.count))?;
+    n("fans.radius_m", f.radius_m)?;
     on_plate(
         "fans.radius_m",
         f.radius_m,
         plate_radius_m,
         "fans must sit on the plate",
     )?;
-    finite("fans.first_angle_rad", f.first_angle_rad)?;
-    positive("fans.thrust_max_n", f.thrust_max_n)
+    n("fans.first_angle_rad", f.first_angle_rad)?;
+    n("fans.thrust_max_n", f.thrust_max_n)
 }
 
 /// The limits: positive rates, a tension margin below gravity, a swing below
 /// the horizontal, a cable range.
 fn limits(l: &Limits, gravity_mps2: f64) -> Result<(), Bad> {
-    positive("limits.cu_speed_max_mps", l.cu_speed_max_mps)?;
-    positive("limits.outcome_max_err_m", l.outcome_max_err_m)?;
-    positive(
+    n("limits.cu_speed_max_mps", l.cu_speed_max_mps)?;
+    n("limits.outcome_max_err_m", l.outcome_max_err_m)?;
+    n(
         "limits.outcome_residual_swing_m",
         l.outcome_residual_swing_m,
     )?;
-    positive("limits.cu_accel_max_mps2", l.cu_accel_max_mps2)?;
-    positive("limits.winch_speed_max_mps", l.winch_speed_max_mps)?;
-    non_negative("limits.cable_tension_min_n", l.cable_tension_min_n)?;
-    non_negative("limits.tension_margin_min_mps2", l.tension_margin_min_mps2)?;
+    n("limits.cu_accel_max_mps2", l.cu_accel_max_mps2)?;
+    n("limits.winch_speed_max_mps", l.winch_speed_max_mps)?;
+    n("limits.cable_tension_min_n", l.cable_tension_min_n)?;
+    n("limits.tension_margin_min_mps2", l.tension_margin_min_mps2)?;
     if l.tension_margin_min_mps2 >= gravity_mps2 {
         return Err(bad(
             "limits.tension_margin_min_mps2",
@@ -264,7 +248,7 @@ fn limits(l: &Limits, gravity_mps2: f64) -> Result<(), Bad> {
             ),
         ));
     }
-    positive("limits.swing_max_rad", l.swing_max_rad)?;
+    n("limits.swing_max_rad", l.swing_max_rad)?;
     if l.swing_max_rad >= std::f64::consts::FRAC_PI_2 {
         return Err(bad(
             "limits.swing_max_rad",
@@ -272,22 +256,22 @@ fn limits(l: &Limits, gravity_mps2: f64) -> Result<(), Bad> {
             "must be less than π/2 (a cable cannot swing above horizontal)",
         ));
     }
-    positive("limits.mc_length_min_m", l.mc_length_min_m)?;
-    positive("limits.mc_length_max_m", l.mc_length_max_m)?;
+    n("limits.mc_length_min_m", l.mc_length_min_m)?;
+    n("limits.mc_length_max_m", l.mc_length_max_m)?;
     less_than(
         "limits.mc_length_min_m",
         l.mc_length_min_m,
         "limits.mc_length_max_m",
         l.mc_length_max_m,
     )?;
-    non_negative("limits.clearance_min_m", l.clearance_min_m)
+    n("limits.clearance_min_m", l.clearance_min_m)
 }
 
 /// The planner: a positive rate and an automatic-duration range.
 fn planner(p: &PlannerDefaults) -> Result<(), Bad> {
-    positive("planner.rate_hz", p.rate_hz)?;
-    positive("planner.auto_duration_min_s", p.auto_duration_min_s)?;
-    positive("planner.auto_duration_max_s", p.auto_duration_max_s)?;
+    n("planner.rate_hz", p.rate_hz)?;
+    n("planner.auto_duration_min_s", p.auto_duration_min_s)?;
+    n("planner.auto_duration_max_s", p.auto_duration_max_s)?;
     less_than(
         "planner.auto_duration_min_s",
         p.auto_duration_min_s,
@@ -298,43 +282,30 @@ fn planner(p: &PlannerDefaults) -> Result<(), Bad> {
 
 /// The simulation: a step of at most 0.1 s, non-negative gains, a solver iteration.
 fn sim(sd: &SimDefaults) -> Result<(), Bad> {
-    positive("sim.step_s", sd.step_s)?;
-    if sd.step_s > 0.1 {
-        return Err(bad("sim.step_s", fmt_f(sd.step_s), "must be at most 0.1 s"));
-    }
-    non_negative("sim.settle_window_s", sd.settle_window_s)?;
-    positive("sim.settle_tol_m", sd.settle_tol_m)?;
-    non_negative("sim.kp_n_per_m", sd.kp_n_per_m)?;
-    non_negative("sim.kd_ns_per_m", sd.kd_ns_per_m)?;
-    non_negative("sim.kp_yaw_nm_per_rad", sd.kp_yaw_nm_per_rad)?;
-    non_negative("sim.kd_yaw_nms_per_rad", sd.kd_yaw_nms_per_rad)?;
-    if sd.rapier_solver_iterations == 0 {
-        return Err(bad(
-            "sim.rapier_solver_iterations",
-            "0",
-            "must be at least 1",
-        ));
-    }
-    positive(
+    n("sim.step_s", sd.step_s)?;
+    n("sim.settle_window_s", sd.settle_window_s)?;
+    n("sim.settle_tol_m", sd.settle_tol_m)?;
+    n("sim.kp_n_per_m", sd.kp_n_per_m)?;
+    n("sim.kd_ns_per_m", sd.kd_ns_per_m)?;
+    n("sim.kp_yaw_nm_per_rad", sd.kp_yaw_nm_per_rad)?;
+    n("sim.kd_yaw_nms_per_rad", sd.kd_yaw_nms_per_rad)?;
+    n(
+        "sim.rapier_solver_iterations",
+        f64::from(sd.rapier_solver_iterations),
+    )?;
+    n(
         "sim.rapier_winch_motor_factor",
         sd.rapier_winch_motor_factor,
-    )?;
-    if sd.rapier_winch_motor_factor > 1.0 {
-        return Err(bad(
-            "sim.rapier_winch_motor_factor",
-            fmt_f(sd.rapier_winch_motor_factor),
-            "must be at most 1 (the whole length error in one step)",
-        ));
-    }
-    Ok(())
+    )
 }
 
 /// The obstacles: finite boxes with each lower corner below the upper one.
 fn obstacles(obstacles: &[Obstacle]) -> Result<(), Bad> {
+    count_within("count.obstacles", "obstacles", obstacles.len())?;
     for (k, o) in obstacles.iter().enumerate() {
         for axis in 0..3 {
-            finite(&format!("obstacles.{k}.min_m.{axis}"), o.min_m[axis])?;
-            finite(&format!("obstacles.{k}.max_m.{axis}"), o.max_m[axis])?;
+            n(&format!("obstacles.{k}.min_m.{axis}"), o.min_m[axis])?;
+            n(&format!("obstacles.{k}.max_m.{axis}"), o.max_m[axis])?;
             if o.min_m[axis] >= o.max_m[axis] {
                 return Err(bad(
                     format!("obstacles.{k}.min_m.{axis}"),

@@ -29,6 +29,9 @@ pub enum SessionError {
         /// The rule it breaks.
         rule: &'static str,
     },
+    /// A target outside the room (the field, value and the room's bounds).
+    #[error("{0}")]
+    OutsideRoom(String),
     /// A plan model the rapier plant cannot follow.
     #[error("the rapier plant needs the spatial plan model (three orienting cables), not {model}")]
     RapierNeedsSpatial {

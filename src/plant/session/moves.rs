@@ -71,6 +71,11 @@ impl Session {
         model: Option<Model>,
     ) -> Result<Plan, SessionError> {
         finite3("target_m", target_m)?;
+        self.scene
+            .check_in_room("target_m", target_m)
+            .map_err(|b| {
+                SessionError::OutsideRoom(format!("target `{}` = {}: {}", b.field, b.value, b.rule))
+            })?;
         let config = self.config.for_move(model)?;
         self.plans_made += 1;
         plan_from(

@@ -74,6 +74,7 @@ impl MoveProgram {
         plant: Option<PlantKind>,
     ) -> Result<Session, ScheduleError> {
         self.validate(plant)?;
+        self.check_in_scene(&scene)?;
         Ok(Session::new(
             scene,
             self.start_m,
