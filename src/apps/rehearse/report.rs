@@ -111,7 +111,8 @@ impl Tolerances {
 /// A rule the simulated run broke while a move was in force.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct OutcomeViolation {
-    /// `max_error`, `residual_swing`, `contact`, `slack` or `divergence`.
+    /// `max_error`, `residual_swing`, `contact`, `slack`, `divergence` or
+    /// `unfinished` (the run ended before the move did).
     pub rule: String,
     /// When it was first broken, session clock, s.
     pub t_s: f64,
@@ -272,7 +273,9 @@ impl Rehearsal {
                     end_s: end,
                     target_m: m.target_m,
                     feasible: m.violations.is_empty(),
-                    interrupted: next.is_some_and(|n| n < end),
+                    // Cut short by the next move or by the run's end; starts
+                    // fall on whole steps, so half a step absorbs rounding.
+                    interrupted: next.map_or(s.time_s(), |n| n) < end - 0.5 * s.step_s(),
                     max_err_m: m.max_err_m,
                     rms_err_m: m.rms_err_m,
                     residual_swing_m: m.residual_swing_m,
@@ -397,6 +400,19 @@ fn judge_outcomes(moves: &mut [MoveReport], s: &crate::plant::Session, tols: &[T
                     message: format!("{label}: {} at t = {:.2} s", w.text, w.t_s),
                 });
             }
+        }
+        if i + 1 == n && m.end_s > s.time_s() + 0.5 * s.step_s() {
+            out.push(OutcomeViolation {
+                rule: "unfinished".into(),
+                t_s: s.time_s(),
+                value: f64::NAN,
+                limit: f64::NAN,
+                message: format!(
+                    "{label}: the run ended at {:.2} s, before the move's end at {:.2} s",
+                    s.time_s(),
+                    m.end_s
+                ),
+            });
         }
         m.outcome_ok = out.is_empty();
         m.outcome_violations = out;

@@ -101,6 +101,17 @@ impl MoveProgram {
             Some(e) => snap(session, e),
             None => snap(session, end + self.settle_s),
         };
+        if let Some(e) = self.end_s {
+            if let Some((i, s)) = starts.iter().enumerate().find(|(_, &s)| s >= end_s) {
+                return Err(rule(
+                    "end_s",
+                    format!("Some({e})"),
+                    format!(
+                        "the run would end before moves[{i}] starts at {s:.3} s: every move must start before end_s"
+                    ),
+                ));
+            }
+        }
         Ok(Schedule {
             events,
             starts_s: starts,
