@@ -13,6 +13,18 @@
 //! horizontal gap `max(0, dist(centre, rectangle) − R)` and the vertical gap of the
 //! two intervals combine as `√(h² + v²)`, since both shapes are products of a
 //! planar set and an interval.
+//!
+//! A figure that is not a finite number (an overflow on a segment far too short,
+//! or no valid answer of the model) breaks its rule whichever way the rule
+//! bounds it; the violation then says so (`non_finite`) and reports the largest
+//! finite value on the breaking side instead, so no printed or written figure is
+//! NaN or infinite. Where the checker is fed from, and how densely, is
+//! [`crate::planning::dense`]'s business (the plan's verdict does not come from
+//! its output samples).
+
+mod geometry;
+
+pub(crate) use geometry::{cylinder_box_distance_m, Reach};
 
 use crate::inputs::Scene;
 use crate::planning::{norm2, Model, Sample};
@@ -39,7 +51,7 @@ pub struct Violation {
     pub bound: &'static str,
     /// Unit of `worst_value` and `limit` ("m/s", "N", …).
     pub unit: &'static str,
-    /// Samples in which it is broken.
+    /// Check points at which it is broken (the dense check's, not the output samples).
     pub samples: usize,
     /// Whether slowing the move down can cure it.
     pub time_scalable: bool,
@@ -47,6 +59,9 @@ pub struct Violation {
     pub su_at_worst_m: [f64; 3],
     /// Whose position `su_at_worst_m` is: "SU" or "CU".
     pub subject: &'static str,
+    /// Whether the worst value was not a finite number (overflow, or no valid
+    /// answer of the model); `worst_value` is then ±`f64::MAX` on the breaking side.
+    pub non_finite: bool,
 }
 
 impl std::fmt::Display for Violation {
@@ -56,15 +71,18 @@ impl std::fmt::Display for Violation {
         } else {
             "below the minimum"
         };
+        let worst = if self.non_finite {
+            "not a finite number (overflow, or no valid answer of the model)".to_string()
+        } else {
+            format!("{:.6} {}", self.worst_value, self.unit)
+        };
         write!(
             f,
-            "{} {rel} {} {}: first at t = {:.3} s, worst {:.6} {} at t = {:.3} s ({} at {:.3}, {:.3}, {:.3} m), last at t = {:.3} s",
+            "{} {rel} {} {}: first at t = {:.3} s, worst {worst} at t = {:.3} s ({} at {:.3}, {:.3}, {:.3} m), last at t = {:.3} s",
             self.what,
             self.limit,
             self.unit,
             self.first_t_s,
-            self.worst_value,
-            self.unit,
             self.worst_t_s,
             self.subject,
             self.su_at_worst_m[0],
@@ -113,22 +131,56 @@ impl Track {
         }
     }
 
-    /// Record `value` at `t`; NaN counts as broken (the model has no valid answer there).
+    /// Record `value` at `t`; a value that is not finite counts as broken (NaN:
+    /// the model has no valid answer there; ±∞: an overflow).
     #[inline(always)]
     pub(crate) fn see(&mut self, t: f64, value: f64, su: [f64; 3]) {
         let ok = if self.is_max {
             value <= self.limit
         } else {
             value >= self.limit
-        };
+        } && value.is_finite();
         if !ok {
             self.broken(t, value, su);
         }
     }
 
-    /// The violation, if the rule was broken.
+    /// The violation, if the rule was broken (figures finite: see the module notes).
     pub(crate) fn violation(&self) -> Option<Violation> {
-        self.hit.clone()
+        let mut v = self.hit.clone()?;
+        if !v.worst_value.is_finite() {
+            v.non_finite = true;
+            v.worst_value = if self.is_max { f64::MAX } else { -f64::MAX };
+        }
+        Some(v)
+    }
+
+    /// Whether `value` is worse than the worst so far, `worst` (a non-finite
+    /// one is the worst of all, and stays).
+    #[inline]
+    fn worse(&self, value: f64, worst: f64) -> bool {
+        worse_than(self.is_max, value, worst)
+    }
+
+    /// Fold in the findings of the same rule's track over the times right after this one's.
+    pub(crate) fn merge_later(&mut self, later: Track) {
+        let Some(b) = later.hit else { return };
+        let worse = self
+            .hit
+            .as_ref()
+            .is_some_and(|a| self.worse(b.worst_value, a.worst_value));
+        match &mut self.hit {
+            None => self.hit = Some(b),
+            Some(a) => {
+                a.last_t_s = b.last_t_s;
+                a.samples += b.samples;
+                if worse {
+                    a.worst_value = b.worst_value;
+                    a.worst_t_s = b.worst_t_s;
+                    a.su_at_worst_m = b.su_at_worst_m;
+                }
+            }
+        }
     }
 
     #[cold]
@@ -150,17 +202,14 @@ impl Track {
                     time_scalable: self.time_scalable,
                     su_at_worst_m: su,
                     subject: self.subject,
+                    non_finite: false,
                 })
             }
             Some(v) => {
                 v.last_t_s = t;
                 v.samples += 1;
-                let worse = if self.is_max {
-                    value > v.worst_value || value.is_nan()
-                } else {
-                    value < v.worst_value || value.is_nan()
-                };
-                if worse && !v.worst_value.is_nan() {
+                let worse = worse_than(self.is_max, value, v.worst_value);
+                if worse {
                     v.worst_value = value;
                     v.worst_t_s = t;
                     v.su_at_worst_m = su;
@@ -275,30 +324,13 @@ impl Checker {
     /// Fold in the findings of a checker that saw the samples right after this one's.
     pub fn merge_later(&mut self, later: Checker) {
         for (mine, theirs) in self.tracks.iter_mut().zip(later.tracks) {
-            let Some(b) = theirs.hit else { continue };
-            match &mut mine.hit {
-                None => mine.hit = Some(b),
-                Some(a) => {
-                    a.last_t_s = b.last_t_s;
-                    a.samples += b.samples;
-                    let worse = if mine.is_max {
-                        b.worst_value > a.worst_value
-                    } else {
-                        b.worst_value < a.worst_value
-                    };
-                    if !a.worst_value.is_nan() && (worse || b.worst_value.is_nan()) {
-                        a.worst_value = b.worst_value;
-                        a.worst_t_s = b.worst_t_s;
-                        a.su_at_worst_m = b.su_at_worst_m;
-                    }
-                }
-            }
+            mine.merge_later(theirs);
         }
     }
 
     /// The violations found so far, in rule order.
     pub fn violations(&self) -> Vec<Violation> {
-        self.tracks.iter().filter_map(|t| t.hit.clone()).collect()
+        self.tracks.iter().filter_map(|t| t.violation()).collect()
     }
 
     /// Whether any rule is broken.
@@ -447,147 +479,15 @@ fn limit_tracks(scene: &Scene) -> Vec<Track> {
     tracks
 }
 
+/// Whether `value` is worse than `worst` for a rule bounding from above
+/// (`is_max`) or below: a non-finite value is the worst of all, and stays.
+#[inline]
+fn worse_than(is_max: bool, value: f64, worst: f64) -> bool {
+    worst.is_finite() && (!value.is_finite() || if is_max { value > worst } else { value < worst })
+}
+
 /// `v ≤ limit`, false for NaN.
 #[inline(always)]
 fn at_most(v: f64, limit: f64) -> bool {
     v <= limit
-}
-
-/// Distance between a vertical cylinder (centre `c`, radius `r`, half height `ht`)
-/// and the box `[lo, hi]`; 0 when they overlap.
-pub(crate) fn cylinder_box_distance_m(
-    c: [f64; 3],
-    r: f64,
-    ht: f64,
-    lo: &[f64; 3],
-    hi: &[f64; 3],
-) -> f64 {
-    let dx = (lo[0] - c[0]).max(0.0).max(c[0] - hi[0]);
-    let dy = (lo[1] - c[1]).max(0.0).max(c[1] - hi[1]);
-    let horiz = (norm2(dx, dy) - r).max(0.0);
-    let vert = (lo[2] - (c[2] + ht)).max(0.0).max((c[2] - ht) - hi[2]);
-    norm2(horiz, vert)
-}
-
-/// Where the crawler can put the winch: for a gripped anchor A, the bar's midpoint
-/// lies on the circle of radius d/2 about A and the arm reaches `arm_min..arm_max`
-/// from it, so a point p is reachable from A when
-/// `d/2 − arm_max ≤ |p − A| ≤ d/2 + arm_max` and `|p − A| + d/2 ≥ arm_min`.
-/// A point is reachable when some present anchor reaches it and it is inside the room.
-#[derive(Clone, Debug)]
-pub(crate) struct Reach {
-    d: f64,
-    nx: i64,
-    ny: i64,
-    present: Vec<bool>,
-    r_out: f64,
-    r_in: f64,
-    arm_min: f64,
-    room_min: [f64; 2],
-    room_max: [f64; 2],
-}
-
-impl Reach {
-    /// The scene's grid, crawler and room.
-    pub(crate) fn from_scene(scene: &Scene) -> Reach {
-        let g = &scene.grid;
-        let (nx, ny) = (g.count_x as i64, g.count_y as i64);
-        let present = g.presence();
-        let half = 0.5 * g.spacing_m;
-        let (lo, hi) = scene.room_bounds_m();
-        Reach {
-            d: g.spacing_m,
-            nx,
-            ny,
-            present,
-            r_out: half + scene.crawler.arm_max_m,
-            r_in: (half - scene.crawler.arm_max_m).max(0.0),
-            arm_min: scene.crawler.arm_min_m,
-            room_min: [lo[0], lo[1]],
-            room_max: [hi[0], hi[1]],
-        }
-    }
-
-    /// How far (m) the point is from the reachable set: 0 when reachable.
-    #[inline]
-    pub(crate) fn deficit_m(&self, x: f64, y: f64) -> f64 {
-        let outside_room = (self.room_min[0] - x)
-            .max(x - self.room_max[0])
-            .max(self.room_min[1] - y)
-            .max(y - self.room_max[1])
-            .max(0.0);
-        // Fast path: the nearest anchor usually reaches the point.
-        // (truncation of v/d + ½ rounds every value that the clamp keeps)
-        let near = |v: f64, n: i64| ((v / self.d + 0.5) as i64).clamp(0, n - 1);
-        let (ni, nj) = (near(x, self.nx), near(y, self.ny));
-        if self.present[(nj * self.nx + ni) as usize] {
-            let r2 = (x - ni as f64 * self.d).powi(2) + (y - nj as f64 * self.d).powi(2);
-            if r2 <= self.r_out * self.r_out
-                && r2 >= self.r_in * self.r_in
-                && self.arm_min <= 0.5 * self.d
-            {
-                return outside_room;
-            }
-        }
-        let idx = |v: f64, n: i64| ((v / self.d).floor() as i64).clamp(0, n - 1);
-        let span = (self.r_out / self.d).ceil() as i64 + 1;
-        let (ci, cj) = (idx(x, self.nx), idx(y, self.ny));
-        let mut best = f64::INFINITY;
-        for j in (cj - span).max(0)..=(cj + span).min(self.ny - 1) {
-            for i in (ci - span).max(0)..=(ci + span).min(self.nx - 1) {
-                if !self.present[(j * self.nx + i) as usize] {
-                    continue;
-                }
-                let r = norm2(x - i as f64 * self.d, y - j as f64 * self.d);
-                let def = (r - self.r_out)
-                    .max(self.r_in - r)
-                    .max(self.arm_min - (r + 0.5 * self.d))
-                    .max(0.0);
-                best = best.min(def);
-                if best == 0.0 {
-                    return outside_room;
-                }
-            }
-        }
-        best.max(outside_room)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn cylinder_box_distance_cases() {
-        let lo = [0.0, 0.0, 0.0];
-        let hi = [1.0, 1.0, 1.0];
-        // beside, same height: 2 − 1 − 0.25
-        assert!(
-            (cylinder_box_distance_m([2.0, 0.5, 0.5], 0.25, 0.02, &lo, &hi) - 0.75).abs() < 1e-12
-        );
-        // above: plate bottom at 1.48 → 0.48
-        assert!(
-            (cylinder_box_distance_m([0.5, 0.5, 1.5], 0.25, 0.02, &lo, &hi) - 0.48).abs() < 1e-12
-        );
-        // diagonal: horizontal gap 0.75 and vertical 0.48
-        let d = cylinder_box_distance_m([2.0, 0.5, 1.5], 0.25, 0.02, &lo, &hi);
-        assert!((d - 0.75f64.hypot(0.48)).abs() < 1e-12);
-        // overlapping
-        assert_eq!(
-            cylinder_box_distance_m([0.5, 0.5, 0.5], 0.25, 0.02, &lo, &hi),
-            0.0
-        );
-    }
-
-    #[test]
-    fn reach_of_the_prototype_grid() {
-        let scene = Scene::prototype();
-        let reach = Reach::from_scene(&scene);
-        assert_eq!(reach.deficit_m(0.0, 0.0), 0.0);
-        assert_eq!(reach.deficit_m(1.234, 2.1), 0.0);
-        // 0.5 m outside the last column at x = 3.6: out of reach by 0.5 − 0.85 < 0 → reachable
-        assert_eq!(reach.deficit_m(3.85, 1.0), 0.0);
-        // beyond the room wall at x = 3.9
-        assert!((reach.deficit_m(4.0, 1.0) - 0.1).abs() < 1e-12);
-    }
 }
