@@ -298,6 +298,22 @@ impl Gait {
         cu: &(impl CuPath + ?Sized),
         start: Option<&GaitStart>,
     ) -> Gait {
+        let (mut gait, follows) = Gait::phases_from(scene, cu, start);
+        if follows {
+            gait.check(scene, cu);
+        }
+        gait
+    }
+
+    /// [`Gait::plan_from`] without the joint-limit check: the gait and whether
+    /// its phases follow the CU path (false: no node near it, the violation
+    /// said so), so that a [`GaitCheck`](super::GaitCheck) can check it at
+    /// other times than `cu`'s.
+    pub fn phases_from(
+        scene: &Scene,
+        cu: &(impl CuPath + ?Sized),
+        start: Option<&GaitStart>,
+    ) -> (Gait, bool) {
         let geo = Geometry::from_scene(scene);
         let mut gait = Gait {
             spacing_m: geo.d,
@@ -306,7 +322,7 @@ impl Gait {
             violations: Vec::new(),
         };
         if cu.is_empty() {
-            return gait;
+            return (gait, false);
         }
         let search = Search::new(&geo, cu);
         let t_end = cu.t_s(cu.len() - 1);
@@ -314,14 +330,13 @@ impl Gait {
         match search_from(&search, start, given, t_end) {
             (_, None) => {
                 gait.no_node_near(cu.p(0), t_end);
-                return gait;
+                (gait, false)
             }
             (turning, Some((first, steps))) => {
                 gait.lay_out(&search, (first, steps), given, turning, t_end);
+                (gait, true)
             }
         }
-        gait.check(scene, cu);
-        gait
     }
 
     /// No gait: the violation (at the CU's start `p0`) and a hold at the origin.

@@ -42,3 +42,4 @@ mod search;
 
 pub use gait::{CuPath, Gait, GaitPhase, GaitStart, SwapEvent};
 pub use kinematics::{forward_kinematics, inverse_kinematics, wrap_angle, Anchor, JointState};
+pub use limits::GaitCheck;

@@ -147,6 +147,16 @@ impl Segment {
         self.t0_s + self.duration_s
     }
 
+    /// Degree of the segment's polynomial in τ (0 for a dwell): with the duration,
+    /// what sets how densely the planner checks it.
+    pub fn degree(&self) -> usize {
+        match &self.shape {
+            Shape::Scalar { s, .. } => s.degree,
+            Shape::PerAxis { axes } => axes.iter().map(|a| a.degree).max().unwrap_or(0),
+            Shape::Hold { .. } => 0,
+        }
+    }
+
     /// Start point, world frame, m.
     pub fn start_m(&self) -> [f64; 3] {
         let d = self.eval(self.t0_s);
