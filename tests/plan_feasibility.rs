@@ -48,20 +48,36 @@ fn a_rushed_move_reports_each_limit_with_time_worst_value_and_limit() {
     assert!(p.violations.iter().any(|v| v.rule == "cu_accel"));
 }
 
-/// The plan checks its samples in parallel blocks and merges the findings; the
-/// merged report must equal one sequential pass over the same samples.
+/// The plan checks its trajectory densely in parallel blocks and merges the
+/// findings; the merged report must equal one sequential pass over the same
+/// check points (each segment at `check_steps` equal steps, both ends included).
 #[test]
 fn parallel_feasibility_equals_a_sequential_pass() {
+    use acroboter::planning::{check_step_s, check_steps, solve, Checker, ModelParams};
     let p = plan_waypoints(
         "0,0,-0.9;2.5,1.0,-0.9;0.5,3.0,-1.5",
         Model::Spatial,
         Some(DurationOverride::Seconds(2.5)),
     );
-    assert!(p.samples.len() > 2048, "spans several blocks");
-    let mut c = acroboter::planning::Checker::new(&Scene::prototype(), Model::Spatial);
-    for s in &p.samples {
-        c.see(s);
+    let scene = Scene::prototype();
+    let params = ModelParams::from_scene(&scene);
+    let order = Model::Spatial.required_smoothness();
+    let step = check_step_s(p.path.duration_s());
+    let mut c = Checker::new(&scene, Model::Spatial);
+    let mut points = 0;
+    for seg in &p.path.segments {
+        let n = check_steps(seg.degree(), seg.duration_s, step);
+        for i in 0..=n {
+            let t = if i == n {
+                seg.t0_s + seg.duration_s
+            } else {
+                seg.t0_s + seg.duration_s * (i as f64 / n as f64)
+            };
+            c.see(&solve(Model::Spatial, &params, t, &seg.eval_upto(t, order)));
+            points += 1;
+        }
     }
+    assert!(points > 1024, "spans several blocks: {points}");
     assert!(!c.violations().is_empty());
     // the plan lists the checker's findings first, then the crawler's
     assert_eq!(c.violations(), p.violations[..c.violations().len()]);

@@ -3,12 +3,14 @@
 //! How it works: [`trajectory`] builds a smooth SU path (rest-to-rest
 //! polynomials of degree 2k+1); [`inverse`] solves one of the four closed-form
 //! inverse models (paper eq. 1–11, on [`Jet`]s for exact derivatives) at every
-//! sample; [`feasibility`] checks every limit; [`crawler`] plans the climbing
+//! sample; [`feasibility`] checks every limit, which [`dense`] feeds at a
+//! resolution the trajectory sets (the verdict never depends on the output rate); [`crawler`] plans the climbing
 //! unit's gait over the anchors; [`plan()`] ties them together (with automatic
 //! durations) and [`export`] writes the CSV and the summary JSON. Planning
 //! never sees a plant, a GPU or a screen.
 
 mod crawler;
+mod dense;
 mod export;
 mod feasibility;
 mod inverse;
@@ -19,6 +21,7 @@ mod plan_types;
 mod trajectory;
 
 pub use crawler::*;
+pub use dense::*;
 pub use export::*;
 pub use feasibility::*;
 pub use inverse::*;

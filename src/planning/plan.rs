@@ -1,8 +1,10 @@
 //! The plan: the SU's path, what the CU, winch and cables must do along it, and whether they can.
 //!
 //! [`plan`] turns a [`MovePath`] into a [`Path`] of segments (choosing automatic
-//! durations by time scaling where asked), samples it at the plan rate, solves
-//! the inverse model at every sample and checks every limit. [`evaluate_path`]
+//! durations by time scaling where asked), samples it at the plan rate and solves
+//! the inverse model at every sample (the output), and checks every limit on
+//! the continuous trajectory ([`check_path`], at a resolution the trajectory
+//! sets: the verdict and the figures do not depend on the rate). [`evaluate_path`]
 //! does the last two for any path, for example one replanned mid-move with
 //! [`Path::replanned`].
 //!
@@ -11,18 +13,17 @@
 //! σ scales every derivative of order n by σ⁻ⁿ. The shortest duration in
 //! `[auto_duration_min_s, auto_duration_max_s]` at which no time-scalable rule
 //! (speeds, accelerations, tensions, swing) is broken is found by bisection to
-//! 1 ms on a coarse sampling, then confirmed at the full plan rate (and lengthened
-//! by 1% steps if the full rate finds a peak the coarse one missed).
+//! 1 ms with the dense check of the lone segment, the same points the plan's
+//! check sees there (so the verdicts agree).
 
 use crate::inputs::Model;
 use crate::inputs::Scene;
 use crate::inputs::{Duration, MovePath};
 use crate::planning::inverse::{self, norm2, ModelParams, Sample};
-use crate::planning::Checker;
+use crate::planning::{check_path, segment_scalable_violation, Verdict};
 use crate::planning::{lengthen_until_feasible, lengthened_s};
 use crate::planning::{
-    DurationOverride, Gait, JoinReport, Plan, PlanError, PlanOptions, PlanStats, SegmentReport,
-    MAX_SAMPLES,
+    DurationOverride, JoinReport, Plan, PlanError, PlanOptions, SegmentReport, MAX_SAMPLES,
 };
 use crate::planning::{Path, Segment, SegmentKind, TrajectoryError, MAX_SMOOTHNESS};
 use rayon::prelude::*;
@@ -99,8 +100,7 @@ fn evaluate_path_with(
     let order = model.required_smoothness();
     let times: Vec<f64> = sample_times(0.0, duration, rate_hz).collect();
     // Samples are independent: solve them in parallel, in blocks large enough to
-    // amortise the hand-off; then check them in order-preserving blocks whose
-    // findings merge (earliest first time, latest last time, worst of both).
+    // amortise the hand-off. They are the output; the verdict is the dense check's.
     const BLOCK: usize = 1024;
     times
         .par_iter()
@@ -110,20 +110,6 @@ fn evaluate_path_with(
             inverse::solve(model, &params, t, &seg.eval_upto(t, order))
         })
         .collect_into_vec(&mut samples);
-    let checker = samples
-        .par_chunks(BLOCK)
-        .map(|block| {
-            let mut c = Checker::new(scene, model);
-            for s in block {
-                c.see(s);
-            }
-            c
-        })
-        .reduce_with(|mut a, b| {
-            a.merge_later(b);
-            a
-        })
-        .unwrap_or_else(|| Checker::new(scene, model));
     // Joins: the start (from rest), every join between segments, the end (to rest).
     let rest = |d: crate::planning::Derivs| {
         let mut r = [[0.0; crate::planning::NDERIV]; 3];
@@ -157,10 +143,13 @@ fn evaluate_path_with(
             }
         })
         .collect();
-    let stats = stats_of(&samples, model, duration);
-    let gait = Gait::plan_from(scene, &samples[..], gait_start);
-    let mut violations = checker.violations();
-    violations.extend(gait.violations.iter().cloned());
+    drop(times);
+    let Verdict {
+        violations,
+        mut stats,
+        gait,
+    } = check_path(scene, &path, model, gait_start);
+    stats.samples = samples.len();
     Plan {
         model,
         smoothness,
@@ -173,65 +162,6 @@ fn evaluate_path_with(
         stats,
         gait,
     }
-}
-
-fn stats_of(samples: &[Sample], model: Model, duration_s: f64) -> PlanStats {
-    let mut st = PlanStats {
-        duration_s,
-        samples: samples.len(),
-        mc_length_min_m: f64::INFINITY,
-        mc_length_max_m: f64::NEG_INFINITY,
-        mc_tension_min_n: f64::INFINITY,
-        mc_tension_max_n: f64::NEG_INFINITY,
-        min_tension_margin_mps2: f64::INFINITY,
-        ..Default::default()
-    };
-    let mut cable_min = f64::INFINITY;
-    let (mut tan_swing, mut tan_mc_swing) = (0.0f64, 0.0f64);
-    for s in samples {
-        // Largest swing by its tangent; atan only where the load line is not below
-        // horizontal-up (w ≤ 0), and once at the end.
-        let a = s.su_acc_mps2;
-        if s.tension_margin_mps2 > 0.0 {
-            tan_swing = tan_swing.max(norm2(a[0], a[1]) / s.tension_margin_mps2);
-        } else {
-            st.max_swing_rad = st.max_swing_rad.max(s.swing_rad());
-        }
-        let f = s.mc_force_on_cu_n;
-        if f[2] < 0.0 {
-            tan_mc_swing = tan_mc_swing.max(norm2(f[0], f[1]) / -f[2]);
-        } else {
-            st.max_mc_swing_rad = st.max_mc_swing_rad.max(s.mc_swing_rad());
-        }
-        st.max_cu_speed_mps = st
-            .max_cu_speed_mps
-            .max(norm2(s.cu_vel_mps[0], s.cu_vel_mps[1]));
-        st.max_cu_accel_mps2 = st
-            .max_cu_accel_mps2
-            .max(norm2(s.cu_acc_mps2[0], s.cu_acc_mps2[1]));
-        st.max_winch_speed_mps = st.max_winch_speed_mps.max(s.mc_rate_mps.abs());
-        st.max_cu_lead_m = st
-            .max_cu_lead_m
-            .max(norm2(s.cu_m[0] - s.su_m[0], s.cu_m[1] - s.su_m[1]));
-        st.mc_length_min_m = st.mc_length_min_m.min(s.mc_length_m);
-        st.mc_length_max_m = st.mc_length_max_m.max(s.mc_length_m);
-        st.mc_tension_min_n = st.mc_tension_min_n.min(s.mc_tension_n);
-        st.mc_tension_max_n = st.mc_tension_max_n.max(s.mc_tension_n);
-        st.min_tension_margin_mps2 = st.min_tension_margin_mps2.min(s.tension_margin_mps2);
-        match model {
-            Model::Single => {}
-            Model::Double => cable_min = cable_min.min(s.link_tension_n),
-            _ => {
-                for k in 0..model.orienting_cables() {
-                    cable_min = cable_min.min(s.oc_tension_n[k]);
-                }
-            }
-        }
-    }
-    st.max_swing_rad = st.max_swing_rad.max(tan_swing.atan());
-    st.max_mc_swing_rad = st.max_mc_swing_rad.max(tan_mc_swing.atan());
-    st.cable_tension_min_n = (model != Model::Single).then_some(cable_min);
-    st
 }
 
 /// The smoothness a plan uses: the option, else the move file's, else the model's need.
@@ -256,32 +186,9 @@ fn make_segment(
     }
 }
 
-/// Check one segment alone at `rate_hz`; returns the first time-scalable rule broken.
-fn segment_scalable_violation(
-    scene: &Scene,
-    params: &ModelParams,
-    model: Model,
-    seg: &Segment,
-    rate_hz: f64,
-) -> Option<String> {
-    let mut checker = Checker::new(scene, model);
-    let order = model.required_smoothness();
-    for (i, t) in sample_times(seg.t0_s, seg.t1_s(), rate_hz).enumerate() {
-        checker.see(&inverse::solve(model, params, t, &seg.eval_upto(t, order)));
-        // The search only needs to know whether a rule breaks: stop at the first.
-        if i % 16 == 15 && checker.any_time_scalable() {
-            break;
-        }
-    }
-    checker
-        .violations()
-        .into_iter()
-        .find(|v| v.time_scalable)
-        .map(|v| v.rule)
-}
-
 /// The shortest duration of the segment `from → to` that breaks no time-scalable rule.
-/// Returns the duration and the rule that binds (if any).
+/// Returns the duration and the rule that binds (if any). The verdict is the
+/// plan's dense check of the segment, whatever `_rate_hz` (the output rate).
 pub fn auto_duration(
     scene: &Scene,
     model: Model,
@@ -289,33 +196,29 @@ pub fn auto_duration(
     to: [f64; 3],
     k: usize,
     paper_fit: bool,
-    rate_hz: f64,
+    _rate_hz: f64,
 ) -> Result<(f64, Option<String>), TrajectoryError> {
     let params = ModelParams::from_scene(scene);
     let (t_min, t_max) = (
         scene.planner.auto_duration_min_s,
         scene.planner.auto_duration_max_s,
     );
-    let check = |t: f64, rate: f64| -> Result<Option<String>, TrajectoryError> {
+    let check = |t: f64| -> Result<Option<String>, TrajectoryError> {
         let seg = make_segment(paper_fit, 0.0, t, from, to, k)?;
-        Ok(segment_scalable_violation(
-            scene, &params, model, &seg, rate,
-        ))
+        Ok(segment_scalable_violation(scene, &params, model, &seg))
     };
-    // Coarse: about 400 samples per segment, at most the plan rate.
-    let coarse = |t: f64| (400.0 / t).min(rate_hz);
-    if check(t_min, coarse(t_min))?.is_none() && check(t_min, rate_hz)?.is_none() {
+    if check(t_min)?.is_none() {
         return Ok((t_min, None));
     }
-    if let Some(rule) = check(t_max, rate_hz)? {
+    if let Some(rule) = check(t_max)? {
         // Even the slowest allowed move breaks a rule: report it, keep the slowest.
         return Ok((t_max, Some(rule)));
     }
     let (mut lo, mut hi) = (t_min, t_max);
-    let mut binding = check(lo, coarse(lo))?;
+    let mut binding = check(lo)?;
     while hi - lo > 1e-3 {
         let mid = 0.5 * (lo + hi);
-        match check(mid, coarse(mid))? {
+        match check(mid)? {
             Some(rule) => {
                 lo = mid;
                 binding = Some(rule);
@@ -323,9 +226,11 @@ pub fn auto_duration(
             None => hi = mid,
         }
     }
+    // Rounded up to the millisecond; lengthened by 1% steps should the check
+    // not be monotonic in the duration there.
     let mut t = (hi * 1000.0).ceil() / 1000.0;
     for _ in 0..100 {
-        match check(t, rate_hz)? {
+        match check(t)? {
             None => break,
             Some(rule) => {
                 binding = Some(rule);
