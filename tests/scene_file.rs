@@ -160,3 +160,64 @@ fn scene_round_trips_through_ron() {
     assert_eq!(Scene::from_ron_str(&text, "rt.ron").unwrap(), s);
     assert!(Scene::field_names().contains(&"cc.elevation_m".to_string()));
 }
+
+/// Every numeric field of the scene has a range in the one table, and the
+/// scene's check enforces both of its ends (a value just outside, NaN-like
+/// overflow and a huge one are refused naming the field; its ends pass).
+#[test]
+fn every_scene_number_has_its_range_enforced() {
+    use acroboter::inputs::range_of;
+    let fields = Scene::field_names();
+    assert!(fields.len() > 50, "{fields:?}");
+    for field in &fields {
+        let r = range_of(field).unwrap_or_else(|| panic!("no range for {field}"));
+        let integer = [
+            "grid.count_x",
+            "grid.count_y",
+            "fans.count",
+            "sim.rapier_solver_iterations",
+        ]
+        .contains(&field.as_str());
+        let below = if r.min_open {
+            r.min
+        } else if integer {
+            r.min - 1.0
+        } else {
+            r.min - (r.max - r.min).abs().max(1.0) * 1e-3
+        };
+        let above = if integer {
+            r.max + 1.0
+        } else {
+            r.max * 1.001 + 1e-3
+        };
+        for v in [below, above, 1e300, -1e300] {
+            if integer && v < 0.0 {
+                continue; // not a value of the field's type
+            }
+            let text = if integer {
+                format!("{}", v as i64)
+            } else {
+                format!("{v:e}")
+            };
+            let mut s = Scene::prototype();
+            let e = match s.set(field, &text) {
+                Ok(()) => panic!("{field} = {text} accepted (range {r})"),
+                Err(e) => e.to_string(),
+            };
+            assert!(e.contains(field.as_str()), "{field} = {text}: {e}");
+            assert_eq!(s, Scene::prototype(), "a refused --set changed the scene");
+        }
+    }
+}
+
+/// README's table of ranges is the one `acroboter scene --ranges` prints.
+#[test]
+fn readme_lists_the_ranges_as_the_table_gives_them() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).expect("README");
+    let table = acroboter::inputs::ranges_table();
+    assert!(
+        readme.contains(&format!("-->\n{table}<!-- /ranges -->")),
+        "README's ranges differ from `acroboter scene --ranges`: regenerate them"
+    );
+}

@@ -182,8 +182,10 @@ impl MovePath {
                 })
                 .collect(),
         };
-        m.check()
-            .map_err(|b| MoveError::invalid(Origin::WaypointList, b))?;
+        m.check().map_err(|mut b| {
+            b.field = list_field(&b.field);
+            MoveError::invalid(Origin::WaypointList, b)
+        })?;
         Ok(m)
     }
 
@@ -243,6 +245,28 @@ impl MovePath {
         }
         Ok(())
     }
+}
+
+/// A move field as a `--waypoints` list names it: `start[0]` → `point 1 x`,
+/// `waypoints[1].position_m[2]` → `point 3 z` (the start is point 1).
+fn list_field(field: &str) -> String {
+    let axis = |a: &str| match a {
+        "0" => "x",
+        "1" => "y",
+        _ => "z",
+    };
+    let index = |s: &str| -> Option<usize> { s.parse().ok() };
+    if let Some(rest) = field.strip_prefix("start[") {
+        return format!("point 1 {}", axis(rest.trim_end_matches(']')));
+    }
+    if let Some(rest) = field.strip_prefix("waypoints[") {
+        if let Some((i, tail)) = rest.split_once(']') {
+            if let (Some(i), Some(a)) = (index(i), tail.strip_prefix(".position_m[")) {
+                return format!("point {} {}", i + 2, axis(a.trim_end_matches(']')));
+            }
+        }
+    }
+    field.to_string()
 }
 
 /// The points of `"x,y,z;x,y,z;…"` (at least two), m.

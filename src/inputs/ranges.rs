@@ -308,7 +308,7 @@ pub const RANGES: &[Range] = &[
         -1000.0,
         1000.0,
         "m",
-        "a position in a room (the room itself is checked against the scene)",
+        "a position in a room; the scene's room is checked too",
     ),
     r(
         "move.duration_s",

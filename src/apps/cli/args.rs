@@ -84,7 +84,12 @@ impl SceneSource {
 #[derive(Args, Clone, Debug)]
 pub struct MoveSource {
     /// Waypoints "x,y,z;x,y,z;…" (m, world frame); the first is the start, at rest.
-    #[arg(long, conflicts_with = "path", required_unless_present = "path")]
+    #[arg(
+        long,
+        conflicts_with = "path",
+        required_unless_present = "path",
+        allow_hyphen_values = true
+    )]
     pub waypoints: Option<String>,
     /// Move file (RON), e.g. assets/moves/paper_rectangle.ron.
     #[arg(long, value_name = "FILE")]

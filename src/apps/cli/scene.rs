@@ -12,8 +12,12 @@ pub struct SceneArgs {
     #[command(flatten)]
     source: SceneSource,
     /// List the numeric fields that --set accepts, with their current values.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "ranges")]
     fields: bool,
+    /// Print the range of every number a scene, move, program or flag takes
+    /// (a Markdown table, as README shows it).
+    #[arg(long)]
+    ranges: bool,
 }
 
 /// Print the scene (RON) or its fields. A closed stdout (`| head`) ends the
@@ -21,7 +25,9 @@ pub struct SceneArgs {
 pub fn run(a: SceneArgs) -> Result<ExitCode> {
     let scene = a.source.load()?;
     let mut text = String::new();
-    if a.fields {
+    if a.ranges {
+        text = crate::inputs::ranges_table();
+    } else if a.fields {
         for (name, value) in scene.numeric_fields() {
             text += &format!("{name} = {value}\n");
         }

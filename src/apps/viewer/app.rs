@@ -41,6 +41,8 @@ pub(crate) struct App {
     window_size_px: [f32; 2],
     /// Frames the 3D view has drawn (read from the renderer's resources).
     frames_3d: u64,
+    /// The first output that could not be written (the run then exits 1).
+    failure: Arc<Mutex<Option<String>>>,
 }
 
 impl App {
@@ -100,13 +102,20 @@ impl App {
         }
     }
 
+    /// Note the first output that failed; the run exits 1 with it.
+    fn fail(&self, message: String) {
+        let mut slot = self.failure.lock().unwrap_or_else(|e| e.into_inner());
+        if slot.is_none() {
+            eprintln!("error: {message}");
+            *slot = Some(message);
+        }
+    }
+
     fn write_dump(&self) {
         if let Some(path) = &self.opts.dump_state {
-            let text = serde_json::to_string_pretty(&self.dump()).unwrap_or_default();
-            // Write then rename, so a reader never sees half a file.
-            let tmp = path.with_extension("json.partial");
-            if std::fs::write(&tmp, text).is_ok() {
-                let _ = std::fs::rename(&tmp, path);
+            // Written whole and renamed, so a reader never sees half a file.
+            if let Err(e) = crate::inputs::write_json_atomic(path, &self.dump()) {
+                self.fail(format!("--dump-state: {e}"));
             }
         }
     }
@@ -135,12 +144,15 @@ impl App {
             app_ms_p99: percentile(&a, 0.99),
             plan_share: share,
         };
-        let text = serde_json::to_string_pretty(&b).unwrap_or_default();
         match &self.opts.bench_out {
             Some(path) => {
-                let _ = std::fs::write(path, &text);
+                if let Err(e) = crate::inputs::write_json_atomic(path, &b) {
+                    self.fail(format!("--bench-out: {e}"));
+                }
             }
-            None => println!("{text}"),
+            None => crate::apps::stdout::say_text(
+                &(serde_json::to_string_pretty(&b).unwrap_or_default() + "\n"),
+            ),
         }
     }
 }
@@ -220,11 +232,11 @@ impl App {
                 .take();
             if let Some(img) = img {
                 if let Err(e) = save_color_image(&img, &path) {
-                    eprintln!("error: --screenshot {}: {e}", path.display());
+                    self.fail(format!("--screenshot {}: {e}", path.display()));
                 }
                 self.closing = true;
             } else if wall >= limit + 10.0 {
-                eprintln!("error: --screenshot: no screenshot arrived within 10 s");
+                self.fail("--screenshot: no screenshot arrived within 10 s".into());
                 self.closing = true;
             }
         } else {
@@ -269,6 +281,7 @@ impl App {
         session: Session,
         program: Option<crate::inputs::MoveProgram>,
         opts: ViewerOptions,
+        failure: Arc<Mutex<Option<String>>>,
     ) -> Result<App, &'static str> {
         let rs = cc
             .wgpu_render_state
@@ -311,6 +324,7 @@ impl App {
             window_size_px: [0.0; 2],
             opts,
             frames_3d: 0,
+            failure,
         })
     }
 }

@@ -51,6 +51,10 @@ pub enum ViewerError {
         "the window could not be opened: {0}. Is there a display? (`xvfb-run acroboter view` runs it on a virtual one; for pictures without a window use `acroboter render`)"
     )]
     Window(String),
+    /// An output that cannot be written (checked before the window opens,
+    /// or failed while it was open).
+    #[error("{0}")]
+    Output(String),
     /// An automation option out of its range.
     #[error("{option} = {value}: {rule}")]
     Option {
@@ -182,8 +186,10 @@ pub fn save_color_image(img: &egui::ColorImage, path: &std::path::Path) -> std::
     for c in &img.pixels {
         rgba.extend_from_slice(&[c.r(), c.g(), c.b(), 255]);
     }
-    let file = std::io::BufWriter::new(std::fs::File::create(path)?);
-    crate::render::encode_png(&rgba, w as u32, h as u32, file).map_err(std::io::Error::other)
+    crate::inputs::write_atomic(path, |f| {
+        crate::render::encode_png(&rgba, w as u32, h as u32, f).map_err(std::io::Error::other)
+    })
+    .map_err(|e| e.cause)
 }
 
 /// A move file as a program: its waypoints one after the other, at rest between.
@@ -234,6 +240,16 @@ fn check_options(opts: &ViewerOptions) -> Result<(), ViewerError> {
             rule: "each side must be 200 … 8192 points (height at least 150)",
         });
     }
+    for (option, path) in [
+        ("--screenshot", &opts.screenshot),
+        ("--dump-state", &opts.dump_state),
+        ("--bench-out", &opts.bench_out),
+    ] {
+        if let Some(path) = path {
+            crate::inputs::check_writable(path)
+                .map_err(|e| ViewerError::Output(format!("{option}: {e}")))?;
+        }
+    }
     if let Some(s) = opts.exit_after_s {
         if !(s.is_finite() && s >= 0.0) {
             return Err(ViewerError::Option {
@@ -267,10 +283,25 @@ pub fn run(opts: ViewerOptions) -> Result<(), ViewerError> {
         // Measure the frame, not the display's refresh.
         native.wgpu_options.surface.present_mode = wgpu::PresentMode::AutoNoVsync;
     }
+    let failure = std::sync::Arc::new(std::sync::Mutex::new(None));
+    let app_failure = failure.clone();
     let result = eframe::run_native(
         "acroboter",
         native,
-        Box::new(move |cc| Ok(Box::new(app::App::new(cc, session, program, opts)?))),
+        Box::new(move |cc| {
+            Ok(Box::new(app::App::new(
+                cc,
+                session,
+                program,
+                opts,
+                app_failure,
+            )?))
+        }),
     );
-    result.map_err(|e| ViewerError::Window(e.to_string()))
+    result.map_err(|e| ViewerError::Window(e.to_string()))?;
+    let failed = failure.lock().unwrap_or_else(|e| e.into_inner()).take();
+    match failed {
+        Some(message) => Err(ViewerError::Output(message)),
+        None => Ok(()),
+    }
 }
