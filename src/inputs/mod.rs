@@ -9,6 +9,7 @@
 //! plans, simulates or draws: later layers read these types.
 
 mod atomic;
+mod budget;
 mod kinds;
 mod loader;
 mod locator;
@@ -18,6 +19,7 @@ mod rules;
 mod scene;
 
 pub use atomic::*;
+pub use budget::*;
 pub(crate) use kinds::kind_enum;
 pub use kinds::*;
 pub use loader::Origin;
