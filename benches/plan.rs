@@ -36,14 +36,14 @@ fn bench_plan(c: &mut Criterion) {
     opts.rate_hz = Some(1000.0);
     let p = plan(&scene, &moves, &opts).unwrap();
     c.bench_function("gait_rectangle_1khz", |b| {
-        b.iter(|| black_box(Gait::plan(&scene, black_box(&p.samples[..]))))
+        b.iter(|| black_box(Gait::plan(&scene, black_box(&p.samples[..])).unwrap()))
     });
     let across =
         MovePath::from_waypoint_list("0.3,0.3,-0.9;3.3,3.9,-1.2;0.3,3.9,-1.0;0.3,0.3,-0.9")
             .unwrap();
     let p = plan(&scene, &across, &opts).unwrap();
     c.bench_function("gait_across_room_4_segments_1khz", |b| {
-        b.iter(|| black_box(Gait::plan(&scene, black_box(&p.samples[..]))))
+        b.iter(|| black_box(Gait::plan(&scene, black_box(&p.samples[..])).unwrap()))
     });
 }
 

@@ -16,7 +16,7 @@ fn main() {
     let n = 200;
     let t = std::time::Instant::now();
     for _ in 0..n {
-        std::hint::black_box(Gait::plan(&scene, &p.samples[..]));
+        std::hint::black_box(Gait::plan(&scene, &p.samples[..]).unwrap());
     }
     println!(
         "{:.1} µs per gait",

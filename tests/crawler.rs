@@ -314,7 +314,7 @@ fn gait_of_a_standing_su_never_moves() {
     let mut opts = PlanOptions::new(Model::Single);
     opts.durations = Some(DurationOverride::Seconds(3.0));
     let p = waypoint_plan(&scene, "1.5,1.5,-1.0;1.5,1.5,-1.0", &opts);
-    let g = Gait::plan(&scene, &p.samples[..]);
+    let g = Gait::plan(&scene, &p.samples[..]).expect("within the budget");
     assert!(g.swaps.is_empty() && g.phases.iter().all(|ph| !ph.is_rotation()));
     assert!(g.violations.is_empty());
 }

@@ -73,7 +73,17 @@ fn automatic_duration_is_the_shortest_that_holds() {
     for model in [Model::Single, Model::Spatial] {
         let k = model.required_smoothness();
         let (from, to) = ([0.3, 0.3, -0.9], [2.1, 1.5, -1.2]);
-        let (t, rule) = auto_duration(&scene, model, from, to, k, false, 1000.0).unwrap();
+        let (t, rule) = auto_duration(
+            &scene,
+            model,
+            from,
+            to,
+            k,
+            false,
+            1000.0,
+            &Default::default(),
+        )
+        .unwrap();
         assert!(rule.is_some(), "some limit binds");
         let p = plan_waypoints(
             "0.3,0.3,-0.9;2.1,1.5,-1.2",

@@ -14,15 +14,14 @@
 //! 1 ms on a coarse sampling, then confirmed at the full plan rate (and lengthened
 //! by 1% steps if the full rate finds a peak the coarse one missed).
 
-use crate::inputs::Model;
 use crate::inputs::Scene;
+use crate::inputs::{Budget, Model};
 use crate::inputs::{Duration, MovePath};
 use crate::planning::inverse::{self, norm2, ModelParams, Sample};
 use crate::planning::Checker;
 use crate::planning::{lengthen_until_feasible, lengthened_s};
 use crate::planning::{
     DurationOverride, Gait, JoinReport, Plan, PlanError, PlanOptions, PlanStats, SegmentReport,
-    MAX_SAMPLES,
 };
 use crate::planning::{Path, Segment, SegmentKind, TrajectoryError, MAX_SMOOTHNESS};
 use rayon::prelude::*;
@@ -37,15 +36,53 @@ fn sample_times(t0: f64, t1: f64, rate_hz: f64) -> impl Iterator<Item = f64> {
         .chain(extra.then_some(t1))
 }
 
-/// Solve and check every sample of `path`.
+/// Bytes a plan holds per sample: the sample and its time.
+pub const PLAN_BYTES_PER_SAMPLE: usize = std::mem::size_of::<Sample>() + std::mem::size_of::<f64>();
+
+/// What lowers a plan's sample count.
+const PLAN_HINT: &str = "lower --rate or the duration";
+
+/// The samples a plan of `duration_s` at `rate_hz` takes fit in `budget`
+/// (checked before any is made): their count.
+pub fn check_plan_samples(
+    budget: &Budget,
+    duration_s: f64,
+    rate_hz: f64,
+) -> Result<usize, PlanError> {
+    let samples = duration_s * rate_hz + 2.0;
+    Ok(budget.check("plan", samples, "samples", PLAN_BYTES_PER_SAMPLE, PLAN_HINT)?)
+}
+
+/// The scene's anchor grid fits in `budget` (the gait search and the
+/// drawing hold every cell): checked before a plan or a session is made.
+pub fn check_grid(budget: &Budget, scene: &Scene) -> Result<(), PlanError> {
+    let g = &scene.grid;
+    let cells = g.count_x as f64 * g.count_y as f64;
+    // Presence, two edges each, and the drawn anchor.
+    budget.check(
+        "anchor grid",
+        cells,
+        "cells",
+        GRID_BYTES_PER_CELL,
+        "lower grid.count_x or grid.count_y",
+    )?;
+    Ok(())
+}
+
+/// What a plan or a drawing holds per anchor-grid cell, bytes (presence, its
+/// two edges, the drawn anchor).
+pub const GRID_BYTES_PER_CELL: usize = 256;
+
+/// Solve and check every sample of `path`, within `budget`.
 pub fn evaluate_path(
     scene: &Scene,
     path: Path,
     model: Model,
     smoothness: usize,
     rate_hz: f64,
-) -> Plan {
-    evaluate_path_reusing(scene, path, model, smoothness, rate_hz, Vec::new())
+    budget: &Budget,
+) -> Result<Plan, PlanError> {
+    evaluate_path_reusing(scene, path, model, smoothness, rate_hz, budget, Vec::new())
 }
 
 /// [`evaluate_path`] writing into `buffer` (cleared first): pass the previous plan's
@@ -57,9 +94,17 @@ pub fn evaluate_path_reusing(
     model: Model,
     smoothness: usize,
     rate_hz: f64,
+    budget: &Budget,
     buffer: Vec<Sample>,
-) -> Plan {
-    evaluate_path_with(scene, path, model, smoothness, rate_hz, buffer, None)
+) -> Result<Plan, PlanError> {
+    evaluate_path_with(
+        scene,
+        path,
+        (model, smoothness, rate_hz),
+        budget,
+        buffer,
+        None,
+    )
 }
 
 /// [`evaluate_path`] for a crawler that takes over where `gait_start` says (see
@@ -67,17 +112,15 @@ pub fn evaluate_path_reusing(
 pub fn evaluate_path_from(
     scene: &Scene,
     path: Path,
-    model: Model,
-    smoothness: usize,
-    rate_hz: f64,
+    (model, smoothness, rate_hz): (Model, usize, f64),
+    budget: &Budget,
     gait_start: Option<&crate::planning::GaitStart>,
-) -> Plan {
+) -> Result<Plan, PlanError> {
     evaluate_path_with(
         scene,
         path,
-        model,
-        smoothness,
-        rate_hz,
+        (model, smoothness, rate_hz),
+        budget,
         Vec::new(),
         gait_start,
     )
@@ -86,14 +129,15 @@ pub fn evaluate_path_from(
 fn evaluate_path_with(
     scene: &Scene,
     path: Path,
-    model: Model,
-    smoothness: usize,
-    rate_hz: f64,
+    (model, smoothness, rate_hz): (Model, usize, f64),
+    budget: &Budget,
     buffer: Vec<Sample>,
     gait_start: Option<&crate::planning::GaitStart>,
-) -> Plan {
+) -> Result<Plan, PlanError> {
     let params = ModelParams::from_scene(scene);
     let duration = path.duration_s();
+    check_grid(budget, scene)?;
+    check_plan_samples(budget, duration, rate_hz)?;
     let mut samples = buffer;
     // The orders the model reads (DESIGN.md, "Smoothness").
     let order = model.required_smoothness();
@@ -158,10 +202,10 @@ fn evaluate_path_with(
         })
         .collect();
     let stats = stats_of(&samples, model, duration);
-    let gait = Gait::plan_from(scene, &samples[..], gait_start);
+    let gait = Gait::plan_within(scene, &samples[..], gait_start, budget)?;
     let mut violations = checker.violations();
     violations.extend(gait.violations.iter().cloned());
-    Plan {
+    Ok(Plan {
         model,
         smoothness,
         rate_hz,
@@ -172,7 +216,7 @@ fn evaluate_path_with(
         violations,
         stats,
         gait,
-    }
+    })
 }
 
 fn stats_of(samples: &[Sample], model: Model, duration_s: f64) -> PlanStats {
@@ -282,6 +326,7 @@ fn segment_scalable_violation(
 
 /// The shortest duration of the segment `from → to` that breaks no time-scalable rule.
 /// Returns the duration and the rule that binds (if any).
+#[allow(clippy::too_many_arguments)] // a segment's ends, its form, the rate and the budget
 pub fn auto_duration(
     scene: &Scene,
     model: Model,
@@ -290,13 +335,16 @@ pub fn auto_duration(
     k: usize,
     paper_fit: bool,
     rate_hz: f64,
-) -> Result<(f64, Option<String>), TrajectoryError> {
+    budget: &Budget,
+) -> Result<(f64, Option<String>), PlanError> {
     let params = ModelParams::from_scene(scene);
     let (t_min, t_max) = (
         scene.planner.auto_duration_min_s,
         scene.planner.auto_duration_max_s,
     );
-    let check = |t: f64, rate: f64| -> Result<Option<String>, TrajectoryError> {
+    let check = |t: f64, rate: f64| -> Result<Option<String>, PlanError> {
+        // Every sample is solved (time, not memory): within the plan's budget.
+        check_plan_samples(budget, t, rate)?;
         let seg = make_segment(paper_fit, 0.0, t, from, to, k)?;
         Ok(segment_scalable_violation(
             scene, &params, model, &seg, rate,
@@ -307,7 +355,14 @@ pub fn auto_duration(
     if check(t_min, coarse(t_min))?.is_none() && check(t_min, rate_hz)?.is_none() {
         return Ok((t_min, None));
     }
-    if let Some(rule) = check(t_max, rate_hz)? {
+    // The slowest allowed move at the plan rate, or (when that alone would
+    // be over the budget) at the coarse rate.
+    let slowest_rate = if check_plan_samples(budget, t_max, rate_hz).is_ok() {
+        rate_hz
+    } else {
+        coarse(t_max)
+    };
+    if let Some(rule) = check(t_max, slowest_rate)? {
         // Even the slowest allowed move breaks a rule: report it, keep the slowest.
         return Ok((t_max, Some(rule)));
     }
@@ -361,16 +416,30 @@ pub fn plan_reusing(
             return Err(PlanError::SegmentDuration { duration_s: s });
         }
     }
+    check_grid(&opts.budget, scene)?;
+    let duration_of = |wp: &crate::inputs::Waypoint| match opts.durations {
+        Some(DurationOverride::Seconds(s)) => Duration::Seconds(s),
+        Some(DurationOverride::Auto) => Duration::Auto,
+        None => wp.duration,
+    };
+    // The shortest the move can be (automatic segments at their minimum):
+    // over the budget already, it is refused before any search.
+    let shortest = |wp: &crate::inputs::Waypoint| {
+        wp.dwell_s
+            + match duration_of(wp) {
+                Duration::Seconds(s) => s,
+                Duration::Auto => scene.planner.auto_duration_min_s,
+            }
+    };
+    let mut rest_s: f64 = moves.waypoints.iter().map(shortest).sum();
+    check_plan_samples(&opts.budget, rest_s, rate_hz)?;
     // Durations first: given, or the shortest the scene's limits allow.
     let mut durations: Vec<(f64, bool, Option<String>)> = Vec::new();
+    let mut done_s = 0.0;
     let mut from = moves.start;
     for wp in &moves.waypoints {
-        let duration = match opts.durations {
-            Some(DurationOverride::Seconds(s)) => Duration::Seconds(s),
-            Some(DurationOverride::Auto) => Duration::Auto,
-            None => wp.duration,
-        };
-        durations.push(match duration {
+        rest_s -= shortest(wp);
+        durations.push(match duration_of(wp) {
             Duration::Seconds(s) => (s, false, None),
             Duration::Auto => {
                 let (s, rule) = auto_duration(
@@ -381,10 +450,13 @@ pub fn plan_reusing(
                     k,
                     opts.paper_fit,
                     rate_hz,
+                    &opts.budget,
                 )?;
                 (s, true, rule)
             }
         });
+        done_s += durations.last().map_or(0.0, |d| d.0) + wp.dwell_s;
+        check_plan_samples(&opts.budget, done_s + rest_s.max(0.0), rate_hz)?;
         from = wp.position_m;
     }
     // The crawler may not keep up with the fastest move the cables allow: lengthen
@@ -400,15 +472,10 @@ pub fn plan_reusing(
             };
             let total: f64 = durations.iter().map(|d| d.0).sum::<f64>()
                 + moves.waypoints.iter().map(|w| w.dwell_s).sum::<f64>();
-            if total * rate_hz > MAX_SAMPLES {
-                return Err(PlanError::TooManySamples {
-                    samples: total * rate_hz,
-                    duration_s: total,
-                    rate_hz,
-                });
-            }
+            check_plan_samples(&opts.budget, total, rate_hz)?;
             let (path, reports) = build_path(moves, opts, k, durations)?;
-            let mut plan = evaluate_path_reusing(scene, path, opts.model, k, rate_hz, buffer);
+            let mut plan =
+                evaluate_path_reusing(scene, path, opts.model, k, rate_hz, &opts.budget, buffer)?;
             plan.segments = reports;
             Ok(plan)
         },

@@ -2,13 +2,10 @@
 //! errors ([`PlanError`]) and the result ([`Plan`] with its samples, per-segment
 //! and per-join reports, figures and violations). `plan.rs` makes them.
 
-use crate::inputs::Model;
+use crate::inputs::{Budget, BudgetError, Model};
 use crate::planning::inverse::Sample;
 use crate::planning::{Gait, Path, SegmentKind, TrajectoryError, Violation, MAX_SMOOTHNESS};
 use serde::Serialize;
-
-/// Most samples a plan may hold (50 M: 5.8 h at 1 kHz, 15 GB).
-pub const MAX_SAMPLES: f64 = 5e7;
 
 /// Errors making a plan (bad requests; infeasible moves are not errors, they are reported).
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -25,18 +22,9 @@ pub enum PlanError {
         /// The rate asked for, Hz.
         rate_hz: f64,
     },
-    /// More samples than a plan may hold.
-    #[error(
-        "{samples} samples ({duration_s} s at {rate_hz} Hz): at most {MAX_SAMPLES} (lower --rate)"
-    )]
-    TooManySamples {
-        /// How many the plan would take.
-        samples: f64,
-        /// The plan's duration, s.
-        duration_s: f64,
-        /// The sample rate, Hz.
-        rate_hz: f64,
-    },
+    /// More than the run's budget would be held (samples, gait tables, grid cells).
+    #[error(transparent)]
+    Budget(#[from] BudgetError),
     /// A fixed segment duration that is not a finite number > 0.
     #[error("--segment-duration {duration_s}: must be a finite number of seconds > 0")]
     SegmentDuration {
@@ -70,6 +58,8 @@ pub struct PlanOptions {
     pub paper_fit: bool,
     /// Segment durations for every segment; `None`: the move file's.
     pub durations: Option<DurationOverride>,
+    /// What the plan may hold (checked before its samples are allocated).
+    pub budget: Budget,
 }
 
 impl PlanOptions {
@@ -81,6 +71,7 @@ impl PlanOptions {
             rate_hz: None,
             paper_fit: false,
             durations: None,
+            budget: Budget::DEFAULT,
         }
     }
 }

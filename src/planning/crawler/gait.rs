@@ -4,7 +4,7 @@
 //!
 //! How it works: a rotation's bar angle is a C³ rest-to-rest polynomial
 //! (degree 7, [`Segment::rest_to_rest`]) from one multiple of π/2 to another;
-//! a hold keeps the angle. [`Gait::plan_from`] runs the search (from the node
+//! a hold keeps the angle. [`Gait::plan_within`] runs the search (from the node
 //! a previous gait left, when there is one), then lays the phases out: a hold
 //! until each rotation, a swap of the gripped anchor at rest when the rotation
 //! turns about the other end, the rotation, and a final hold. The arm follows
@@ -13,7 +13,7 @@
 use super::grid::Geometry;
 use super::kinematics::{arm_state, wrap_angle, Anchor, JointState};
 use super::search::{Search, State, Step};
-use crate::inputs::Scene;
+use crate::inputs::{Budget, BudgetError, Scene};
 use crate::planning::{Sample, Segment, Track, Violation};
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -181,7 +181,7 @@ fn to_anchor(a: (i64, i64)) -> Anchor {
 }
 
 /// Where a new gait takes the crawler over from a previous one (see
-/// [`Gait::plan_from`]): holding `anchor` with the bar at `q1_rad`, or
+/// [`Gait::plan_within`]): holding `anchor` with the bar at `q1_rad`, or
 /// turning towards that node in `turning` (on the new gait's clock).
 #[derive(Clone, Debug)]
 pub struct GaitStart {
@@ -283,8 +283,8 @@ fn search_from(
 
 impl Gait {
     /// Plan the gait for the CU path given by `cu` (at the plan's sample times).
-    pub fn plan(scene: &Scene, cu: &(impl CuPath + ?Sized)) -> Gait {
-        Gait::plan_from(scene, cu, None)
+    pub fn plan(scene: &Scene, cu: &(impl CuPath + ?Sized)) -> Result<Gait, BudgetError> {
+        Gait::plan_within(scene, cu, None, &Budget::DEFAULT)
     }
 
     /// [`Gait::plan`] for a crawler that takes over where `start` says, as a
@@ -293,11 +293,13 @@ impl Gait {
     /// caught mid-rotation (`start.turning`, on the new clock) first finishes the
     /// turn and the search starts from its node when it ends. Falls back to a free
     /// start when that node is not near the CU path or does not reach it then.
-    pub fn plan_from(
+    /// The search's tables must fit in `budget` (checked before they are made).
+    pub fn plan_within(
         scene: &Scene,
         cu: &(impl CuPath + ?Sized),
         start: Option<&GaitStart>,
-    ) -> Gait {
+        budget: &Budget,
+    ) -> Result<Gait, BudgetError> {
         let geo = Geometry::from_scene(scene);
         let mut gait = Gait {
             spacing_m: geo.d,
@@ -306,22 +308,22 @@ impl Gait {
             violations: Vec::new(),
         };
         if cu.is_empty() {
-            return gait;
+            return Ok(gait);
         }
-        let search = Search::new(&geo, cu);
+        let search = Search::new(&geo, cu, budget)?;
         let t_end = cu.t_s(cu.len() - 1);
         let given = start.map(|g| ((g.anchor.0 as i64, g.anchor.1 as i64), g.q1_rad));
         match search_from(&search, start, given, t_end) {
             (_, None) => {
                 gait.no_node_near(cu.p(0), t_end);
-                return gait;
+                return Ok(gait);
             }
             (turning, Some((first, steps))) => {
                 gait.lay_out(&search, (first, steps), given, turning, t_end);
             }
         }
         gait.check(scene, cu);
-        gait
+        Ok(gait)
     }
 
     /// No gait: the violation (at the CU's start `p0`) and a hold at the origin.

@@ -17,6 +17,7 @@
 use super::gait::{CuPath, GaitPhase};
 use super::grid::{Edge, Geometry};
 use super::kinematics::wrap_angle;
+use crate::inputs::{Budget, BudgetError};
 use crate::planning::norm2;
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -182,15 +183,21 @@ fn worst_per_decision(slack: &[f64], n_dec: usize) -> Vec<f64> {
 }
 
 /// Per (start direction, delta): the bar's midpoint relative to the pivot at
-/// every `step` of the rotation.
-fn arcs(geo: &Geometry, step: f64) -> Vec<Vec<[f64; 2]>> {
+/// every `step` of the rotation; empty for a rotation longer than the path of
+/// `fine_steps` (it can never be made, and a bar slow enough would make it
+/// any length).
+fn arcs(geo: &Geometry, step: f64, fine_steps: usize) -> Vec<Vec<[f64; 2]>> {
     let mut arcs = Vec::with_capacity(16);
     for dir0 in 0..4 {
         for delta in DELTAS {
             let duration = geo.rotation_s(delta);
             let theta0 = dir0 as f64 * FRAC_PI_2;
             let rot = GaitPhase::rotation(0.0, duration, (0, 0), theta0, theta0 + delta);
-            let steps = (duration / step).ceil() as usize;
+            let steps = (duration / step).ceil();
+            let Some(steps) = crate::inputs::count_of(steps).filter(|&n| n < fine_steps) else {
+                arcs.push(Vec::new());
+                continue;
+            };
             arcs.push(
                 (0..=steps)
                     .map(|j| {
@@ -206,18 +213,32 @@ fn arcs(geo: &Geometry, step: f64) -> Vec<Vec<[f64; 2]>> {
 
 impl<'g> Search<'g> {
     /// The search's data for the CU path `cu` (not empty).
-    pub(super) fn new(geo: &'g Geometry, cu: &(impl CuPath + ?Sized)) -> Search<'g> {
+    /// Its tables (per edge near the path: the hold slack at every fine step
+    /// and per decision step, the labels of both ends) must fit in `budget`.
+    pub(super) fn new(
+        geo: &'g Geometry,
+        cu: &(impl CuPath + ?Sized),
+        budget: &Budget,
+    ) -> Result<Search<'g>, BudgetError> {
         let (t, p) = resample(cu);
         let step = if t.len() > 1 { t[1] - t[0] } else { FINE_S };
         let edges = edges_near(geo, &p);
         let n_dec = (t.len() - 1).div_ceil(DECIDE_EVERY);
+        let per_edge_step = 8 + (8 + 8 + 2 * std::mem::size_of::<Label>()).div_ceil(DECIDE_EVERY);
+        budget.check(
+            "crawler gait",
+            t.len() as f64 * edges.len() as f64,
+            "(fine step, node) pairs",
+            per_edge_step,
+            "shorten the move or lower the grid near its path",
+        )?;
         let hold_fine: Vec<Vec<f64>> = edges.iter().map(|e| hold_slack(geo, e, &p)).collect();
         let hold = hold_fine
             .iter()
             .map(|slack| worst_per_decision(slack, n_dec))
             .collect();
-        let arcs = arcs(geo, step);
-        Search {
+        let arcs = arcs(geo, step, t.len());
+        Ok(Search {
             geo,
             step,
             t,
@@ -226,7 +247,7 @@ impl<'g> Search<'g> {
             hold,
             hold_fine,
             arcs,
-        }
+        })
     }
 
     /// The number of decision steps (the last one at the path's end).
@@ -501,6 +522,9 @@ impl<'s, 'g> Dp<'s, 'g> {
             }
             let f0 = k * DECIDE_EVERY;
             let arc = &s.arcs[dir0 * 4 + di];
+            if arc.is_empty() {
+                continue; // longer than the path
+            }
             let ke = (f0 + arc.len() - 1).div_ceil(DECIDE_EVERY);
             if ke > self.n_dec {
                 continue;
