@@ -54,7 +54,7 @@ pub fn simulate_with_contacts(
     let mut rec = Recorder::new(scene, plan, opts);
     let guard = Guard::new(scene);
     let mut divergence = None;
-    let steps = rec.steps();
+    let steps = rec.steps()?;
     let dt = opts.step_s;
     for i in 0..=steps {
         let t = i as f64 * dt;

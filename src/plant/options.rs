@@ -38,6 +38,9 @@ pub enum SimError {
         /// The rule it breaks.
         rule: &'static str,
     },
+    /// More steps or recorded samples than the run's budget allows.
+    #[error(transparent)]
+    Budget(#[from] crate::inputs::BudgetError),
 }
 
 /// A force on the SU over a time interval (world frame).
@@ -125,6 +128,9 @@ pub struct SimOptions {
     pub cable_length_bias_m: f64,
     /// Keep a sample every this many steps (default: every 10 ms of the scene's step).
     pub output_every: usize,
+    /// What the run may take: plant steps and recorded samples (not written out).
+    #[serde(skip)]
+    pub budget: crate::inputs::Budget,
 }
 
 impl SimOptions {
@@ -141,6 +147,7 @@ impl SimOptions {
             plant_su_mass_kg: None,
             cable_length_bias_m: 0.0,
             output_every: ((0.01 / scene.sim.step_s).round() as usize).max(1),
+            budget: crate::inputs::Budget::DEFAULT,
         }
     }
 }

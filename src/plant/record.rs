@@ -180,9 +180,22 @@ impl Recorder {
         }
     }
 
-    /// Steps of the whole run (the plan and the settle window).
-    pub(crate) fn steps(&self) -> usize {
-        ((self.end_s + self.opts.settle_window_s) / self.opts.step_s).ceil() as usize
+    /// Steps of the whole run (the plan and the settle window), when they
+    /// and the samples kept fit in the run's budget.
+    pub(crate) fn steps(&self) -> Result<usize, crate::plant::SimError> {
+        let b = &self.opts.budget;
+        let steps = ((self.end_s + self.opts.settle_window_s) / self.opts.step_s).ceil();
+        let hint = "shorten --duration or lengthen --step";
+        let n = b.check_steps("simulate", steps, hint)?;
+        let kept = steps / self.opts.output_every.max(1) as f64 + 2.0;
+        b.check(
+            "simulate",
+            kept,
+            "recorded samples",
+            std::mem::size_of::<SimSample>(),
+            "lower --rate or shorten --duration",
+        )?;
+        Ok(n)
     }
 
     /// Record one step's sample; `slack` says whether a cable is slack now,

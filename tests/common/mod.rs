@@ -357,6 +357,7 @@ pub fn session_config(
         stabilise,
         smoothness: None,
         rate_hz: Some(rate_hz),
+        budget: Default::default(),
     }
 }
 

@@ -5,7 +5,7 @@
 //! gives the configuration one move is planned with (its own model, where the
 //! plant allows), and [`sim_options`] the plant's options it runs with.
 
-use crate::inputs::{Integrator, Model, PlantKind, Scene};
+use crate::inputs::{Budget, Integrator, Model, PlantKind, Scene};
 use crate::planning::PlanError;
 use crate::plant::{SimError, SimOptions};
 use serde::{Deserialize, Serialize};
@@ -50,6 +50,10 @@ pub struct SessionConfig {
     pub smoothness: Option<usize>,
     /// Plan sample rate, Hz; `None`: the scene's.
     pub rate_hz: Option<f64>,
+    /// What the session may hold and do (plans, steps, history): not part
+    /// of what a session is, so not written out.
+    #[serde(skip)]
+    pub budget: Budget,
 }
 
 impl Default for SessionConfig {
@@ -60,6 +64,7 @@ impl Default for SessionConfig {
             stabilise: true,
             smoothness: None,
             rate_hz: None,
+            budget: Budget::DEFAULT,
         }
     }
 }
@@ -90,5 +95,6 @@ pub fn sim_options(scene: &Scene, config: &SessionConfig) -> SimOptions {
     let mut o = SimOptions::new(scene, config.plant);
     o.stabilise = config.stabilise;
     o.integrator = Integrator::Rk4;
+    o.budget = config.budget;
     o
 }

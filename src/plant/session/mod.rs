@@ -98,8 +98,10 @@ impl Active {
     }
 }
 
-/// Most samples the history keeps (at 100 Hz: 1 h 23 min); older ones are dropped.
-pub const HISTORY_CAP: usize = 500_000;
+/// Most samples the history keeps by default (at 100 Hz: 20 min, 29 MB);
+/// older ones are dropped, and with them the plans superseded before the
+/// oldest sample kept ([`Session::set_history_cap`] changes it).
+pub const HISTORY_CAP: usize = 120_000;
 
 /// Most plans [`Session::plans`] keeps; older ones are dropped.
 pub const PLANS_CAP: usize = 1000;
@@ -122,6 +124,9 @@ pub struct Session {
     gusts: Vec<(f64, f64, [f64; 3])>,
     last: SimSample,
     history: std::collections::VecDeque<SimSample>,
+    history_cap: usize,
+    /// Plans carried out since the start (those dropped included).
+    plans_carried: u64,
     moves: Vec<MoveRecord>,
     events: Vec<SessionEvent>,
     warnings: Vec<Warning>,
@@ -169,6 +174,8 @@ impl Session {
             gusts: Vec::new(),
             last: resting_sample(start_m),
             history: Default::default(),
+            history_cap: HISTORY_CAP,
+            plans_carried: 0,
             moves: Vec::new(),
             events: Vec::new(),
             warnings: Vec::new(),
@@ -182,6 +189,7 @@ impl Session {
             config,
         };
         s.plans.push(s.active.clone());
+        s.plans_carried = 1;
         let plan = s.active.plan.clone();
         let cmds = Shifted::new(PlanCommands::new(&s.scene, &plan, &s.opts), 0.0);
         s.sense(&cmds, true);
@@ -217,12 +225,33 @@ impl Session {
     pub fn active(&self) -> &Active {
         &self.active
     }
-    /// Every plan carried out, oldest first, each with its start on the session
-    /// clock: the rest hold the session starts with, then one per move (the
-    /// latest is [`Session::active`]; at most [`PLANS_CAP`], older ones dropped).
+    /// The plans carried out that are still kept, oldest first, each with its
+    /// start on the session clock: the rest hold the session starts with, then
+    /// one per move (the latest is [`Session::active`]). A plan superseded
+    /// before the oldest history sample is dropped (and at most [`PLANS_CAP`]
+    /// are kept), so every sample of the history has its plan here.
     /// The plan in force at `t` is the last one whose `t0_s ≤ t`.
     pub fn plans(&self) -> &[Active] {
         &self.plans
+    }
+    /// How many plans were carried out since the start (the rest hold
+    /// included, dropped ones too): the last of [`Session::plans`] is number
+    /// `plans_carried() − 1`, counting from 0.
+    pub fn plans_carried(&self) -> u64 {
+        self.plans_carried
+    }
+    /// Keep at most `n` history samples (at least 1; default [`HISTORY_CAP`]).
+    pub fn set_history_cap(&mut self, n: usize) {
+        self.history_cap = n.max(1);
+        while self.history.len() > self.history_cap {
+            self.history.pop_front();
+        }
+    }
+    /// Hand the recorded history over (the session keeps recording into an
+    /// empty one): a caller that streams the run out takes it after each
+    /// stretch, so the session holds only what came since.
+    pub fn take_history(&mut self) -> std::collections::VecDeque<SimSample> {
+        std::mem::take(&mut self.history)
     }
     /// Record a history sample every `steps` plant steps (default: every 10 ms);
     /// what is simulated does not change.
@@ -368,5 +397,12 @@ fn rest_plan(scene: &Scene, config: &SessionConfig, at: [f64; 3]) -> Result<Plan
     let mut path = Path::new();
     path.push(Segment::dwell(0.0, 0.1, at));
     let rate = config.rate_hz.unwrap_or(scene.planner.rate_hz);
-    Ok(evaluate_path(scene, path, config.model, config.k(), rate))
+    Ok(evaluate_path(
+        scene,
+        path,
+        config.model,
+        config.k(),
+        rate,
+        &config.budget,
+    )?)
 }

@@ -144,6 +144,7 @@ impl Session {
             self.plans.remove(0);
         }
         self.plans.push(self.active.clone());
+        self.plans_carried += 1;
         Ok(plan)
     }
 
@@ -213,14 +214,13 @@ pub fn plan_from(
         |&dur, _replaced| {
             let mut path = Path::new();
             path.push(Segment::from_state(0.0, dur, &state, target_m, k)?);
-            Ok::<Plan, PlanError>(crate::planning::evaluate_path_from(
+            crate::planning::evaluate_path_from(
                 scene,
                 path,
-                config.model,
-                k,
-                rate_hz,
+                (config.model, k, rate_hz),
+                &config.budget,
                 gait_start.as_ref(),
-            ))
+            )
         },
         |dur, plan| {
             let slower_helps =
@@ -278,8 +278,8 @@ fn first_duration(
                 config.k(),
                 false,
                 coarse,
-            )
-            .map_err(PlanError::from)?;
+                &config.budget,
+            )?;
             (s, true)
         }
     })

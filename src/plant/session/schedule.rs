@@ -32,6 +32,21 @@ fn rule(
     ScheduleError::Program(ProgramError::from(bad(field, value, rule)))
 }
 
+/// A run of `session` to `end_s` (so far, `moves` moves in) fits in the
+/// budget's plant steps.
+fn check_run_steps(session: &Session, end_s: f64, moves: usize) -> Result<(), ScheduleError> {
+    session
+        .config()
+        .budget
+        .check_steps(
+            &format!("program ({moves} moves, {end_s:.1} s)"),
+            end_s / session.step_s(),
+            "shorten the program",
+        )
+        .map_err(|e| ScheduleError::Session(SessionError::Plan(e.into())))?;
+    Ok(())
+}
+
 /// Errors laying a program out on a session.
 #[derive(Debug, thiserror::Error)]
 pub enum ScheduleError {
@@ -64,6 +79,7 @@ impl MoveProgram {
             stabilise: self.stabilise,
             smoothness: self.smoothness,
             rate_hz: self.rate_hz,
+            budget: crate::inputs::Budget::DEFAULT,
         }
     }
 
@@ -73,12 +89,20 @@ impl MoveProgram {
         scene: crate::inputs::Scene,
         plant: Option<PlantKind>,
     ) -> Result<Session, ScheduleError> {
+        self.start_session_within(scene, plant, crate::inputs::Budget::DEFAULT)
+    }
+
+    /// [`MoveProgram::start_session`] with the session's `budget`.
+    pub fn start_session_within(
+        &self,
+        scene: crate::inputs::Scene,
+        plant: Option<PlantKind>,
+        budget: crate::inputs::Budget,
+    ) -> Result<Session, ScheduleError> {
         self.validate(plant)?;
-        Ok(Session::new(
-            scene,
-            self.start_m,
-            self.session_config(plant),
-        )?)
+        let mut config = self.session_config(plant);
+        config.budget = budget;
+        Ok(Session::new(scene, self.start_m, config)?)
     }
 
     /// The program's events on the clock of `session` (see [`MoveProgram::schedule`]).
@@ -91,6 +115,22 @@ impl MoveProgram {
     /// Moves without `at_s` are planned here exactly as `session` will plan them,
     /// to know when they end; nothing is simulated and `session` is not changed.
     pub fn schedule(&self, session: &Session) -> Result<Schedule, ScheduleError> {
+        // The shortest the program can be (every move at least its given or
+        // shortest automatic duration, and its dwell): over the budget of
+        // plant steps already, it is refused before any move is planned.
+        let min_auto = session.scene().planner.auto_duration_min_s;
+        let shortest: f64 = self
+            .moves
+            .iter()
+            .map(|m| {
+                m.dwell_s
+                    + match m.duration {
+                        crate::inputs::Duration::Seconds(s) => s,
+                        crate::inputs::Duration::Auto => min_auto,
+                    }
+            })
+            .sum();
+        check_run_steps(session, shortest, self.moves.len())?;
         let (moves, starts, end) = self.schedule_moves(session)?;
         let (mut events, end) = self.schedule_disturbances(session, end)?;
         events.extend(moves);
@@ -100,6 +140,7 @@ impl MoveProgram {
             Some(e) => snap(session, e),
             None => snap(session, end + self.settle_s),
         };
+        check_run_steps(session, end_s, self.moves.len())?;
         Ok(Schedule {
             events,
             starts_s: starts,
@@ -152,6 +193,8 @@ impl MoveProgram {
                 let plan = plan_from(session.scene(), &config, &active, t, m.target_m, m.duration)?;
                 next_free = t + plan.path.duration_s() + m.dwell_s;
                 end = end.max(next_free);
+                // Known to run past the budget: refused now, not after every move is planned.
+                check_run_steps(session, end, i)?;
                 active = Active {
                     plan: Arc::new(plan),
                     t0_s: t,

@@ -11,7 +11,7 @@
 //! [`crate::plant::Guard`] calls diverged raises a `divergence` warning and
 //! stops the plant there.
 
-use super::{Session, HISTORY_CAP};
+use super::Session;
 use crate::plant::{ActuatorCommand, CommandSource, PlanCommands};
 
 /// Commands of a plan whose time 0 is at `t0_s` on the session clock.
@@ -114,10 +114,14 @@ impl Session {
         let s = self.last;
         let every = self.opts.output_every.max(1) as u64;
         if first || self.step_index.is_multiple_of(every) {
-            if self.history.len() >= HISTORY_CAP {
+            if self.history.len() >= self.history_cap {
                 self.history.pop_front();
             }
             self.history.push_back(s);
+            // Plans superseded before the oldest sample kept are no longer needed.
+            while self.plans.len() > 1 && self.plans[1].t0_s <= self.history[0].t_s {
+                self.plans.remove(0);
+            }
         }
         let end = self.active.end_s();
         if let Some(m) = self.moves.last_mut() {
