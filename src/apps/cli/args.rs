@@ -103,3 +103,23 @@ impl DurationArgs {
         }
     }
 }
+
+/// The run's budget: how much memory (and, in proportion, how many plant
+/// steps and frames) one run may take.
+#[derive(Args, Clone, Debug)]
+pub struct BudgetArgs {
+    /// Memory one run may hold, MiB (default 1024 = 1 GiB; the caps on plant
+    /// steps, 2e7, and frames, 1e5, scale with it). Work over it is refused
+    /// before it starts.
+    #[arg(long, value_name = "MB", value_parser = positive, allow_negative_numbers = true)]
+    pub budget_mb: Option<f64>,
+}
+
+impl BudgetArgs {
+    /// The budget these flags ask for.
+    pub fn budget(&self) -> crate::inputs::Budget {
+        self.budget_mb
+            .and_then(|mb| crate::inputs::Budget::from_mb(mb).ok())
+            .unwrap_or_default()
+    }
+}

@@ -1,6 +1,6 @@
 //! `acroboter plan`: plan a move, write its CSV and summary, print the figures.
 
-use super::args::{kind, DurationArgs, MoveSource, SceneSource};
+use super::args::{kind, BudgetArgs, DurationArgs, MoveSource, SceneSource};
 use super::EXIT_INFEASIBLE;
 use crate::inputs::{write_atomic, write_json_atomic, Model};
 use crate::planning::{self, Plan, PlanOptions};
@@ -18,6 +18,8 @@ pub struct PlanArgs {
     moves: MoveSource,
     #[command(flatten)]
     durations: DurationArgs,
+    #[command(flatten)]
+    budget: BudgetArgs,
     /// Inverse model.
     #[arg(long, value_parser = kind::<Model>(), default_value_t = Model::Spatial)]
     model: Model,
@@ -54,6 +56,7 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
     opts.rate_hz = a.rate;
     opts.paper_fit = a.paper_fit;
     opts.durations = a.durations.overrides();
+    opts.budget = a.budget.budget();
     let started = std::time::Instant::now();
     let plan = planning::plan(&scene, &moves, &opts)?;
     let plan_time_s = started.elapsed().as_secs_f64();

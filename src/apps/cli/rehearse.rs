@@ -1,7 +1,7 @@
 //! `acroboter rehearse`: run a move program headless; write the report and the
 //! exports, and optionally the frames (the viewer's window, or the 3D view).
 
-use super::args::{kind, positive, SceneSource};
+use super::args::{kind, positive, BudgetArgs, SceneSource};
 use super::{EXIT_CHECK_FAILED, EXIT_INFEASIBLE, EXIT_OUTCOME};
 use crate::apps::rehearse::{self, ExportOptions, FrameOptions, DEFAULT_RATE_HZ};
 use crate::draw::CameraPreset;
@@ -19,6 +19,8 @@ pub struct RehearseArgs {
     program: PathBuf,
     #[command(flatten)]
     source: SceneSource,
+    #[command(flatten)]
+    budget: BudgetArgs,
     /// The plant (default: the program's, else rapier).
     #[arg(long, value_parser = kind::<PlantKind>())]
     plant: Option<PlantKind>,
@@ -77,8 +79,15 @@ pub fn run(a: RehearseArgs) -> Result<ExitCode> {
         fps: a.fps,
         camera: a.camera,
         video: a.video.clone(),
+        budget: a.budget.budget(),
     });
-    let mut run = rehearse::rehearse(scene, &program, a.plant, a.rate)?;
+    // Drawing frames afterwards needs the whole run kept; else it is streamed
+    // out as it goes (memory flat however long it is).
+    let ropts = rehearse::RehearseOptions {
+        budget: a.budget.budget(),
+        stream: !a.frames,
+    };
+    let mut run = rehearse::rehearse_with(scene, &program, a.plant, a.rate, &ropts)?;
     if let Some(m) = a.max_error {
         run.tolerances.max_err_m = m;
     }

@@ -1,7 +1,7 @@
 //! `acroboter render`: plan a move (and simulate it), draw it off-screen to
 //! PNG frames, `render.json` and, optionally, a video.
 
-use super::args::{kind, SceneSource};
+use super::args::{kind, BudgetArgs, SceneSource};
 use super::MoveSource;
 use crate::draw::{Camera, CameraPreset, DrawScene};
 use crate::inputs::{write_json_atomic, Model, PlantKind};
@@ -18,6 +18,8 @@ use std::process::ExitCode;
 pub struct RenderArgs {
     #[command(flatten)]
     source: SceneSource,
+    #[command(flatten)]
+    budget: BudgetArgs,
     #[command(flatten)]
     moves: MoveSource,
     /// Every segment this long, s.
@@ -73,10 +75,13 @@ pub fn run(a: RenderArgs) -> Result<ExitCode> {
     let mut opts = PlanOptions::new(model);
     opts.smoothness = a.smoothness;
     opts.durations = a.segment_duration.map(DurationOverride::Seconds);
+    let budget = a.budget.budget();
+    opts.budget = budget;
     let plan = planning::plan(&scene, &moves, &opts)?;
     let run = match a.plant {
         Some(p) => {
             let mut so = SimOptions::new(&scene, p);
+            so.budget = budget;
             so.stabilise = a.stabilise;
             so.disturbances = a
                 .disturb
@@ -94,9 +99,11 @@ pub fn run(a: RenderArgs) -> Result<ExitCode> {
             .as_ref()
             .map_or(plan.stats.duration_s, |r| r.metrics.simulated_s),
     };
-    let frames = a
+    let count = a
         .frames
-        .unwrap_or((length_s * fps).floor() as usize + 1)
+        .map_or((length_s * fps).floor() + 1.0, |n| n as f64);
+    let frames = budget
+        .check_frames("render", count, "lower --duration, --frames or --fps")?
         .max(1);
     let mut gpu = Headless::new(w, h)?;
     let mut trail: Vec<[f64; 3]> = Vec::new();

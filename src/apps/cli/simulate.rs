@@ -2,7 +2,7 @@
 //! write the samples and the metrics, print them (open loop beside stabilised
 //! with `--compare`).
 
-use super::args::{finite, kind, positive, DurationArgs, MoveSource, SceneSource};
+use super::args::{finite, kind, positive, BudgetArgs, DurationArgs, MoveSource, SceneSource};
 use crate::inputs::{write_atomic, write_json_atomic, Integrator, Model, PlantKind};
 use crate::planning::{self, Plan, PlanOptions};
 use crate::plant::{self, ContactEvent, Disturbance, SimOptions, SimRun};
@@ -29,6 +29,8 @@ pub struct SimulateArgs {
     moves: MoveSource,
     #[command(flatten)]
     durations: DurationArgs,
+    #[command(flatten)]
+    budget: BudgetArgs,
     /// The plant.
     #[arg(long, value_parser = kind::<PlantKind>(), default_value_t = PlantKind::Double)]
     plant: PlantKind,
@@ -93,6 +95,7 @@ impl SimulateArgs {
     /// The simulation options these flags ask for, for `plan`.
     fn sim_options(&self, scene: &crate::inputs::Scene, plan: &Plan) -> Result<SimOptions> {
         let mut so = SimOptions::new(scene, self.plant);
+        so.budget = self.budget.budget();
         so.integrator = self.integrator;
         if let Some(step) = self.step {
             so.step_s = step;
@@ -133,6 +136,7 @@ pub fn run(a: SimulateArgs) -> Result<ExitCode> {
     let mut opts = PlanOptions::new(model);
     opts.smoothness = a.smoothness;
     opts.durations = a.durations.overrides();
+    opts.budget = a.budget.budget();
     let plan = planning::plan(&scene, &moves, &opts)?;
     let mut so = a.sim_options(&scene, &plan)?;
     let open_loop = if a.compare {

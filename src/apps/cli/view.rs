@@ -1,6 +1,6 @@
 //! `acroboter view` (and no command): the interactive viewer.
 
-use super::args::{kind, SceneSource};
+use super::args::{kind, BudgetArgs, SceneSource};
 use crate::apps::viewer::{self, ViewerOptions};
 use crate::inputs::{Model, MovePath, PlantKind, Scene};
 use crate::plant::SessionConfig;
@@ -22,6 +22,8 @@ fn msaa(text: &str) -> Result<u32, String> {
 pub struct ViewArgs {
     #[command(flatten)]
     source: SceneSource,
+    #[command(flatten)]
+    budget: BudgetArgs,
     /// A move file: the SU starts at its start and carries out its waypoints.
     #[arg(long, value_name = "FILE")]
     path: Option<PathBuf>,
@@ -87,6 +89,7 @@ pub fn run(a: ViewArgs) -> Result<ExitCode> {
             stabilise: !a.no_stabilise,
             smoothness: None,
             rate_hz: None,
+            budget: a.budget.budget(),
         },
         initial_path,
         width_pt: a.size.0 as f32,

@@ -178,29 +178,28 @@ impl EndTracker {
     }
 }
 
-/// The actuator commands of `session` at every history sample.
-pub fn actuator_rows(session: &Session) -> Vec<ActuatorRow> {
-    let scene = session.scene();
-    let plans = session.plans();
-    let opts = SimOptions::new(scene, session.config().plant);
-    let spacing_m = scene.grid.spacing_m;
-    let mut rows: Vec<ActuatorRow> = Vec::with_capacity(session.history().len());
-    let mut current: Option<(usize, PlanCommands)> = None;
-    let mut tracker: Option<EndTracker> = None;
-    for s in session.history() {
-        let k = session.plan_index_at(s.t_s);
-        let cmds = match &current {
-            Some((i, c)) if *i == k => c,
-            _ => {
-                &current
-                    .insert((k, PlanCommands::new(scene, &plans[k].plan, &opts)))
-                    .1
-            }
-        };
-        let (j, c) = joints(cmds, &plans[k], s.t_s);
-        let (end, heading, arm, event) = match &mut tracker {
+/// Makes the rows of the actuator export one after the other (the bar's
+/// ends followed from row to row), from a history held whole or streamed.
+pub(crate) struct Rower {
+    spacing_m: f64,
+    tracker: Option<EndTracker>,
+}
+
+impl Rower {
+    /// A rower for a grid of `spacing_m`, before the first row.
+    pub(crate) fn new(spacing_m: f64) -> Rower {
+        Rower {
+            spacing_m,
+            tracker: None,
+        }
+    }
+
+    /// The row at session time `t_s`, `active` in force then (`cmds` its commands).
+    pub(crate) fn row(&mut self, cmds: &PlanCommands, active: &Active, t_s: f64) -> ActuatorRow {
+        let (j, c) = joints(cmds, active, t_s);
+        let (end, heading, arm, event) = match &mut self.tracker {
             None => {
-                let t = tracker.insert(EndTracker::start(spacing_m, &j));
+                let t = self.tracker.insert(EndTracker::start(self.spacing_m, &j));
                 (
                     1,
                     t.heading_rad,
@@ -210,8 +209,8 @@ pub fn actuator_rows(session: &Session) -> Vec<ActuatorRow> {
             }
             Some(t) => t.next(&j),
         };
-        rows.push(ActuatorRow {
-            t_s: s.t_s,
+        ActuatorRow {
+            t_s,
             bar_heading_rad: [heading, j.qd[0]],
             arm_angle_rad: [arm, j.qd[1]],
             arm_length_m: [j.q[2], j.qd[2]],
@@ -223,8 +222,41 @@ pub fn actuator_rows(session: &Session) -> Vec<ActuatorRow> {
             oc_rate_mps: c.oc_rate_mps,
             fan_feedforward_n: [0.0; 6],
             cu_m: [c.s[0], c.s[1]],
-        });
+        }
     }
+}
+
+/// The actuator commands of `session` at every history sample in `samples`,
+/// continuing `rower` (each sample's plan must still be in [`Session::plans`]).
+pub(crate) fn rows_of<'s>(
+    session: &Session,
+    samples: impl IntoIterator<Item = &'s crate::plant::SimSample>,
+    rower: &mut Rower,
+    mut out: impl FnMut(ActuatorRow),
+) {
+    let scene = session.scene();
+    let plans = session.plans();
+    let opts = SimOptions::new(scene, session.config().plant);
+    let mut current: Option<(usize, PlanCommands)> = None;
+    for s in samples {
+        let k = session.plan_index_at(s.t_s);
+        let cmds = match &current {
+            Some((i, c)) if *i == k => c,
+            _ => {
+                &current
+                    .insert((k, PlanCommands::new(scene, &plans[k].plan, &opts)))
+                    .1
+            }
+        };
+        out(rower.row(cmds, &plans[k], s.t_s));
+    }
+}
+
+/// The actuator commands of `session` at every history sample.
+pub fn actuator_rows(session: &Session) -> Vec<ActuatorRow> {
+    let mut rows: Vec<ActuatorRow> = Vec::with_capacity(session.history().len());
+    let mut rower = Rower::new(session.scene().grid.spacing_m);
+    rows_of(session, session.history(), &mut rower, |r| rows.push(r));
     rows
 }
 
@@ -284,29 +316,39 @@ fn same_bar(spacing_m: f64, a: &JointState, b: &JointState) -> bool {
 
 /// Where a new plan's gait does not start where the previous one was.
 pub(crate) fn crawler_jumps(session: &Session) -> Vec<CrawlerJump> {
+    let plans = session.plans();
+    let first = session.plans_carried() - plans.len() as u64;
+    (1..plans.len())
+        .filter_map(|k| crawler_jump(session, first + k as u64))
+        .collect()
+}
+
+/// Whether plan number `n` (counted from the session's start, 0 the rest
+/// hold) starts its gait away from where plan `n − 1` had the crawler; both
+/// must still be in [`Session::plans`].
+pub(crate) fn crawler_jump(session: &Session, n: u64) -> Option<CrawlerJump> {
     let scene = session.scene();
     let opts = SimOptions::new(scene, session.config().plant);
     let plans = session.plans();
-    let names: Vec<&str> = session.moves().iter().map(|m| m.name.as_str()).collect();
-    let mut out = Vec::new();
-    for k in 1..plans.len() {
-        let (old, new) = (&plans[k - 1], &plans[k]);
-        let t = new.t0_s;
-        let (a, _) = joints(&PlanCommands::new(scene, &old.plan, &opts), old, t);
-        let (b, _) = joints(&PlanCommands::new(scene, &new.plan, &opts), new, t);
-        let jump = wrap_angle(b.q[0] - a.q[0]).abs();
-        let moved = a.anchor != b.anchor || jump > 1e-6;
-        if moved && !same_bar(scene.grid.spacing_m, &a, &b) {
-            // plans[k] is the plan of moves[i] (plans keeps the latest ones).
-            let i = (k + names.len()).saturating_sub(plans.len());
-            out.push(CrawlerJump {
-                t_s: t,
-                move_name: move_label(i, names.get(i).copied().unwrap_or("")),
-                from_anchor: a.anchor,
-                to_anchor: b.anchor,
-                bar_jump_rad: jump,
-            });
-        }
+    let first = session.plans_carried() - plans.len() as u64;
+    let k = usize::try_from(n.checked_sub(first)?).ok()?;
+    let (old, new) = (plans.get(k.checked_sub(1)?)?, plans.get(k)?);
+    let t = new.t0_s;
+    let (a, _) = joints(&PlanCommands::new(scene, &old.plan, &opts), old, t);
+    let (b, _) = joints(&PlanCommands::new(scene, &new.plan, &opts), new, t);
+    let jump = wrap_angle(b.q[0] - a.q[0]).abs();
+    let moved = a.anchor != b.anchor || jump > 1e-6;
+    if moved && !same_bar(scene.grid.spacing_m, &a, &b) {
+        // Plan number n is the plan of moves[n − 1].
+        let i = usize::try_from(n - 1).ok()?;
+        let name = session.moves().get(i).map_or("", |m| m.name.as_str());
+        return Some(CrawlerJump {
+            t_s: t,
+            move_name: move_label(i, name),
+            from_anchor: a.anchor,
+            to_anchor: b.anchor,
+            bar_jump_rad: jump,
+        });
     }
-    out
+    None
 }

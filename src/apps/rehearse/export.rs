@@ -30,6 +30,42 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
         .collect()
 }
 
+/// A writer that hashes what goes through it (SHA-256).
+pub struct HashingWriter<W> {
+    inner: W,
+    hash: Sha256,
+}
+
+impl<W: std::io::Write> HashingWriter<W> {
+    /// Hash what is written to `inner`.
+    pub fn new(inner: W) -> HashingWriter<W> {
+        HashingWriter {
+            inner,
+            hash: Sha256::new(),
+        }
+    }
+    /// The hash of everything written so far, in hex.
+    pub fn hex(&self) -> String {
+        self.hash
+            .clone()
+            .finalize()
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect()
+    }
+}
+
+impl<W: std::io::Write> std::io::Write for HashingWriter<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        self.hash.update(&buf[..n]);
+        Ok(n)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
+}
+
 /// The scene's content hash: SHA-256 of its canonical RON.
 pub fn scene_hash(scene: &Scene) -> String {
     sha256_hex(scene.to_ron_string().as_bytes())
@@ -165,14 +201,14 @@ pub struct ExportMeta {
     pub verdict: ExportVerdict,
 }
 
-/// The metadata of an export of `rows` (CSV bytes `csv`) made on `scene` for
-/// `program`, judged by `report`.
+/// The metadata of an export of `rows` rows starting with `first` (its CSV
+/// hashing to `csv_sha256`) made on `scene` for `program`, judged by `report`.
 pub fn export_meta(
     scene: &Scene,
     program: &MoveProgram,
     report: &Report,
-    rows: &[ActuatorRow],
-    csv: &[u8],
+    (first, rows): (Option<&ActuatorRow>, usize),
+    csv_sha256: String,
     fans: bool,
     allowed_infeasible: bool,
 ) -> ExportMeta {
@@ -184,7 +220,6 @@ pub fn export_meta(
             unit: c.1.into(),
         })
         .collect();
-    let first = rows.first();
     let start = StartState {
         bar_heading_rad: first.map_or(f64::NAN, |r| r.bar_heading_rad[0]),
         arm_angle_rad: first.map_or(f64::NAN, |r| r.arm_angle_rad[0]),
@@ -214,9 +249,9 @@ pub fn export_meta(
         scene_sha256: scene_hash(scene),
         program_name: program.name.clone(),
         program_sha256: program_hash(program),
-        csv_sha256: sha256_hex(csv),
+        csv_sha256,
         rate_hz: report.totals.rate_hz,
-        rows: rows.len(),
+        rows,
         columns,
         fan_columns: if fans { "feedforward" } else { "omitted" }.into(),
         limits: ExportLimits::of(scene),

@@ -24,6 +24,8 @@ pub struct FrameOptions {
     pub camera: CameraPreset,
     /// Encode the frames with ffmpeg to this file.
     pub video: Option<PathBuf>,
+    /// The run's budget (its cap on frames).
+    pub budget: crate::inputs::Budget,
 }
 
 impl Default for FrameOptions {
@@ -34,6 +36,7 @@ impl Default for FrameOptions {
             fps: 30.0,
             camera: CameraPreset::Iso,
             video: None,
+            budget: crate::inputs::Budget::DEFAULT,
         }
     }
 }
@@ -109,7 +112,11 @@ pub fn write_frames(
     mut draw: impl FnMut(f64) -> Result<Vec<u8>, RenderError>,
 ) -> Result<FramesInfo, RehearseError> {
     let fps = render::check_fps(opts.fps)?;
-    let frames = (end_s * fps + 1e-9).floor() as usize + 1;
+    let frames = opts.budget.check_frames(
+        "rehearse --frames",
+        (end_s * fps + 1e-9).floor() + 1.0,
+        "lower --fps or shorten the program",
+    )?;
     let wall_s =
         render::write_png_frames(dir, frames, fps, (opts.width, opts.height), |_, t| draw(t))?;
     let info = FramesInfo {

@@ -27,15 +27,18 @@ mod check;
 mod export;
 mod frames;
 mod report;
+mod stream;
 
 pub use actuators::*;
 pub use check::*;
 pub use export::*;
 pub use frames::*;
 pub use report::*;
+pub use stream::*;
 
 use crate::inputs::{
-    write_atomic, write_json_atomic, MoveProgram, PlantKind, ProgramError, Scene, WriteError,
+    write_atomic, write_json_atomic, Budget, BudgetError, MoveProgram, PlantKind, ProgramError,
+    Scene, WriteError,
 };
 use crate::plant::{Schedule, ScheduleError, Session, SessionError};
 use crate::render::{FramesError, RenderError};
@@ -82,6 +85,12 @@ pub enum RehearseError {
     /// The export could not be read back for its check.
     #[error(transparent)]
     Check(#[from] CheckError),
+    /// The run would hold more than its budget.
+    #[error(transparent)]
+    Budget(#[from] BudgetError),
+    /// Streaming the run out failed.
+    #[error(transparent)]
+    Stream(#[from] StreamError),
 }
 
 /// The default export rate, Hz.
@@ -104,6 +113,29 @@ pub struct Rehearsal {
     pub schedule_s: f64,
     /// What the simulated outcome is judged by.
     pub tolerances: Tolerances,
+    /// The history and exports streamed out during the run (`None`: the
+    /// session kept its whole history and every plan).
+    pub streamed: Option<Streamed>,
+}
+
+/// How a rehearsal runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RehearseOptions {
+    /// What the run may hold and do.
+    pub budget: Budget,
+    /// Stream the history and the exports out as the run goes (memory flat
+    /// however long it is), instead of keeping the whole history and every
+    /// plan in the session (which drawing frames afterwards needs).
+    pub stream: bool,
+}
+
+impl Default for RehearseOptions {
+    fn default() -> Self {
+        RehearseOptions {
+            budget: Budget::DEFAULT,
+            stream: false,
+        }
+    }
 }
 
 /// What [`Rehearsal::write_outputs_with`] writes besides the report.
@@ -160,24 +192,49 @@ pub fn rehearse(
     plant: Option<PlantKind>,
     rate_hz: f64,
 ) -> Result<Rehearsal, RehearseError> {
+    rehearse_with(scene, program, plant, rate_hz, &RehearseOptions::default())
+}
+
+/// [`rehearse`] with `opts`: its budget, and whether the run is streamed out.
+pub fn rehearse_with(
+    scene: Scene,
+    program: &MoveProgram,
+    plant: Option<PlantKind>,
+    rate_hz: f64,
+    opts: &RehearseOptions,
+) -> Result<Rehearsal, RehearseError> {
     let started = std::time::Instant::now();
-    let mut session = program.start_session(scene, plant)?;
+    let mut session = program.start_session_within(scene, plant, opts.budget)?;
     let every = steps_per_sample(rate_hz, session.step_s())?;
     session.set_history_every(every);
     let schedule = program.schedule(&session)?;
     let schedule_s = started.elapsed().as_secs_f64();
-    let samples = schedule.end_s * rate_hz;
-    if samples > crate::plant::HISTORY_CAP as f64 {
-        return Err(RehearseError::Rate {
-            rate_hz,
-            rule: format!(
-                "{samples:.0} samples over {} s: the history keeps at most {} (lower --rate)",
-                schedule.end_s,
-                crate::plant::HISTORY_CAP
-            ),
-        });
-    }
-    session.replay_events(&schedule.events, schedule.end_s)?;
+    let streamed = if opts.stream {
+        Some(run_streamed(
+            &mut session,
+            &schedule.events,
+            schedule.end_s,
+        )?)
+    } else {
+        // The whole history and every plan are kept: within the budget.
+        let samples = schedule.end_s * rate_hz + 2.0;
+        let plan_rate = session
+            .config()
+            .rate_hz
+            .unwrap_or(session.scene().planner.rate_hz);
+        let each = std::mem::size_of::<crate::plant::SimSample>() as f64
+            + plan_rate / rate_hz * crate::planning::PLAN_BYTES_PER_SAMPLE as f64;
+        let n = opts.budget.check(
+            "rehearse (whole history and plans kept, as --frames needs)",
+            samples,
+            "samples",
+            each.ceil() as usize,
+            "lower --rate or shorten the program",
+        )?;
+        session.set_history_cap(n);
+        session.replay_events(&schedule.events, schedule.end_s)?;
+        None
+    };
     let tolerances = Tolerances::of(session.scene());
     Ok(Rehearsal {
         program: program.clone(),
@@ -187,6 +244,7 @@ pub fn rehearse(
         wall_s: started.elapsed().as_secs_f64(),
         schedule_s,
         tolerances,
+        streamed,
     })
 }
 
@@ -198,17 +256,69 @@ impl Rehearsal {
 
     /// `sim.csv`: the recorded samples (the columns of `acroboter simulate`'s CSV).
     pub fn write_sim_csv(&self, w: impl Write) -> std::io::Result<()> {
-        crate::plant::write_samples_csv(self.session.history(), self.session.config().plant, w)
+        match &self.streamed {
+            Some(st) => st.write_sim_csv(w),
+            None => crate::plant::write_samples_csv(
+                self.session.history(),
+                self.session.config().plant,
+                w,
+            ),
+        }
     }
 
-    /// The actuator commands at every recorded sample.
+    /// The actuator commands at every recorded sample (of the history the
+    /// session kept: none of a streamed run's).
     pub fn actuator_rows(&self) -> Vec<ActuatorRow> {
         actuator_rows(&self.session)
     }
 
     /// `actuators.csv` (columns: [`ACTUATOR_COLUMNS`]).
     pub fn write_actuators_csv(&self, w: impl Write) -> std::io::Result<()> {
-        write_actuators_csv(&self.actuator_rows(), true, w)
+        self.write_actuators_csv_with(true, w)
+    }
+
+    /// `actuators.csv`, the fan columns only with `fans`.
+    fn write_actuators_csv_with(&self, fans: bool, w: impl Write) -> std::io::Result<()> {
+        match &self.streamed {
+            Some(st) => st.write_actuators_csv(fans, w),
+            None => write_actuators_csv(&self.actuator_rows(), fans, w),
+        }
+    }
+
+    /// The first actuator row and the number of rows.
+    fn actuator_rows_summary(&self) -> (Option<ActuatorRow>, usize) {
+        match &self.streamed {
+            Some(st) => (st.first_row.clone(), st.samples),
+            None => {
+                let rows = self.actuator_rows();
+                (rows.first().cloned(), rows.len())
+            }
+        }
+    }
+
+    /// Over the recorded samples: the largest tracking error (m), the sum of
+    /// the squared errors (m²) and their number.
+    pub(crate) fn history_figures(&self) -> (f64, f64, usize) {
+        match &self.streamed {
+            Some(st) => (st.max_err_m, st.sum_sq_m2, st.samples),
+            None => {
+                let h = self.session.history();
+                let (mut max_err, mut sum_sq) = (0.0f64, 0.0f64);
+                for x in h {
+                    max_err = max_err.max(x.err_m);
+                    sum_sq += x.err_m * x.err_m;
+                }
+                (max_err, sum_sq, h.len())
+            }
+        }
+    }
+
+    /// Where a new plan's gait does not start where the previous one was.
+    pub(crate) fn crawler_jumps(&self) -> Vec<CrawlerJump> {
+        match &self.streamed {
+            Some(st) => st.crawler_jumps.clone(),
+            None => actuators::crawler_jumps(&self.session),
+        }
     }
 
     /// [`Rehearsal::write_outputs_with`] with the default [`ExportOptions`].
@@ -257,23 +367,24 @@ impl Rehearsal {
                 export_check: None,
             });
         }
-        let rows = self.actuator_rows();
-        let mut csv = Vec::new();
-        write_actuators_csv(&rows, opts.fans, &mut csv).map_err(|cause| RehearseError::Io {
-            path: csv_path.display().to_string(),
-            cause,
+        let (first, rows) = self.actuator_rows_summary();
+        let mut hash = String::new();
+        write_atomic(&csv_path, |f| {
+            let mut w = HashingWriter::new(f);
+            self.write_actuators_csv_with(opts.fans, &mut w)?;
+            hash = w.hex();
+            Ok(())
         })?;
         let scene = self.session.scene();
         let meta = export_meta(
             scene,
             &self.program,
             &report,
-            &rows,
-            &csv,
+            (first.as_ref(), rows),
+            hash,
             opts.fans,
             !passed,
         );
-        write_atomic(&csv_path, |f| f.write_all(&csv))?;
         write_json_atomic(&meta_path, &meta)?;
         let check = check_export(&csv_path, scene, Some(&self.program))?;
         Ok(Written {

@@ -2,7 +2,6 @@
 //! tracking error, residual swing and the plan's violations on the session
 //! clock; totals; warnings; crawler jumps), `report.md` and the terminal summary.
 
-use super::actuators::crawler_jumps;
 use super::Rehearsal;
 use crate::inputs::{Model, PlantKind};
 use crate::planning::Violation;
@@ -286,12 +285,7 @@ impl Rehearsal {
                 }
             })
             .collect();
-        let h = s.history();
-        let (mut max_err, mut sum_sq) = (0.0f64, 0.0f64);
-        for x in h {
-            max_err = max_err.max(x.err_m);
-            sum_sq += x.err_m * x.err_m;
-        }
+        let (max_err, sum_sq, samples) = self.history_figures();
         let mut moves = moves;
         let tolerances: Vec<Tolerances> =
             (0..moves.len()).map(|i| self.move_tolerances(i)).collect();
@@ -317,9 +311,9 @@ impl Rehearsal {
                 schedule_s: self.schedule_s,
                 real_time_factor: simulated_s / self.wall_s.max(1e-9),
                 max_err_m: moves.iter().map(|m| m.max_err_m).fold(max_err, f64::max),
-                rms_err_m: (sum_sq / h.len().max(1) as f64).sqrt(),
+                rms_err_m: (sum_sq / samples.max(1) as f64).sqrt(),
                 max_residual_swing_m: moves.iter().map(|m| m.residual_swing_m).fold(0.0, f64::max),
-                samples: h.len(),
+                samples,
                 rate_hz: self.rate_hz,
             },
             moves,
@@ -335,7 +329,7 @@ impl Rehearsal {
                     text: w.text.clone(),
                 })
                 .collect(),
-            crawler_jumps: crawler_jumps(s),
+            crawler_jumps: self.crawler_jumps(),
             disturbances: self.program.disturbances.clone(),
         }
     }
