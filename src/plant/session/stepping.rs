@@ -119,7 +119,7 @@ impl Session {
             }
             self.history.push_back(s);
             // Plans superseded before the oldest sample kept are no longer needed.
-            while self.plans.len() > 1 && self.plans[1].t0_s <= self.history[0].t_s {
+            while self.plans.len() > 1 && self.plans[1].t0_s < self.history[0].t_s {
                 self.plans.remove(0);
             }
         }
