@@ -124,9 +124,10 @@ fn the_paper_rectangle_and_the_automatic_durations_do_not_depend_on_the_rate() {
 }
 
 #[test]
-fn a_nanosecond_segment_is_infeasible_with_finite_figures() {
+fn a_millisecond_segment_is_infeasible_with_finite_figures() {
+    // The shortest segment the ranges allow (1e-9 s is refused at the door).
     for rate in [2.0, 1000.0] {
-        let p = plan_at(RUSHED, Model::Single, Some(1e-9), rate);
+        let p = plan_at(RUSHED, Model::Single, Some(1e-3), rate);
         assert!(!p.feasible(), "feasible from {} samples", p.samples.len());
         assert!(p.violations.iter().any(|v| v.time_scalable));
         for v in &p.violations {
@@ -176,7 +177,7 @@ fn the_binary_says_infeasible_at_any_rate() {
 }
 
 #[test]
-fn the_binary_writes_no_non_finite_figure_for_a_nanosecond_segment() {
+fn the_binary_writes_no_non_finite_figure_for_a_millisecond_segment() {
     let dir = temp_dir();
     let (csv, json) = (dir.path().join("p.csv"), dir.path().join("p.json"));
     let out = acroboter([
@@ -184,7 +185,7 @@ fn the_binary_writes_no_non_finite_figure_for_a_nanosecond_segment() {
         "--waypoints",
         RUSHED,
         "--segment-duration",
-        "1e-9",
+        "0.001",
         "--rate",
         "1000",
     ])

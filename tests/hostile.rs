@@ -255,7 +255,7 @@ fn cases() -> Vec<Case> {
                 "--duration",
                 "50000",
             ],
-            vec!["frames"],
+            vec!["frames", "budget"],
         ),
         (
             vec![

@@ -151,7 +151,7 @@ fn scenes(cases: u32) {
         })
         .expect("no mutant scene panics or gives an unplaced error");
     assert!(
-        plans > 0,
+        plans.get() > 0,
         "no mutant scene loaded: the mutations are too coarse"
     );
 }

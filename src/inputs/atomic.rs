@@ -111,12 +111,13 @@ impl Staged {
     }
 
     /// Write `path`'s temporary now (`f` fills a buffered writer; flushed and
-    /// synced); it is put in place by [`Staged::commit`].
+    /// synced); it is put in place by [`Staged::commit`]. Returns the
+    /// temporary's path (to read it back before the commit).
     pub fn file(
         &mut self,
         path: &Path,
         f: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
-    ) -> Result<(), WriteError> {
+    ) -> Result<PathBuf, WriteError> {
         check_file_target(path)?;
         let tmp = temporary_for(path)?;
         let run = || -> std::io::Result<()> {
@@ -127,8 +128,8 @@ impl Staged {
         };
         match run() {
             Ok(()) => {
-                self.files.push((tmp, path.to_path_buf()));
-                Ok(())
+                self.files.push((tmp.clone(), path.to_path_buf()));
+                Ok(tmp)
             }
             Err(cause) => {
                 let _ = std::fs::remove_file(&tmp);
@@ -138,7 +139,11 @@ impl Staged {
     }
 
     /// [`Staged::file`] of `value` as pretty JSON and a final newline.
-    pub fn json(&mut self, path: &Path, value: &impl serde::Serialize) -> Result<(), WriteError> {
+    pub fn json(
+        &mut self,
+        path: &Path,
+        value: &impl serde::Serialize,
+    ) -> Result<PathBuf, WriteError> {
         self.file(path, |f| {
             serde_json::to_writer_pretty(&mut *f, value)?;
             writeln!(f)
@@ -176,6 +181,17 @@ impl Staged {
         std::fs::create_dir(&staging).map_err(&err)?;
         self.folders.push((staging.clone(), dir.to_path_buf()));
         Ok(staging)
+    }
+
+    /// Drop the file staged for `path` (its temporary is removed now).
+    pub fn unstage(&mut self, path: &Path) {
+        self.files.retain(|(tmp, target)| {
+            let keep = target != path;
+            if !keep {
+                let _ = std::fs::remove_file(tmp);
+            }
+            keep
+        });
     }
 
     /// Remove `path` at commit (a stale output), if it is there.

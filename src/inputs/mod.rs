@@ -10,6 +10,7 @@
 
 mod atomic;
 mod bad;
+mod budget;
 mod kinds;
 mod loader;
 mod locator;
@@ -22,6 +23,7 @@ mod scene;
 pub use atomic::*;
 pub use bad::fmt_num;
 pub(crate) use bad::{bad, Bad};
+pub use budget::*;
 pub(crate) use kinds::kind_enum;
 pub use kinds::*;
 pub use loader::Origin;

@@ -368,11 +368,17 @@ pub const RANGES: &[Range] = &[
     r(
         "flag.frames",
         1.0,
-        100_000.0,
+        1e7,
         "",
-        "an hour of video at 30 fps would be 108000",
+        "the run budget (--budget-mb) decides how many fit",
     ),
     pos("flag.exit_after_s", 86400.0, "s", SESSION_DAY),
+    pos(
+        "flag.budget_mb",
+        1e6,
+        "MB",
+        "a run's memory, up to a terabyte",
+    ),
     r(
         "flag.bench_drag",
         1.0,

@@ -25,7 +25,7 @@
 //! dense points. Automatic durations ([`segment_scalable_violation`]) check a
 //! lone segment at the same points as the plan does, so the two verdicts agree.
 
-use crate::inputs::Scene;
+use crate::inputs::{Budget, BudgetError, Scene};
 use crate::planning::inverse::{self, norm2, ModelParams, Sample};
 use crate::planning::{
     Checker, CuPath, Gait, GaitCheck, GaitStart, Model, Path, PlanStats, Segment, Violation,
@@ -132,13 +132,15 @@ impl CuPath for CuTrack {
 }
 
 /// Check `path` densely: every limit of `scene` for `model`, the crawler's gait
-/// (taking over where `gait_start` says) and the extremes.
+/// (taking over where `gait_start` says) and the extremes. The gait's search
+/// tables must fit in `budget`.
 pub fn check_path(
     scene: &Scene,
     path: &Path,
     model: Model,
     gait_start: Option<&GaitStart>,
-) -> Verdict {
+    budget: &Budget,
+) -> Result<Verdict, BudgetError> {
     let params = ModelParams::from_scene(scene);
     let order = model.required_smoothness();
     let duration = path.duration_s();
@@ -162,7 +164,7 @@ pub fn check_path(
             .collect(),
     );
     drop(times);
-    let (mut gait, follows) = Gait::phases_from(scene, &track, gait_start);
+    let (mut gait, follows) = Gait::phases_from(scene, &track, gait_start, budget)?;
     drop(track);
     let step_max = check_step_s(duration);
     // Every segment's points (true: the cables' too) and the rotations' (the gait's only).
@@ -227,11 +229,11 @@ pub fn check_path(
     let gait_violations = joints.map(|g| g.violations()).unwrap_or_default();
     gait.violations.extend(gait_violations);
     violations.extend(gait.violations.iter().cloned());
-    Verdict {
+    Ok(Verdict {
         violations,
         stats: extremes.finish(model, duration),
         gait,
-    }
+    })
 }
 
 /// Fold the findings of a later stretch `b` into `a`'s.

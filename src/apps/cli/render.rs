@@ -1,7 +1,7 @@
 //! `acroboter render`: plan a move (and simulate it), draw it off-screen to
 //! PNG frames, `render.json` and, optionally, a video.
 
-use super::args::{kind, ranged, ranged_count, smoothness, SceneSource};
+use super::args::{kind, ranged, ranged_count, smoothness, BudgetArgs, SceneSource};
 use super::MoveSource;
 use crate::draw::{Camera, CameraPreset, DrawScene};
 use crate::inputs::{write_json_atomic, Model, PlantKind};
@@ -18,6 +18,8 @@ use std::process::ExitCode;
 pub struct RenderArgs {
     #[command(flatten)]
     source: SceneSource,
+    #[command(flatten)]
+    budget: BudgetArgs,
     #[command(flatten)]
     moves: MoveSource,
     /// Every segment this long, s.
@@ -61,19 +63,6 @@ pub struct RenderArgs {
     video: Option<PathBuf>,
 }
 
-/// Frames for `length_s` at `fps` (the first at 0), within the frame range.
-fn frame_count(length_s: f64, fps: f64) -> Result<usize> {
-    let frames = (length_s * fps).floor() + 1.0;
-    let range = crate::inputs::range_of("flag.frames")
-        .ok_or_else(|| anyhow::anyhow!("no range for flag.frames"))?;
-    if !range.holds(frames) {
-        anyhow::bail!(
-            "--duration {length_s} s at --fps {fps}: {frames} frames; a render takes {range} frames (lower --duration or --fps)"
-        );
-    }
-    Ok(frames as usize)
-}
-
 /// Plan, simulate, draw every frame, write `render.json`, encode the video.
 pub fn run(a: RenderArgs) -> Result<ExitCode> {
     let scene = a.source.load()?;
@@ -86,10 +75,13 @@ pub fn run(a: RenderArgs) -> Result<ExitCode> {
     let mut opts = PlanOptions::new(model);
     opts.smoothness = a.smoothness;
     opts.durations = a.segment_duration.map(DurationOverride::Seconds);
+    let budget = a.budget.budget();
+    opts.budget = budget;
     let plan = planning::plan(&scene, &moves, &opts)?;
     let run = match a.plant {
         Some(p) => {
             let mut so = SimOptions::new(&scene, p);
+            so.budget = budget;
             so.stabilise = a.stabilise;
             so.disturbances = a
                 .disturb
@@ -106,10 +98,12 @@ pub fn run(a: RenderArgs) -> Result<ExitCode> {
             .as_ref()
             .map_or(plan.stats.duration_s, |r| r.metrics.simulated_s),
     };
-    let frames = match a.frames {
-        Some(n) => n,
-        None => frame_count(length_s, fps)?,
-    };
+    let count = a
+        .frames
+        .map_or((length_s * fps).floor() + 1.0, |n| n as f64);
+    let frames = budget
+        .check_frames("render", count, "lower --duration, --frames or --fps")?
+        .max(1);
     let mut gpu = Headless::new(w, h)?;
     let mut trail: Vec<[f64; 3]> = Vec::new();
     let wall_s = render::write_png_frames(&a.out, frames, fps, (w, h), |_, t| {

@@ -94,6 +94,20 @@ pub fn check_export(
     check_export_bytes(csv, &bytes, &meta_bytes, scene, program)
 }
 
+/// [`check_export`] of an export staged under other names: `csv_file` and
+/// `meta_file` are read, `csv` names the CSV in the report.
+pub fn check_export_files(
+    csv: &Path,
+    csv_file: &Path,
+    meta_file: &Path,
+    scene: &Scene,
+    program: Option<&MoveProgram>,
+) -> Result<CheckReport, CheckError> {
+    let bytes = read(csv_file)?;
+    let meta_bytes = read(meta_file)?;
+    check_export_bytes(csv, &bytes, &meta_bytes, scene, program)
+}
+
 /// [`check_export`] of an export's bytes (before they are written): `csv`
 /// names the CSV in the report, its metadata is `meta_bytes`.
 pub fn check_export_bytes(

@@ -24,6 +24,8 @@ pub struct FrameOptions {
     pub camera: CameraPreset,
     /// Encode the frames with ffmpeg to this file.
     pub video: Option<PathBuf>,
+    /// The run's budget (its cap on frames).
+    pub budget: crate::inputs::Budget,
 }
 
 impl Default for FrameOptions {
@@ -34,6 +36,7 @@ impl Default for FrameOptions {
             fps: 30.0,
             camera: CameraPreset::Iso,
             video: None,
+            budget: crate::inputs::Budget::DEFAULT,
         }
     }
 }
@@ -113,15 +116,11 @@ pub fn write_frames(
 ) -> Result<FramesInfo, RehearseError> {
     let fps = render::check_fps(opts.fps)?;
     let count = (end_s * fps + 1e-9).floor() + 1.0;
-    if let Some(r) = crate::inputs::range_of("flag.frames").filter(|r| !r.holds(count)) {
-        return Err(RehearseError::Io {
-            path: dir.display().to_string(),
-            cause: std::io::Error::other(format!(
-                "{count} frames ({end_s:.1} s at {fps} frames/s): a run takes {r} frames (lower --fps)"
-            )),
-        });
-    }
-    let frames = count as usize;
+    let frames = opts.budget.check_frames(
+        "rehearse --frames",
+        count,
+        "lower --fps or shorten the program",
+    )?;
     let staging = outputs.folder(dir)?;
     let wall_s =
         render::write_png_frames(&staging, frames, fps, (opts.width, opts.height), |_, t| {

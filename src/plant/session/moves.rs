@@ -149,6 +149,7 @@ impl Session {
             self.plans.remove(0);
         }
         self.plans.push(self.active.clone());
+        self.plans_carried += 1;
         Ok(plan)
     }
 
@@ -212,20 +213,19 @@ pub fn plan_from(
     // or finishing the rotation it is in.
     let gait_start = GaitStart::of(&active.plan.gait, tau);
     let t_max = scene.planner.auto_duration_max_s;
-    let (mut dur, auto) = first_duration(scene, config, from, target_m, duration, rate_hz)?;
+    let (mut dur, auto) = first_duration(scene, config, from, target_m, duration)?;
     let plan = lengthen_until_feasible(
         &mut dur,
         |&dur, _replaced| {
             let mut path = Path::new();
             path.push(Segment::from_state(0.0, dur, &state, target_m, k)?);
-            Ok::<Plan, PlanError>(crate::planning::evaluate_path_from(
+            crate::planning::evaluate_path_from(
                 scene,
                 path,
-                config.model,
-                k,
-                rate_hz,
+                (config.model, k, rate_hz),
+                &config.budget,
                 gait_start.as_ref(),
-            ))
+            )
         },
         |dur, plan| {
             let slower_helps =
@@ -257,14 +257,13 @@ fn desired_state_at(active: &Active, t_s: f64) -> (Derivs, f64) {
 }
 
 /// The duration a move `from → target_m` is first planned with, s, and
-/// whether it is automatic (the rest-to-rest estimate on a coarse sampling).
+/// whether it is automatic (the rest-to-rest estimate, checked densely).
 fn first_duration(
     scene: &Scene,
     config: &SessionConfig,
     from: [f64; 3],
     target_m: [f64; 3],
     duration: Duration,
-    rate_hz: f64,
 ) -> Result<(f64, bool), SessionError> {
     Ok(match duration {
         Duration::Seconds(s) => {
@@ -274,7 +273,6 @@ fn first_duration(
             (s, false)
         }
         Duration::Auto => {
-            let coarse = rate_hz.min(100.0);
             let (s, _) = crate::planning::auto_duration(
                 scene,
                 config.model,
@@ -282,9 +280,7 @@ fn first_duration(
                 target_m,
                 config.k(),
                 false,
-                coarse,
-            )
-            .map_err(PlanError::from)?;
+            )?;
             (s, true)
         }
     })
