@@ -72,8 +72,10 @@ fn a_900_s_rehearsal_holds_its_memory_flat() {
         at_900 / 1e6
     );
     assert!(t60 >= 60.0 && t900 >= 900.0, "{t60} s, {t900} s");
+    // Within 20 %, with 2 MB for the allocator's own noise at these small
+    // figures (a run's arenas are reused, not always returned).
     assert!(
-        at_900 <= 1.2 * at_60,
+        at_900 <= 1.2 * at_60 + 2e6,
         "{:.1} MB after 900 s against {:.1} MB after 60 s",
         at_900 / 1e6,
         at_60 / 1e6

@@ -270,8 +270,9 @@ fn video_without_ffmpeg_says_how_to_get_it() {
         err.contains("ffmpeg is not on the PATH") && err.contains("apt-get install -y ffmpeg"),
         "{err}"
     );
-    // the frames are still there
-    assert!(dir.path().join("frame_00001.png").exists());
+    // asked before any frame is drawn: nothing is written
+    assert!(!dir.path().join("frame_00000.png").exists());
+    assert!(!dir.path().join("render.json").exists());
 }
 
 /// The plate is drawn at the simulated attitude, and its cables end on its posts.

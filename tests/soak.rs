@@ -111,3 +111,98 @@ fn forty_random_moves_with_gusts_fan_failures_and_switches_never_lose_the_su() {
 fn three_hundred_random_moves_never_lose_the_su() {
     soak(300);
 }
+
+/// Resident memory of a process, bytes (`VmRSS` of `/proc/PID/status`).
+fn rss_of(pid: u32) -> Option<f64> {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmRSS:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024.0)
+}
+
+/// The 300-move program through the binary, twice: the outputs are the
+/// same bytes run to run, and resident memory in the second half of each
+/// run stays within 20 % (plus 16 MB of slack) of the first half's peak.
+#[test]
+fn three_hundred_moves_through_the_binary_are_byte_identical_with_flat_memory() {
+    let dir = common::temp_dir();
+    let program = dir.path().join("soak.ron");
+    std::fs::write(&program, random_program(7, 300)).unwrap();
+    let mut outputs = Vec::new();
+    for run in ["a", "b"] {
+        let out = dir.path().join(run);
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_acroboter"))
+            .arg("rehearse")
+            .arg(&program)
+            .args(["--plant", "rapier", "--allow-infeasible", "-q", "--out"])
+            .arg(&out)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut rss = Vec::new();
+        while child.try_wait().unwrap().is_none() {
+            if let Some(r) = rss_of(child.id()) {
+                rss.push(r);
+            }
+            std::thread::sleep(std::time::Duration::from_millis(25));
+        }
+        let status = child.wait_with_output().unwrap();
+        assert!(
+            matches!(status.status.code(), Some(0 | 3 | 4)),
+            "{}: {}",
+            status.status,
+            String::from_utf8_lossy(&status.stderr)
+        );
+        assert!(rss.len() >= 8, "too few memory samples: {rss:?}");
+        let half = rss.len() / 2;
+        let first = rss[..half].iter().cloned().fold(0.0, f64::max);
+        let second = rss[half..].iter().cloned().fold(0.0, f64::max);
+        eprintln!(
+            "run {run}: {} samples, peak RSS first half {:.1} MB, second half {:.1} MB",
+            rss.len(),
+            first / 1e6,
+            second / 1e6
+        );
+        assert!(
+            second <= 1.2 * first + 16e6,
+            "memory grew: {:.1} MB then {:.1} MB",
+            first / 1e6,
+            second / 1e6
+        );
+        outputs.push(out);
+    }
+    for f in ["sim.csv", "actuators.csv", "actuators.json"] {
+        let (a, b) = (outputs[0].join(f), outputs[1].join(f));
+        if a.exists() || b.exists() {
+            assert!(
+                std::fs::read(&a).unwrap() == std::fs::read(&b).unwrap(),
+                "{f} differs run to run"
+            );
+        }
+    }
+    // The report, but for the wall-clock figures.
+    let strip = |p: &std::path::Path| -> serde_json::Value {
+        let mut v = common::read_json(p);
+        fn scrub(v: &mut serde_json::Value) {
+            match v {
+                serde_json::Value::Object(m) => {
+                    m.retain(|k, _| {
+                        !["wall_s", "schedule_s", "real_time_factor"].contains(&k.as_str())
+                    });
+                    m.values_mut().for_each(scrub);
+                }
+                serde_json::Value::Array(a) => a.iter_mut().for_each(scrub),
+                _ => {}
+            }
+        }
+        scrub(&mut v);
+        v
+    };
+    assert_eq!(
+        strip(&outputs[0].join("report.json")),
+        strip(&outputs[1].join("report.json")),
+        "report.json differs run to run (beyond its wall-clock figures)"
+    );
+}

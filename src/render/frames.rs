@@ -33,7 +33,7 @@ pub enum FramesError {
         fps: f64,
     },
     /// No ffmpeg to assemble the video with.
-    #[error("--video {video}: ffmpeg is not on the PATH; install it (`apt-get install -y ffmpeg`) or assemble {frames}/frame_%05d.png yourself")]
+    #[error("--video {video}: ffmpeg is not on the PATH; install it (`apt-get install -y ffmpeg`), or leave --video out and assemble {frames}/frame_%05d.png yourself")]
     NoFfmpeg {
         /// The video asked for.
         video: String,
@@ -81,6 +81,22 @@ pub fn parse_size(text: &str) -> Result<(u32, u32), SizeError> {
         .and_then(|(w, h)| Some((w.trim().parse::<u32>().ok()?, h.trim().parse::<u32>().ok()?)))
         .filter(|&(w, h)| (1..=MAX_SIDE_PX).contains(&w) && (1..=MAX_SIDE_PX).contains(&h))
         .ok_or(SizeError)
+}
+
+/// ffmpeg on the PATH, or the error a `--video` into `video` from the frames
+/// in `frames_dir` gets without it (asked before any frame is drawn, so a
+/// run without it writes nothing).
+pub fn find_ffmpeg(video: &Path, frames_dir: &Path) -> Result<PathBuf, FramesError> {
+    std::env::var_os("PATH")
+        .and_then(|p| {
+            std::env::split_paths(&p)
+                .map(|d| d.join("ffmpeg"))
+                .find(|f| f.is_file())
+        })
+        .ok_or_else(|| FramesError::NoFfmpeg {
+            video: video.display().to_string(),
+            frames: frames_dir.display().to_string(),
+        })
 }
 
 /// Draw `frames` frames of `width`×`height` with `draw(index, t_s)` (frame `f` at
@@ -146,17 +162,7 @@ pub fn write_png_frames(
 /// Encode `dir/frame_%05d.png` at `fps` into `video` with ffmpeg from the PATH
 /// (H.264-compatible yuv420p, sides padded to even).
 pub fn encode_video(dir: &Path, fps: f64, video: &Path) -> Result<(), FramesError> {
-    let ffmpeg = std::env::var_os("PATH").and_then(|p| {
-        std::env::split_paths(&p)
-            .map(|d| d.join("ffmpeg"))
-            .find(|f| f.is_file())
-    });
-    let Some(ffmpeg) = ffmpeg else {
-        return Err(FramesError::NoFfmpeg {
-            video: video.display().to_string(),
-            frames: dir.display().to_string(),
-        });
-    };
+    let ffmpeg = find_ffmpeg(video, dir)?;
     let status = std::process::Command::new(ffmpeg)
         .args(["-y", "-loglevel", "error", "-framerate"])
         .arg(format!("{fps}"))

@@ -4,7 +4,7 @@
 use super::args::{kind, ranged, ranged_count, smoothness, BudgetArgs, SceneSource};
 use super::MoveSource;
 use crate::draw::{Camera, CameraPreset, DrawScene};
-use crate::inputs::{write_json_atomic, Model, PlantKind};
+use crate::inputs::{Model, PlantKind, Staged};
 use crate::planning::{self, DurationOverride, PlanOptions};
 use crate::plant::{self, Disturbance, SimOptions};
 use crate::render::{self, Headless};
@@ -104,9 +104,15 @@ pub fn run(a: RenderArgs) -> Result<ExitCode> {
     let frames = budget
         .check_frames("render", count, "lower --duration, --frames or --fps")?
         .max(1);
+    if let Some(video) = &a.video {
+        render::find_ffmpeg(video, &a.out)?;
+    }
     let mut gpu = Headless::new(w, h)?;
     let mut trail: Vec<[f64; 3]> = Vec::new();
-    let wall_s = render::write_png_frames(&a.out, frames, fps, (w, h), |_, t| {
+    // Frames, render.json and the video go in place together at the end.
+    let mut outputs = Staged::new();
+    let staging = outputs.folder(&a.out)?;
+    let wall_s = render::write_png_frames(&staging, frames, fps, (w, h), |_, t| {
         let state = run.as_ref().and_then(|r| {
             let k = r.samples.partition_point(|s| s.t_s < t);
             r.samples
@@ -133,7 +139,12 @@ pub fn run(a: RenderArgs) -> Result<ExitCode> {
         "plant": a.plant,
         "plan_model": model.name(),
     });
-    write_json_atomic(&a.out.join("render.json"), &info)?;
+    outputs.json(&a.out.join("render.json"), &info)?;
+    if let Some(video) = &a.video {
+        let tmp = outputs.reserve(video)?;
+        render::encode_video(&staging, fps, &tmp)?;
+    }
+    outputs.commit()?;
     sayln!(
         "render: {frames} frames {w}×{h} to {} on {} ({}), {:.1} frames/s",
         a.out.display(),
@@ -142,7 +153,6 @@ pub fn run(a: RenderArgs) -> Result<ExitCode> {
         frames as f64 / wall_s
     );
     if let Some(video) = &a.video {
-        render::encode_video(&a.out, fps, video)?;
         sayln!("  video: {}", video.display());
     }
     Ok(ExitCode::SUCCESS)

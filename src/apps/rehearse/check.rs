@@ -88,14 +88,13 @@ pub fn check_export(
     scene: &Scene,
     program: Option<&MoveProgram>,
 ) -> Result<CheckReport, CheckError> {
-    let bytes = read(csv)?;
-    let meta_file = meta_path(csv);
-    let meta_bytes = read(&meta_file)?;
-    check_export_bytes(csv, &bytes, &meta_bytes, scene, program)
+    check_export_files(csv, csv, &meta_path(csv), scene, program)
 }
 
 /// [`check_export`] of an export staged under other names: `csv_file` and
-/// `meta_file` are read, `csv` names the CSV in the report.
+/// `meta_file` are read, `csv` names the CSV in the report. The CSV is read
+/// a line at a time (hashed as it goes), so the check holds two rows, not
+/// the file.
 pub fn check_export_files(
     csv: &Path,
     csv_file: &Path,
@@ -103,9 +102,17 @@ pub fn check_export_files(
     scene: &Scene,
     program: Option<&MoveProgram>,
 ) -> Result<CheckReport, CheckError> {
-    let bytes = read(csv_file)?;
     let meta_bytes = read(meta_file)?;
-    check_export_bytes(csv, &bytes, &meta_bytes, scene, program)
+    let file = std::fs::File::open(csv_file).map_err(|cause| CheckError::Io {
+        path: csv.display().to_string(),
+        cause,
+    })?;
+    check_export_reader(
+        (csv, std::io::BufReader::new(file)),
+        &meta_bytes,
+        scene,
+        program,
+    )
 }
 
 /// [`check_export`] of an export's bytes (before they are written): `csv`
@@ -117,17 +124,41 @@ pub fn check_export_bytes(
     scene: &Scene,
     program: Option<&MoveProgram>,
 ) -> Result<CheckReport, CheckError> {
+    check_export_reader((csv, bytes), meta_bytes, scene, program)
+}
+
+/// The check over a CSV read line by line from `reader` (`csv` names it).
+fn check_export_reader(
+    (csv, mut reader): (&Path, impl std::io::BufRead),
+    meta_bytes: &[u8],
+    scene: &Scene,
+    program: Option<&MoveProgram>,
+) -> Result<CheckReport, CheckError> {
+    use sha2::{Digest, Sha256};
     let meta_file = meta_path(csv);
     let meta: ExportMeta = serde_json::from_slice(meta_bytes).map_err(|e| CheckError::Meta {
         path: meta_file.display().to_string(),
         cause: e.to_string(),
     })?;
+    let io = |cause| CheckError::Io {
+        path: csv.display().to_string(),
+        cause,
+    };
+    let mut hasher = Sha256::new();
+    let mut buf = Vec::new();
+    // One line (without its end) at a time, hashed with its end; None at the end.
+    let mut next_line = |hasher: &mut Sha256| -> Result<Option<String>, CheckError> {
+        buf.clear();
+        let n = reader.read_until(b'\n', &mut buf).map_err(io)?;
+        if n == 0 {
+            return Ok(None);
+        }
+        hasher.update(&buf);
+        let text = String::from_utf8_lossy(&buf);
+        Ok(Some(text.trim_end_matches(['\n', '\r']).to_string()))
+    };
     let mut p = Vec::new();
-    check_meta(&meta, bytes, scene, program, &mut p);
-    let text = String::from_utf8_lossy(bytes);
-    let mut lines = text.lines();
-    let header: Vec<String> = lines
-        .next()
+    let header: Vec<String> = next_line(&mut hasher)?
         .unwrap_or_default()
         .split(',')
         .map(String::from)
@@ -140,16 +171,6 @@ pub fn check_export_bytes(
             expected.join(",")
         ));
     }
-    let rows: Vec<Vec<String>> = lines
-        .map(|l| l.split(',').map(String::from).collect())
-        .collect();
-    if rows.len() != meta.rows {
-        p.push(format!(
-            "rows: {} in the CSV, {} recorded in the metadata",
-            rows.len(),
-            meta.rows
-        ));
-    }
     let cols = Cols {
         index: header
             .iter()
@@ -157,17 +178,42 @@ pub fn check_export_bytes(
             .map(|(k, n)| (n.clone(), k))
             .collect(),
     };
-    check_rows(&meta, scene, &cols, &rows, &mut p);
+    let mut rows = RowCheck::new(&meta, scene, &cols);
+    let mut row_problems = Vec::new();
+    let mut count = 0usize;
+    while let Some(line) = next_line(&mut hasher)? {
+        rows.row(
+            count,
+            line.split(',').map(String::from).collect(),
+            &mut row_problems,
+        );
+        count += 1;
+    }
+    let csv_hash: String = hasher
+        .finalize()
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
+    let mut meta_problems = Vec::new();
+    check_meta(&meta, &csv_hash, scene, program, &mut meta_problems);
+    p.splice(0..0, meta_problems);
+    if count != meta.rows {
+        p.push(format!(
+            "rows: {count} in the CSV, {} recorded in the metadata",
+            meta.rows
+        ));
+    }
+    p.extend(row_problems);
     Ok(CheckReport {
         csv: csv.to_path_buf(),
-        rows: rows.len(),
+        rows: count,
         problems: p,
     })
 }
 
 fn check_meta(
     meta: &ExportMeta,
-    csv: &[u8],
+    csv_hash: &str,
     scene: &Scene,
     program: Option<&MoveProgram>,
     p: &mut Vec<String>,
@@ -178,7 +224,6 @@ fn check_meta(
             meta.format, meta.format_version
         ));
     }
-    let csv_hash = super::export::sha256_hex(csv);
     if csv_hash != meta.csv_sha256 {
         p.push(format!(
             "csv_sha256: the CSV hashes to {csv_hash}, the metadata records {}: the file was changed after it was written",
@@ -274,28 +319,48 @@ const BAR_REST_RADPS: f64 = 1e-3;
 /// limits exactly; finite differences of a smooth curve overshoot a little).
 const LIMIT_SLACK: f64 = 1.02;
 
-fn check_rows(
-    meta: &ExportMeta,
-    scene: &Scene,
-    cols: &Cols,
-    rows: &[Vec<String>],
-    p: &mut Vec<String>,
-) {
-    let dt = 1.0 / meta.rate_hz;
-    let js = joints(meta);
-    let text = |row: &[String], name: &str| -> String {
-        cols.index
-            .get(name)
-            .and_then(|&k| row.get(k))
-            .cloned()
-            .unwrap_or_default()
-    };
-    let mut prev: Option<&Vec<String>> = None;
-    let limit_problems = p.len();
-    for (k, row) in rows.iter().enumerate() {
+/// The rows' checks, one row at a time (the row before is kept for the
+/// steps between rows).
+struct RowCheck<'a> {
+    meta: &'a ExportMeta,
+    scene: &'a Scene,
+    cols: &'a Cols,
+    js: [Joint; 4],
+    prev: Option<Vec<String>>,
+    /// Set once more than 50 problems were found: later rows are only counted.
+    full: bool,
+}
+
+impl<'a> RowCheck<'a> {
+    fn new(meta: &'a ExportMeta, scene: &'a Scene, cols: &'a Cols) -> RowCheck<'a> {
+        RowCheck {
+            meta,
+            scene,
+            cols,
+            js: joints(meta),
+            prev: None,
+            full: false,
+        }
+    }
+
+    /// Check row `k` (from 0; line `k + 2` of the file).
+    fn row(&mut self, k: usize, row: Vec<String>, p: &mut Vec<String>) {
+        if self.full {
+            return;
+        }
+        let (meta, scene, cols) = (self.meta, self.scene, self.cols);
+        let dt = 1.0 / meta.rate_hz;
+        let text = |row: &[String], name: &str| -> String {
+            cols.index
+                .get(name)
+                .and_then(|&k| row.get(k))
+                .cloned()
+                .unwrap_or_default()
+        };
         let line = k + 2;
-        if p.len() - limit_problems > 50 {
+        if p.len() > 50 {
             p.push("… more problems left out".into());
+            self.full = true;
             return;
         }
         if row.len() != cols.index.len() {
@@ -304,7 +369,7 @@ fn check_rows(
                 row.len(),
                 cols.index.len()
             ));
-            continue;
+            return;
         }
         for (name, &c) in &cols.index {
             if name == "gripper_event" {
@@ -317,8 +382,8 @@ fn check_rows(
                 ));
             }
         }
-        let get = |name: &str| cols.get(row, name).unwrap_or(f64::NAN);
-        for j in &js {
+        let get = |name: &str| cols.get(&row, name).unwrap_or(f64::NAN);
+        for j in &self.js {
             let (q, qd) = (get(j.pos), get(j.rate));
             if let Some([lo, hi]) = j.range {
                 if !(q >= lo - 1e-9 && q <= hi + 1e-9) {
@@ -347,22 +412,22 @@ fn check_rows(
         }
         check_kinematics(scene, line, &get, p);
         if k == 0 {
-            check_start(meta, &get, &text(row, "gripper_event"), p);
+            check_start(meta, &get, &text(&row, "gripper_event"), p);
         }
-        if let Some(prev) = prev {
+        if let Some(prev) = &self.prev {
             let pget = |name: &str| cols.get(prev, name).unwrap_or(f64::NAN);
             check_step(
-                &js,
+                &self.js,
                 dt,
                 line,
                 &get,
                 &pget,
-                &text(row, "gripper_event"),
+                &text(&row, "gripper_event"),
                 scene,
                 p,
             );
         }
-        prev = Some(row);
+        self.prev = Some(row);
     }
 }
 

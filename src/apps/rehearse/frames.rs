@@ -121,6 +121,9 @@ pub fn write_frames(
         count,
         "lower --fps or shorten the program",
     )?;
+    if let Some(video) = &opts.video {
+        render::find_ffmpeg(video, dir)?;
+    }
     let staging = outputs.folder(dir)?;
     let wall_s =
         render::write_png_frames(&staging, frames, fps, (opts.width, opts.height), |_, t| {
