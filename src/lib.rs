@@ -6,10 +6,10 @@
 //! The crate has one direction of flow, and its folders show it:
 //!
 //! ```text
-//! inputs ──► planning ──► plant ──► draw ──► render ──► apps
-//! (files)    (the plan)   (state    (plain    (wgpu)     (cli, viewer,
-//!                          over      frame                rehearse)
-//!                          time)     data)
+//! inputs ──► planning ──► plant ──► link ──► draw ──► render ──► apps
+//! (files)    (the plan)   (state    (ROS 2   (plain    (wgpu)     (cli, viewer,
+//!                          over      on       frame                rehearse,
+//!                          time)     Zenoh)   data)                teleop)
 //! ```
 //!
 //! 1. [`inputs`]: scene, move and program files; the names they share.
@@ -17,9 +17,12 @@
 //!    crawler's gait, the plan and its CSV/JSON export.
 //! 3. [`plant`]: the `Plant` interface, reference and rapier plants, the
 //!    stabiliser, the simulation driver and the live session.
-//! 4. [`draw`]: what a frame shows and the camera, as plain data.
-//! 5. [`render`]: the wgpu renderer, headless frames, PNG.
-//! 6. [`apps`]: the command line, the viewer and the rehearsal.
+//! 4. [`link`]: the robot link: ROS 2 messages, the joints a robot is driven
+//!    by, the robot-side safety rules, the simulated robot, and the wire
+//!    (rmw_zenoh-compatible keys, CDR, attachments, liveliness).
+//! 5. [`draw`]: what a frame shows and the camera, as plain data.
+//! 6. [`render`]: the wgpu renderer, headless frames, PNG.
+//! 7. [`apps`]: the command line, the viewer, the rehearsal and teleoperation.
 //!
 //! **The rule: a layer imports only the layers before it** (the renderer
 //! imports only [`draw`] of them). `tests/layers.rs` checks every `use crate::`
@@ -28,6 +31,7 @@
 pub mod apps;
 pub mod draw;
 pub mod inputs;
+pub mod link;
 pub mod planning;
 pub mod plant;
 pub mod render;
