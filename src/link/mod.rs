@@ -8,6 +8,14 @@
 //! order of their definitions, so their CDR is the ROS 2 wire format. Nothing
 //! here draws or knows an app; the viewer and the headless commands both use it.
 
+mod cdr;
+mod keys;
 mod messages;
+mod node;
+mod type_hash;
 
+pub use cdr::*;
+pub use keys::*;
 pub use messages::*;
+pub use node::*;
+pub use type_hash::*;

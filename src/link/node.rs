@@ -1,0 +1,410 @@
+//! A ROS 2 node on Zenoh: one Zenoh session (peer mode, multicast scouting
+//! off, listening and/or connecting on the given endpoints), its liveliness
+//! token, and typed publishers and subscriptions laid out as rmw_zenoh lays
+//! them out ([`crate::link::Token`], [`crate::link::topic_key`]).
+//!
+//! How it works: [`Node::open`] opens the session and declares the node's
+//! token (`NN`). [`Node::publisher`] declares a Zenoh publisher on the topic's
+//! key and an `MP` token; [`Publisher::put`] sends the message's CDR with the
+//! 33-byte attachment (sequence number from 1, the source time, the GID).
+//! [`Node::subscribe`] declares a subscriber and an `MS` token; samples are
+//! decoded on Zenoh's thread and queued (bounded: the oldest are dropped when
+//! the reader falls behind); a sample that does not decode is counted, never
+//! a panic. [`Node::watch`] follows another node's liveliness token, which
+//! Zenoh removes when that node's session ends or its link is lost.
+
+use super::{
+    decode, encode, gid_of, topic_key, unix_now_ns, Attachment, Entity, MessageType, Token,
+};
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+use std::collections::VecDeque;
+use std::sync::atomic::{AtomicBool, AtomicI64, AtomicU32, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+use zenoh::Wait;
+
+/// Errors of the link.
+#[derive(Debug, thiserror::Error)]
+pub enum LinkError {
+    /// An endpoint, namespace or other option that Zenoh refused.
+    #[error("{option} {value}: {rule}")]
+    Option {
+        /// The option (`--listen`, `--connect`, …).
+        option: &'static str,
+        /// Its value.
+        value: String,
+        /// Why not.
+        rule: String,
+    },
+    /// Zenoh failed (the session could not open, a declaration failed).
+    #[error("zenoh: {0}")]
+    Zenoh(String),
+    /// A message could not be encoded.
+    #[error(transparent)]
+    Cdr(#[from] super::CdrError),
+}
+
+fn zerr(e: impl std::fmt::Display) -> LinkError {
+    LinkError::Zenoh(e.to_string())
+}
+
+/// Where and as whom a node joins the link.
+#[derive(Clone, Debug)]
+pub struct LinkConfig {
+    /// Endpoints to listen on (`tcp/127.0.0.1:7447`).
+    pub listen: Vec<String>,
+    /// Endpoints to connect to.
+    pub connect: Vec<String>,
+    /// The ROS domain id.
+    pub domain: u32,
+    /// The namespace of the topics (`/acroboter`).
+    pub namespace: String,
+    /// The node's name (`robot`, `acroboter_app`).
+    pub node: String,
+}
+
+/// The default namespace of the link's topics.
+pub const DEFAULT_NAMESPACE: &str = "/acroboter";
+
+fn check_endpoint(option: &'static str, e: &str) -> Result<(), LinkError> {
+    let ok = e.split_once('/').is_some_and(|(proto, addr)| {
+        proto == "tcp"
+            && addr
+                .rsplit_once(':')
+                .is_some_and(|(_, p)| p.parse::<u16>().is_ok())
+    });
+    if ok {
+        Ok(())
+    } else {
+        Err(LinkError::Option {
+            option,
+            value: e.to_string(),
+            rule: "must be tcp/HOST:PORT, e.g. tcp/127.0.0.1:7447".into(),
+        })
+    }
+}
+
+/// A node on the link. See the module notes.
+pub struct Node {
+    session: zenoh::Session,
+    config: LinkConfig,
+    zid: String,
+    next_id: AtomicU32,
+    _token: zenoh::liveliness::LivelinessToken,
+}
+
+impl Node {
+    /// Open the session and announce the node.
+    pub fn open(config: LinkConfig) -> Result<Node, LinkError> {
+        for e in &config.listen {
+            check_endpoint("--listen", e)?;
+        }
+        for e in &config.connect {
+            check_endpoint("--connect", e)?;
+        }
+        if !config.namespace.starts_with('/') || config.namespace.contains("//") {
+            return Err(LinkError::Option {
+                option: "--namespace",
+                value: config.namespace.clone(),
+                rule: "must start with / and have no empty part".into(),
+            });
+        }
+        let mut zc = zenoh::Config::default();
+        let json = |v: &[String]| serde_json::to_string(v).unwrap_or_else(|_| "[]".into());
+        for (key, value) in [
+            ("mode", "\"peer\"".to_string()),
+            ("scouting/multicast/enabled", "false".into()),
+            ("listen/endpoints", json(&config.listen)),
+            ("connect/endpoints", json(&config.connect)),
+            // Keep retrying a peer that is not there yet (or went away).
+            ("connect/timeout_ms", "-1".into()),
+            ("connect/exit_on_failure", "false".into()),
+        ] {
+            zc.insert_json5(key, &value).map_err(zerr)?;
+        }
+        let session = zenoh::open(zc).wait().map_err(zerr)?;
+        let zid = session.zid().to_string();
+        let token_key = Token {
+            domain: config.domain,
+            zid: &zid,
+            node_id: 0,
+            entity_id: 0,
+            entity: Entity::Node,
+            namespace: &config.namespace,
+            node: &config.node,
+            topic: None,
+        }
+        .key();
+        let token = session
+            .liveliness()
+            .declare_token(token_key)
+            .wait()
+            .map_err(zerr)?;
+        Ok(Node {
+            session,
+            config,
+            zid,
+            next_id: AtomicU32::new(1),
+            _token: token,
+        })
+    }
+
+    /// The node's configuration.
+    pub fn config(&self) -> &LinkConfig {
+        &self.config
+    }
+
+    fn token(&self, entity: Entity, fq: &str, ty: &MessageType) -> String {
+        Token {
+            domain: self.config.domain,
+            zid: &self.zid,
+            node_id: 0,
+            entity_id: self.next_id.fetch_add(1, Ordering::SeqCst),
+            entity,
+            namespace: &self.config.namespace,
+            node: &self.config.node,
+            topic: Some((fq, ty, 10)),
+        }
+        .key()
+    }
+
+    /// A publisher of `ty` on `topic` (relative to the namespace).
+    pub fn publisher(&self, topic: &str, ty: MessageType) -> Result<Publisher, LinkError> {
+        let fq = super::fully_qualified(&self.config.namespace, topic);
+        let key = topic_key(self.config.domain, &fq, &ty);
+        let token_key = self.token(Entity::Publisher, &fq, &ty);
+        let gid = gid_of(&token_key);
+        let token = self
+            .session
+            .liveliness()
+            .declare_token(token_key)
+            .wait()
+            .map_err(zerr)?;
+        let inner = self
+            .session
+            .declare_publisher(key.clone())
+            .wait()
+            .map_err(zerr)?;
+        Ok(Publisher {
+            inner,
+            key,
+            gid,
+            seq: AtomicI64::new(1),
+            _token: token,
+        })
+    }
+
+    /// A subscription to `ty` on `topic`, keeping at most `depth` messages
+    /// not yet taken (older ones are dropped).
+    pub fn subscribe<T: DeserializeOwned + Send + 'static>(
+        &self,
+        topic: &str,
+        ty: MessageType,
+        depth: usize,
+    ) -> Result<Subscription<T>, LinkError> {
+        let fq = super::fully_qualified(&self.config.namespace, topic);
+        let key = topic_key(self.config.domain, &fq, &ty);
+        let token_key = self.token(Entity::Subscription, &fq, &ty);
+        let token = self
+            .session
+            .liveliness()
+            .declare_token(token_key)
+            .wait()
+            .map_err(zerr)?;
+        let shared = Arc::new(Shared {
+            queue: Mutex::new(VecDeque::new()),
+            bad: AtomicU64::new(0),
+            dropped: AtomicU64::new(0),
+        });
+        let s = shared.clone();
+        let depth = depth.max(1);
+        let inner = self
+            .session
+            .declare_subscriber(key.clone())
+            .callback(move |sample| {
+                let payload = sample.payload().to_bytes();
+                let attachment = sample
+                    .attachment()
+                    .and_then(|a| Attachment::from_bytes(&a.to_bytes()));
+                match decode::<T>(&payload) {
+                    Ok(msg) => {
+                        let mut q = s.queue.lock().unwrap_or_else(|e| e.into_inner());
+                        if q.len() >= depth {
+                            q.pop_front();
+                            s.dropped.fetch_add(1, Ordering::Relaxed);
+                        }
+                        q.push_back(Received {
+                            msg,
+                            attachment,
+                            received_ns: unix_now_ns(),
+                        });
+                    }
+                    Err(_) => {
+                        s.bad.fetch_add(1, Ordering::Relaxed);
+                    }
+                }
+            })
+            .wait()
+            .map_err(zerr)?;
+        Ok(Subscription {
+            _inner: inner,
+            _token: token,
+            key,
+            shared,
+        })
+    }
+
+    /// A flag that is true while a node named `node` (in this node's domain
+    /// and namespace) is on the link, following its liveliness token.
+    pub fn watch(&self, node: &str) -> Result<Watch, LinkError> {
+        let key = format!(
+            "@ros2_lv/{}/*/*/*/NN/%/{}/{}",
+            self.config.domain,
+            super::mangle(self.config.namespace.trim_end_matches('/')),
+            super::mangle(node)
+        );
+        let alive = Arc::new(AtomicBool::new(false));
+        let changes = Arc::new(AtomicU64::new(0));
+        let (a, c) = (alive.clone(), changes.clone());
+        let inner = self
+            .session
+            .liveliness()
+            .declare_subscriber(key)
+            .history(true)
+            .callback(move |sample| {
+                let up = sample.kind() == zenoh::sample::SampleKind::Put;
+                a.store(up, Ordering::SeqCst);
+                c.fetch_add(1, Ordering::SeqCst);
+            })
+            .wait()
+            .map_err(zerr)?;
+        Ok(Watch {
+            _inner: inner,
+            alive,
+            changes,
+        })
+    }
+
+    /// The liveliness keys on the link now under `@ros2_lv/<domain>/**`
+    /// (what `ros2 node list` and `ros2 topic list` read).
+    pub fn graph(&self) -> Result<Vec<String>, LinkError> {
+        let replies = self
+            .session
+            .liveliness()
+            .get(format!("@ros2_lv/{}/**", self.config.domain))
+            .timeout(std::time::Duration::from_millis(500))
+            .wait()
+            .map_err(zerr)?;
+        let mut keys = Vec::new();
+        while let Ok(r) = replies.recv() {
+            if let Ok(s) = r.result() {
+                keys.push(s.key_expr().to_string());
+            }
+        }
+        keys.sort();
+        Ok(keys)
+    }
+}
+
+/// A publisher (see [`Node::publisher`]).
+pub struct Publisher {
+    inner: zenoh::pubsub::Publisher<'static>,
+    key: String,
+    gid: [u8; 16],
+    seq: AtomicI64,
+    _token: zenoh::liveliness::LivelinessToken,
+}
+
+impl Publisher {
+    /// Send `msg` (CDR with the attachment).
+    pub fn put<T: Serialize>(&self, msg: &T) -> Result<(), LinkError> {
+        let payload = encode(msg)?;
+        let att = Attachment {
+            sequence_number: self.seq.fetch_add(1, Ordering::SeqCst),
+            source_timestamp_ns: unix_now_ns(),
+            source_gid: self.gid,
+        };
+        self.inner
+            .put(payload)
+            .attachment(att.to_bytes())
+            .wait()
+            .map_err(zerr)
+    }
+
+    /// The data key it publishes on.
+    pub fn key(&self) -> &str {
+        &self.key
+    }
+}
+
+struct Shared<T> {
+    queue: Mutex<VecDeque<Received<T>>>,
+    bad: AtomicU64,
+    dropped: AtomicU64,
+}
+
+/// A message received, with its attachment (if it had a valid one).
+#[derive(Clone, Debug)]
+pub struct Received<T> {
+    /// The message.
+    pub msg: T,
+    /// Its attachment.
+    pub attachment: Option<Attachment>,
+    /// When it arrived, ns since the Unix epoch.
+    pub received_ns: i64,
+}
+
+/// A subscription (see [`Node::subscribe`]).
+pub struct Subscription<T> {
+    _inner: zenoh::pubsub::Subscriber<()>,
+    _token: zenoh::liveliness::LivelinessToken,
+    key: String,
+    shared: Arc<Shared<T>>,
+}
+
+impl<T> Subscription<T> {
+    /// Every message received since the last call, oldest first.
+    pub fn take(&self) -> Vec<Received<T>> {
+        let mut q = self.shared.queue.lock().unwrap_or_else(|e| e.into_inner());
+        q.drain(..).collect()
+    }
+
+    /// The newest message received since the last call (the others dropped).
+    pub fn latest(&self) -> Option<Received<T>> {
+        self.take().pop()
+    }
+
+    /// Samples that did not decode as the topic's type.
+    pub fn bad_samples(&self) -> u64 {
+        self.shared.bad.load(Ordering::Relaxed)
+    }
+
+    /// Messages dropped because the reader fell behind.
+    pub fn dropped(&self) -> u64 {
+        self.shared.dropped.load(Ordering::Relaxed)
+    }
+
+    /// The data key it listens on.
+    pub fn key(&self) -> &str {
+        &self.key
+    }
+}
+
+/// Another node's presence (see [`Node::watch`]).
+pub struct Watch {
+    _inner: zenoh::pubsub::Subscriber<()>,
+    alive: Arc<AtomicBool>,
+    changes: Arc<AtomicU64>,
+}
+
+impl Watch {
+    /// Whether the node is on the link now.
+    pub fn alive(&self) -> bool {
+        self.alive.load(Ordering::SeqCst)
+    }
+
+    /// How many times it appeared or went away.
+    pub fn changes(&self) -> u64 {
+        self.changes.load(Ordering::SeqCst)
+    }
+}
