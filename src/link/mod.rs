@@ -16,8 +16,10 @@
 //! Dependencies inside the layer run one way: messages, then joints, then the
 //! executor and the safety rules, then the robot.
 
+mod executor;
 mod joints;
 mod messages;
 
+pub use executor::*;
 pub use joints::*;
 pub use messages::*;
