@@ -19,7 +19,9 @@
 mod executor;
 mod joints;
 mod messages;
+mod safety;
 
 pub use executor::*;
 pub use joints::*;
 pub use messages::*;
+pub use safety::*;
