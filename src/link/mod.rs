@@ -19,9 +19,11 @@
 mod executor;
 mod joints;
 mod messages;
+mod robot;
 mod safety;
 
 pub use executor::*;
 pub use joints::*;
 pub use messages::*;
+pub use robot::*;
 pub use safety::*;
