@@ -13,7 +13,8 @@
 //! does: from its start (`header.stamp`, zero meaning now; a start in the past
 //! is taken as now) each named joint's track becomes a knot where the old
 //! track was then, followed by the new points (a point at the start itself
-//! replaces that knot). Joints the trajectory does not name keep their
+//! replaces that knot, as given: the sender starts a trajectory where the
+//! robot is); one whose points all lie before now is rejected. Joints the trajectory does not name keep their
 //! current command: the track they are on. A controlled stop
 //! ([`TrajectoryExecutor::controlled_stop`]) replaces every track by one that
 //! decelerates from the commanded state at the joint's acceleration limit to
@@ -238,6 +239,15 @@ impl TrajectoryExecutor {
         let stamp = traj.header.stamp;
         let start_s = if stamp.is_zero() { now_s } else { stamp.as_s() };
         let splice_s = start_s.max(now_s);
+        let last_s = traj
+            .points
+            .last()
+            .map_or(f64::NEG_INFINITY, |p| start_s + p.time_from_start.as_s());
+        if last_s < splice_s {
+            return Err(format!(
+                "every point is in the past (the last at {last_s:.3} s, now {splice_s:.3} s)"
+            ));
+        }
         let has_vel = !traj.points[0].velocities.is_empty();
         let has_acc = !traj.points[0].accelerations.is_empty();
         for (c, &i) in idx.iter().enumerate() {
@@ -439,6 +449,14 @@ mod tests {
             assert!(err.contains(why), "{err} (wanted {why})");
         }
         assert_eq!(e.state_at(5.0)[0], vec![0.0, 0.0, 0.9]);
+        let mut past = JointTrajectory {
+            joint_names: vec!["mc".into()],
+            points: vec![point(vec![1.0], vec![], 1.0)],
+            ..Default::default()
+        };
+        past.header.stamp = crate::link::Time::from_s(2.0);
+        let err = e.accept(&past, 5.0).unwrap_err();
+        assert!(err.contains("in the past"), "{err}");
     }
 
     #[test]

@@ -176,9 +176,13 @@ pub fn trajectory_from_plan(
         rate = limit / end_s;
     }
     let n = (end_s * rate).ceil() as usize;
-    let points = (0..=n)
-        .map(|i| {
-            let t = (i as f64 / rate).min(end_s);
+    // Sample times, the last at the end; one closer than 1 µs before the end
+    // is dropped (the wire's nanoseconds must still increase).
+    let times = (0..=n)
+        .map(|i| (i as f64 / rate).min(end_s))
+        .filter(|&t| t == end_s || end_s - t >= 1e-6);
+    let points = times
+        .map(|t| {
             let [positions, velocities, accelerations] = joints_of_command(kind, &cmds.at(t));
             JointTrajectoryPoint {
                 positions,
@@ -220,6 +224,28 @@ mod tests {
             joint_names(PlantKind::Double),
             ["cu_x", "cu_y", "mc", "link"]
         );
+    }
+
+    #[test]
+    fn a_plan_becomes_points_in_strict_time_order_ending_at_rest() {
+        let scene = Scene::prototype();
+        let path = crate::inputs::MovePath::from_waypoint_list("0.6,0.6,-0.9;1.2,0.9,-1.0")
+            .expect("waypoints");
+        let opts = crate::planning::PlanOptions::new(crate::inputs::Model::Double);
+        let plan = crate::planning::plan(&scene, &path, &opts).expect("plans");
+        for rate in [100.0, 333.3, f64::NAN, 1e9] {
+            let traj = trajectory_from_plan(&scene, &plan, PlantKind::Double, rate);
+            assert!(traj.points.len() <= MAX_TRAJECTORY_POINTS);
+            let times: Vec<_> = traj.points.iter().map(|p| p.time_from_start).collect();
+            assert!(
+                times.windows(2).all(|w| w[1].as_s() > w[0].as_s()),
+                "{rate}"
+            );
+            let last = traj.points.last().expect("points");
+            assert!((last.time_from_start.as_s() - plan.path.duration_s()).abs() < 1e-9);
+            assert!(last.velocities.iter().all(|v| *v == 0.0));
+            assert!(traj.header.stamp.is_zero());
+        }
     }
 
     #[test]
