@@ -6,11 +6,11 @@
 //! `std_msgs/Bool` and `Empty`, `geometry_msgs/PoseStamped`,
 //! `diagnostic_msgs/DiagnosticArray`) as plain serde structs in the field
 //! order of their definitions, so their CDR is the ROS 2 wire format.
-//! [`joints`] names the joints a robot is driven by (a Cartesian stage for the
+//! `joints` names the joints a robot is driven by (a Cartesian stage for the
 //! CU and the winches) and turns a plan into a joint trajectory;
-//! [`executor`] carries trajectories out on the robot's clock; [`safety`] is
+//! `executor` carries trajectories out on the robot's clock; `safety` is
 //! the robot-side state machine (enable watchdog, latched stop, reset); and
-//! [`robot`] puts them around a plant as a simulated robot. Nothing here
+//! `robot` puts them around a plant as a simulated robot. Nothing here
 //! draws or knows an app; the viewer and the headless commands both use it.
 //!
 //! Dependencies inside the layer run one way: messages, then joints, then the
