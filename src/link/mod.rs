@@ -5,17 +5,36 @@
 //! (`sensor_msgs/JointState`, `trajectory_msgs/JointTrajectory`,
 //! `std_msgs/Bool` and `Empty`, `geometry_msgs/PoseStamped`,
 //! `diagnostic_msgs/DiagnosticArray`) as plain serde structs in the field
-//! order of their definitions, so their CDR is the ROS 2 wire format. Nothing
-//! here draws or knows an app; the viewer and the headless commands both use it.
+//! order of their definitions, so their CDR is the ROS 2 wire format.
+//! `joints` names the joints a robot is driven by (a Cartesian stage for the
+//! CU and the winches) and turns a plan into a joint trajectory;
+//! `executor` carries trajectories out on the robot's clock; `safety` is
+//! the robot-side state machine (enable watchdog, latched stop, reset); and
+//! `robot` puts them around a plant as a simulated robot. The wire:
+//! `cdr` (the payloads), `type_hash` (RIHS01 hashes from the definitions),
+//! `keys` (rmw_zenoh's keys, liveliness tokens, attachments) and `node` (a
+//! ROS 2 node on a Zenoh session). Nothing here
+//! draws or knows an app; the viewer and the headless commands both use it.
+//!
+//! Dependencies inside the layer run one way: messages, then joints, then the
+//! executor and the safety rules, then the robot.
 
 mod cdr;
+mod executor;
+mod joints;
 mod keys;
 mod messages;
 mod node;
+mod robot;
+mod safety;
 mod type_hash;
 
 pub use cdr::*;
+pub use executor::*;
+pub use joints::*;
 pub use keys::*;
 pub use messages::*;
 pub use node::*;
+pub use robot::*;
+pub use safety::*;
 pub use type_hash::*;
