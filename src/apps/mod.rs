@@ -3,9 +3,11 @@
 //! - [`cli`]: one function per command of the `acroboter` binary.
 //! - [`viewer`]: the eframe window around the renderer's 3D view.
 //! - [`rehearse`]: a move program replayed headless, its report and exports.
+//! - [`live`]: the simulated robot's loop and headless teleoperation on the link.
 //! - `stdout`: text for stdout that a closed pipe (`| head`) ends quietly.
 
 pub mod cli;
+pub mod live;
 pub mod rehearse;
 mod stdout;
 pub mod viewer;

@@ -19,11 +19,14 @@ macro_rules! sayln {
 
 mod args;
 mod check;
+mod link_args;
 mod plan;
 mod rehearse;
 mod render;
+mod robot;
 mod scene;
 mod simulate;
+mod teleop;
 mod view;
 
 pub use args::{DurationArgs, MoveSource, SceneSource};
@@ -31,8 +34,10 @@ pub use check::CheckArgs;
 pub use plan::PlanArgs;
 pub use rehearse::RehearseArgs;
 pub use render::RenderArgs;
+pub use robot::RobotArgs;
 pub use scene::SceneArgs;
 pub use simulate::SimulateArgs;
+pub use teleop::TeleopArgs;
 pub use view::ViewArgs;
 
 use clap::{Parser, Subcommand};
@@ -76,6 +81,10 @@ pub enum Command {
     Rehearse(RehearseArgs),
     /// Pre-flight check of an actuator export against a scene before it goes to a robot.
     Check(CheckArgs),
+    /// The simulated robot on the ROS 2 link (Zenoh): a plant behind the robot's safety rules.
+    Robot(RobotArgs),
+    /// Rehearse a program, then send it to a robot on the link with enable held.
+    Teleop(TeleopArgs),
 }
 
 impl Command {
@@ -89,6 +98,8 @@ impl Command {
             Command::View(a) => view::run(a),
             Command::Rehearse(a) => rehearse::run(a),
             Command::Check(a) => check::run(a),
+            Command::Robot(a) => robot::run(a),
+            Command::Teleop(a) => teleop::run(a),
         }
     }
 

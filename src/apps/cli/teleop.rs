@@ -1,0 +1,103 @@
+//! `acroboter teleop`: rehearse a program, then send it to a robot on the
+//! link move by move with enable held, watching the measured state.
+
+use super::args::{kind, ranged, SceneSource};
+use super::link_args::LinkArgs;
+use super::EXIT_OUTCOME;
+use crate::apps::live::{check_for_teleop, teleop, TeleopOptions};
+use crate::inputs::{MoveProgram, PlantKind, Staged};
+use anyhow::Result;
+use clap::Args;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// `acroboter teleop`'s arguments.
+#[derive(Args, Debug)]
+pub struct TeleopArgs {
+    /// Move program (RON).
+    #[arg(value_name = "PROGRAM")]
+    program: PathBuf,
+    #[command(flatten)]
+    source: SceneSource,
+    /// The robot's endpoint, `tcp/HOST:PORT` (a shorthand for --connect).
+    #[arg(long, value_name = "ENDPOINT")]
+    robot: Option<String>,
+    #[command(flatten)]
+    link: LinkArgs,
+    /// The robot's plant kind (which joints it has).
+    #[arg(long, value_parser = kind::<PlantKind>(), default_value_t = PlantKind::Double)]
+    plant: PlantKind,
+    /// Send without asking.
+    #[arg(long)]
+    yes: bool,
+    /// The largest deviation of a measured joint from the plan, m.
+    #[arg(long, value_name = "M", default_value_t = 0.05, value_parser = ranged("flag.tolerance_m"))]
+    tolerance: f64,
+    /// The live speed limit of the SU, m/s (reduced speed, as teach pendants).
+    #[arg(long, value_name = "MPS", default_value_t = 0.25, value_parser = ranged("flag.speed_max_mps"))]
+    speed_max_mps: f64,
+    /// Write the measured figures here (teleop.json).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+}
+
+/// Check, confirm, send, watch, report; [`EXIT_OUTCOME`] on a breach.
+pub fn run(a: TeleopArgs) -> Result<ExitCode> {
+    let scene = a.source.load()?;
+    let program = MoveProgram::load_for(&a.program, Some(a.plant))?;
+    let opts = TeleopOptions {
+        plant: a.plant,
+        tolerance_m: a.tolerance,
+        speed_max_mps: a.speed_max_mps,
+        ..TeleopOptions::default()
+    };
+    let mut link = a.link.clone();
+    if let Some(r) = &a.robot {
+        link.connect.push(r.clone());
+    }
+    let config = link.config("acroboter_teleop")?;
+    if let Some(out) = &a.out {
+        crate::inputs::check_writable(&out.join("teleop.json")).or_else(|_| {
+            std::fs::create_dir_all(out)
+                .map_err(|e| anyhow::anyhow!("--out {}: {e}", out.display()))
+                .map(|_| ())
+        })?;
+    }
+    let plans = check_for_teleop(&scene, &program, &opts)?;
+    let moves = plans.len().saturating_sub(1);
+    sayln!(
+        "teleop: program `{}`, {moves} moves checked (plans and simulated outcome pass, SU ≤ {} m/s); robot at {}",
+        program.name,
+        opts.speed_max_mps,
+        config.connect.join(", ")
+    );
+    if !a.yes {
+        eprint!("send {moves} moves to the robot? [y/N] ");
+        let mut line = String::new();
+        std::io::stdin().read_line(&mut line)?;
+        if !matches!(line.trim(), "y" | "Y" | "yes") {
+            anyhow::bail!("not confirmed: nothing was sent (--yes sends without asking)");
+        }
+    }
+    let report = teleop(&scene, &program, &plans, config, &opts)?;
+    sayln!(
+        "  sent {} moves; max deviation {:.1} mm; SU {:.1} mm from the last target; round trip p50 {:.2} ms, p99 {:.2} ms ({} pings); robot {}",
+        report.moves_sent,
+        report.max_deviation_m * 1e3,
+        report.final_error_m * 1e3,
+        report.rtt_p50_s * 1e3,
+        report.rtt_p99_s * 1e3,
+        report.pings,
+        report.robot_state
+    );
+    if let Some(out) = &a.out {
+        let mut outputs = Staged::new();
+        outputs.json(&out.join("teleop.json"), &report)?;
+        outputs.commit()?;
+    }
+    if let Some(why) = &report.aborted {
+        sayln!("  STOPPED: {why}");
+        return Ok(ExitCode::from(EXIT_OUTCOME));
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,370 @@
+//! Headless teleoperation: a program rehearsed, then sent to a robot on the
+//! link move by move while enable is held, with the measured state watched
+//! against the plan.
+//!
+//! How it works: [`teleop`] rehearses the program on the robot's plant kind
+//! (the plan and the simulated outcome must pass: nothing is sent otherwise),
+//! refuses moves faster than the live speed limit (the SU's peak speed, 0.25
+//! m/s by default, as teach pendants reduce speed), opens a node, waits for
+//! the robot's liveliness token, holds enable at 50 Hz on its own thread and
+//! pings at 10 Hz. Each carried plan of the rehearsal becomes a
+//! `joint_trajectory` ([`crate::link::trajectory_from_plan`]) sent at the
+//! plan's start on the rehearsal's clock. While it runs, every `joint_states`
+//! is compared with the trajectory at the same time since it was sent; a
+//! deviation over the tolerance, or the robot leaving `enabled`/`moving`,
+//! sends `stop` and ends the run (exit 4). At the end enable is released
+//! (one `false`, then none) and the measured figures are returned.
+
+use crate::apps::rehearse::rehearse;
+use crate::inputs::{MoveProgram, PlantKind, Scene};
+use crate::link::{
+    trajectory_from_plan, Bool, DiagnosticArray, Empty, Header, JointState, LinkConfig, Node,
+    PoseStamped, Time, BOOL, DIAGNOSTIC_ARRAY, EMPTY, HEADER, JOINT_STATE, JOINT_TRAJECTORY,
+    POSE_STAMPED,
+};
+use serde::Serialize;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// How a teleoperated run goes.
+#[derive(Clone, Debug)]
+pub struct TeleopOptions {
+    /// The robot's plant kind (its joints).
+    pub plant: PlantKind,
+    /// The largest deviation of a measured joint from the trajectory, m.
+    pub tolerance_m: f64,
+    /// The live speed limit of the SU, m/s.
+    pub speed_max_mps: f64,
+    /// Trajectory sample rate, Hz.
+    pub rate_hz: f64,
+    /// How long to wait for the robot, s.
+    pub connect_timeout_s: f64,
+}
+
+impl Default for TeleopOptions {
+    fn default() -> TeleopOptions {
+        TeleopOptions {
+            plant: PlantKind::Double,
+            tolerance_m: 0.05,
+            speed_max_mps: 0.25,
+            rate_hz: 100.0,
+            connect_timeout_s: 10.0,
+        }
+    }
+}
+
+/// What a teleoperated run measured.
+#[derive(Clone, Debug, Serialize)]
+pub struct TeleopReport {
+    /// The program's name.
+    pub program: String,
+    /// Moves sent.
+    pub moves_sent: usize,
+    /// The largest deviation of a measured joint from its trajectory, m.
+    pub max_deviation_m: f64,
+    /// The measured SU's distance from the last target at the end, m.
+    pub final_error_m: f64,
+    /// Ping round trips, p50 and p99, s.
+    pub rtt_p50_s: f64,
+    /// p99 of the round trips, s.
+    pub rtt_p99_s: f64,
+    /// Round trips measured.
+    pub pings: usize,
+    /// The robot's state at the end.
+    pub robot_state: String,
+    /// Why the run stopped early, if it did.
+    pub aborted: Option<String>,
+}
+
+/// Why a teleoperated run could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum TeleopError {
+    /// The rehearsal refused the program (plan or simulated outcome).
+    #[error("the rehearsal refused the program: {0}; nothing was sent")]
+    Rehearsal(String),
+    /// A move is faster than the live speed limit.
+    #[error("move {index} ({name}) reaches {speed_mps:.3} m/s; live moves are limited to {limit_mps} m/s (--speed-max-mps raises it, or give the move a longer duration); nothing was sent")]
+    TooFast {
+        /// The move's index, from 1.
+        index: usize,
+        /// Its name.
+        name: String,
+        /// Its SU peak speed, m/s.
+        speed_mps: f64,
+        /// The limit, m/s.
+        limit_mps: f64,
+    },
+    /// No robot answered.
+    #[error("no robot on the link (node `robot` in {namespace}) within {timeout_s} s")]
+    NoRobot {
+        /// The namespace.
+        namespace: String,
+        /// How long it waited, s.
+        timeout_s: f64,
+    },
+    /// The robot is not where the program starts.
+    #[error("the robot's SU is at ({:.3}, {:.3}, {:.3}) m, {distance_m:.3} m from the program's start: move it there first; nothing was sent", at_m[0], at_m[1], at_m[2])]
+    NotAtStart {
+        /// Where it is, m.
+        at_m: [f64; 3],
+        /// How far from the start, m.
+        distance_m: f64,
+    },
+    /// The rehearsal failed to run.
+    #[error(transparent)]
+    Run(#[from] crate::apps::rehearse::RehearseError),
+    /// The link failed.
+    #[error(transparent)]
+    Link(#[from] crate::link::LinkError),
+}
+
+/// The rehearsal's check of `program` for `opts`: the carried plans (the
+/// first holds the start) if every move passes, else the reason.
+pub fn check_for_teleop(
+    scene: &Scene,
+    program: &MoveProgram,
+    opts: &TeleopOptions,
+) -> Result<Vec<crate::plant::Active>, TeleopError> {
+    let run = rehearse(scene.clone(), program, Some(opts.plant), 100.0)?;
+    let report = run.report();
+    if !(report.totals.feasible && report.totals.outcome_ok) {
+        let why: Vec<String> = report
+            .moves
+            .iter()
+            .filter(|m| !m.feasible || !m.outcome_ok)
+            .map(|m| format!("move {} ({})", m.index + 1, m.name))
+            .collect();
+        return Err(TeleopError::Rehearsal(format!("{} failed", why.join(", "))));
+    }
+    let plans: Vec<crate::plant::Active> = run.session.plans().to_vec();
+    for (i, a) in plans.iter().enumerate().skip(1) {
+        let p = &a.plan;
+        let steps = (p.path.duration_s() / 0.01).ceil().max(1.0) as usize;
+        let speed = (0..=steps)
+            .map(|k| {
+                let d = p.path.eval_upto(k as f64 * 0.01, 1);
+                (d[0][1].powi(2) + d[1][1].powi(2) + d[2][1].powi(2)).sqrt()
+            })
+            .fold(0.0, f64::max);
+        if speed > opts.speed_max_mps {
+            let name = program
+                .moves
+                .get(i - 1)
+                .map_or(String::new(), |m| m.name.clone());
+            return Err(TeleopError::TooFast {
+                index: i,
+                name,
+                speed_mps: speed,
+                limit_mps: opts.speed_max_mps,
+            });
+        }
+    }
+    Ok(plans)
+}
+
+fn percentile(v: &mut [f64], p: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * p).round() as usize]
+}
+
+fn robot_state(d: &DiagnosticArray) -> Option<String> {
+    d.status
+        .first()
+        .and_then(|s| s.values.iter().find(|kv| kv.key == "state"))
+        .map(|kv| kv.value.clone())
+}
+
+/// Send `plans` (from [`check_for_teleop`]) to the robot on `config`.
+pub fn teleop(
+    scene: &Scene,
+    program: &MoveProgram,
+    plans: &[crate::plant::Active],
+    config: LinkConfig,
+    opts: &TeleopOptions,
+) -> Result<TeleopReport, TeleopError> {
+    let node = Node::open(config)?;
+    let watch = node.watch("robot")?;
+    let joint_states = node.subscribe::<JointState>("joint_states", JOINT_STATE, 512)?;
+    let su_pose = node.subscribe::<PoseStamped>("su_pose", POSE_STAMPED, 16)?;
+    let diagnostics = node.subscribe::<DiagnosticArray>("diagnostics", DIAGNOSTIC_ARRAY, 16)?;
+    let pong = node.subscribe::<Header>("pong", HEADER, 256)?;
+    let trajectory = node.publisher("joint_trajectory", JOINT_TRAJECTORY)?;
+    let stop = node.publisher("stop", EMPTY)?;
+    let ping = node.publisher("ping", HEADER)?;
+    let waited = Instant::now();
+    while !watch.alive() || su_pose.latest().is_none() {
+        if waited.elapsed().as_secs_f64() > opts.connect_timeout_s {
+            return Err(TeleopError::NoRobot {
+                namespace: node.config().namespace.clone(),
+                timeout_s: opts.connect_timeout_s,
+            });
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // Where the robot is: the program must start there.
+    std::thread::sleep(Duration::from_millis(50));
+    if let Some(p) = su_pose.latest() {
+        let at = [
+            p.msg.pose.position.x,
+            p.msg.pose.position.y,
+            p.msg.pose.position.z,
+        ];
+        let d = ((at[0] - program.start_m[0]).powi(2)
+            + (at[1] - program.start_m[1]).powi(2)
+            + (at[2] - program.start_m[2]).powi(2))
+        .sqrt();
+        if d > 0.03 {
+            return Err(TeleopError::NotAtStart {
+                at_m: at,
+                distance_m: d,
+            });
+        }
+    }
+    // Enable held on its own thread, 50 Hz; one `false` on release.
+    let hold = Arc::new(AtomicBool::new(true));
+    let enable = node.publisher("enable", BOOL)?;
+    let h = hold.clone();
+    let enabler = std::thread::spawn(move || {
+        while h.load(Ordering::SeqCst) {
+            let _ = enable.put(&Bool { data: true });
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let _ = enable.put(&Bool { data: false });
+    });
+    std::thread::sleep(Duration::from_millis(100));
+    let started = Instant::now();
+    let mut rtts = Vec::new();
+    let mut next_ping_s = 0.0;
+    let (mut max_dev, mut aborted) = (0.0f64, None);
+    let mut state = String::from("unknown");
+    let mut sent = 0usize;
+    let end_s = plans.last().map_or(0.0, |a| a.end_s()) + 0.5;
+    // The trajectories, with when each is sent (the rehearsal's clock).
+    let trajs: Vec<(f64, crate::link::JointTrajectory)> = plans
+        .iter()
+        .skip(1)
+        .map(|a| {
+            (
+                a.t0_s,
+                trajectory_from_plan(scene, &a.plan, opts.plant, opts.rate_hz),
+            )
+        })
+        .collect();
+    let mut current: Option<(f64, &crate::link::JointTrajectory)> = None;
+    let names = crate::link::joint_names(opts.plant);
+    while aborted.is_none() {
+        let now_s = started.elapsed().as_secs_f64();
+        if now_s > end_s {
+            break;
+        }
+        if let Some((t0, traj)) = trajs.get(sent) {
+            if now_s >= *t0 {
+                trajectory.put(traj)?;
+                current = Some((now_s, traj));
+                sent += 1;
+            }
+        }
+        if now_s >= next_ping_s {
+            let _ = ping.put(&Header {
+                stamp: Time::from_s(crate::link::unix_now_ns() as f64 * 1e-9),
+                frame_id: String::new(),
+            });
+            next_ping_s = now_s + 0.1;
+        }
+        for r in pong.take() {
+            let rtt = r.received_ns as f64 * 1e-9 - r.msg.stamp.as_s();
+            if rtt.is_finite() && rtt >= 0.0 {
+                rtts.push(rtt);
+            }
+        }
+        if let Some(d) = diagnostics.latest() {
+            if let Some(s) = robot_state(&d.msg) {
+                state = s;
+            }
+            if sent > 0 && !matches!(state.as_str(), "enabled" | "moving") {
+                aborted = Some(format!("the robot is {state}"));
+            }
+        }
+        if !watch.alive() {
+            aborted = Some("the robot left the link".into());
+        }
+        if let Some((sent_s, traj)) = current {
+            let t = now_s - sent_s;
+            for js in joint_states.take() {
+                if let Some(dev) = deviation(&js.msg, traj, t, names) {
+                    max_dev = max_dev.max(dev);
+                    if dev > opts.tolerance_m {
+                        aborted = Some(format!(
+                            "a measured joint is {dev:.3} m from the trajectory (tolerance {} m)",
+                            opts.tolerance_m
+                        ));
+                    }
+                }
+            }
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    if aborted.is_some() {
+        let _ = stop.put(&Empty::default());
+    }
+    hold.store(false, Ordering::SeqCst);
+    let _ = enabler.join();
+    let target = program.moves.last().map_or(program.start_m, |m| m.target_m);
+    let final_error_m = su_pose.latest().map_or(f64::NAN, |p| {
+        let q = p.msg.pose.position;
+        ((q.x - target[0]).powi(2) + (q.y - target[1]).powi(2) + (q.z - target[2]).powi(2)).sqrt()
+    });
+    let pings = rtts.len();
+    Ok(TeleopReport {
+        program: program.name.clone(),
+        moves_sent: sent,
+        max_deviation_m: max_dev,
+        final_error_m,
+        rtt_p50_s: percentile(&mut rtts, 0.5),
+        rtt_p99_s: percentile(&mut rtts, 0.99),
+        pings,
+        robot_state: state,
+        aborted,
+    })
+}
+
+/// The largest distance of a measured joint (by name) from `traj` at `t_s`
+/// after its start, m (positions linear between points; the lead the link
+/// adds is inside the tolerance).
+fn deviation(
+    js: &JointState,
+    traj: &crate::link::JointTrajectory,
+    t_s: f64,
+    names: &[&str],
+) -> Option<f64> {
+    let pts = &traj.points;
+    let k = pts.partition_point(|p| p.time_from_start.as_s() <= t_s);
+    let (a, b) = (
+        pts.get(k.saturating_sub(1))?,
+        pts.get(k).unwrap_or(pts.last()?),
+    );
+    let (ta, tb) = (a.time_from_start.as_s(), b.time_from_start.as_s());
+    let w = if tb > ta {
+        ((t_s - ta) / (tb - ta)).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let mut worst = 0.0f64;
+    for (j, name) in traj.joint_names.iter().enumerate() {
+        if !names.contains(&name.as_str()) {
+            continue;
+        }
+        let want = a.positions.get(j)? * (1.0 - w) + b.positions.get(j)? * w;
+        if let Some(i) = js.name.iter().position(|n| n == name) {
+            let got = *js.position.get(i)?;
+            if got.is_finite() {
+                worst = worst.max((got - want).abs());
+            }
+        }
+    }
+    Some(worst)
+}
