@@ -299,6 +299,79 @@ fn cases() -> Vec<Case> {
     ] {
         v.push(case(args.join(" "), &args, &wants));
     }
+    // The robot link's flags.
+    for (args, wants) in [
+        (
+            vec!["robot", "--listen", "tcp/127.0.0.1:1", "--watchdog-ms", "0"],
+            vec!["--watchdog-ms"],
+        ),
+        (
+            vec!["robot", "--listen", "tcp/127.0.0.1:1", "--loss", "2"],
+            vec!["--loss"],
+        ),
+        (
+            vec![
+                "robot",
+                "--listen",
+                "tcp/127.0.0.1:1",
+                "--latency-ms",
+                "NaN",
+            ],
+            vec!["--latency-ms"],
+        ),
+        (
+            vec!["robot", "--listen", "udp/127.0.0.1:1"],
+            vec!["--listen", "tcp/HOST:PORT"],
+        ),
+        (
+            vec!["robot", "--listen", "tcp/127.0.0.1:99999"],
+            vec!["--listen"],
+        ),
+        (vec!["robot"], vec!["--listen"]),
+        (
+            vec!["robot", "--listen", "tcp/127.0.0.1:1", "--start", "40,0,-1"],
+            vec!["--start", "outside the room"],
+        ),
+        (
+            vec![
+                "robot",
+                "--listen",
+                "tcp/127.0.0.1:1",
+                "--set",
+                "su.mass_kg=1e308",
+            ],
+            vec!["su.mass_kg"],
+        ),
+        (vec!["teleop", DEMO, "--yes"], vec!["--connect"]),
+        (
+            vec!["teleop", DEMO, "--yes", "--robot", "tcp/x"],
+            vec!["--connect", "tcp/HOST:PORT"],
+        ),
+        (
+            vec![
+                "teleop",
+                DEMO,
+                "--yes",
+                "--robot",
+                "tcp/127.0.0.1:1",
+                "--tolerance",
+                "-1",
+            ],
+            vec!["--tolerance"],
+        ),
+        (
+            vec![
+                "teleop",
+                "{dir}/nope.ron",
+                "--yes",
+                "--robot",
+                "tcp/127.0.0.1:1",
+            ],
+            vec!["nope.ron"],
+        ),
+    ] {
+        v.push(case(args.join(" "), &args, &wants));
+    }
     // Waypoints outside the room, named by their index.
     for (points, wants) in [
         (

@@ -66,7 +66,8 @@ pub struct LinkConfig {
 /// The default namespace of the link's topics.
 pub const DEFAULT_NAMESPACE: &str = "/acroboter";
 
-fn check_endpoint(option: &'static str, e: &str) -> Result<(), LinkError> {
+/// `e` as `--listen` or `--connect` take it: `tcp/HOST:PORT`.
+pub fn check_endpoint(option: &'static str, e: &str) -> Result<(), LinkError> {
     let ok = e.split_once('/').is_some_and(|(proto, addr)| {
         proto == "tcp"
             && addr

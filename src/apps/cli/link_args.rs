@@ -29,6 +29,12 @@ impl LinkArgs {
                 "give --listen ENDPOINT or --connect ENDPOINT (e.g. --listen tcp/127.0.0.1:7447)"
             );
         }
+        for e in &self.listen {
+            crate::link::check_endpoint("--listen", e)?;
+        }
+        for e in &self.connect {
+            crate::link::check_endpoint("--connect", e)?;
+        }
         Ok(LinkConfig {
             listen: self.listen.clone(),
             connect: self.connect.clone(),

@@ -30,19 +30,19 @@ pub struct RobotArgs {
     )]
     start: String,
     /// The watchdog: the robot moves only while the last enable is younger, ms.
-    #[arg(long, value_name = "MS", default_value_t = 200.0, value_parser = ranged("flag.watchdog_ms"))]
+    #[arg(long, value_name = "MS", default_value_t = 200.0, value_parser = ranged("flag.watchdog_ms"), allow_negative_numbers = true)]
     watchdog_ms: f64,
     /// Added to every message the robot receives and sends, ms.
-    #[arg(long, value_name = "MS", default_value_t = 0.0, value_parser = ranged("flag.latency_ms"))]
+    #[arg(long, value_name = "MS", default_value_t = 0.0, value_parser = ranged("flag.latency_ms"), allow_negative_numbers = true)]
     latency_ms: f64,
     /// Uniform jitter on top of the latency, ms.
-    #[arg(long, value_name = "MS", default_value_t = 0.0, value_parser = ranged("flag.latency_ms"))]
+    #[arg(long, value_name = "MS", default_value_t = 0.0, value_parser = ranged("flag.latency_ms"), allow_negative_numbers = true)]
     jitter_ms: f64,
     /// Share of messages lost each way, 0 … 1.
-    #[arg(long, value_name = "P", default_value_t = 0.0, value_parser = ranged("flag.loss"))]
+    #[arg(long, value_name = "P", default_value_t = 0.0, value_parser = ranged("flag.loss"), allow_negative_numbers = true)]
     loss: f64,
     /// Sensor noise on the reported positions, standard deviation, mm.
-    #[arg(long, value_name = "MM", default_value_t = 0.0, value_parser = ranged("flag.noise_mm"))]
+    #[arg(long, value_name = "MM", default_value_t = 0.0, value_parser = ranged("flag.noise_mm"), allow_negative_numbers = true)]
     noise_mm: f64,
     /// Seed of the injected jitter, loss and noise.
     #[arg(long, default_value_t = 1)]
@@ -51,7 +51,7 @@ pub struct RobotArgs {
     #[arg(long)]
     stabilise: bool,
     /// Stop after this long, s (default: until Ctrl+C).
-    #[arg(long, value_name = "S", value_parser = ranged("flag.exit_after_s"))]
+    #[arg(long, value_name = "S", value_parser = ranged("flag.exit_after_s"), allow_negative_numbers = true)]
     exit_after: Option<f64>,
 }
 

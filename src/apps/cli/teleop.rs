@@ -31,10 +31,10 @@ pub struct TeleopArgs {
     #[arg(long)]
     yes: bool,
     /// The largest deviation of a measured joint from the plan, m.
-    #[arg(long, value_name = "M", default_value_t = 0.05, value_parser = ranged("flag.tolerance_m"))]
+    #[arg(long, value_name = "M", default_value_t = 0.05, value_parser = ranged("flag.tolerance_m"), allow_negative_numbers = true)]
     tolerance: f64,
     /// The live speed limit of the SU, m/s (reduced speed, as teach pendants).
-    #[arg(long, value_name = "MPS", default_value_t = 0.25, value_parser = ranged("flag.speed_max_mps"))]
+    #[arg(long, value_name = "MPS", default_value_t = 0.25, value_parser = ranged("flag.speed_max_mps"), allow_negative_numbers = true)]
     speed_max_mps: f64,
     /// Write the measured figures here (teleop.json).
     #[arg(long, value_name = "DIR")]

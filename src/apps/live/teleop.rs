@@ -111,6 +111,12 @@ pub enum TeleopError {
         /// How far from the start, m.
         distance_m: f64,
     },
+    /// The robot did not become enabled while enable was held.
+    #[error("the robot stayed {state} while enable was held (a latched stop? reset it); nothing was sent")]
+    NotEnabled {
+        /// Its state.
+        state: String,
+    },
     /// The rehearsal failed to run.
     #[error(transparent)]
     Run(#[from] crate::apps::rehearse::RehearseError),
@@ -235,7 +241,21 @@ pub fn teleop(
         }
         let _ = enable.put(&Bool { data: false });
     });
-    std::thread::sleep(Duration::from_millis(100));
+    // Wait for the robot to say it is enabled (through the link's delay).
+    let waited = Instant::now();
+    loop {
+        if let Some(s) = diagnostics.latest().and_then(|d| robot_state(&d.msg)) {
+            if s == "enabled" {
+                break;
+            }
+            if waited.elapsed().as_secs_f64() > 3.0 {
+                hold.store(false, Ordering::SeqCst);
+                let _ = enabler.join();
+                return Err(TeleopError::NotEnabled { state: s });
+            }
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
     let started = Instant::now();
     let mut rtts = Vec::new();
     let mut next_ping_s = 0.0;
