@@ -9,6 +9,9 @@
 //! in the round trip; a peer we did not write moves the winch only while it
 //! holds enable.
 
+// Helpers here are test code: a failed unwrap is a failed test.
+#![allow(clippy::unwrap_used)]
+
 mod common;
 
 use acroboter::inputs::{Model, MovePath, PlantKind, Scene};
