@@ -189,6 +189,23 @@ fn a_move_with_enable_held_is_carried_out_and_without_enable_nothing_moves() {
         );
     }
     assert!(matches!(p.state().as_str(), "enabled" | "moving"));
+    // The robot reports its real-time margin: each cycle's work against its step.
+    let d = loop {
+        if let Some(r) = p.diagnostics.latest() {
+            break r.msg;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    let get = |k: &str| -> f64 {
+        d.status[0]
+            .values
+            .iter()
+            .find(|kv| kv.key == k)
+            .and_then(|kv| kv.value.parse().ok())
+            .unwrap_or_else(|| panic!("no {k} in {d:?}"))
+    };
+    assert!(get("cycle_work_ms_p99").is_finite() && get("step_ms") == 1.0);
+    assert!(get("overruns") >= 0.0);
 }
 
 #[test]

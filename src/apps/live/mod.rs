@@ -129,6 +129,8 @@ pub fn serve_robot(
         ..faults
     });
     let (mut next_state_s, mut next_diag_s) = (0.0, 0.0);
+    // The real-time margin: each cycle's work against the step.
+    let mut margin = Margin::default();
     eprintln!(
         "robot: scene `{}`, node `robot` in {} (domain {}), listening on {}{}; Ctrl+C stops",
         robot.scene().name,
@@ -143,6 +145,7 @@ pub fn serve_robot(
     );
     while !quit.load(Ordering::SeqCst) {
         let now_s = started.elapsed().as_secs_f64();
+        let cycle = Instant::now();
         if exit_after_s.is_some_and(|e| now_s >= e) {
             break;
         }
@@ -189,10 +192,12 @@ pub fn serve_robot(
             next_state_s = now_s + 0.01;
         }
         if now_s >= next_diag_s {
-            let d: DiagnosticArray = robot.diagnostics(now_s);
+            let mut d: DiagnosticArray = robot.diagnostics(now_s);
+            margin.report(&mut d, step_s);
             let _ = diagnostics.put(&d);
             next_diag_s = now_s + 0.1;
         }
+        margin.see(cycle.elapsed().as_secs_f64(), step_s);
         let wake = started + Duration::from_secs_f64(now_s + step_s);
         if let Some(wait) = wake.checked_duration_since(Instant::now()) {
             std::thread::sleep(wait);
@@ -202,6 +207,47 @@ pub fn serve_robot(
     let _ = diagnostics.put(&robot.diagnostics(started.elapsed().as_secs_f64()));
     eprintln!("robot: stopped");
     Ok(())
+}
+
+/// The robot loop's work per cycle over the last second (its p99 against
+/// the step) and the cycles whose work overran the step, since the start.
+#[derive(Default)]
+struct Margin {
+    recent_s: VecDeque<f64>,
+    overruns: u64,
+}
+
+impl Margin {
+    fn see(&mut self, work_s: f64, step_s: f64) {
+        if work_s > step_s {
+            self.overruns += 1;
+        }
+        self.recent_s.push_back(work_s);
+        if self.recent_s.len() as f64 > 1.0 / step_s {
+            self.recent_s.pop_front();
+        }
+    }
+
+    fn report(&self, d: &mut DiagnosticArray, step_s: f64) {
+        let mut v: Vec<f64> = self.recent_s.iter().copied().collect();
+        v.sort_by(f64::total_cmp);
+        let p99 = v
+            .get(((v.len().max(1) - 1) as f64 * 0.99).round() as usize)
+            .copied()
+            .unwrap_or(0.0);
+        if let Some(s) = d.status.first_mut() {
+            for (key, value) in [
+                ("cycle_work_ms_p99", format!("{:.3}", p99 * 1e3)),
+                ("step_ms", format!("{:.3}", step_s * 1e3)),
+                ("overruns", self.overruns.to_string()),
+            ] {
+                s.values.push(crate::link::KeyValue {
+                    key: key.into(),
+                    value,
+                });
+            }
+        }
+    }
 }
 
 fn publish_state(
