@@ -37,6 +37,11 @@ pub struct Range {
 }
 
 impl Range {
+    /// The rule a value outside the range breaks, as every message words it.
+    pub fn rule(&self) -> String {
+        format!("must be a finite number {self} ({})", self.why)
+    }
+
     /// Whether `v` lies in the range (never for NaN or ±∞).
     pub fn holds(&self, v: f64) -> bool {
         v.is_finite()
@@ -455,11 +460,7 @@ pub(crate) fn within(key: &str, field: impl Into<String>, v: f64) -> Result<(), 
     let field = field.into();
     match range_of(key) {
         Some(r) if r.holds(v) => Ok(()),
-        Some(r) => Err(bad(
-            field,
-            fmt_num(v),
-            format!("must be a finite number {r} ({})", r.why),
-        )),
+        Some(r) => Err(bad(field, fmt_num(v), r.rule())),
         None => Err(bad(field, v, format!("no range is defined for `{key}`"))),
     }
 }

@@ -81,10 +81,10 @@ impl Disturbance {
             };
             if let Some(r) = crate::inputs::range_of(key).filter(|r| !r.holds(v)) {
                 return Err(err(format!(
-                    "{} = {}: must be a finite number {r} ({})",
+                    "{} = {}: {}",
                     k.trim(),
                     crate::inputs::fmt_num(v),
-                    r.why
+                    r.rule()
                 )));
             }
             match k.trim() {

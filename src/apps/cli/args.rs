@@ -23,7 +23,7 @@ pub fn ranged(key: &'static str) -> impl Fn(&str) -> Result<f64, String> + Clone
         let range = crate::inputs::range_of(key).ok_or_else(|| format!("no range for {key}"))?;
         match text.trim().parse::<f64>() {
             Ok(v) if range.holds(v) => Ok(v),
-            _ => Err(format!("must be a finite number {range} ({})", range.why)),
+            _ => Err(range.rule()),
         }
     }
 }

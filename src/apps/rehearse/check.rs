@@ -115,18 +115,6 @@ pub fn check_export_files(
     )
 }
 
-/// [`check_export`] of an export's bytes (before they are written): `csv`
-/// names the CSV in the report, its metadata is `meta_bytes`.
-pub fn check_export_bytes(
-    csv: &Path,
-    bytes: &[u8],
-    meta_bytes: &[u8],
-    scene: &Scene,
-    program: Option<&MoveProgram>,
-) -> Result<CheckReport, CheckError> {
-    check_export_reader((csv, bytes), meta_bytes, scene, program)
-}
-
 /// The check over a CSV read line by line from `reader` (`csv` names it).
 fn check_export_reader(
     (csv, mut reader): (&Path, impl std::io::BufRead),
@@ -189,11 +177,7 @@ fn check_export_reader(
         );
         count += 1;
     }
-    let csv_hash: String = hasher
-        .finalize()
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect();
+    let csv_hash = super::export::hex(&hasher.finalize());
     let mut meta_problems = Vec::new();
     check_meta(&meta, &csv_hash, scene, program, &mut meta_problems);
     p.splice(0..0, meta_problems);

@@ -24,10 +24,12 @@ pub const EXPORT_FORMAT: &str = "acroboter-actuators";
 
 /// SHA-256 of `bytes`, lowercase hex.
 pub fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
+    hex(&Sha256::digest(bytes))
+}
+
+/// Bytes in lower-case hex (a digest as the metadata records it).
+pub fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// A writer that hashes what goes through it (SHA-256).
@@ -46,12 +48,7 @@ impl<W: std::io::Write> HashingWriter<W> {
     }
     /// The hash of everything written so far, in hex.
     pub fn hex(&self) -> String {
-        self.hash
-            .clone()
-            .finalize()
-            .iter()
-            .map(|b| format!("{b:02x}"))
-            .collect()
+        hex(&self.hash.clone().finalize())
     }
 }
 

@@ -345,7 +345,7 @@ impl Rehearsal {
 
     /// [`Rehearsal::write_outputs_with`] into `outputs`, which the caller
     /// commits with its other outputs (the frames): nothing is in place
-    /// until then. An export that fails [`check_export_bytes`] is not
+    /// until then. An export that fails [`check_export_files`] is not
     /// written (the old one is removed: nothing unchecked is left to send).
     pub fn stage_outputs(
         &self,
