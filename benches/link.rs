@@ -3,12 +3,17 @@
 //! back by the first: two Zenoh sessions over TCP on 127.0.0.1, CDR and the
 //! attachment both ways. The time shown is one round trip.
 //!
-//! Run: `cargo bench --bench link`. The robot process's own figures (its
-//! cycle's work against its 1 ms step) are in its `diagnostics`
-//! (`cycle_work_ms_p99`, `overruns`) and in `acroboter teleop`'s round trip.
+//! Then the command-to-measurement round trip through a real robot process:
+//! `acroboter robot` (this build's binary) spawned on loopback, 1 000 pings
+//! at 100 Hz answered by its 1 kHz loop (the same loop that takes commands
+//! and publishes state), p50 and p99 printed, and the robot's real-time
+//! margin from its `diagnostics` (`cycle_work_ms_p99` against `step_ms`,
+//! `overruns`) while it ran.
+//!
+//! Run: `cargo bench --bench link`.
 #![allow(missing_docs, clippy::unwrap_used)] // criterion_group! makes an undocumented pub fn; a failed setup should stop the bench
 
-use acroboter::link::{Header, LinkConfig, Node, Time, HEADER};
+use acroboter::link::{DiagnosticArray, Header, LinkConfig, Node, Time, DIAGNOSTIC_ARRAY, HEADER};
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -81,5 +86,101 @@ fn bench_link(c: &mut Criterion) {
     echo.join().unwrap();
 }
 
-criterion_group!(benches, bench_link);
+/// The robot process: killed when dropped.
+struct Robot(std::process::Child);
+
+impl Drop for Robot {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn percentile(v: &mut [f64], p: f64) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * p).round() as usize]
+}
+
+fn bench_robot_process(_c: &mut Criterion) {
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .and_then(|l| l.local_addr())
+        .unwrap()
+        .port();
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let _robot = Robot(
+        std::process::Command::new(env!("CARGO_BIN_EXE_acroboter"))
+            .args([
+                "robot",
+                "--plant",
+                "double",
+                "--exit-after",
+                "120",
+                "--listen",
+            ])
+            .arg(&endpoint)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap(),
+    );
+    let app = node(Vec::new(), vec![endpoint], "bench_app");
+    let ping = app.publisher("ping", HEADER).unwrap();
+    let pong = app.subscribe::<Header>("pong", HEADER, 256).unwrap();
+    let diagnostics = app
+        .subscribe::<DiagnosticArray>("diagnostics", DIAGNOSTIC_ARRAY, 64)
+        .unwrap();
+    let t = Instant::now();
+    loop {
+        ping.put(&Header::default()).unwrap();
+        std::thread::sleep(Duration::from_millis(50));
+        if !pong.take().is_empty() {
+            break;
+        }
+        assert!(t.elapsed() < Duration::from_secs(20), "no robot");
+    }
+    let started = Instant::now();
+    let mut sent: Vec<f64> = Vec::new();
+    let mut rtt_s: Vec<f64> = Vec::new();
+    for k in 0..1000u32 {
+        ping.put(&Header {
+            stamp: Time { sec: 0, nanosec: k },
+            frame_id: k.to_string(),
+        })
+        .unwrap();
+        sent.push(started.elapsed().as_secs_f64());
+        let next = Duration::from_millis(10) * (k + 1);
+        while started.elapsed() < next {
+            for r in pong.take() {
+                if let Ok(i) = r.msg.frame_id.parse::<usize>() {
+                    if let Some(s) = sent.get(i) {
+                        rtt_s.push(started.elapsed().as_secs_f64() - s);
+                    }
+                }
+            }
+            std::thread::sleep(Duration::from_micros(50));
+        }
+    }
+    let lost = 1000 - rtt_s.len();
+    let (p50, p99) = (percentile(&mut rtt_s, 0.5), percentile(&mut rtt_s, 0.99));
+    let d = diagnostics.latest().expect("the robot's diagnostics").msg;
+    let value = |k: &str| {
+        d.status[0]
+            .values
+            .iter()
+            .find(|kv| kv.key == k)
+            .map_or("?".to_string(), |kv| kv.value.clone())
+    };
+    println!(
+        "robot_process_round_trip: {} pings at 100 Hz, p50 {:.3} ms, p99 {:.3} ms, lost {lost}; \
+         robot real-time margin: cycle work p99 {} ms against a {} ms step, {} overruns",
+        rtt_s.len(),
+        p50 * 1e3,
+        p99 * 1e3,
+        value("cycle_work_ms_p99"),
+        value("step_ms"),
+        value("overruns"),
+    );
+}
+
+criterion_group!(benches, bench_link, bench_robot_process);
 criterion_main!(benches);

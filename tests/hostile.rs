@@ -369,6 +369,33 @@ fn cases() -> Vec<Case> {
             ],
             vec!["nope.ron"],
         ),
+        // The viewer's live mode: checked before a window opens.
+        (
+            vec!["view", "--robot", "tcp/x"],
+            vec!["--connect", "tcp/HOST:PORT"],
+        ),
+        (
+            vec!["view", "--robot", "udp/127.0.0.1:7447"],
+            vec!["--connect", "udp/127.0.0.1:7447"],
+        ),
+        (
+            vec!["view", "--robot", "tcp/127.0.0.1:1", "--speed-max-mps", "0"],
+            vec!["--speed-max-mps"],
+        ),
+        (
+            vec![
+                "view",
+                "--robot",
+                "tcp/127.0.0.1:1",
+                "--speed-max-mps",
+                "NaN",
+            ],
+            vec!["--speed-max-mps"],
+        ),
+        (
+            vec!["view", "--robot", "tcp/127.0.0.1:1", "--namespace", "x"],
+            vec!["--namespace"],
+        ),
     ] {
         v.push(case(args.join(" "), &args, &wants));
     }

@@ -421,3 +421,99 @@ fn an_independent_peer_moves_the_winch_only_while_it_holds_enable() {
     let end = with["end"].as_f64().unwrap();
     assert!((end - 0.5).abs() < 0.01, "{with}");
 }
+
+/// Wait (at most `secs`) until the client's status satisfies `ok`.
+fn until(
+    client: &acroboter::apps::live::RobotClient,
+    secs: f64,
+    what: &str,
+    ok: impl Fn(&acroboter::apps::live::LinkStatus) -> bool,
+) -> acroboter::apps::live::LinkStatus {
+    let t = Instant::now();
+    loop {
+        let s = client.status();
+        if ok(&s) {
+            return s;
+        }
+        assert!(
+            t.elapsed().as_secs_f64() < secs,
+            "{what} not within {secs} s: {s:#?}"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn the_operators_client_holds_enable_sends_stops_latched_resets_and_survives_the_robot() {
+    use acroboter::apps::live::{LinkState, RobotClient, SendRefused};
+    let port = free_port();
+    let r = robot(port, &[]);
+    let client = RobotClient::start(LinkConfig {
+        listen: Vec::new(),
+        connect: vec![format!("tcp/127.0.0.1:{port}")],
+        domain: 0,
+        namespace: "/acroboter".into(),
+        node: "test_operator".into(),
+    });
+    let s0 = until(&client, 15.0, "connected with joint states", |s| {
+        s.state == LinkState::Connected && s.measured.is_some() && s.rtt_p50_s.is_some()
+    });
+    let mc0 = s0.measured.as_ref().unwrap().joint("mc").unwrap();
+    // Not enabled: the client refuses to send.
+    assert_eq!(client.send(a_move()), Err(SendRefused::NotEnabled));
+    // Held: the robot is enabled, the move is sent and carried out.
+    client.set_enable(true);
+    until(&client, 3.0, "enabled", |s| s.state == LinkState::Enabled);
+    let traj = a_move();
+    let k = traj.joint_names.iter().position(|n| n == "mc").unwrap();
+    let goal = traj.points.last().unwrap().positions[k];
+    client.send(traj).unwrap();
+    let s1 = until(&client, 8.0, "the winch at the move's end", |s| {
+        s.measured
+            .as_ref()
+            .and_then(|m| m.joint("mc"))
+            .is_some_and(|mc| (mc - goal).abs() < 1e-3)
+            && s.robot_state.as_deref() == Some("enabled")
+    });
+    assert!(
+        (goal - mc0).abs() > 1e-3,
+        "the move does not move the winch"
+    );
+    assert_eq!(s1.trajectories_sent, 1);
+    // Released: one false, the robot idle.
+    client.set_enable(false);
+    until(&client, 3.0, "idle after release", |s| {
+        s.state == LinkState::Connected && s.robot_state.as_deref() == Some("idle")
+    });
+    // Stop latches: enable and sends are refused until reset; reset needs
+    // enable released.
+    client.stop();
+    until(&client, 3.0, "stopped", |s| {
+        s.state == LinkState::Stopped && s.robot_state.as_deref() == Some("stopped")
+    });
+    client.set_enable(true);
+    assert!(!client.enable_held(), "enable while latched");
+    assert_eq!(client.send(a_move()), Err(SendRefused::Latched));
+    client.reset().unwrap();
+    until(&client, 3.0, "reset", |s| {
+        s.state == LinkState::Connected && s.robot_state.as_deref() == Some("idle")
+    });
+    client.set_enable(true);
+    assert_eq!(client.reset(), Err(SendRefused::EnableHeld));
+    client.set_enable(false);
+    // The robot killed: disconnected, sends refused; restarted: found again.
+    drop(r);
+    until(&client, 10.0, "disconnected", |s| {
+        s.state == LinkState::Disconnected
+    });
+    client.set_enable(true);
+    assert_eq!(
+        client.send(a_move()),
+        Err(SendRefused::NotConnected("disconnected"))
+    );
+    client.set_enable(false);
+    let _again = robot(port, &[]);
+    until(&client, 20.0, "found again", |s| {
+        s.state == LinkState::Connected && s.state_age_s < 0.5
+    });
+}

@@ -59,3 +59,5 @@ pub const PREVIEW: [f32; 4] = [0.15, 0.45, 1.00, 1.0];
 pub const PREVIEW_BAD: [f32; 4] = [1.00, 0.10, 0.10, 1.0];
 /// The spring pull (Ctrl+drag on the SU).
 pub const PULL: [f32; 4] = [0.95, 0.10, 0.75, 1.0];
+/// The planned robot drawn as a ghost over the measured one (live mode).
+pub const GHOST: [f32; 4] = [0.20, 0.75, 0.95, 1.0];

@@ -178,6 +178,20 @@ impl DrawScene {
         state: Option<&SimSample>,
         trail: &[[f64; 3]],
     ) -> DrawScene {
+        DrawScene::build_at(scene, plan, t_s, state, trail, None)
+    }
+
+    /// As [`DrawScene::build`], with the winch at `cu_m` (x, y; world, m)
+    /// instead of where the plan has it: a measured robot, whose crawler
+    /// then reaches for the measured winch.
+    pub fn build_at(
+        scene: &Scene,
+        plan: &Plan,
+        t_s: f64,
+        state: Option<&SimSample>,
+        trail: &[[f64; 3]],
+        cu_m: Option<[f64; 2]>,
+    ) -> DrawScene {
         let mut ds = DrawScene {
             background: palette::BACKGROUND,
             ..Default::default()
@@ -188,7 +202,10 @@ impl DrawScene {
         // The plan at t and the crawler.
         let params = crate::planning::ModelParams::from_scene(scene);
         let tc = t_s.clamp(0.0, plan.path.duration_s());
-        let planned = crate::planning::solve(plan.model, &params, tc, &plan.path.eval(tc));
+        let mut planned = crate::planning::solve(plan.model, &params, tc, &plan.path.eval(tc));
+        if let Some(cu) = cu_m.filter(|c| c[0].is_finite() && c[1].is_finite()) {
+            planned.cu_m = cu;
+        }
         let joints = plan
             .gait
             .joints_at(tc, planned.cu_m, planned.cu_vel_mps, planned.cu_acc_mps2);
@@ -519,6 +536,49 @@ impl DrawScene {
                 1.5,
             );
         }
+    }
+
+    /// A ghost of the robot as planned (drawn over a measured one): the SU's
+    /// plate as an outline at `su_m` and `attitude_xyzw` (world from SU), the
+    /// main cable from the winch at `cu_m` (on the CU's plane, z = 0) to the
+    /// SU, all in lines so the real robot stays visible through it.
+    pub fn add_ghost(
+        &mut self,
+        scene: &Scene,
+        su_m: [f64; 3],
+        attitude_xyzw: [f64; 4],
+        cu_m: [f64; 2],
+    ) {
+        let c = f3(su_m);
+        let q = attitude_xyzw.map(|x| x as f32);
+        let attitude = Quat::from_xyzw(q[0], q[1], q[2], q[3]);
+        let attitude = if attitude.length_squared() > 1e-6 && attitude.is_finite() {
+            attitude.normalize()
+        } else {
+            Quat::IDENTITY
+        };
+        let r = scene.su.plate_radius_m as f32;
+        let half = 0.5 * scene.su.plate_thickness_m as f32;
+        for dz in [-half, half] {
+            let ring: Vec<Vec3> = (0..=40)
+                .map(|k| {
+                    let a = k as f32 * std::f32::consts::TAU / 40.0;
+                    c + attitude * Vec3::new(a.cos() * r, a.sin() * r, dz)
+                })
+                .collect();
+            self.strip(&ring, palette::GHOST, 2.0);
+        }
+        for k in 0..6 {
+            let a = k as f32 * std::f32::consts::TAU / 6.0;
+            self.line(
+                c,
+                c + attitude * Vec3::new(a.cos() * r, a.sin() * r, 0.0),
+                palette::GHOST,
+                1.5,
+            );
+        }
+        let winch = Vec3::new(cu_m[0] as f32, cu_m[1] as f32, 0.0);
+        self.line(winch, c, palette::GHOST, 1.5);
     }
 
     /// The spring pull from the SU to where the cursor holds it.

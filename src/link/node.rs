@@ -85,6 +85,19 @@ pub fn check_endpoint(option: &'static str, e: &str) -> Result<(), LinkError> {
     }
 }
 
+/// `ns` as `--namespace` takes it: starts with `/`, no empty part.
+pub fn check_namespace(ns: &str) -> Result<(), LinkError> {
+    if ns.starts_with('/') && !ns.contains("//") {
+        Ok(())
+    } else {
+        Err(LinkError::Option {
+            option: "--namespace",
+            value: ns.to_string(),
+            rule: "must start with / and have no empty part".into(),
+        })
+    }
+}
+
 /// A node on the link. See the module notes.
 pub struct Node {
     session: zenoh::Session,
@@ -103,13 +116,7 @@ impl Node {
         for e in &config.connect {
             check_endpoint("--connect", e)?;
         }
-        if !config.namespace.starts_with('/') || config.namespace.contains("//") {
-            return Err(LinkError::Option {
-                option: "--namespace",
-                value: config.namespace.clone(),
-                rule: "must start with / and have no empty part".into(),
-            });
-        }
+        check_namespace(&config.namespace)?;
         let mut zc = zenoh::Config::default();
         let json = |v: &[String]| serde_json::to_string(v).unwrap_or_else(|_| "[]".into());
         for (key, value) in [

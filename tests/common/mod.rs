@@ -12,6 +12,8 @@
 //! messages that say what failed, not bare unwraps.
 #![allow(dead_code)]
 
+pub mod window;
+
 use acroboter::inputs::{MovePath, MoveProgram, Scene};
 use acroboter::planning::{plan, Model, Plan, PlanOptions};
 use acroboter::plant::{PlantKind, SessionConfig};

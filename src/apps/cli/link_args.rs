@@ -35,6 +35,7 @@ impl LinkArgs {
         for e in &self.connect {
             crate::link::check_endpoint("--connect", e)?;
         }
+        crate::link::check_namespace(&self.namespace)?;
         Ok(LinkConfig {
             listen: self.listen.clone(),
             connect: self.connect.clone(),

@@ -1,6 +1,7 @@
 //! `acroboter view` (and no command): the interactive viewer.
 
 use super::args::{kind, ranged, BudgetArgs, SceneSource};
+use super::link_args::LinkArgs;
 use crate::apps::viewer::{self, ViewerOptions};
 use crate::inputs::{Model, MovePath, PlantKind, Scene};
 use crate::plant::SessionConfig;
@@ -58,6 +59,16 @@ pub struct ViewArgs {
     /// Where --bench-drag writes its JSON (default: stdout).
     #[arg(long, value_name = "FILE.json", requires = "bench_drag")]
     bench_out: Option<PathBuf>,
+    /// Live mode: drive the robot at this endpoint, `tcp/HOST:PORT` (a
+    /// shorthand for --connect).
+    #[arg(long, value_name = "ENDPOINT", conflicts_with = "bench_drag")]
+    robot: Option<String>,
+    #[command(flatten)]
+    link: LinkArgs,
+    /// Live mode: the SU's speed limit at start, m/s (reduced speed, as
+    /// teach pendants; the link panel can raise it).
+    #[arg(long, value_name = "MPS", default_value_t = crate::apps::viewer::LIVE_SPEED_DEFAULT_MPS, value_parser = ranged("flag.speed_max_mps"), allow_negative_numbers = true)]
+    speed_max_mps: f64,
 }
 
 /// Where the SU hangs at rest when no move file says: under the anchor nearest
@@ -73,6 +84,16 @@ fn default_start(scene: &Scene) -> [f64; 3] {
 /// Open the window and run until it closes.
 pub fn run(a: ViewArgs) -> Result<ExitCode> {
     let scene = a.source.load()?;
+    let live = if a.robot.is_some() || !a.link.connect.is_empty() || !a.link.listen.is_empty() {
+        let mut link = a.link.clone();
+        link.connect.extend(a.robot.clone());
+        Some(viewer::LiveOptions {
+            config: link.config("acroboter_app")?,
+            speed_max_mps: a.speed_max_mps,
+        })
+    } else {
+        None
+    };
     let (start_m, initial_path) = match &a.path {
         Some(p) => {
             let m = MovePath::load(p)?;
@@ -100,6 +121,7 @@ pub fn run(a: ViewArgs) -> Result<ExitCode> {
         dump_state: a.dump_state,
         bench_drag_frames: a.bench_drag,
         bench_out: a.bench_out,
+        live,
     })?;
     Ok(ExitCode::SUCCESS)
 }

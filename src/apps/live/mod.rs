@@ -1,6 +1,7 @@
 //! Live work on the robot link: the simulated robot's real-time loop
 //! ([`serve_robot`]) and the headless teleoperation of a program
-//! ([`teleop`]). The viewer's live mode and the tests use the same pieces.
+//! ([`teleop`]), and the app's end of the link for an operator at a window
+//! ([`RobotClient`]). The viewer's live mode and the tests use the same pieces.
 //!
 //! How the robot runs: one loop at the plant's step (1 kHz by default)
 //! against the wall clock. Each cycle it takes what arrived (a trajectory,
@@ -12,8 +13,10 @@
 //! faults, so the round trip shows them). Ctrl+C ends it cleanly: the last
 //! diagnostics say `stopped by the operator` and the session closes.
 
+mod client;
 mod teleop;
 
+pub use client::*;
 pub use teleop::*;
 
 use crate::inputs::Scene;

@@ -145,14 +145,7 @@ pub fn check_for_teleop(
     }
     let plans: Vec<crate::plant::Active> = run.session.plans().to_vec();
     for (i, a) in plans.iter().enumerate().skip(1) {
-        let p = &a.plan;
-        let steps = (p.path.duration_s() / 0.01).ceil().max(1.0) as usize;
-        let speed = (0..=steps)
-            .map(|k| {
-                let d = p.path.eval_upto(k as f64 * 0.01, 1);
-                (d[0][1].powi(2) + d[1][1].powi(2) + d[2][1].powi(2)).sqrt()
-            })
-            .fold(0.0, f64::max);
+        let speed = su_peak_speed_mps(&a.plan);
         if speed > opts.speed_max_mps {
             let name = program
                 .moves
@@ -167,6 +160,19 @@ pub fn check_for_teleop(
         }
     }
     Ok(plans)
+}
+
+/// The SU's peak speed along `plan`'s path (sampled every 10 ms, both
+/// ends), m/s.
+pub fn su_peak_speed_mps(plan: &crate::planning::Plan) -> f64 {
+    let steps = (plan.path.duration_s() / 0.01).ceil().max(1.0) as usize;
+    let dt = plan.path.duration_s() / steps as f64;
+    (0..=steps)
+        .map(|k| {
+            let d = plan.path.eval_upto(k as f64 * dt, 1);
+            (d[0][1].powi(2) + d[1][1].powi(2) + d[2][1].powi(2)).sqrt()
+        })
+        .fold(0.0, f64::max)
 }
 
 fn percentile(v: &mut [f64], p: f64) -> f64 {

@@ -99,6 +99,34 @@ impl App {
                 m.camera.pitch_rad,
             ],
             drag: format!("{:?}", m.drag),
+            link: m.live.as_ref().map(|l| {
+                let st = &l.status;
+                let centre = |r: Option<egui::Rect>| r.map(|r| px(r.center()));
+                super::LinkDump {
+                    state: st.state.name().into(),
+                    robot_state: st.robot_state.clone(),
+                    rtt_last_ms: st.rtt_last_s.map(|s| s * 1e3),
+                    rtt_p50_ms: st.rtt_p50_s.map(|s| s * 1e3),
+                    loss: st.loss,
+                    watchdog_trips: st.watchdog_trips,
+                    enable_held: st.enable_held,
+                    stop_latched: l.client.stop_latched(),
+                    moves_sent: l.moves_sent,
+                    su_measured_m: st.measured.as_ref().and_then(|m| m.su_m),
+                    joints: st.measured.as_ref().map_or(Vec::new(), |m| {
+                        m.names
+                            .iter()
+                            .cloned()
+                            .zip(m.position.iter().copied())
+                            .collect()
+                    }),
+                    syncs: l.syncs,
+                    message: l.message.clone(),
+                    stop_button_px: centre(m.stop_button_rect),
+                    enable_button_px: centre(m.enable_button_rect),
+                    reset_button_px: centre(m.reset_button_rect),
+                }
+            }),
         }
     }
 
@@ -299,6 +327,7 @@ impl App {
         let res = view3d::ViewResources::new(&rs.device, &rs.queue, rs.target_format, samples);
         rs.renderer.write().callback_resources.insert(res);
         let mut model = ViewerModel::new(session);
+        model.live = opts.live.clone().map(super::Live::new);
         if let Some(p) = program {
             model.program = Some(p);
             if let Err(e) = model.start_replay() {

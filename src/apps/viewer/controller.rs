@@ -38,6 +38,11 @@ impl ViewerModel {
 
     /// Carry out the move to the gizmo (release of a drag, or Enter).
     pub fn execute_target(&mut self, jog: bool) {
+        if self.live.is_some() {
+            // Live: sent to the robot only if the rules allow (live.rs).
+            self.live_execute();
+            return;
+        }
         let name = format!("move {}", self.session.moves().len() + 1);
         let t0 = Instant::now();
         match self

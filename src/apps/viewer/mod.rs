@@ -22,6 +22,7 @@
 mod app;
 mod controller;
 mod input;
+mod live;
 mod offscreen;
 mod orbit;
 mod panels;
@@ -29,6 +30,7 @@ mod plots;
 mod state;
 mod view3d;
 
+pub use live::{Live, LiveOptions, LIVE_SPEED_DEFAULT_MPS, LIVE_SPEED_MAX_MPS, SYNC_DISTANCE_M};
 pub use offscreen::{render_rehearsal_ui_frames, OffscreenViewer};
 pub use plots::{swing_rad, PlotSettings};
 pub use state::{
@@ -95,6 +97,8 @@ pub struct ViewerOptions {
     pub bench_drag_frames: Option<u32>,
     /// Where the [`DragBench`] goes (None: standard output).
     pub bench_out: Option<PathBuf>,
+    /// Live mode: drive the robot on this link.
+    pub live: Option<LiveOptions>,
 }
 
 /// What `--dump-state` writes.
@@ -148,6 +152,46 @@ pub struct StateDump {
     pub camera: [f32; 6],
     /// What a drag in the 3D view is doing (`None`, `Orbit`, `Target { … }`, …).
     pub drag: String,
+    /// Live mode: the link (None when not live).
+    pub link: Option<LinkDump>,
+}
+
+/// The link in a [`StateDump`] (live mode).
+#[derive(Clone, Debug, Serialize)]
+pub struct LinkDump {
+    /// The link's state (`disconnected`, `connected`, `enabled`, `stale`,
+    /// `stopped`, `fault`).
+    pub state: String,
+    /// The robot's own state, if heard.
+    pub robot_state: Option<String>,
+    /// The newest round trip, ms.
+    pub rtt_last_ms: Option<f64>,
+    /// The median round trip, ms.
+    pub rtt_p50_ms: Option<f64>,
+    /// Share of pings lost.
+    pub loss: f64,
+    /// Watchdog trips the robot reports.
+    pub watchdog_trips: u64,
+    /// Enable is held.
+    pub enable_held: bool,
+    /// Stop is latched here.
+    pub stop_latched: bool,
+    /// Moves sent.
+    pub moves_sent: usize,
+    /// The measured SU, m.
+    pub su_measured_m: Option<[f64; 3]>,
+    /// The measured joints, by name (m).
+    pub joints: Vec<(String, f64)>,
+    /// Times the ghost was moved to the robot.
+    pub syncs: usize,
+    /// The last message to the operator.
+    pub message: Option<String>,
+    /// The Stop button's centre in window pixels.
+    pub stop_button_px: Option<[f32; 2]>,
+    /// The Enable button's centre in window pixels.
+    pub enable_button_px: Option<[f32; 2]>,
+    /// The Reset button's centre in window pixels.
+    pub reset_button_px: Option<[f32; 2]>,
 }
 
 /// What `--bench-drag` writes.

@@ -175,7 +175,11 @@ impl ViewerModel {
     /// The plots of the last `plots.window_s` of history (desired against simulated).
     pub fn plots_ui(&mut self, ui: &mut egui::Ui) {
         self.plot_toggles(ui);
-        let h = self.session.history();
+        // Live: the measured robot against the plan.
+        let h = match &self.live {
+            Some(l) => &l.history,
+            None => self.session.history(),
+        };
         let end_s = self
             .scrub_t_s
             .unwrap_or_else(|| h.back().map_or(0.0, |s| s.t_s));

@@ -95,6 +95,14 @@ pub struct ViewerModel {
     pub program_file: ProgramFile,
     /// A program being replayed: its events on the session clock and the next one.
     pub replay: Option<Replay>,
+    /// Live mode: the robot link (None: the viewer drives only its simulation).
+    pub live: Option<super::live::Live>,
+    /// The Stop button's rectangle last frame, points (live mode).
+    pub(crate) stop_button_rect: Option<Rect>,
+    /// The Enable button's rectangle last frame, points (live mode).
+    pub(crate) enable_button_rect: Option<Rect>,
+    /// The Reset button's rectangle last frame, points (live mode).
+    pub(crate) reset_button_rect: Option<Rect>,
 }
 
 /// A program replaying in the viewer: events are applied at their steps as the
@@ -186,6 +194,10 @@ impl ViewerModel {
                 status: None,
             },
             replay: None,
+            live: None,
+            stop_button_rect: None,
+            enable_button_rect: None,
+            reset_button_rect: None,
         };
         m.fit_camera(CameraPreset::Iso);
         m

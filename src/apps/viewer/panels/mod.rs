@@ -7,6 +7,7 @@
 //! panels are separate `_ui` functions so the tests drive them one by one.
 
 mod controls;
+mod link;
 mod program;
 mod scene;
 mod status;
@@ -30,9 +31,15 @@ impl ViewerModel {
         self.pixels_per_point = ui.ctx().pixels_per_point();
         let dt = ui.input(|i| i.unstable_dt) as f64;
         self.tick(dt);
-        if !ui.ctx().egui_wants_keyboard_input() {
+        let typing = ui.ctx().egui_wants_keyboard_input();
+        if !typing {
             self.keyboard(ui);
         }
+        if let Some(live) = &mut self.live {
+            // Space is enable while held (not while typing in a field).
+            live.key_held = !typing && ui.input(|i| i.key_down(egui::Key::Space));
+        }
+        self.live_tick();
         egui::Panel::top("toolbar").show(ui, |ui| self.toolbar_ui(ui));
         // Panels in proportion to the window, so the 3D view keeps most of it.
         let screen = ui.max_rect();
@@ -55,7 +62,10 @@ impl ViewerModel {
             .default_size((0.19 * w).clamp(150.0, 270.0))
             .max_size((0.3 * w).max(150.0))
             .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| self.status_ui(ui))
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    self.link_ui(ui);
+                    self.status_ui(ui)
+                })
             });
         egui::Panel::bottom("plots")
             .exact_size((0.32 * h).clamp(110.0, 340.0))

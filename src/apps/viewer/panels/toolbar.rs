@@ -9,6 +9,7 @@ impl ViewerModel {
         ui.horizontal(|ui| {
             ui.strong("acroboter");
             ui.separator();
+            self.stop_buttons(ui);
             self.camera_buttons(ui);
             ui.separator();
             self.run_buttons(ui);

@@ -19,13 +19,35 @@ impl ViewerModel {
         let from = h.partition_point(|x| x.t_s < s.t_s - 10.0);
         let to = h.partition_point(|x| x.t_s <= s.t_s);
         let trail: Vec<[f64; 3]> = h.range(from..to).map(|x| x.su_m).collect();
-        let mut ds = DrawScene::build(
-            self.session.scene(),
-            &active.plan,
-            active.plan_time_s(s.t_s),
-            Some(&s),
-            &trail,
-        );
+        let measured = self
+            .live
+            .as_ref()
+            .and_then(|l| l.measured_sample(s.t_s, &s).map(|m| (l, m)));
+        let mut ds = match measured {
+            // Live: the measured robot is the robot, the plan its ghost.
+            Some((live, m)) => {
+                let h = &live.history;
+                let from = h.partition_point(|x| x.t_s < s.t_s - 10.0);
+                let trail: Vec<[f64; 3]> = h.range(from..).map(|x| x.su_m).collect();
+                let mut ds = DrawScene::build_at(
+                    self.session.scene(),
+                    &active.plan,
+                    active.plan_time_s(s.t_s),
+                    Some(&m),
+                    &trail,
+                    Some(m.cu_m),
+                );
+                ds.add_ghost(self.session.scene(), s.su_m, s.su_attitude_xyzw, s.cu_m);
+                ds
+            }
+            None => DrawScene::build(
+                self.session.scene(),
+                &active.plan,
+                active.plan_time_s(s.t_s),
+                Some(&s),
+                &trail,
+            ),
+        };
         let look = if self.preview.as_ref().is_some_and(|p| !p.feasible())
             || self.preview_error.is_some()
         {

@@ -1,0 +1,542 @@
+//! The app's end of the robot link for an interactive operator: a node on
+//! its own thread, so a slow, lost or absent robot never blocks the window.
+//!
+//! How it works: [`RobotClient::start`] spawns a thread that opens the node
+//! (Zenoh keeps retrying the endpoint, so a robot that is not there yet, or
+//! restarts, is found again with no action), watches the robot's liveliness
+//! token, and every 5 ms: takes the newest `joint_states`, `su_pose` and
+//! `diagnostics`; publishes `enable = true` at 50 Hz while the operator holds
+//! enable and one `false` on release; pings at 10 Hz (the ping's `frame_id`
+//! carries its number, the robot answers on `pong`, so the round trip and
+//! the share of pings lost are measured); and sends what the window asked
+//! for (`stop`, `reset`, a trajectory). The window reads a [`LinkStatus`]
+//! snapshot each frame and sends [`RobotClient`] calls, which only queue.
+//!
+//! The operator side of the rules (the robot enforces its own): Stop latches
+//! here too: while latched, enable is not sent and trajectories are refused,
+//! until Reset, which needs enable released. A trajectory is refused unless
+//! the robot is on the link with fresh state and enable is held.
+
+use crate::link::{
+    Bool, DiagnosticArray, Empty, Header, JointState, JointTrajectory, LinkConfig, Node,
+    PoseStamped, Time, BOOL, DIAGNOSTIC_ARRAY, EMPTY, HEADER, JOINT_STATE, JOINT_TRAJECTORY,
+    POSE_STAMPED,
+};
+use std::collections::VecDeque;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// How long without `joint_states` before the link is called stale, s.
+pub const STALE_AFTER_S: f64 = 0.5;
+/// Pings remembered for the round trip and loss figures.
+const PINGS_KEPT: usize = 50;
+/// A ping unanswered this long counts as lost, s.
+const PING_LOST_AFTER_S: f64 = 1.0;
+
+/// The link as the operator sees it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum LinkState {
+    /// No robot on the link (not yet found, killed, or the link is down).
+    Disconnected,
+    /// The robot is there and not enabled.
+    Connected,
+    /// The robot is enabled (holding or moving).
+    Enabled,
+    /// The robot is there but its state stopped arriving.
+    Stale,
+    /// A latched stop (here or on the robot) until Reset.
+    Stopped,
+    /// The robot reports a fault.
+    Fault,
+}
+
+impl LinkState {
+    /// Its name as the panel and the state dump show it.
+    pub fn name(self) -> &'static str {
+        match self {
+            LinkState::Disconnected => "disconnected",
+            LinkState::Connected => "connected",
+            LinkState::Enabled => "enabled",
+            LinkState::Stale => "stale",
+            LinkState::Stopped => "stopped",
+            LinkState::Fault => "fault",
+        }
+    }
+}
+
+/// The robot as last measured.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Measured {
+    /// The joints' names, in the order of the message.
+    pub names: Vec<String>,
+    /// Their positions (m; rad for angles).
+    pub position: Vec<f64>,
+    /// Their velocities.
+    pub velocity: Vec<f64>,
+    /// Their efforts (cable tensions, N).
+    pub effort: Vec<f64>,
+    /// The SU's centre, world frame, m (None until `su_pose` arrives).
+    pub su_m: Option<[f64; 3]>,
+    /// The SU's attitude, world from SU, (x, y, z, w).
+    pub su_attitude_xyzw: [f64; 4],
+}
+
+impl Measured {
+    /// The position of the joint `name`, if the robot has it.
+    pub fn joint(&self, name: &str) -> Option<f64> {
+        let i = self.names.iter().position(|n| n == name)?;
+        self.position.get(i).copied()
+    }
+}
+
+/// A snapshot of the link for the window.
+#[derive(Clone, Debug)]
+pub struct LinkStatus {
+    /// The endpoints the node connects to or listens on.
+    pub endpoint: String,
+    /// The link's state.
+    pub state: LinkState,
+    /// The robot's own state (its diagnostics), if heard.
+    pub robot_state: Option<String>,
+    /// The newest round trip, s.
+    pub rtt_last_s: Option<f64>,
+    /// The median of the last round trips, s.
+    pub rtt_p50_s: Option<f64>,
+    /// Share of the last pings not answered within 1 s, 0 … 1.
+    pub loss: f64,
+    /// Watchdog trips the robot reports.
+    pub watchdog_trips: u64,
+    /// Joint limit clamps the robot reports.
+    pub clamps: u64,
+    /// The robot as last measured (None until `joint_states` arrives).
+    pub measured: Option<Measured>,
+    /// Age of the newest `joint_states`, s.
+    pub state_age_s: f64,
+    /// Enable is being held (sent at 50 Hz).
+    pub enable_held: bool,
+    /// Stop is latched on this side until Reset.
+    pub stop_latched: bool,
+    /// Trajectories sent.
+    pub trajectories_sent: u64,
+    /// The node could not open (with why).
+    pub error: Option<String>,
+}
+
+impl LinkStatus {
+    fn new(endpoint: String) -> LinkStatus {
+        LinkStatus {
+            endpoint,
+            state: LinkState::Disconnected,
+            robot_state: None,
+            rtt_last_s: None,
+            rtt_p50_s: None,
+            loss: 0.0,
+            watchdog_trips: 0,
+            clamps: 0,
+            measured: None,
+            state_age_s: f64::INFINITY,
+            enable_held: false,
+            stop_latched: false,
+            trajectories_sent: 0,
+            error: None,
+        }
+    }
+}
+
+/// Why the client would not send something.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SendRefused {
+    /// A stop is latched.
+    #[error("stop is latched: press Reset (with enable released) first")]
+    Latched,
+    /// The robot is not on the link, or its state is stale.
+    #[error("the robot is {0}: nothing was sent")]
+    NotConnected(&'static str),
+    /// Enable is not held.
+    #[error("hold enable (Space, or the Enable button) to send a move")]
+    NotEnabled,
+    /// Reset while enable is held.
+    #[error("release enable before Reset")]
+    EnableHeld,
+}
+
+enum Request {
+    Stop,
+    Reset,
+    Trajectory(Box<JointTrajectory>),
+}
+
+/// The app's end of the link. See the module notes.
+pub struct RobotClient {
+    status: Arc<Mutex<LinkStatus>>,
+    hold: Arc<AtomicBool>,
+    latched: Arc<AtomicBool>,
+    requests: mpsc::Sender<Request>,
+    quit: Arc<AtomicBool>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+fn lock(s: &Mutex<LinkStatus>) -> std::sync::MutexGuard<'_, LinkStatus> {
+    s.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+impl RobotClient {
+    /// Start the client's thread for the node `config` (its name is the
+    /// app's); it looks for the node `robot`.
+    pub fn start(config: LinkConfig) -> RobotClient {
+        let mut endpoints = config.connect.clone();
+        endpoints.extend(config.listen.iter().map(|l| format!("listening on {l}")));
+        let status = Arc::new(Mutex::new(LinkStatus::new(endpoints.join(", "))));
+        let hold = Arc::new(AtomicBool::new(false));
+        let latched = Arc::new(AtomicBool::new(false));
+        let quit = Arc::new(AtomicBool::new(false));
+        let (tx, rx) = mpsc::channel();
+        let worker = Worker {
+            status: status.clone(),
+            hold: hold.clone(),
+            latched: latched.clone(),
+            quit: quit.clone(),
+        };
+        let thread = std::thread::Builder::new()
+            .name("robot-link".into())
+            .spawn(move || worker.run(config, rx))
+            .ok();
+        RobotClient {
+            status,
+            hold,
+            latched,
+            requests: tx,
+            quit,
+            thread,
+        }
+    }
+
+    /// The link now.
+    pub fn status(&self) -> LinkStatus {
+        lock(&self.status).clone()
+    }
+
+    /// Hold (true) or release (false) enable. Ignored while stop is latched.
+    pub fn set_enable(&self, held: bool) {
+        let held = held && !self.latched.load(Ordering::SeqCst);
+        self.hold.store(held, Ordering::SeqCst);
+    }
+
+    /// Whether enable is held now.
+    pub fn enable_held(&self) -> bool {
+        self.hold.load(Ordering::SeqCst)
+    }
+
+    /// Stop: latched here and sent; enable is released.
+    pub fn stop(&self) {
+        self.latched.store(true, Ordering::SeqCst);
+        self.hold.store(false, Ordering::SeqCst);
+        let _ = self.requests.send(Request::Stop);
+    }
+
+    /// Reset the latched stop, here and on the robot (enable must be released).
+    pub fn reset(&self) -> Result<(), SendRefused> {
+        if self.hold.load(Ordering::SeqCst) {
+            return Err(SendRefused::EnableHeld);
+        }
+        self.latched.store(false, Ordering::SeqCst);
+        let _ = self.requests.send(Request::Reset);
+        Ok(())
+    }
+
+    /// Whether the stop is latched on this side.
+    pub fn stop_latched(&self) -> bool {
+        self.latched.load(Ordering::SeqCst)
+    }
+
+    /// Send a trajectory, if the rules allow (see the module notes).
+    pub fn send(&self, traj: JointTrajectory) -> Result<(), SendRefused> {
+        if self.latched.load(Ordering::SeqCst) {
+            return Err(SendRefused::Latched);
+        }
+        let st = self.status();
+        match st.state {
+            LinkState::Disconnected | LinkState::Stale | LinkState::Fault | LinkState::Stopped => {
+                return Err(SendRefused::NotConnected(st.state.name()))
+            }
+            LinkState::Connected | LinkState::Enabled => {}
+        }
+        if !self.hold.load(Ordering::SeqCst) {
+            return Err(SendRefused::NotEnabled);
+        }
+        let _ = self.requests.send(Request::Trajectory(Box::new(traj)));
+        Ok(())
+    }
+}
+
+impl Drop for RobotClient {
+    fn drop(&mut self) {
+        self.hold.store(false, Ordering::SeqCst);
+        self.quit.store(true, Ordering::SeqCst);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+struct Worker {
+    status: Arc<Mutex<LinkStatus>>,
+    hold: Arc<AtomicBool>,
+    latched: Arc<AtomicBool>,
+    quit: Arc<AtomicBool>,
+}
+
+fn robot_value<'a>(d: &'a DiagnosticArray, key: &str) -> Option<&'a str> {
+    d.status
+        .first()
+        .and_then(|s| s.values.iter().find(|kv| kv.key == key))
+        .map(|kv| kv.value.as_str())
+}
+
+impl Worker {
+    fn run(self, config: LinkConfig, requests: mpsc::Receiver<Request>) {
+        // Opening fails only on a bad configuration (the endpoints are
+        // retried by Zenoh); that is shown, and the window goes on.
+        let link = match Link::open(config) {
+            Ok(l) => l,
+            Err(e) => {
+                lock(&self.status).error = Some(e.to_string());
+                return;
+            }
+        };
+        let started = Instant::now();
+        let mut pings: VecDeque<(u64, f64, Option<f64>)> = VecDeque::new();
+        let (mut next_ping_s, mut next_enable_s) = (0.0, 0.0);
+        let mut ping_no = 0u64;
+        let mut was_held = false;
+        let mut last_state: Option<(Instant, Measured)> = None;
+        let mut su: Option<([f64; 3], [f64; 4])> = None;
+        let mut diag: Option<DiagnosticArray> = None;
+        let mut sent = 0u64;
+        while !self.quit.load(Ordering::SeqCst) {
+            let now_s = started.elapsed().as_secs_f64();
+            // The operator's enable: 50 Hz while held, one false on release.
+            let held = self.hold.load(Ordering::SeqCst) && !self.latched.load(Ordering::SeqCst);
+            if held && now_s >= next_enable_s {
+                let _ = link.enable.put(&Bool { data: true });
+                next_enable_s = now_s + 0.02;
+            }
+            if was_held && !held {
+                let _ = link.enable.put(&Bool { data: false });
+            }
+            was_held = held;
+            for r in requests.try_iter() {
+                match r {
+                    Request::Stop => {
+                        let _ = link.stop.put(&Empty::default());
+                    }
+                    Request::Reset => {
+                        let _ = link.reset.put(&Empty::default());
+                    }
+                    Request::Trajectory(t) => {
+                        if link.trajectory.put(t.as_ref()).is_ok() {
+                            sent += 1;
+                        }
+                    }
+                }
+            }
+            if now_s >= next_ping_s {
+                ping_no += 1;
+                let _ = link.ping.put(&Header {
+                    stamp: Time::from_s(now_s),
+                    frame_id: ping_no.to_string(),
+                });
+                pings.push_back((ping_no, now_s, None));
+                if pings.len() > PINGS_KEPT {
+                    pings.pop_front();
+                }
+                next_ping_s = now_s + 0.1;
+            }
+            for r in link.pong.take() {
+                let no = r.msg.frame_id.parse::<u64>().ok();
+                if let Some(p) = pings.iter_mut().find(|p| Some(p.0) == no) {
+                    p.2.get_or_insert(now_s - p.1);
+                }
+            }
+            if let Some(js) = link.joint_states.latest() {
+                last_state = Some((Instant::now(), measured_of(js.msg)));
+            }
+            if let Some(p) = link.su_pose.latest() {
+                let (q, o) = (p.msg.pose.position, p.msg.pose.orientation);
+                su = Some(([q.x, q.y, q.z], [o.x, o.y, o.z, o.w]));
+            }
+            if let Some(d) = link.diagnostics.latest() {
+                diag = Some(d.msg);
+            }
+            let alive = link.watch.alive();
+            let mut st = lock(&self.status);
+            st.enable_held = held;
+            st.stop_latched = self.latched.load(Ordering::SeqCst);
+            st.trajectories_sent = sent;
+            st.state_age_s = last_state
+                .as_ref()
+                .map_or(f64::INFINITY, |(t, _)| t.elapsed().as_secs_f64());
+            st.measured = last_state.as_ref().map(|(_, m)| {
+                let mut m = m.clone();
+                if let Some((at, q)) = su {
+                    m.su_m = Some(at);
+                    m.su_attitude_xyzw = q;
+                }
+                m
+            });
+            if let Some(d) = &diag {
+                st.robot_state = robot_value(d, "state").map(str::to_string);
+                st.watchdog_trips = robot_value(d, "watchdog_trips")
+                    .and_then(|v| v.parse().ok())
+                    .unwrap_or(0);
+                st.clamps = robot_value(d, "clamps")
+                    .and_then(|v| v.parse().ok())
+                    .unwrap_or(0);
+            }
+            let answered: Vec<f64> = pings.iter().filter_map(|p| p.2).collect();
+            st.rtt_last_s = pings.iter().rev().find_map(|p| p.2);
+            st.rtt_p50_s = median(answered);
+            let due: Vec<_> = pings
+                .iter()
+                .filter(|p| now_s - p.1 > PING_LOST_AFTER_S)
+                .collect();
+            st.loss = if due.is_empty() {
+                0.0
+            } else {
+                due.iter().filter(|p| p.2.is_none()).count() as f64 / due.len() as f64
+            };
+            st.state = derive_state(alive, st.state_age_s, st.stop_latched, &st.robot_state);
+            drop(st);
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        // Leaving: enable released once, as on any release.
+        if was_held {
+            let _ = link.enable.put(&Bool { data: false });
+        }
+    }
+}
+
+/// The link's state from what was heard (see [`LinkState`]).
+pub fn derive_state(
+    alive: bool,
+    state_age_s: f64,
+    latched: bool,
+    robot_state: &Option<String>,
+) -> LinkState {
+    if !alive {
+        return LinkState::Disconnected;
+    }
+    if state_age_s > STALE_AFTER_S {
+        return LinkState::Stale;
+    }
+    match robot_state.as_deref() {
+        Some("fault") => LinkState::Fault,
+        Some("stopped") => LinkState::Stopped,
+        _ if latched => LinkState::Stopped,
+        Some("enabled" | "moving") => LinkState::Enabled,
+        _ => LinkState::Connected,
+    }
+}
+
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    Some(v[v.len() / 2])
+}
+
+fn measured_of(js: JointState) -> Measured {
+    Measured {
+        names: js.name,
+        position: js.position,
+        velocity: js.velocity,
+        effort: js.effort,
+        su_m: None,
+        su_attitude_xyzw: [0.0, 0.0, 0.0, 1.0],
+    }
+}
+
+/// The node and its topics.
+struct Link {
+    watch: crate::link::Watch,
+    joint_states: crate::link::Subscription<JointState>,
+    su_pose: crate::link::Subscription<PoseStamped>,
+    diagnostics: crate::link::Subscription<DiagnosticArray>,
+    pong: crate::link::Subscription<Header>,
+    enable: crate::link::Publisher,
+    stop: crate::link::Publisher,
+    reset: crate::link::Publisher,
+    trajectory: crate::link::Publisher,
+    ping: crate::link::Publisher,
+    // Last: the node outlives its publishers and subscriptions.
+    _node: Node,
+}
+
+impl Link {
+    fn open(config: LinkConfig) -> Result<Link, crate::link::LinkError> {
+        let node = Node::open(config)?;
+        Ok(Link {
+            watch: node.watch("robot")?,
+            joint_states: node.subscribe("joint_states", JOINT_STATE, 8)?,
+            su_pose: node.subscribe("su_pose", POSE_STAMPED, 8)?,
+            diagnostics: node.subscribe("diagnostics", DIAGNOSTIC_ARRAY, 8)?,
+            pong: node.subscribe("pong", HEADER, 64)?,
+            enable: node.publisher("enable", BOOL)?,
+            stop: node.publisher("stop", EMPTY)?,
+            reset: node.publisher("reset", EMPTY)?,
+            trajectory: node.publisher("joint_trajectory", JOINT_TRAJECTORY)?,
+            ping: node.publisher("ping", HEADER)?,
+            _node: node,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_state_follows_presence_freshness_latch_and_the_robot() {
+        let s = |x: &str| Some(x.to_string());
+        assert_eq!(
+            derive_state(false, 0.0, false, &s("moving")),
+            LinkState::Disconnected
+        );
+        assert_eq!(
+            derive_state(true, 0.6, false, &s("moving")),
+            LinkState::Stale
+        );
+        assert_eq!(
+            derive_state(true, 0.1, false, &s("fault")),
+            LinkState::Fault
+        );
+        assert_eq!(
+            derive_state(true, 0.1, false, &s("stopped")),
+            LinkState::Stopped
+        );
+        assert_eq!(
+            derive_state(true, 0.1, true, &s("moving")),
+            LinkState::Stopped
+        );
+        assert_eq!(
+            derive_state(true, 0.1, false, &s("moving")),
+            LinkState::Enabled
+        );
+        assert_eq!(
+            derive_state(true, 0.1, false, &s("enabled")),
+            LinkState::Enabled
+        );
+        assert_eq!(
+            derive_state(true, 0.1, false, &s("idle")),
+            LinkState::Connected
+        );
+        assert_eq!(
+            derive_state(true, 0.1, false, &s("tripped")),
+            LinkState::Connected
+        );
+        assert_eq!(derive_state(true, 0.1, false, &None), LinkState::Connected);
+    }
+}
