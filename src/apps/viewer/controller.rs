@@ -113,7 +113,10 @@ impl ViewerModel {
         if self.paused || self.scrub_t_s.is_some() {
             return;
         }
-        self.advance_by(dt_s.clamp(0.0, 0.1) * self.speed);
+        // A slow frame advances at most 0.1 s (the window never races); live,
+        // the ghost keeps to the wall clock as the robot does (0.5 s at most).
+        let max_s = if self.live.is_some() { 0.5 } else { 0.1 };
+        self.advance_by(dt_s.clamp(0.0, max_s) * self.speed);
     }
 
     /// Advance the simulation by `dt` simulated seconds: the spring pull, the
