@@ -1,16 +1,18 @@
 //! Layer 1, inputs: the files a user writes and the vocabulary they share.
 //!
 //! How it works: a scene (`assets/scenes/*.ron`), a move (`assets/moves/*.ron`
-//! or `--waypoints`) and a move program (`assets/programs/*.ron`) are parsed
-//! here into plain data and checked for physical and formal sense; every error
-//! names the file, line and column, the field, its value and the rule. One RON
+//! or `--waypoints`), a move program (`assets/programs/*.ron`) and a gamepad
+//! configuration (`assets/gamepad.ron`) are parsed here into plain data and
+//! checked for physical and formal sense; every error names the file, line and
+//! column, the field, its value and the rule. One RON
 //! loader (`loader`, with the `locator` that finds each field's place in the
-//! text) serves all three; the rules they share live in `rules`. Nothing here
+//! text) serves them all; the rules they share live in `rules`. Nothing here
 //! plans, simulates or draws: later layers read these types.
 
 mod atomic;
 mod bad;
 mod budget;
+mod gamepad;
 mod kinds;
 mod loader;
 mod locator;
@@ -24,6 +26,7 @@ pub use atomic::*;
 pub use bad::fmt_num;
 pub(crate) use bad::{bad, Bad};
 pub use budget::*;
+pub use gamepad::*;
 pub(crate) use kinds::kind_enum;
 pub use kinds::*;
 pub use loader::Origin;

@@ -1,6 +1,6 @@
-//! The one table of ranges: every number a scene, a move, a program or a
-//! command-line flag takes has a finite range here, with its unit and the
-//! reason for its ends.
+//! The one table of ranges: every number a scene, a move, a program, a
+//! gamepad configuration or a command-line flag takes has a finite range
+//! here, with its unit and the reason for its ends.
 //!
 //! How it works: [`RANGES`] maps a field's key (the scene's dotted path with
 //! `#` for an index, `room.min_xy_m.#`; for moves, programs and flags a key
@@ -8,12 +8,13 @@
 //! against the range of its key and returns a [`Bad`] naming the field as the
 //! message spells it, the value and the range; NaN and ±∞ fail every range.
 //! The scene's checks (`scene/validate.rs`), the move and program rules
-//! (`rules.rs`, `program.rs`) and the command line's value parsers all call
-//! it, so the table is the only place a range is written, and README lists it
-//! (`acroboter scene --ranges` prints it). Ranges are wide: they bound what
-//! makes physical sense for a ceiling robot in a room and what a run can
-//! compute; rules that relate two fields (a minimum below its maximum, a part
-//! on the plate) stay with the format that has both.
+//! (`rules.rs`, `program.rs`), the gamepad configuration (`gamepad.rs`) and
+//! the command line's value parsers all call it, so the table is the only
+//! place a range is written, and README lists it (`acroboter scene --ranges`
+//! prints it). Ranges are wide: they bound what makes physical sense for a
+//! ceiling robot in a room and what a run can compute; rules that relate two
+//! fields (a minimum below its maximum, a part on the plate) stay with the
+//! format that has both.
 
 use super::bad::{bad, fmt_num, Bad};
 use std::fmt;
@@ -97,7 +98,8 @@ const ROBOT_RATE: &str = "the robot's drives";
 const GAIN: &str = "a stabiliser gain the fans' thrust can follow";
 const SESSION_DAY: &str = "a day on the session clock";
 
-/// Every range, scene fields in file order first, then moves, programs and flags.
+/// Every range, scene fields in file order first, then moves, programs, the
+/// gamepad configuration and flags.
 pub const RANGES: &[Range] = &[
     // The scene.
     r(
@@ -366,6 +368,26 @@ pub const RANGES: &[Range] = &[
         250_000.0,
         "",
         "at most every anchor of a grid",
+    ),
+    // The gamepad configuration.
+    r(
+        "gamepad.deadzone",
+        0.0,
+        0.9,
+        "",
+        "a share of the stick's deflection; above 0.9 the stick barely jogs",
+    ),
+    pos(
+        "gamepad.jog_speed_mps",
+        2.0,
+        "m/s",
+        "a jog an operator can follow by eye",
+    ),
+    pos(
+        "gamepad.z_speed_mps",
+        2.0,
+        "m/s",
+        "a jog an operator can follow by eye",
     ),
     // Flags.
     r("flag.duration_s", 0.001, 86400.0, "s", SESSION_DAY),
