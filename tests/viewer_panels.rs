@@ -278,3 +278,58 @@ fn ctrl_drag_pulls(ppp: f32) {
     assert_eq!(h.state().moves_executed(), 0, "a pull executed a move");
     assert_eq!(h.state().pixels_per_point, ppp);
 }
+
+#[test]
+fn a_gamepad_jogs_the_target_relative_to_the_camera_and_letting_go_carries_the_move_out() {
+    use acroboter::apps::gamepad::{stick_to_world, PadButtons, PadMapper, PadState};
+    use acroboter::inputs::{GamepadConfig, PadButton};
+    let cfg = GamepadConfig::default();
+    for yaw in [0.0f64, 1.3, -2.2] {
+        let mut m = model();
+        m.camera.yaw_rad = yaw as f32;
+        let t0 = m.target_m;
+        let mut mapper = PadMapper::new();
+        let held = PadState {
+            connected: true,
+            left_stick: [0.0, 1.0],
+            left_trigger: 0.0,
+            right_trigger: 0.0,
+            buttons: PadButtons::of(&[PadButton::LeftShoulder]),
+        };
+        // Half a second of full stick at 20 frames/s, enable held.
+        for _ in 0..10 {
+            let cmd = mapper.update(&held, &cfg, m.camera.yaw_rad as f64, 0.05);
+            m.apply_pad(&cmd);
+        }
+        let want = stick_to_world([0.0, 1.0], m.camera.yaw_rad as f64);
+        let moved = [m.target_m[0] - t0[0], m.target_m[1] - t0[1]];
+        for k in 0..2 {
+            let expect = want[k] * cfg.jog_speed_mps * 0.5;
+            assert!(
+                (moved[k] - expect).abs() < 1e-9,
+                "yaw {yaw}: moved {moved:?}, expected {expect} on axis {k}"
+            );
+        }
+        assert!(m.preview.is_some(), "no preview while jogging");
+        assert_eq!(m.moves_executed(), 0, "moved before the stick was let go");
+        // Let go: the move is carried out once.
+        let released = PadState {
+            left_stick: [0.0, 0.0],
+            ..held
+        };
+        for _ in 0..3 {
+            let cmd = mapper.update(&released, &cfg, m.camera.yaw_rad as f64, 0.05);
+            m.apply_pad(&cmd);
+        }
+        assert_eq!(m.moves_executed(), 1, "yaw {yaw}");
+        // The stop button (not live) pauses.
+        let stop = PadState {
+            buttons: PadButtons::of(&[PadButton::LeftShoulder, PadButton::RightShoulder]),
+            ..released
+        };
+        let cmd = mapper.update(&stop, &cfg, m.camera.yaw_rad as f64, 0.05);
+        assert!(cmd.stop_pressed);
+        m.apply_pad(&cmd);
+        assert!(m.paused, "the stop button did not pause");
+    }
+}

@@ -65,6 +65,14 @@ pub struct ViewArgs {
     robot: Option<String>,
     #[command(flatten)]
     link: LinkArgs,
+    /// The gamepad's mapping (deadzone, speeds, buttons; RON, see
+    /// assets/gamepad.ron). Builds with the `gamepad` feature read the first
+    /// pad with the defaults unless --no-gamepad.
+    #[arg(long, value_name = "FILE.ron")]
+    gamepad_config: Option<PathBuf>,
+    /// Do not read a gamepad.
+    #[arg(long, conflicts_with = "gamepad_config")]
+    no_gamepad: bool,
     /// Live mode: the SU's speed limit at start, m/s (reduced speed, as
     /// teach pendants; the link panel can raise it).
     #[arg(long, value_name = "MPS", default_value_t = crate::apps::viewer::LIVE_SPEED_DEFAULT_MPS, value_parser = ranged("flag.speed_max_mps"), allow_negative_numbers = true)]
@@ -94,6 +102,18 @@ pub fn run(a: ViewArgs) -> Result<ExitCode> {
     } else {
         None
     };
+    let gamepad = match (&a.gamepad_config, a.no_gamepad) {
+        (_, true) => None,
+        (Some(p), false) if cfg!(feature = "gamepad") => {
+            Some(crate::inputs::GamepadConfig::load(p)?)
+        }
+        (Some(p), false) => anyhow::bail!(
+            "--gamepad-config {}: this build has no gamepad support (build with `--features gamepad`, which needs libudev-dev)",
+            p.display()
+        ),
+        (None, false) if cfg!(feature = "gamepad") => Some(crate::inputs::GamepadConfig::default()),
+        (None, false) => None,
+    };
     let (start_m, initial_path) = match &a.path {
         Some(p) => {
             let m = MovePath::load(p)?;
@@ -122,6 +142,7 @@ pub fn run(a: ViewArgs) -> Result<ExitCode> {
         bench_drag_frames: a.bench_drag,
         bench_out: a.bench_out,
         live,
+        gamepad,
     })?;
     Ok(ExitCode::SUCCESS)
 }

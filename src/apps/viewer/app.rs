@@ -43,6 +43,13 @@ pub(crate) struct App {
     frames_3d: u64,
     /// The first output that could not be written (the run then exits 1).
     failure: Arc<Mutex<Option<String>>>,
+    /// The gamepad, its mapper and mapping (with the `gamepad` feature).
+    #[cfg(feature = "gamepad")]
+    pad: Option<(
+        crate::apps::gamepad::GilrsPad,
+        crate::apps::gamepad::PadMapper,
+        crate::inputs::GamepadConfig,
+    )>,
 }
 
 impl App {
@@ -283,6 +290,13 @@ impl eframe::App for App {
         let ctx = ui.ctx().clone();
         self.measure(&ctx, frame, now);
         self.bench_step(&ctx);
+        #[cfg(feature = "gamepad")]
+        if let Some((pad, mapper, cfg)) = &mut self.pad {
+            let dt_s = ui.input(|i| i.unstable_dt) as f64;
+            let state = pad.poll();
+            let cmd = mapper.update(&state, cfg, self.model.camera.yaw_rad as f64, dt_s);
+            self.model.apply_pad(&cmd);
+        }
         self.model.ui(ui);
         if self.opts.bench_drag_frames.is_some() && matches!(self.model.drag, Drag::Target { .. }) {
             self.model.replan_preview();
@@ -336,6 +350,17 @@ impl App {
         }
         model.fit_camera(crate::draw::CameraPreset::Iso);
         let bench_centre = model.session.target_m();
+        #[cfg(feature = "gamepad")]
+        let pad =
+            opts.gamepad
+                .clone()
+                .and_then(|cfg| match crate::apps::gamepad::GilrsPad::new() {
+                    Ok(p) => Some((p, crate::apps::gamepad::PadMapper::new(), cfg)),
+                    Err(e) => {
+                        eprintln!("gamepad: {e}; going on without it");
+                        None
+                    }
+                });
         Ok(App {
             model,
             started: Instant::now(),
@@ -354,6 +379,8 @@ impl App {
             opts,
             frames_3d: 0,
             failure,
+            #[cfg(feature = "gamepad")]
+            pad,
         })
     }
 }

@@ -25,6 +25,7 @@ mod input;
 mod live;
 mod offscreen;
 mod orbit;
+mod pad;
 mod panels;
 mod plots;
 mod state;
@@ -99,6 +100,9 @@ pub struct ViewerOptions {
     pub bench_out: Option<PathBuf>,
     /// Live mode: drive the robot on this link.
     pub live: Option<LiveOptions>,
+    /// Read a gamepad with this mapping (builds with the `gamepad` feature;
+    /// None: no pad).
+    pub gamepad: Option<crate::inputs::GamepadConfig>,
 }
 
 /// What `--dump-state` writes.

@@ -103,6 +103,8 @@ pub struct ViewerModel {
     pub(crate) enable_button_rect: Option<Rect>,
     /// The Reset button's rectangle last frame, points (live mode).
     pub(crate) reset_button_rect: Option<Rect>,
+    /// A gamepad has jogged the target since the last move was carried out.
+    pub(crate) pad_jogged: bool,
 }
 
 /// A program replaying in the viewer: events are applied at their steps as the
@@ -198,6 +200,7 @@ impl ViewerModel {
             stop_button_rect: None,
             enable_button_rect: None,
             reset_button_rect: None,
+            pad_jogged: false,
         };
         m.fit_camera(CameraPreset::Iso);
         m
