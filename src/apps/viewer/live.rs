@@ -11,7 +11,9 @@
 //! against the plan.
 //!
 //! A move (release of a target drag, Enter, the Execute button) is sent only
-//! if: the plan to the target is feasible; its SU peak speed is within the
+//! if: the plan to the target is feasible; the move rehearsed from where the
+//! SU rests on the robot's plant kind passes (plans and simulated outcome,
+//! as `teleop` checks a program); its SU peak speed is within the
 //! live speed limit (default [`LIVE_SPEED_DEFAULT_MPS`], as teach pendants
 //! reduce speed; the move is slowed down to it, and the operator may raise the
 //! limit in the link panel); the robot is on the link with fresh state; no
@@ -21,8 +23,10 @@
 //! watchdog also trips if the link goes quiet). Stop latches until Reset.
 
 use super::state::ViewerModel;
-use crate::apps::live::{su_peak_speed_mps, LinkState, LinkStatus, RobotClient};
-use crate::inputs::{Duration, PlantKind};
+use crate::apps::live::{
+    check_for_teleop, su_peak_speed_mps, LinkState, LinkStatus, RobotClient, TeleopOptions,
+};
+use crate::inputs::{Duration, MoveProgram, PlantKind, ProgramMove};
 use crate::link::{trajectory_from_plan, LinkConfig};
 use crate::plant::{Session, SimSample};
 use std::collections::VecDeque;
@@ -261,6 +265,15 @@ impl ViewerModel {
                 "the move reaches {v:.3} m/s, over the live limit of {limit} m/s"
             ));
         }
+        // The simulated outcome decides too: the move rehearsed from where the
+        // SU rests, on the robot's plant kind, must pass as `teleop` requires.
+        let program = self.live_program(target, duration, kind);
+        let opts = TeleopOptions {
+            plant: kind,
+            speed_max_mps: limit * (1.0 + 1e-6),
+            ..TeleopOptions::default()
+        };
+        check_for_teleop(self.session.scene(), &program, &opts).map_err(|e| e.to_string())?;
         let traj = trajectory_from_plan(self.session.scene(), &plan, kind, 100.0);
         let live = self.live.as_mut().ok_or("not live")?;
         live.client.send(traj).map_err(|e| e.to_string())?;
@@ -273,6 +286,36 @@ impl ViewerModel {
             "sent {name}: {:.2} s, SU peak {v:.3} m/s (limit {limit} m/s)",
             plan.path.duration_s()
         ))
+    }
+
+    /// The move to `target_m` from where the SU rests now, as a one-move
+    /// program for the rehearsal's check.
+    fn live_program(&self, target_m: [f64; 3], duration: Duration, kind: PlantKind) -> MoveProgram {
+        let c = self.session.config();
+        MoveProgram {
+            name: "live move".into(),
+            notes: String::new(),
+            start_m: self.session.state().su_m,
+            model: c.model,
+            plant: Some(kind),
+            stabilise: c.stabilise,
+            smoothness: c.smoothness,
+            rate_hz: c.rate_hz,
+            moves: vec![ProgramMove {
+                name: "live move".into(),
+                target_m,
+                duration,
+                dwell_s: 0.0,
+                model: None,
+                at_s: None,
+                jog: false,
+                tolerances: None,
+            }],
+            disturbances: Vec::new(),
+            tolerances: None,
+            end_s: None,
+            settle_s: 1.0,
+        }
     }
 
     /// Stop: latched until Reset (here and on the robot).
