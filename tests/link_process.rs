@@ -480,6 +480,19 @@ fn the_operators_client_holds_enable_sends_stops_latched_resets_and_survives_the
         "the move does not move the winch"
     );
     assert_eq!(s1.trajectories_sent, 1);
+    // The robot told what happened, on `events`.
+    for want in [
+        "state idle → enabled",
+        "trajectory accepted",
+        "state enabled → moving",
+        "state moving → enabled",
+    ] {
+        assert!(
+            s1.events.iter().any(|e| e.contains(want)),
+            "no event `{want}` in {:?}",
+            s1.events
+        );
+    }
     // Released: one false, the robot idle.
     client.set_enable(false);
     until(&client, 3.0, "idle after release", |s| {

@@ -19,8 +19,8 @@
 
 use crate::link::{
     Bool, DiagnosticArray, Empty, Header, JointState, JointTrajectory, LinkConfig, Node,
-    PoseStamped, Time, BOOL, DIAGNOSTIC_ARRAY, EMPTY, HEADER, JOINT_STATE, JOINT_TRAJECTORY,
-    POSE_STAMPED,
+    PoseStamped, StringMsg, Time, BOOL, DIAGNOSTIC_ARRAY, EMPTY, HEADER, JOINT_STATE,
+    JOINT_TRAJECTORY, POSE_STAMPED, STRING,
 };
 use std::collections::VecDeque;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -122,7 +122,13 @@ pub struct LinkStatus {
     pub trajectories_sent: u64,
     /// The node could not open (with why).
     pub error: Option<String>,
+    /// The robot's latest events (`events`), oldest first, at most
+    /// [`EVENTS_KEPT`].
+    pub events: VecDeque<String>,
 }
+
+/// Robot events the status keeps.
+pub const EVENTS_KEPT: usize = 20;
 
 impl LinkStatus {
     fn new(endpoint: String) -> LinkStatus {
@@ -141,6 +147,7 @@ impl LinkStatus {
             stop_latched: false,
             trajectories_sent: 0,
             error: None,
+            events: VecDeque::new(),
         }
     }
 }
@@ -372,6 +379,12 @@ impl Worker {
             }
             let alive = link.watch.alive();
             let mut st = lock(&self.status);
+            for e in link.events.take() {
+                if st.events.len() >= EVENTS_KEPT {
+                    st.events.pop_front();
+                }
+                st.events.push_back(e.msg.data);
+            }
             st.enable_held = held;
             st.stop_latched = self.latched.load(Ordering::SeqCst);
             st.trajectories_sent = sent;
@@ -466,6 +479,7 @@ struct Link {
     su_pose: crate::link::Subscription<PoseStamped>,
     diagnostics: crate::link::Subscription<DiagnosticArray>,
     pong: crate::link::Subscription<Header>,
+    events: crate::link::Subscription<StringMsg>,
     enable: crate::link::Publisher,
     stop: crate::link::Publisher,
     reset: crate::link::Publisher,
@@ -484,6 +498,7 @@ impl Link {
             su_pose: node.subscribe("su_pose", POSE_STAMPED, 8)?,
             diagnostics: node.subscribe("diagnostics", DIAGNOSTIC_ARRAY, 8)?,
             pong: node.subscribe("pong", HEADER, 64)?,
+            events: node.subscribe("events", STRING, 64)?,
             enable: node.publisher("enable", BOOL)?,
             stop: node.publisher("stop", EMPTY)?,
             reset: node.publisher("reset", EMPTY)?,

@@ -9,8 +9,10 @@
 //! (latency, jitter, loss: a delay queue and a seeded random source), hands it
 //! to the [`crate::link::SimRobot`] (whose safety rules decide), advances the
 //! plant to now, and publishes `joint_states` and `su_pose` at 100 Hz,
-//! `diagnostics` at 10 Hz, and a `pong` for every `ping` (through the same
-//! faults, so the round trip shows them). Ctrl+C ends it cleanly: the last
+//! `diagnostics` at 10 Hz, a `pong` for every `ping` (through the same
+//! faults, so the round trip shows them), and `events` (`std_msgs/String`):
+//! each change of state (with watchdog trips), each trajectory accepted or
+//! refused (with the reason) and each reset refused. Ctrl+C ends it cleanly: the last
 //! diagnostics say `stopped by the operator` and the session closes.
 
 mod client;
@@ -22,8 +24,8 @@ pub use teleop::*;
 use crate::inputs::Scene;
 use crate::link::{
     Bool, DiagnosticArray, Empty, Header, JointState, JointTrajectory, LinkConfig, Node,
-    PoseStamped, RobotOptions, SimRobot, BOOL, DIAGNOSTIC_ARRAY, EMPTY, HEADER, JOINT_STATE,
-    JOINT_TRAJECTORY, POSE_STAMPED,
+    PoseStamped, RobotOptions, SimRobot, StringMsg, BOOL, DIAGNOSTIC_ARRAY, EMPTY, HEADER,
+    JOINT_STATE, JOINT_TRAJECTORY, POSE_STAMPED, STRING,
 };
 use std::collections::VecDeque;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -120,6 +122,12 @@ pub fn serve_robot(
     let su_pose = node.publisher("su_pose", POSE_STAMPED)?;
     let diagnostics = node.publisher("diagnostics", DIAGNOSTIC_ARRAY)?;
     let pong = node.publisher("pong", HEADER)?;
+    let events = node.publisher("events", STRING)?;
+    let event = |text: String| {
+        let _ = events.put(&StringMsg { data: text });
+    };
+    let mut last_state = robot.state();
+    let mut last_trips = robot.safety().watchdog_trips();
     let quit = Arc::new(AtomicBool::new(false));
     let q = quit.clone();
     // A second handler (a test starting two robots in one process) is not an error.
@@ -170,20 +178,43 @@ pub fn serve_robot(
         robot.advance_to(now_s);
         for m in inbound.due(now_s) {
             match m {
-                Msg::Trajectory(t) => {
-                    if let Err(e) = robot.on_trajectory(&t, now_s) {
+                Msg::Trajectory(t) => match robot.on_trajectory(&t, now_s) {
+                    Ok(()) => event(format!(
+                        "trajectory accepted: {} joint(s), {} point(s), {:.3} s",
+                        t.joint_names.len(),
+                        t.points.len(),
+                        t.points.last().map_or(0.0, |p| p.time_from_start.as_s())
+                    )),
+                    Err(e) => {
                         eprintln!("robot: {e}");
+                        event(format!("trajectory refused: {e}"));
                     }
-                }
+                },
                 Msg::Enable(on) => robot.on_enable(on, now_s),
                 Msg::Stop => robot.on_stop(now_s),
                 Msg::Reset => {
                     if let Err(e) = robot.on_reset(now_s) {
                         eprintln!("robot: reset refused: {e}");
+                        event(format!("reset refused: {e}"));
                     }
                 }
                 Msg::Ping(h) => outbound_pongs.push(now_s, Msg::Ping(h)),
             }
+        }
+        // Every change of state, and each watchdog trip, as an event.
+        let (state, trips) = (robot.state(), robot.safety().watchdog_trips());
+        if state != last_state || trips != last_trips {
+            let why = if trips != last_trips {
+                format!(" (watchdog trip {trips})")
+            } else {
+                String::new()
+            };
+            event(format!(
+                "state {} → {}{why}",
+                last_state.name(),
+                state.name()
+            ));
+            (last_state, last_trips) = (state, trips);
         }
         for m in outbound_pongs.due(now_s) {
             if let Msg::Ping(h) = m {

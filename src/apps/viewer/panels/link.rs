@@ -107,6 +107,13 @@ impl ViewerModel {
         if let Some(m) = &live.message {
             ui.label(m);
         }
+        if !live.status.events.is_empty() {
+            ui.collapsing("robot events", |ui| {
+                for e in live.status.events.iter().rev().take(8) {
+                    ui.small(e);
+                }
+            });
+        }
         ui.separator();
     }
 
