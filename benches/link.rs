@@ -21,6 +21,7 @@ fn node(listen: Vec<String>, connect: Vec<String>, name: &str) -> Node {
         domain: 0,
         namespace: "/acroboter".into(),
         node: name.into(),
+        ..LinkConfig::default()
     })
     .unwrap()
 }

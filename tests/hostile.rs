@@ -372,6 +372,120 @@ fn cases() -> Vec<Case> {
     ] {
         v.push(case(args.join(" "), &args, &wants));
     }
+    // The robot link's secure mode: all three TLS files or none, each a
+    // readable PEM file of its kind, tls endpoints only with them and only tls
+    // endpoints with them, operators only over TLS.
+    const PEM_CERT: &str = "-----BEGIN CERTIFICATE-----\nMA==\n-----END CERTIFICATE-----\n";
+    let tls = |ca: &str, cert: &str, key: &str| -> Vec<String> {
+        vec![
+            "--tls-ca".into(),
+            format!("{{dir}}/{ca}"),
+            "--tls-cert".into(),
+            format!("{{dir}}/{cert}"),
+            "--tls-key".into(),
+            format!("{{dir}}/{key}"),
+        ]
+    };
+    for (mut args, extra, files, wants) in [
+        (
+            vec![
+                "robot",
+                "--listen",
+                "tls/127.0.0.1:1",
+                "--tls-ca",
+                "{dir}/ca.pem",
+                "--tls-cert",
+                "{dir}/c.pem",
+            ],
+            vec![],
+            vec![],
+            vec!["--tls-key", "all three"],
+        ),
+        (
+            vec![
+                "teleop",
+                DEMO,
+                "--yes",
+                "--robot",
+                "tls/127.0.0.1:1",
+                "--tls-key",
+                "{dir}/k.pem",
+            ],
+            vec![],
+            vec![],
+            vec!["--tls-ca, --tls-cert", "all three"],
+        ),
+        (
+            vec!["robot", "--listen", "tls/127.0.0.1:1"],
+            tls("nope.pem", "c.pem", "k.pem"),
+            vec![("c.pem", PEM_CERT), ("k.pem", PEM_CERT)],
+            vec!["--tls-ca", "nope.pem", "cannot be read"],
+        ),
+        (
+            vec!["robot", "--listen", "tls/127.0.0.1:1"],
+            tls("ca.pem", "c.pem", "k.pem"),
+            vec![
+                ("ca.pem", "not a certificate"),
+                ("c.pem", PEM_CERT),
+                ("k.pem", PEM_CERT),
+            ],
+            vec!["--tls-ca", "ca.pem", "PEM"],
+        ),
+        (
+            vec!["robot", "--listen", "tls/127.0.0.1:1"],
+            tls("ca.pem", "c.pem", "k.pem"),
+            vec![
+                ("ca.pem", PEM_CERT),
+                ("c.pem", PEM_CERT),
+                ("k.pem", PEM_CERT),
+            ],
+            vec!["--tls-key", "k.pem", "private key"],
+        ),
+        (
+            vec!["robot", "--listen", "tls/127.0.0.1:1"],
+            vec![],
+            vec![],
+            vec!["--listen", "tls/127.0.0.1:1", "needs --tls-ca"],
+        ),
+        (
+            vec!["teleop", DEMO, "--yes", "--robot", "tls/127.0.0.1:1"],
+            vec![],
+            vec![],
+            vec!["--connect", "tls/127.0.0.1:1", "needs --tls-ca"],
+        ),
+        (
+            vec!["robot", "--listen", "tcp/127.0.0.1:1"],
+            tls("ca.pem", "c.pem", "k.pem"),
+            vec![],
+            vec!["--listen", "tcp/127.0.0.1:1", "must be tls/HOST:PORT"],
+        ),
+        (
+            vec!["teleop", DEMO, "--yes", "--robot", "tcp/127.0.0.1:1"],
+            tls("ca.pem", "c.pem", "k.pem"),
+            vec![],
+            vec!["--connect", "tcp/127.0.0.1:1", "must be tls/HOST:PORT"],
+        ),
+        (
+            vec![
+                "robot",
+                "--listen",
+                "tcp/127.0.0.1:1",
+                "--operator",
+                "operator",
+            ],
+            vec![],
+            vec![],
+            vec!["--operator", "needs --tls-ca"],
+        ),
+    ] {
+        let extra: Vec<&str> = extra.iter().map(String::as_str).collect();
+        args.extend(extra);
+        let mut c = case(args.join(" "), &args, &wants);
+        for (name, text) in files {
+            c = c.file(name, text.to_string());
+        }
+        v.push(c);
+    }
     // Waypoints outside the room, named by their index.
     for (points, wants) in [
         (

@@ -77,6 +77,7 @@ fn peer(port: u16) -> Peer {
         domain: 0,
         namespace: "/acroboter".into(),
         node: "test_peer".into(),
+        ..LinkConfig::default()
     })
     .expect("the peer opens");
     Peer {

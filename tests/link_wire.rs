@@ -47,6 +47,7 @@ fn node(listen: &str, name: &str) -> Node {
         domain: 0,
         namespace: "/acroboter".into(),
         node: name.into(),
+        ..LinkConfig::default()
     })
     .expect("the node opens")
 }

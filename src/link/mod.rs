@@ -12,8 +12,9 @@
 //! the robot-side state machine (enable watchdog, latched stop, reset); and
 //! `robot` puts them around a plant as a simulated robot. The wire:
 //! `cdr` (the payloads), `type_hash` (RIHS01 hashes from the definitions),
-//! `keys` (rmw_zenoh's keys, liveliness tokens, attachments) and `node` (a
-//! ROS 2 node on a Zenoh session). Nothing here
+//! `keys` (rmw_zenoh's keys, liveliness tokens, attachments), `node` (a
+//! ROS 2 node on a Zenoh session) and `secure` (its TLS with mutual
+//! authentication and the access control on who may command the robot). Nothing here
 //! draws or knows an app; the viewer and the headless commands both use it.
 //!
 //! Dependencies inside the layer run one way: messages, then joints, then the
@@ -27,6 +28,7 @@ mod messages;
 mod node;
 mod robot;
 mod safety;
+mod secure;
 mod type_hash;
 
 pub use cdr::*;
@@ -37,4 +39,5 @@ pub use messages::*;
 pub use node::*;
 pub use robot::*;
 pub use safety::*;
+pub use secure::*;
 pub use type_hash::*;

@@ -11,7 +11,10 @@
 //! decoded on Zenoh's thread and queued (bounded: the oldest are dropped when
 //! the reader falls behind); a sample that does not decode is counted, never
 //! a panic. [`Node::watch`] follows another node's liveliness token, which
-//! Zenoh removes when that node's session ends or its link is lost.
+//! Zenoh removes when that node's session ends or its link is lost. In
+//! secure mode ([`LinkConfig::tls`]) the session's links are TLS with mutual
+//! authentication and, with operators, Zenoh's access control decides who
+//! may command the node ([`crate::link::secure_entries`]).
 
 use super::{
     decode, encode, gid_of, topic_key, unix_now_ns, Attachment, Entity, MessageType, Token,
@@ -36,6 +39,9 @@ pub enum LinkError {
         /// Why not.
         rule: String,
     },
+    /// A flag of secure mode refused (see [`crate::link::BadOption`]).
+    #[error(transparent)]
+    Secure(#[from] super::BadOption),
     /// Zenoh failed (the session could not open, a declaration failed).
     #[error("zenoh: {0}")]
     Zenoh(String),
@@ -61,28 +67,50 @@ pub struct LinkConfig {
     pub namespace: String,
     /// The node's name (`robot`, `acroboter_app`).
     pub node: String,
+    /// Secure mode: TLS with mutual authentication (see [`crate::link::TlsFiles`]);
+    /// then every endpoint is `tls/HOST:PORT`.
+    pub tls: Option<super::TlsFiles>,
+    /// With TLS, the certificate common names allowed to command this node
+    /// (put on [`crate::link::COMMAND_TOPICS`]); empty: any certificate from the CA.
+    pub operators: Vec<String>,
+}
+
+impl Default for LinkConfig {
+    /// No endpoint, domain 0, [`DEFAULT_NAMESPACE`], node `acroboter_app`, plain TCP.
+    fn default() -> LinkConfig {
+        LinkConfig {
+            listen: Vec::new(),
+            connect: Vec::new(),
+            domain: 0,
+            namespace: DEFAULT_NAMESPACE.into(),
+            node: "acroboter_app".into(),
+            tls: None,
+            operators: Vec::new(),
+        }
+    }
+}
+
+impl LinkConfig {
+    /// The parts secure mode checks and configures.
+    pub fn secure(&self) -> super::Secure<'_> {
+        super::Secure {
+            listen: &self.listen,
+            connect: &self.connect,
+            domain: self.domain,
+            namespace: &self.namespace,
+            tls: self.tls.as_ref(),
+            operators: &self.operators,
+        }
+    }
 }
 
 /// The default namespace of the link's topics.
 pub const DEFAULT_NAMESPACE: &str = "/acroboter";
 
-/// `e` as `--listen` or `--connect` take it: `tcp/HOST:PORT`.
+/// `e` as `--listen` or `--connect` take it without TLS: `tcp/HOST:PORT`
+/// (see [`crate::link::check_endpoint_mode`] for secure mode).
 pub fn check_endpoint(option: &'static str, e: &str) -> Result<(), LinkError> {
-    let ok = e.split_once('/').is_some_and(|(proto, addr)| {
-        proto == "tcp"
-            && addr
-                .rsplit_once(':')
-                .is_some_and(|(_, p)| p.parse::<u16>().is_ok())
-    });
-    if ok {
-        Ok(())
-    } else {
-        Err(LinkError::Option {
-            option,
-            value: e.to_string(),
-            rule: "must be tcp/HOST:PORT, e.g. tcp/127.0.0.1:7447".into(),
-        })
-    }
+    Ok(super::check_endpoint_mode(option, e, false)?)
 }
 
 /// A node on the link. See the module notes.
@@ -97,12 +125,7 @@ pub struct Node {
 impl Node {
     /// Open the session and announce the node.
     pub fn open(config: LinkConfig) -> Result<Node, LinkError> {
-        for e in &config.listen {
-            check_endpoint("--listen", e)?;
-        }
-        for e in &config.connect {
-            check_endpoint("--connect", e)?;
-        }
+        super::check_secure(config.secure())?;
         if !config.namespace.starts_with('/') || config.namespace.contains("//") {
             return Err(LinkError::Option {
                 option: "--namespace",
@@ -120,7 +143,10 @@ impl Node {
             // Keep retrying a peer that is not there yet (or went away).
             ("connect/timeout_ms", "-1".into()),
             ("connect/exit_on_failure", "false".into()),
-        ] {
+        ]
+        .into_iter()
+        .chain(super::secure_entries(config.secure())?)
+        {
             zc.insert_json5(key, &value).map_err(zerr)?;
         }
         let session = zenoh::open(zc).wait().map_err(zerr)?;

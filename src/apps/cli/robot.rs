@@ -50,6 +50,12 @@ pub struct RobotArgs {
     /// Run the fan stabiliser on the robot (damps the swing about the rest position).
     #[arg(long)]
     stabilise: bool,
+    /// Secure mode: only a peer whose certificate has this common name may
+    /// command the robot (joint_trajectory, enable, stop, reset); anyone with a
+    /// certificate from the CA still reads its state (repeatable; needs the
+    /// TLS files; none: any certificate from the CA may command).
+    #[arg(long, value_name = "CN")]
+    operator: Vec<String>,
     /// Stop after this long, s (default: until Ctrl+C).
     #[arg(long, value_name = "S", value_parser = ranged("flag.exit_after_s"), allow_negative_numbers = true)]
     exit_after: Option<f64>,
@@ -73,7 +79,7 @@ pub fn run(a: RobotArgs) -> Result<ExitCode> {
             seed: a.seed,
         });
     }
-    let config = a.link.config("robot")?;
+    let config = a.link.config_with_operators("robot", &a.operator)?;
     let faults = crate::apps::live::Faults {
         latency_s: a.latency_ms * 1e-3,
         jitter_s: a.jitter_ms * 1e-3,

@@ -19,7 +19,8 @@ pub struct TeleopArgs {
     program: PathBuf,
     #[command(flatten)]
     source: SceneSource,
-    /// The robot's endpoint, `tcp/HOST:PORT` (a shorthand for --connect).
+    /// The robot's endpoint, `tcp/HOST:PORT` or with the TLS files
+    /// `tls/HOST:PORT` (a shorthand for --connect).
     #[arg(long, value_name = "ENDPOINT")]
     robot: Option<String>,
     #[command(flatten)]

@@ -131,8 +131,18 @@ pub fn serve_robot(
     let (mut next_state_s, mut next_diag_s) = (0.0, 0.0);
     // The real-time margin: each cycle's work against the step.
     let mut margin = Margin::default();
+    let secure = match (&node.config().tls, node.config().operators.as_slice()) {
+        (None, _) => String::new(),
+        (Some(_), []) => {
+            "; TLS with mutual authentication, any certificate from the CA may command".into()
+        }
+        (Some(_), ops) => format!(
+            "; TLS with mutual authentication, commanded only by {}",
+            ops.join(", ")
+        ),
+    };
     eprintln!(
-        "robot: scene `{}`, node `robot` in {} (domain {}), listening on {}{}; Ctrl+C stops",
+        "robot: scene `{}`, node `robot` in {} (domain {}), listening on {}{}{secure}; Ctrl+C stops",
         robot.scene().name,
         node.config().namespace,
         node.config().domain,
