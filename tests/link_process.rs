@@ -77,6 +77,7 @@ fn peer(port: u16) -> Peer {
         domain: 0,
         namespace: "/acroboter".into(),
         node: "test_peer".into(),
+        ..LinkConfig::default()
     })
     .expect("the peer opens");
     Peer {
@@ -454,6 +455,7 @@ fn the_operators_client_holds_enable_sends_stops_latched_resets_and_survives_the
         domain: 0,
         namespace: "/acroboter".into(),
         node: "test_operator".into(),
+        ..LinkConfig::default()
     });
     let s0 = until(&client, 15.0, "connected with joint states", |s| {
         s.state == LinkState::Connected && s.measured.is_some() && s.rtt_p50_s.is_some()
