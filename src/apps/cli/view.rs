@@ -70,6 +70,10 @@ pub struct ViewArgs {
     /// pad with the defaults unless --no-gamepad.
     #[arg(long, value_name = "FILE.ron")]
     gamepad_config: Option<PathBuf>,
+    /// Replay a recorded log (MCAP: `rehearse`'s run.mcap, `simulate
+    /// --mcap`, a live session's recording) instead of simulating.
+    #[arg(long, value_name = "FILE.mcap", conflicts_with_all = ["robot", "path", "bench_drag"])]
+    log: Option<PathBuf>,
     /// Do not read a gamepad.
     #[arg(long, conflicts_with = "gamepad_config")]
     no_gamepad: bool,
@@ -142,6 +146,7 @@ pub fn run(a: ViewArgs) -> Result<ExitCode> {
         bench_drag_frames: a.bench_drag,
         bench_out: a.bench_out,
         live,
+        log: a.log,
         gamepad,
     })?;
     Ok(ExitCode::SUCCESS)

@@ -134,6 +134,21 @@ impl App {
                     reset_button_px: centre(m.reset_button_rect),
                 }
             }),
+            log: m.log.as_ref().map(|l| {
+                let at = l.at_cursor();
+                super::LogDump {
+                    path: l.path.clone(),
+                    cursor_s: l.cursor_s,
+                    sample_t_s: at.map_or(f64::NAN, |s| s.t_s),
+                    duration_s: l.duration_s,
+                    playing: l.playing,
+                    su_m: at.map_or([f64::NAN; 3], |s| s.su_m),
+                    su_des_m: at.map_or([f64::NAN; 3], |s| s.su_des_m),
+                    actual_topic: l.actual_topic.clone(),
+                    missing: l.missing.clone(),
+                    broken: l.broken.clone(),
+                }
+            }),
         }
     }
 
@@ -322,6 +337,7 @@ impl App {
         cc: &eframe::CreationContext,
         session: Session,
         program: Option<crate::inputs::MoveProgram>,
+        log: Option<super::LogReplay>,
         opts: ViewerOptions,
         failure: Arc<Mutex<Option<String>>>,
     ) -> Result<App, &'static str> {
@@ -342,6 +358,7 @@ impl App {
         rs.renderer.write().callback_resources.insert(res);
         let mut model = ViewerModel::new(session);
         model.live = opts.live.clone().map(super::Live::new);
+        model.log = log;
         if let Some(p) = program {
             model.program = Some(p);
             if let Err(e) = model.start_replay() {

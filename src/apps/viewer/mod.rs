@@ -28,10 +28,12 @@ mod orbit;
 mod pad;
 mod panels;
 mod plots;
+mod recorded;
 mod state;
 mod view3d;
 
 pub use live::{Live, LiveOptions, LIVE_SPEED_DEFAULT_MPS, LIVE_SPEED_MAX_MPS, SYNC_DISTANCE_M};
+pub use recorded::{LogReplay, ACTUAL_JOINT_TOPICS, ACTUAL_POSE_TOPICS, PLANNED_POSE_TOPIC};
 pub use offscreen::{render_rehearsal_ui_frames, OffscreenViewer};
 pub use plots::{swing_rad, PlotSettings};
 pub use state::{
@@ -58,6 +60,9 @@ pub enum ViewerError {
     /// or failed while it was open).
     #[error("{0}")]
     Output(String),
+    /// A log that cannot be replayed.
+    #[error("--log {0}")]
+    Log(String),
     /// An automation option out of its range.
     #[error("{option} = {value}: {rule}")]
     Option {
@@ -100,6 +105,8 @@ pub struct ViewerOptions {
     pub bench_out: Option<PathBuf>,
     /// Live mode: drive the robot on this link.
     pub live: Option<LiveOptions>,
+    /// Replay this recorded log (MCAP) instead of simulating.
+    pub log: Option<PathBuf>,
     /// Read a gamepad with this mapping (builds with the `gamepad` feature;
     /// None: no pad).
     pub gamepad: Option<crate::inputs::GamepadConfig>,
@@ -158,6 +165,33 @@ pub struct StateDump {
     pub drag: String,
     /// Live mode: the link (None when not live).
     pub link: Option<LinkDump>,
+    /// Log replay: where it is (None when not replaying).
+    pub log: Option<LogDump>,
+}
+
+/// A log replay in a [`StateDump`].
+#[derive(Clone, Debug, Serialize)]
+pub struct LogDump {
+    /// The file.
+    pub path: String,
+    /// The cursor, s of log time.
+    pub cursor_s: f64,
+    /// The sample shown: its time, s.
+    pub sample_t_s: f64,
+    /// The log's length, s.
+    pub duration_s: f64,
+    /// Playing.
+    pub playing: bool,
+    /// The actual SU at the cursor, m.
+    pub su_m: [f64; 3],
+    /// The plan's SU at the cursor, m (NaN without the plan).
+    pub su_des_m: [f64; 3],
+    /// The channel of the actual SU.
+    pub actual_topic: String,
+    /// Channels looked for and not found.
+    pub missing: Vec<String>,
+    /// Where the file broke, if it did.
+    pub broken: Option<String>,
 }
 
 /// The link in a [`StateDump`] (live mode).
@@ -313,7 +347,21 @@ fn check_options(opts: &ViewerOptions) -> Result<(), ViewerError> {
 /// Open the viewer and run it until the window closes.
 pub fn run(opts: ViewerOptions) -> Result<(), ViewerError> {
     check_options(&opts)?;
-    let session = Session::new(opts.scene.clone(), opts.start_m, opts.config.clone())?;
+    let mut session = Session::new(opts.scene.clone(), opts.start_m, opts.config.clone())?;
+    // A log is read before the window opens; the session then rests where
+    // the log starts (if it can).
+    let log = match &opts.log {
+        Some(p) => {
+            let r = LogReplay::open(p, session.state()).map_err(ViewerError::Log)?;
+            if let Some(first) = r.samples.front() {
+                if let Ok(s) = Session::new(opts.scene.clone(), first.su_m, opts.config.clone()) {
+                    session = s;
+                }
+            }
+            Some(r)
+        }
+        None => None,
+    };
     let program = opts
         .initial_path
         .as_ref()
@@ -341,6 +389,7 @@ pub fn run(opts: ViewerOptions) -> Result<(), ViewerError> {
                 cc,
                 session,
                 program,
+                log,
                 opts,
                 app_failure,
             )?))

@@ -176,12 +176,14 @@ impl ViewerModel {
     pub fn plots_ui(&mut self, ui: &mut egui::Ui) {
         self.plot_toggles(ui);
         // Live: the measured robot against the plan.
-        let h = match &self.live {
-            Some(l) => &l.history,
-            None => self.session.history(),
+        // A log: its samples up to the cursor.
+        let (h, log_end) = match (&self.log, &self.live) {
+            (Some(l), _) => (&l.samples, Some(l.cursor_s)),
+            (None, Some(l)) => (&l.history, None),
+            (None, None) => (self.session.history(), None),
         };
-        let end_s = self
-            .scrub_t_s
+        let end_s = log_end
+            .or(self.scrub_t_s)
             .unwrap_or_else(|| h.back().map_or(0.0, |s| s.t_s));
         let span = Span {
             start_s: end_s - self.plots.window_s,

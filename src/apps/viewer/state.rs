@@ -105,6 +105,8 @@ pub struct ViewerModel {
     pub(crate) reset_button_rect: Option<Rect>,
     /// A gamepad has jogged the target since the last move was carried out.
     pub(crate) pad_jogged: bool,
+    /// A recorded log being replayed (None: the session is shown).
+    pub log: Option<super::recorded::LogReplay>,
 }
 
 /// A program replaying in the viewer: events are applied at their steps as the
@@ -201,6 +203,7 @@ impl ViewerModel {
             enable_button_rect: None,
             reset_button_rect: None,
             pad_jogged: false,
+            log: None,
         };
         m.fit_camera(CameraPreset::Iso);
         m

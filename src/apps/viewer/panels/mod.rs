@@ -8,6 +8,7 @@
 
 mod controls;
 mod link;
+mod log;
 mod program;
 mod scene;
 mod status;
@@ -40,6 +41,11 @@ impl ViewerModel {
             live.key_held = !typing && ui.input(|i| i.key_down(egui::Key::Space));
         }
         self.live_tick();
+        if let Some(log) = &mut self.log {
+            // Replaying: the log's cursor moves, the session rests.
+            log.advance(dt * self.speed);
+            self.paused = true;
+        }
         egui::Panel::top("toolbar").show(ui, |ui| self.toolbar_ui(ui));
         // Panels in proportion to the window, so the 3D view keeps most of it.
         let screen = ui.max_rect();
@@ -63,6 +69,7 @@ impl ViewerModel {
             .max_size((0.3 * w).max(150.0))
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
+                    self.log_ui(ui);
                     self.link_ui(ui);
                     self.status_ui(ui)
                 })

@@ -10,6 +10,9 @@ impl ViewerModel {
     /// The timeline: the recorded history with a marker per move; click or
     /// drag to inspect a past instant (pauses), "Live" to return.
     pub fn timeline_ui(&mut self, ui: &mut egui::Ui) {
+        if self.log.is_some() {
+            return self.log_timeline_ui(ui);
+        }
         ui.horizontal(|ui| {
             let h = self.session.history();
             let (t0, t1) = (

@@ -19,6 +19,25 @@ impl ViewerModel {
         let from = h.partition_point(|x| x.t_s < s.t_s - 10.0);
         let to = h.partition_point(|x| x.t_s <= s.t_s);
         let trail: Vec<[f64; 3]> = h.range(from..to).map(|x| x.su_m).collect();
+        if let Some(log) = &self.log {
+            if let Some(m) = log.at_cursor() {
+                let from = log.samples.partition_point(|x| x.t_s < m.t_s - 10.0);
+                let to = log.samples.partition_point(|x| x.t_s <= m.t_s);
+                let trail: Vec<[f64; 3]> = log.samples.range(from..to).map(|x| x.su_m).collect();
+                let mut ds = DrawScene::build_at(
+                    self.session.scene(),
+                    &active.plan,
+                    active.plan_time_s(s.t_s),
+                    Some(m),
+                    &trail,
+                    Some(m.cu_m),
+                );
+                if log.has_plan && m.su_des_m.iter().all(|x| x.is_finite()) {
+                    ds.add_ghost(self.session.scene(), m.su_des_m, [0.0, 0.0, 0.0, 1.0], m.cu_m);
+                }
+                return ds;
+            }
+        }
         let measured = self
             .live
             .as_ref()
