@@ -27,7 +27,7 @@ const WP: &str = "0.6,0.6,-0.9;1.2,0.9,-1.0";
 struct Case {
     name: String,
     args: Vec<String>,
-    files: Vec<(&'static str, String)>,
+    files: Vec<(&'static str, Vec<u8>)>,
     wants: Vec<String>,
     /// Run without the address-space limit (the renderer maps a GPU driver).
     gpu: bool,
@@ -45,7 +45,11 @@ fn case(name: impl Into<String>, args: &[&str], wants: &[&str]) -> Case {
 
 impl Case {
     fn file(mut self, name: &'static str, text: String) -> Case {
-        self.files.push((name, text));
+        self.files.push((name, text.into_bytes()));
+        self
+    }
+    fn bytes(mut self, name: &'static str, bytes: Vec<u8>) -> Case {
+        self.files.push((name, bytes));
         self
     }
     fn gpu(mut self) -> Case {
@@ -595,7 +599,66 @@ fn cases() -> Vec<Case> {
         )
         .gpu(),
     );
+    // Logs that are no logs, or broken ones.
+    v.push(case(
+        "log of a missing file",
+        &["log", "{dir}/nope.mcap"],
+        &["nope.mcap"],
+    ));
+    v.push(
+        case(
+            "log of an empty file",
+            &["log", "{dir}/empty.mcap"],
+            &["empty.mcap", "byte 0", "empty"],
+        )
+        .file("empty.mcap", String::new()),
+    );
+    v.push(
+        case(
+            "log of a text file",
+            &["log", "{dir}/text.mcap"],
+            &["text.mcap", "byte 0", "not an MCAP file"],
+        )
+        .file("text.mcap", "topic,type\n/a,b\n".into()),
+    );
+    let whole = small_log();
+    v.push(
+        case(
+            "log of a truncated log",
+            &["log", "{dir}/cut.mcap", "--csv", "{dir}/csv"],
+            &["cut.mcap", "byte ", "truncated", "messages recovered"],
+        )
+        .bytes("cut.mcap", whole[..whole.len() / 2].to_vec()),
+    );
+    v.push(
+        case(
+            "log --topics of a topic it lacks",
+            &[
+                "log",
+                "{dir}/ok.mcap",
+                "--csv",
+                "{dir}/csv",
+                "--topics",
+                "/nope",
+            ],
+            &["--topics", "/nope", "/sim/su_pose"],
+        )
+        .bytes("ok.mcap", whole),
+    );
     v
+}
+
+/// A small whole log: 50 SU poses.
+fn small_log() -> Vec<u8> {
+    use acroboter::link::PoseStamped;
+    let mut w = acroboter::log::LogWriter::new(std::io::Cursor::new(Vec::new())).expect("a writer");
+    for k in 0..50u64 {
+        let mut p = PoseStamped::default();
+        p.pose.position.x = k as f64;
+        w.write(&acroboter::log::SIM_SU_POSE, k * 10_000_000, &p)
+            .expect("written");
+    }
+    w.finish().expect("closed").into_inner()
 }
 
 /// Run `c` in its own folder under `root`; the failure, if any.

@@ -8,8 +8,8 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// The layers, in order: a layer may import only those before it (and itself).
-const LAYERS: [&str; 7] = [
-    "inputs", "planning", "plant", "link", "draw", "render", "apps",
+const LAYERS: [&str; 8] = [
+    "inputs", "planning", "plant", "link", "log", "draw", "render", "apps",
 ];
 
 /// Files in `src/` stay under this many lines (tables excepted by nothing: split them).

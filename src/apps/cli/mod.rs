@@ -20,6 +20,7 @@ macro_rules! sayln {
 mod args;
 mod check;
 mod link_args;
+mod log;
 mod plan;
 mod rehearse;
 mod render;
@@ -31,6 +32,7 @@ mod view;
 
 pub use args::{DurationArgs, MoveSource, SceneSource};
 pub use check::CheckArgs;
+pub use log::LogArgs;
 pub use plan::PlanArgs;
 pub use rehearse::RehearseArgs;
 pub use render::RenderArgs;
@@ -85,6 +87,8 @@ pub enum Command {
     Robot(RobotArgs),
     /// Rehearse a program, then send it to a robot on the link with enable held.
     Teleop(TeleopArgs),
+    /// Summarise an MCAP log (channels, counts, times, metadata, verdict); export topics to CSV.
+    Log(LogArgs),
 }
 
 impl Command {
@@ -100,6 +104,7 @@ impl Command {
             Command::Check(a) => check::run(a),
             Command::Robot(a) => robot::run(a),
             Command::Teleop(a) => teleop::run(a),
+            Command::Log(a) => log::run(a),
         }
     }
 

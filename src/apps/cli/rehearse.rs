@@ -86,6 +86,7 @@ pub fn run(a: RehearseArgs) -> Result<ExitCode> {
     let ropts = rehearse::RehearseOptions {
         budget: a.budget.budget(),
         stream: !a.frames,
+        log: true,
     };
     let mut run = rehearse::rehearse_with(scene, &program, a.plant, a.rate, &ropts)?;
     if let Some(m) = a.max_error {
@@ -126,20 +127,20 @@ pub fn run(a: RehearseArgs) -> Result<ExitCode> {
         match &written.export_check {
             Some(c) if c.passed() || a.allow_infeasible => {
                 sayln!(
-                    "  wrote {}/report.json, report.md, sim.csv, actuators.csv, actuators.json",
+                    "  wrote {}/report.json, report.md, sim.csv, run.mcap, actuators.csv, actuators.json",
                     a.out.display()
                 );
                 say!("{}", super::check::check_text(c));
             }
             Some(c) => {
                 sayln!(
-                    "  wrote {}/report.json, report.md, sim.csv; the actuator export failed its check and was not written",
+                    "  wrote {}/report.json, report.md, sim.csv, run.mcap; the actuator export failed its check and was not written",
                     a.out.display()
                 );
                 say!("{}", super::check::check_text(c));
             }
             None => sayln!(
-                "  wrote {}/report.json, report.md, sim.csv; no actuator export for a failing program (--allow-infeasible writes one)",
+                "  wrote {}/report.json, report.md, sim.csv, run.mcap; no actuator export for a failing program (--allow-infeasible writes one)",
                 a.out.display()
             ),
         }

@@ -82,6 +82,10 @@ pub struct SimulateArgs {
     /// Write the metrics as JSON.
     #[arg(long, value_name = "FILE.json")]
     summary: Option<PathBuf>,
+    /// Write the run as an MCAP log of ROS 2 messages (joint states, SU poses,
+    /// frames, tensions, fans, events, the plan, the scene; see `acroboter log`).
+    #[arg(long, value_name = "FILE.mcap")]
+    mcap: Option<PathBuf>,
     /// Run the move twice, open loop and fan-stabilised, and print both side by side
     /// (the CSV and summary are those of the stabilised run; the summary adds `open_loop`).
     #[arg(long, conflicts_with_all = ["stabilise", "no_stabilise"])]
@@ -184,6 +188,17 @@ pub fn run(a: SimulateArgs) -> Result<ExitCode> {
             "move": moves.name,
         });
         outputs.json(path, &json)?;
+    }
+    if let Some(path) = &a.mcap {
+        let log = SimLog {
+            scene: &scene,
+            moves: &moves,
+            plan: &plan,
+            opts: &so,
+            run: &run,
+            contacts: &contacts,
+        };
+        outputs.file(path, |f| log.write(f).map_err(std::io::Error::other))?;
     }
     outputs.commit()?;
     if !a.quiet {
@@ -327,4 +342,119 @@ fn summary_text(
         );
     }
     s
+}
+
+/// What `simulate --mcap` logs.
+struct SimLog<'a> {
+    scene: &'a crate::inputs::Scene,
+    moves: &'a crate::inputs::MovePath,
+    plan: &'a Plan,
+    opts: &'a SimOptions,
+    run: &'a SimRun,
+    contacts: &'a [ContactEvent],
+}
+
+impl SimLog<'_> {
+    /// The run as MCAP into `w` (see [`crate::log::RunLog`]): the plan at
+    /// t = 0, every sample (at 100 Hz), disturbances, contacts, slack and fan
+    /// saturation as events, a divergence as a fault.
+    fn write(&self, w: &mut std::io::BufWriter<std::fs::File>) -> Result<(), crate::log::LogError> {
+        use crate::log::{LogLevel, RunLog};
+        let kind = self.opts.plant;
+        let mut log = RunLog::new(&mut *w, self.scene, kind, 0.0)?;
+        log.plan(self.plan, 0.0)?;
+        let cmds = plant::PlanCommands::new(self.scene, self.plan, self.opts);
+        let end = self.plan.path.duration_s();
+        log.event(
+            0.0,
+            LogLevel::Info,
+            "move",
+            format!(
+                "move '{}' started: {:.3} s, {} model",
+                self.moves.name, end, self.plan.model
+            ),
+        );
+        log.event(
+            end,
+            LogLevel::Info,
+            "move",
+            format!("move '{}' ended (its plan's end)", self.moves.name),
+        );
+        for d in &self.opts.disturbances {
+            let f = d.force_n;
+            log.event(
+                d.t_s,
+                LogLevel::Info,
+                "disturbance",
+                format!(
+                    "force of ({:.3}, {:.3}, {:.3}) N for {:.3} s",
+                    f[0], f[1], f[2], d.duration_s
+                ),
+            );
+        }
+        for c in self.contacts {
+            log.event(
+                c.interval.t0_s,
+                LogLevel::Warn,
+                "warning.contact",
+                format!(
+                    "contact with {} (t = {:.3}…{:.3} s)",
+                    c.with, c.interval.t0_s, c.interval.t1_s
+                ),
+            );
+        }
+        for i in &self.run.slack {
+            log.event(
+                i.t0_s,
+                LogLevel::Warn,
+                "warning.slack",
+                format!("a cable went slack (t = {:.3}…{:.3} s)", i.t0_s, i.t1_s),
+            );
+        }
+        for i in &self.run.saturation {
+            log.event(
+                i.t0_s,
+                LogLevel::Warn,
+                "warning.fan_saturation",
+                format!("the fans saturated (t = {:.3}…{:.3} s)", i.t0_s, i.t1_s),
+            );
+        }
+        if let Some(d) = &self.run.divergence {
+            log.event(
+                d.t_s,
+                LogLevel::Error,
+                "fault",
+                format!("the plant diverged ({}): {}", d.rule, d.message),
+            );
+        }
+        for s in &self.run.samples {
+            log.sample(s, &cmds, 0.0)?;
+        }
+        let sha = |b: &[u8]| crate::apps::rehearse::sha256_hex(b);
+        let ok = self.plan.feasible() && self.run.divergence.is_none();
+        let meta = [
+            ("writer", "acroboter simulate".to_string()),
+            ("version", env!("CARGO_PKG_VERSION").to_string()),
+            ("scene", self.scene.name.clone()),
+            (
+                "scene_sha256",
+                crate::apps::rehearse::scene_hash(self.scene),
+            ),
+            ("move", self.moves.name.clone()),
+            (
+                "move_sha256",
+                sha(serde_json::to_string(self.moves)
+                    .unwrap_or_default()
+                    .as_bytes()),
+            ),
+            ("plant", kind.name().to_string()),
+            ("feasible", self.plan.feasible().to_string()),
+            ("outcome_ok", self.run.divergence.is_none().to_string()),
+            ("verdict", if ok { "ok" } else { "failed" }.to_string()),
+            ("max_err_m", self.run.metrics.max_err_m.to_string()),
+            ("clock", "simulation, ns from the move's start".to_string()),
+        ];
+        log.finish(meta.into_iter().map(|(k, v)| (k.to_string(), v)).collect())?;
+        Ok(())
+    }
 }

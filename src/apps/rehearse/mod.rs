@@ -18,6 +18,9 @@
 //! and takes the fans' thrusts from the sample (what the stabiliser commanded
 //! for the next step). Floats are printed in Rust's shortest round-trip form.
 //!
+//! The run is also logged as MCAP as it goes ([`LogSpool`], `run.mcap`: see
+//! [`crate::log`]), closed with the verdict in its metadata.
+//!
 //! [`Rehearsal::report`] gives per move its start, duration, tracking error,
 //! residual swing and the plan's violations on the session clock;
 //! [`render_rehearsal_frames`] draws the run to PNG frames.
@@ -26,6 +29,7 @@ mod actuators;
 mod check;
 mod export;
 mod frames;
+mod mcap_out;
 mod report;
 mod stream;
 
@@ -33,6 +37,7 @@ pub use actuators::*;
 pub use check::*;
 pub use export::*;
 pub use frames::*;
+pub use mcap_out::*;
 pub use report::*;
 pub use stream::*;
 
@@ -90,6 +95,9 @@ pub enum RehearseError {
     /// Streaming the run out failed.
     #[error(transparent)]
     Stream(#[from] StreamError),
+    /// The run's log (`run.mcap`) could not be written.
+    #[error(transparent)]
+    Log(#[from] crate::log::LogError),
 }
 
 /// The default export rate, Hz.
@@ -115,6 +123,9 @@ pub struct Rehearsal {
     /// The history and exports streamed out during the run (`None`: the
     /// session kept its whole history and every plan).
     pub streamed: Option<Streamed>,
+    /// The run's MCAP log, closed with the verdict (`None`: not asked for,
+    /// [`RehearseOptions::log`]).
+    pub log: Option<LogSpool>,
 }
 
 /// How a rehearsal runs.
@@ -126,6 +137,8 @@ pub struct RehearseOptions {
     /// however long it is), instead of keeping the whole history and every
     /// plan in the session (which drawing frames afterwards needs).
     pub stream: bool,
+    /// Log the run as MCAP (`run.mcap` among the outputs), as it goes.
+    pub log: bool,
 }
 
 impl Default for RehearseOptions {
@@ -133,6 +146,7 @@ impl Default for RehearseOptions {
         RehearseOptions {
             budget: Budget::DEFAULT,
             stream: false,
+            log: true,
         }
     }
 }
@@ -208,11 +222,17 @@ pub fn rehearse_with(
     session.set_history_every(every);
     let schedule = program.schedule(&session)?;
     let schedule_s = started.elapsed().as_secs_f64();
+    let mut log = if opts.log {
+        Some(LogSpool::new(&session)?)
+    } else {
+        None
+    };
     let streamed = if opts.stream {
-        Some(run_streamed(
+        Some(run_streamed_logged(
             &mut session,
             &schedule.events,
             schedule.end_s,
+            log.as_mut(),
         )?)
     } else {
         // The whole history and every plan are kept: within the budget.
@@ -232,10 +252,13 @@ pub fn rehearse_with(
         )?;
         session.set_history_cap(n);
         session.replay_events(&schedule.events, schedule.end_s)?;
+        if let Some(log) = &mut log {
+            log.record(&session, session.history(), true)?;
+        }
         None
     };
     let tolerances = Tolerances::of(session.scene());
-    Ok(Rehearsal {
+    let mut r = Rehearsal {
         program: program.clone(),
         session,
         schedule,
@@ -244,10 +267,47 @@ pub fn rehearse_with(
         schedule_s,
         tolerances,
         streamed,
-    })
+        log: None,
+    };
+    if let Some(mut log) = log {
+        log.finish(r.log_metadata())?;
+        r.log = Some(log);
+    }
+    Ok(r)
 }
 
 impl Rehearsal {
+    /// The metadata record of `run.mcap`: the scene's and program's hashes,
+    /// the version, and the verdict (`feasible`, `outcome_ok`, `verdict`:
+    /// `ok` or `failed`) by the run's tolerances.
+    pub fn log_metadata(&self) -> std::collections::BTreeMap<String, String> {
+        let report = self.report();
+        let t = &report.totals;
+        let scene = self.session.scene();
+        let ok = t.feasible && t.outcome_ok;
+        [
+            ("writer", "acroboter rehearse".to_string()),
+            ("version", env!("CARGO_PKG_VERSION").to_string()),
+            ("scene", scene.name.clone()),
+            ("scene_sha256", scene_hash(scene)),
+            ("program", self.program.name.clone()),
+            ("program_sha256", program_hash(&self.program)),
+            ("plant", self.session.config().plant.name().to_string()),
+            ("moves", t.moves.to_string()),
+            ("simulated_s", t.simulated_s.to_string()),
+            ("feasible", t.feasible.to_string()),
+            ("outcome_ok", t.outcome_ok.to_string()),
+            ("verdict", if ok { "ok" } else { "failed" }.to_string()),
+            (
+                "clock",
+                "simulation, ns from the session's start".to_string(),
+            ),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect()
+    }
+
     /// Whether every move's plan holds every limit.
     pub fn feasible(&self) -> bool {
         self.session.moves().iter().all(|m| m.violations.is_empty())
@@ -327,8 +387,9 @@ impl Rehearsal {
             .report)
     }
 
-    /// Write `report.json`, `report.md` and `sim.csv` into `dir` (created if
-    /// missing), each through a temporary file; and `actuators.csv` with
+    /// Write `report.json`, `report.md`, `sim.csv` and `run.mcap` (when the
+    /// run was logged) into `dir` (created if missing), each through a
+    /// temporary file; and `actuators.csv` with
     /// `actuators.json` when the program passes its plans and its outcome (or
     /// `opts.allow_infeasible`), checked by [`check_export`] once written. A
     /// failing program's old export is removed, so nothing stale is left to send.
@@ -369,6 +430,9 @@ impl Rehearsal {
             f.write_all(report_markdown(&report).as_bytes())
         })?;
         outputs.file(&dir.join("sim.csv"), |f| self.write_sim_csv(f))?;
+        if let Some(log) = &self.log {
+            outputs.file(&dir.join("run.mcap"), |f| log.copy_to(f))?;
+        }
         let (csv_path, meta_path) = (dir.join("actuators.csv"), dir.join("actuators.json"));
         let passed = report.totals.feasible && report.totals.outcome_ok;
         if !passed && !opts.allow_infeasible {

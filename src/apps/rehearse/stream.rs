@@ -11,6 +11,7 @@
 //! samples behind it. [`Spool`] is a temporary file removed when dropped.
 
 use super::actuators::{crawler_jump, rows_of, write_actuators_csv, Rower};
+use super::mcap_out::LogSpool;
 use super::report::CrawlerJump;
 use crate::plant::{Session, SessionError, SessionEvent};
 use std::fs::File;
@@ -110,14 +111,22 @@ impl Streamed {
         })
     }
 
-    /// Take what `session` recorded since the last time and spool it.
-    fn take(&mut self, session: &mut Session) -> std::io::Result<()> {
+    /// Take what `session` recorded since the last time and spool it (and
+    /// log it into `log`).
+    fn take(
+        &mut self,
+        session: &mut Session,
+        log: Option<&mut LogSpool>,
+    ) -> Result<(), StreamError> {
         while self.plans_seen < session.plans_carried() {
             self.crawler_jumps
                 .extend(crawler_jump(session, self.plans_seen));
             self.plans_seen += 1;
         }
         let history = session.take_history();
+        if let Some(log) = log {
+            log.record(session, &history, false)?;
+        }
         if history.is_empty() {
             return Ok(());
         }
@@ -138,7 +147,8 @@ impl Streamed {
         text.clear();
         write_actuators_csv(&rows, true, &mut text)?;
         self.actuators
-            .append(if first { &text } else { body(&text) })
+            .append(if first { &text } else { body(&text) })?;
+        Ok(())
     }
 
     /// Copy `sim.csv` into `w`.
@@ -181,6 +191,9 @@ pub enum StreamError {
     /// A spool could not be written or read.
     #[error("the rehearsal's spool in the temporary folder: {0}")]
     Io(#[from] std::io::Error),
+    /// The run's log could not be written.
+    #[error(transparent)]
+    Log(#[from] crate::log::LogError),
 }
 
 /// Run `events` on `session` to `until_s`, streaming the history out (see
@@ -189,6 +202,16 @@ pub fn run_streamed(
     session: &mut Session,
     events: &[SessionEvent],
     until_s: f64,
+) -> Result<Streamed, StreamError> {
+    run_streamed_logged(session, events, until_s, None)
+}
+
+/// [`run_streamed`], logging the run into `log` as it goes (closed by the caller).
+pub fn run_streamed_logged(
+    session: &mut Session,
+    events: &[SessionEvent],
+    until_s: f64,
+    mut log: Option<&mut LogSpool>,
 ) -> Result<Streamed, StreamError> {
     let mut out = Streamed::new(session)?;
     let mut sorted: Vec<&SessionEvent> = events.iter().collect();
@@ -207,16 +230,19 @@ pub fn run_streamed(
         let chunk: Vec<SessionEvent> = sorted[next..split].iter().map(|e| (*e).clone()).collect();
         next = split;
         session.replay_events(&chunk, to as f64 * session.step_s())?;
-        out.take(session)?;
+        out.take(session, log.as_deref_mut())?;
         if to >= end {
             // Events at or after the end act at their step, as one replay would.
             let rest: Vec<SessionEvent> = sorted[next..].iter().map(|e| (*e).clone()).collect();
             if !rest.is_empty() {
                 session.replay_events(&rest, until_s)?;
-                out.take(session)?;
+                out.take(session, log.as_deref_mut())?;
             }
             break;
         }
+    }
+    if let Some(log) = log {
+        log.record(session, std::iter::empty(), true)?;
     }
     out.sim.flush()?;
     out.actuators.flush()?;

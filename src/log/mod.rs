@@ -1,0 +1,36 @@
+//! Layer 5, log: runs written as MCAP files of ROS 2 messages, the files
+//! Foxglove, PlotJuggler, rosbag tools and `mcap` readers open, and read back.
+//!
+//! How it works: [`LogWriter`] puts messages on channels (`cdr`, the same
+//! CDR as [`crate::link`] puts on the wire, with `ros2msg` schemas from
+//! [`ros2msg_schema`]) in zstd-compressed, indexed chunks through the `mcap`
+//! crate. [`RunLog`] records a run on it: the simulated (or measured) state
+//! against the plan at [`STATE_RATE_HZ`] of the run's clock, the frames
+//! `world → cu, cc, su`, tensions, fan thrusts, each move's plan, events, and
+//! the scene's markers once ([`TOPICS`] lists the channels); the log time of
+//! every message is the run's clock in nanoseconds. [`Log`] reads a file
+//! back record by record, each channel in time order and decoded to this
+//! crate's structs, and says where a broken file breaks and what came before
+//! it; [`write_topic_csv`] flattens a channel for pandas and PlotJuggler.
+//! The messages the link lacks (transforms, `rcl_interfaces/msg/Log`,
+//! markers) are in [`messages`](TfMessage).
+//!
+//! Dependencies inside the layer run one way: messages, schemas, topics and
+//! the reader (which holds [`LogError`]), then the writer, then the
+//! recorder; the CSV export reads through the reader.
+
+mod csv;
+mod messages;
+mod reader;
+mod recorder;
+mod schema;
+mod topics;
+mod writer;
+
+pub use csv::*;
+pub use messages::*;
+pub use reader::*;
+pub use recorder::*;
+pub use schema::*;
+pub use topics::*;
+pub use writer::*;

@@ -1,0 +1,98 @@
+//! The channels a run's log has: topic, message type, what it carries.
+
+/// One channel of a log.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Topic {
+    /// The topic (`/sim/su_pose`).
+    pub name: &'static str,
+    /// Its ROS 2 message type (`geometry_msgs/msg/PoseStamped`).
+    pub type_name: &'static str,
+    /// What it carries, its units and frames.
+    pub content: &'static str,
+}
+
+/// The plan's joints at each logged instant.
+pub const PLANNED_JOINT_STATES: Topic = Topic {
+    name: "/planned/joint_states",
+    type_name: "sensor_msgs/msg/JointState",
+    content: "the joints the plan in force commands (cu_x, cu_y: the CU stage, world frame, m; mc, link, oc1…oc3: cable lengths, m), velocities m/s; no efforts",
+};
+/// The simulated plant's joints.
+pub const SIM_JOINT_STATES: Topic = Topic {
+    name: "/sim/joint_states",
+    type_name: "sensor_msgs/msg/JointState",
+    content: "the joints as the simulated plant carried them out (m, m/s); efforts the cable tensions, N (mc, link; NaN where not measured)",
+};
+/// A robot's measured joints (written by a live session's recorder).
+pub const MEASURED_JOINT_STATES: Topic = Topic {
+    name: "/measured/joint_states",
+    type_name: "sensor_msgs/msg/JointState",
+    content: "the joints a robot measured (m, m/s); efforts the cable tensions, N",
+};
+/// Where the plan wants the SU.
+pub const PLANNED_SU_POSE: Topic = Topic {
+    name: "/planned/su_pose",
+    type_name: "geometry_msgs/msg/PoseStamped",
+    content: "where the plan wants the SU's centre, world frame, m; orientation level (identity)",
+};
+/// Where the simulated SU is.
+pub const SIM_SU_POSE: Topic = Topic {
+    name: "/sim/su_pose",
+    type_name: "geometry_msgs/msg/PoseStamped",
+    content: "the simulated SU's centre, world frame, m, and its attitude (world from SU)",
+};
+/// The frames.
+pub const TF: Topic = Topic {
+    name: "/tf",
+    type_name: "tf2_msgs/msg/TFMessage",
+    content: "world → cu (the winch point, z = 0), world → cc (the cable connector; plants that have one), world → su (the SU's centre and attitude), m",
+};
+/// The cables' tensions.
+pub const TENSIONS: Topic = Topic {
+    name: "/tensions",
+    type_name: "sensor_msgs/msg/JointState",
+    content: "efforts = cable tensions, N: mc (main cable), link (CC–SU link, double plant); no positions",
+};
+/// The fans' thrusts.
+pub const FANS: Topic = Topic {
+    name: "/fans",
+    type_name: "sensor_msgs/msg/JointState",
+    content: "efforts = fan thrusts, N: fan1 … fan6 (what the stabiliser commanded; 0 for fans the scene lacks)",
+};
+/// Events.
+pub const EVENTS: Topic = Topic {
+    name: "/events",
+    type_name: "rcl_interfaces/msg/Log",
+    content: "moves started and ended (INFO, name move), disturbances (INFO/WARN, disturbance), warnings as intervals (WARN, warning.KIND), faults (ERROR, fault)",
+};
+/// The plan of each move.
+pub const PLAN: Topic = Topic {
+    name: "/plan",
+    type_name: "trajectory_msgs/msg/JointTrajectory",
+    content: "one per move, at its start: the plan's joints at 100 Hz (stamp: the move's start on the run clock; time_from_start after it), m, m/s, m/s²",
+};
+/// The scene.
+pub const SCENE: Topic = Topic {
+    name: "/scene",
+    type_name: "visualization_msgs/msg/MarkerArray",
+    content: "once, at the start: the room (ns room, a translucent box), the anchors (ns anchors, spheres), the obstacles (ns obstacles, boxes), world frame, m",
+};
+
+/// Every channel a log may have, in the order of the README's table.
+pub const TOPICS: &[Topic] = &[
+    PLANNED_JOINT_STATES,
+    SIM_JOINT_STATES,
+    MEASURED_JOINT_STATES,
+    PLANNED_SU_POSE,
+    SIM_SU_POSE,
+    TF,
+    TENSIONS,
+    FANS,
+    EVENTS,
+    PLAN,
+    SCENE,
+];
+
+/// Rate of the joint states, poses, frames, tensions and fans, Hz of the
+/// run's clock.
+pub const STATE_RATE_HZ: f64 = 100.0;

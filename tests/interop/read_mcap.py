@@ -1,0 +1,77 @@
+#!/usr/bin/env python3
+"""An independent reader of acroboter's MCAP logs: the `mcap` package reads
+the file (chunks, indexes, summary) and `mcap-ros2-support` decodes every
+message's CDR with the `ros2msg` schemas the log carries, nothing of ours.
+
+Usage: read_mcap.py FILE.mcap OUT.json
+
+Writes, per topic, the count, the message type and the log times (first,
+last, whether non-decreasing), and the decoded values the Rust test compares
+against what it wrote: SU poses (t, x, y, z), joint states (names and
+positions of the first and last), the frames of /tf (child names, the su
+translation of the last), the events (level, name, msg), the plans (joint
+names, point count) and the scene markers (namespaces). Exit 0 when every
+message decoded; any failure is one line on stderr and exit 1.
+"""
+
+import json
+import sys
+
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+
+
+def main() -> int:
+    path, out = sys.argv[1], sys.argv[2]
+    topics = {}
+    with open(path, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        summary = reader.get_summary()
+        metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+        for schema, channel, message, msg in reader.iter_decoded_messages(log_time_order=True):
+            t = topics.setdefault(
+                channel.topic,
+                {"type": schema.name, "encoding": schema.encoding, "count": 0, "times": [], "values": []},
+            )
+            t["count"] += 1
+            t["times"].append(message.log_time)
+            name = schema.name
+            if name == "geometry_msgs/msg/PoseStamped":
+                p = msg.pose.position
+                t["values"].append([msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9, p.x, p.y, p.z])
+            elif name == "sensor_msgs/msg/JointState":
+                t["values"].append({"name": list(msg.name), "position": list(msg.position), "effort": list(msg.effort)})
+            elif name == "tf2_msgs/msg/TFMessage":
+                t["values"].append(
+                    {
+                        x.child_frame_id: [x.header.frame_id, x.transform.translation.x, x.transform.translation.y, x.transform.translation.z, x.transform.rotation.w]
+                        for x in msg.transforms
+                    }
+                )
+            elif name == "rcl_interfaces/msg/Log":
+                t["values"].append([msg.level, msg.name, msg.msg])
+            elif name == "trajectory_msgs/msg/JointTrajectory":
+                t["values"].append({"joint_names": list(msg.joint_names), "points": len(msg.points)})
+            elif name == "visualization_msgs/msg/MarkerArray":
+                t["values"].append([[m.ns, m.id, m.type, len(m.points)] for m in msg.markers])
+    result = {"channels": len(summary.channels) if summary else 0, "metadata": metadata, "topics": {}}
+    for topic, t in topics.items():
+        times = t.pop("times")
+        t["first_ns"], t["last_ns"] = times[0], times[-1]
+        t["monotonic"] = all(b >= a for a, b in zip(times, times[1:]))
+        if t["type"] == "sensor_msgs/msg/JointState":
+            t["values"] = [t["values"][0], t["values"][-1]]
+        elif t["type"] == "tf2_msgs/msg/TFMessage":
+            t["values"] = [t["values"][-1]]
+        result["topics"][topic] = t
+    with open(out, "w") as f:
+        json.dump(result, f)
+    return 0
+
+
+if __name__ == "__main__":
+    try:
+        sys.exit(main())
+    except Exception as e:  # one line, for the Rust test to show
+        print(f"read_mcap.py: {type(e).__name__}: {e}", file=sys.stderr)
+        sys.exit(1)

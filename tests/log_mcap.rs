@@ -1,0 +1,488 @@
+//! The MCAP log of a run (issue 15): `rehearse assets/programs/demo.ron`
+//! writes `run.mcap`, which reads back with our reader and with the `mcap`
+//! crate's own message stream; every payload decodes and encodes again to
+//! the same bytes; the SU poses are the rehearsal's `sim.csv` at the same
+//! times; every channel's times only grow; an independent Python reader
+//! (`mcap` + `mcap-ros2-support`, tests/interop/read_mcap.py) decodes it with
+//! the `ros2msg` schemas it carries; truncated and bit-flipped copies are
+//! reported with the offset where they break and the messages recovered;
+//! `acroboter log` summarises it and exports CSV; `simulate --mcap` logs too.
+
+mod common;
+
+use acroboter::link::{encode, JointState, JointTrajectory, PoseStamped};
+use acroboter::log::{Log, LogEntry, MarkerArray, TfMessage, TOPICS};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+const DEMO: &str = "assets/programs/demo.ron";
+
+/// The demo's rehearsal, run once for every test here: its output folder.
+fn demo_out() -> &'static Path {
+    static DIR: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
+    &DIR.get_or_init(|| {
+        let dir = common::temp_dir();
+        let out = dir.path().join("demo");
+        common::acroboter(["rehearse", DEMO, "--out"])
+            .arg(&out)
+            .arg("--quiet")
+            .run()
+            .ok();
+        (dir, out)
+    })
+    .1
+}
+
+fn demo_log() -> Log {
+    Log::open(&demo_out().join("run.mcap")).expect("run.mcap reads back whole")
+}
+
+fn s(t_ns: u64) -> f64 {
+    t_ns as f64 * 1e-9
+}
+
+#[test]
+fn the_rehearsal_log_has_every_channel_and_its_values_are_the_rehearsals() {
+    let log = demo_log();
+    assert_eq!(log.profile(), "ros2");
+    for t in TOPICS.iter().filter(|t| t.name != "/measured/joint_states") {
+        let c = log
+            .channel(t.name)
+            .unwrap_or_else(|| panic!("no {}", t.name));
+        assert_eq!(c.type_name, t.type_name, "{}", t.name);
+        assert_eq!(
+            (c.schema_encoding.as_str(), c.message_encoding.as_str()),
+            ("ros2msg", "cdr")
+        );
+        assert!(c.count > 0, "{}", t.name);
+    }
+    // SU poses against sim.csv at the same times (sim.csv at 200 Hz, the log at 100 Hz).
+    let sim = common::Csv::read(&demo_out().join("sim.csv"));
+    let (ct, cx, cdx) = (sim.col("t"), sim.col("su_x"), sim.col("su_des_x"));
+    let rows: BTreeMap<u64, &Vec<String>> = sim
+        .rows
+        .iter()
+        .map(|r| (((r[ct].parse::<f64>().expect("t")) * 1e9).round() as u64, r))
+        .collect();
+    let num = |r: &Vec<String>, c: usize| r[c].parse::<f64>().expect("a number");
+    let poses = log.read::<PoseStamped>("/sim/su_pose").expect("poses");
+    let planned = log
+        .read::<PoseStamped>("/planned/su_pose")
+        .expect("planned poses");
+    assert_eq!(poses.len(), planned.len());
+    let span = s(poses.last().expect("poses").0 - poses[0].0);
+    assert!(
+        (poses.len() as f64 - (span * 100.0 + 1.0)).abs() <= 1.0,
+        "{} poses over {span} s: 100 Hz",
+        poses.len()
+    );
+    for ((t, p), (tp, q)) in poses.iter().zip(&planned) {
+        assert_eq!(t, tp);
+        assert_eq!(p.header.stamp.as_s(), q.header.stamp.as_s());
+        assert!(
+            (p.header.stamp.as_s() - s(*t)).abs() < 1e-9,
+            "stamp = log time"
+        );
+        let r = rows
+            .get(t)
+            .unwrap_or_else(|| panic!("no sim.csv row at {} s", s(*t)));
+        let got = [p.pose.position.x, p.pose.position.y, p.pose.position.z];
+        let want = [num(r, cx), num(r, cx + 1), num(r, cx + 2)];
+        assert_eq!(got, want, "SU at {} s", s(*t));
+        let got = [q.pose.position.x, q.pose.position.y, q.pose.position.z];
+        let want = [num(r, cdx), num(r, cdx + 1), num(r, cdx + 2)];
+        assert_eq!(got, want, "planned SU at {} s", s(*t));
+    }
+    // The frames: su where the SU pose is, cu at the ceiling, world the parent.
+    let tf = log.read::<TfMessage>("/tf").expect("tf");
+    assert_eq!(tf.len(), poses.len());
+    for ((t, m), (_, p)) in tf.iter().zip(&poses) {
+        let su = m
+            .transforms
+            .iter()
+            .find(|x| x.child_frame_id == "su")
+            .expect("su frame");
+        assert_eq!(su.header.frame_id, "world");
+        assert_eq!(su.transform.translation.x, p.pose.position.x, "{t}");
+        assert_eq!(su.transform.rotation, p.pose.orientation);
+        let cu = m
+            .transforms
+            .iter()
+            .find(|x| x.child_frame_id == "cu")
+            .expect("cu frame");
+        assert_eq!(cu.transform.translation.z, 0.0);
+    }
+    // Joint states: the plant's joints, tensions as efforts, cu from sim.csv.
+    let js = log
+        .read::<JointState>("/sim/joint_states")
+        .expect("joint states");
+    let ccu = sim.col("cu_x");
+    for (t, j) in js.iter().step_by(37) {
+        assert_eq!(&j.name[..3], ["cu_x", "cu_y", "mc"]);
+        assert_eq!(j.position[0], num(rows[t], ccu));
+        assert!(j.effort[2] > 0.0, "mc tension at {} s", s(*t));
+    }
+    // One plan per move, events for each move's start and end and the gust.
+    let report = common::read_json(&demo_out().join("report.json"));
+    let moves = report["totals"]["moves"].as_u64().expect("moves") as usize;
+    let plans = log.read::<JointTrajectory>("/plan").expect("plans");
+    assert_eq!(plans.len(), moves);
+    assert!(plans
+        .iter()
+        .all(|(t, p)| p.points.len() > 10 && (p.header.stamp.as_s() - s(*t)).abs() < 1e-9));
+    let events = log.read::<LogEntry>("/events").expect("events");
+    let text: Vec<&str> = events.iter().map(|e| e.1.msg.as_str()).collect();
+    for name in ["out", "corner", "over table", "home"] {
+        assert!(
+            text.iter()
+                .any(|m| m.contains(&format!("'{name}' started"))),
+            "{text:?}"
+        );
+        assert!(
+            text.iter().any(|m| m.contains(&format!("'{name}' ended"))),
+            "{text:?}"
+        );
+    }
+    assert!(
+        text.iter()
+            .any(|m| m.starts_with("gust of (5.000, -2.000, 0.000) N")),
+        "{text:?}"
+    );
+    // The scene once: the room, the anchors, each obstacle.
+    let scene = log.read::<MarkerArray>("/scene").expect("scene");
+    assert_eq!(scene.len(), 1);
+    let ns: Vec<&str> = scene[0].1.markers.iter().map(|m| m.ns.as_str()).collect();
+    assert_eq!(&ns[..2], ["room", "anchors"]);
+    assert!(
+        ns[2..].iter().all(|n| *n == "obstacles") && ns.len() > 2,
+        "{ns:?}"
+    );
+    // The metadata: hashes as the export records them, the version, the verdict.
+    let meta = log.metadata_named("acroboter").expect("metadata");
+    let export = common::read_json(&demo_out().join("actuators.json"));
+    assert_eq!(
+        meta["scene_sha256"],
+        export["scene_sha256"].as_str().expect("hash")
+    );
+    assert_eq!(
+        meta["program_sha256"],
+        export["program_sha256"].as_str().expect("hash")
+    );
+    assert_eq!(meta["version"], env!("CARGO_PKG_VERSION"));
+    let ok = report["totals"]["feasible"] == true && report["totals"]["outcome_ok"] == true;
+    assert_eq!(meta["verdict"], if ok { "ok" } else { "failed" });
+}
+
+#[test]
+fn every_payload_decodes_to_what_encodes_it_again_and_times_only_grow() {
+    let log = demo_log();
+    fn again<T: serde::de::DeserializeOwned + serde::Serialize>(log: &Log, topic: &str) {
+        let raw = log.raw(topic).expect("topic");
+        let msgs = log.read::<T>(topic).expect("decodes");
+        assert_eq!(raw.len(), msgs.len());
+        for ((t, bytes), (t2, m)) in raw.iter().zip(&msgs) {
+            assert_eq!(t, t2);
+            assert_eq!(&encode(m).expect("encodes"), bytes, "{topic} at {t} ns");
+        }
+    }
+    for c in log.channels() {
+        match c.type_name.as_str() {
+            "sensor_msgs/msg/JointState" => again::<JointState>(&log, &c.topic),
+            "geometry_msgs/msg/PoseStamped" => again::<PoseStamped>(&log, &c.topic),
+            "tf2_msgs/msg/TFMessage" => again::<TfMessage>(&log, &c.topic),
+            "rcl_interfaces/msg/Log" => again::<LogEntry>(&log, &c.topic),
+            "trajectory_msgs/msg/JointTrajectory" => again::<JointTrajectory>(&log, &c.topic),
+            "visualization_msgs/msg/MarkerArray" => again::<MarkerArray>(&log, &c.topic),
+            other => panic!("{}: unexpected type {other}", c.topic),
+        }
+    }
+    // In the file's own order (the mcap crate's message stream), every
+    // channel's log times only grow and its sequence numbers count up.
+    let bytes = std::fs::read(demo_out().join("run.mcap")).expect("read");
+    let mut last: BTreeMap<String, (u64, u32)> = BTreeMap::new();
+    let mut n = 0;
+    for m in mcap::MessageStream::new(&bytes).expect("the mcap crate opens it") {
+        let m = m.expect("the mcap crate reads every message");
+        n += 1;
+        if let Some((t, seq)) = last.get(&m.channel.topic) {
+            assert!(
+                m.log_time >= *t,
+                "{}: {} after {t}",
+                m.channel.topic,
+                m.log_time
+            );
+            assert_eq!(m.sequence, seq + 1, "{}", m.channel.topic);
+        }
+        last.insert(m.channel.topic.clone(), (m.log_time, m.sequence));
+    }
+    assert_eq!(n, log.message_count());
+    let summary = mcap::Summary::read(&bytes)
+        .expect("summary")
+        .expect("a summary");
+    assert!(!summary.chunk_indexes.is_empty(), "chunked and indexed");
+    assert!(summary
+        .chunk_indexes
+        .iter()
+        .all(|c| c.compression == "zstd"));
+    let stats = summary.stats.expect("statistics");
+    assert_eq!(stats.message_count as usize, n);
+}
+
+/// (offset, opcode, length) of each top-level record.
+fn records(b: &[u8]) -> Vec<(usize, u8, usize)> {
+    let mut out = Vec::new();
+    let mut pos = 8;
+    while pos + 9 <= b.len() {
+        let len = u64::from_le_bytes(b[pos + 1..pos + 9].try_into().expect("8 bytes")) as usize;
+        out.push((pos, b[pos], len));
+        pos += 9 + len;
+    }
+    out
+}
+
+#[test]
+fn truncated_and_bit_flipped_logs_are_reported_where_they_break_with_what_was_recovered() {
+    let path = demo_out().join("run.mcap");
+    let bytes = std::fs::read(&path).expect("read");
+    let total = demo_log().message_count();
+    let recs = records(&bytes);
+    let chunks: Vec<_> = recs.iter().filter(|r| r.1 == 0x06).collect();
+    let data_end = recs.iter().find(|r| r.1 == 0x0F).expect("DataEnd").0;
+    let (c0, _, clen) = *chunks[0];
+    let mut cuts = vec![
+        0,
+        5,
+        8,
+        12,
+        c0 + 40,
+        c0 + clen / 2,
+        data_end,
+        bytes.len() - 20,
+        bytes.len() - 1,
+    ];
+    if let Some(c1) = chunks.get(1) {
+        cuts.push(c1.0 + c1.2 / 3);
+    }
+    let dir = common::temp_dir();
+    let mut last_recovered = 0;
+    cuts.sort_unstable();
+    for cut in cuts {
+        let log = Log::from_bytes(Path::new("cut.mcap"), &bytes[..cut]);
+        let b = log
+            .broken()
+            .unwrap_or_else(|| panic!("a log cut at {cut} reads as whole"));
+        assert!(
+            b.offset as usize <= cut,
+            "cut at {cut}: broken at {}",
+            b.offset
+        );
+        assert!(
+            b.recovered <= total && b.recovered >= last_recovered,
+            "cut at {cut}: {b:?}"
+        );
+        assert_eq!(b.recovered, log.message_count());
+        last_recovered = b.recovered;
+        if cut > c0 && cut < c0 + 9 + clen {
+            assert_eq!(
+                b.offset as usize, c0,
+                "a cut inside the first chunk breaks at it"
+            );
+            assert!(b.rule.contains("truncated"), "{}", b.rule);
+        }
+        if cut >= data_end {
+            assert_eq!(
+                b.recovered, total,
+                "cut at {cut}: every message is before it"
+            );
+        }
+        // Log::open refuses it, one line naming the file, the offset and the count.
+        let p = dir.path().join(format!("cut{cut}.mcap"));
+        std::fs::write(&p, &bytes[..cut]).expect("write");
+        let e = Log::open(&p).expect_err("a cut log is refused").to_string();
+        assert!(
+            e.contains(&format!("byte {}", b.offset)) && e.contains("messages recovered"),
+            "{e}"
+        );
+        assert!(
+            e.contains(&p.display().to_string()) && !e.contains('\n'),
+            "{e}"
+        );
+    }
+    // A flipped bit inside a chunk's compressed data: that chunk is lost
+    // (its CRC or its zstd frame), the chunks before it are recovered.
+    for (k, &&(at, _, len)) in chunks.iter().enumerate() {
+        for frac in [0.3, 0.9] {
+            let mut b = bytes.clone();
+            let i = at + 9 + (len as f64 * frac) as usize;
+            b[i] ^= 0x10;
+            let log = Log::from_bytes(Path::new("flip.mcap"), &b);
+            let broke = log
+                .broken()
+                .unwrap_or_else(|| panic!("a flip at {i} (chunk {k}) goes unseen"));
+            assert_eq!(broke.offset as usize, at, "flip at {i}: {broke:?}");
+            assert!(broke.recovered < total, "{broke:?}");
+        }
+    }
+    // In the summary: its CRC.
+    let mut b = bytes.clone();
+    let i = data_end + 9 + 4 + 30;
+    b[i] ^= 0x01;
+    let log = Log::from_bytes(Path::new("flip.mcap"), &b);
+    let broke = log.broken().expect("a flip in the summary is seen");
+    assert!(
+        broke.rule.contains("CRC") || broke.rule.contains("record"),
+        "{broke:?}"
+    );
+    assert_eq!(broke.recovered, total);
+}
+
+#[test]
+fn an_independent_reader_decodes_the_log_with_its_own_schemas() {
+    let log = demo_log();
+    let dir = common::temp_dir();
+    let json = dir.path().join("read.json");
+    let out = std::process::Command::new("python3")
+        .arg(common::repo_path("tests/interop/read_mcap.py"))
+        .arg(demo_out().join("run.mcap"))
+        .arg(&json)
+        .output()
+        .expect("python3 runs");
+    assert!(
+        out.status.success(),
+        "read_mcap.py: {}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let theirs = common::read_json(&json);
+    for c in log.channels() {
+        let t = &theirs["topics"][&c.topic];
+        assert_eq!(t["count"].as_u64(), Some(c.count as u64), "{}", c.topic);
+        assert_eq!(t["type"], c.type_name.as_str());
+        assert_eq!(t["first_ns"].as_u64(), Some(c.first_ns), "{}", c.topic);
+        assert_eq!(t["last_ns"].as_u64(), Some(c.last_ns), "{}", c.topic);
+        assert_eq!(t["monotonic"], true, "{}", c.topic);
+    }
+    let poses = log.read::<PoseStamped>("/sim/su_pose").expect("poses");
+    let vals = theirs["topics"]["/sim/su_pose"]["values"]
+        .as_array()
+        .expect("values");
+    for ((_, p), v) in poses.iter().zip(vals) {
+        let got: Vec<f64> = v
+            .as_array()
+            .expect("row")
+            .iter()
+            .map(|x| x.as_f64().expect("number"))
+            .collect();
+        assert!((got[0] - p.header.stamp.as_s()).abs() < 1e-9);
+        assert_eq!(
+            got[1..],
+            [p.pose.position.x, p.pose.position.y, p.pose.position.z]
+        );
+    }
+    let js = log.read::<JointState>("/sim/joint_states").expect("joints");
+    let first = &theirs["topics"]["/sim/joint_states"]["values"][0];
+    assert_eq!(first["name"], serde_json::json!(js[0].1.name));
+    assert_eq!(first["position"], serde_json::json!(js[0].1.position));
+    let tf = log.read::<TfMessage>("/tf").expect("tf");
+    let su = &theirs["topics"]["/tf"]["values"][0]["su"];
+    let ours = &tf
+        .last()
+        .expect("tf")
+        .1
+        .transforms
+        .iter()
+        .find(|x| x.child_frame_id == "su")
+        .expect("su")
+        .transform;
+    assert_eq!(su[0], "world");
+    assert_eq!(su[1].as_f64(), Some(ours.translation.x));
+    assert_eq!(su[4].as_f64(), Some(ours.rotation.w));
+    let events = log.read::<LogEntry>("/events").expect("events");
+    let theirs_ev = theirs["topics"]["/events"]["values"]
+        .as_array()
+        .expect("events");
+    assert_eq!(theirs_ev.len(), events.len());
+    for ((_, e), v) in events.iter().zip(theirs_ev) {
+        assert_eq!(v, &serde_json::json!([e.level, e.name, e.msg]));
+    }
+    assert_eq!(
+        theirs["metadata"]["acroboter"],
+        serde_json::json!(log.metadata_named("acroboter"))
+    );
+}
+
+#[test]
+fn acroboter_log_summarises_and_exports_topics_as_csv() {
+    let run = demo_out().join("run.mcap");
+    let out = common::acroboter(["log"]).arg(&run).run().ok();
+    let text = out.stdout.clone();
+    let log = demo_log();
+    for c in log.channels() {
+        assert!(
+            text.contains(&c.topic) && text.contains(&c.type_name),
+            "{text}"
+        );
+    }
+    assert!(
+        text.contains("verdict: ok") || text.contains("verdict: failed"),
+        "{text}"
+    );
+    assert!(text.contains("scene_sha256"), "{text}");
+    let dir = common::temp_dir();
+    common::acroboter(["log"])
+        .arg(&run)
+        .args(["--csv"])
+        .arg(dir.path())
+        .args(["--topics", "/sim/su_pose,/sim/joint_states,/events"])
+        .run()
+        .ok();
+    let poses = common::Csv::read(&dir.path().join("sim_su_pose.csv"));
+    assert_eq!(poses.header[0], "t_s");
+    let want = log.read::<PoseStamped>("/sim/su_pose").expect("poses");
+    assert_eq!(poses.rows.len(), want.len());
+    let cx = poses.col("pose.position.x");
+    let num = |v: &str| v.parse::<f64>().unwrap_or_else(|e| panic!("{v}: {e}"));
+    for (row, (t, p)) in poses.rows.iter().zip(&want) {
+        assert_eq!(num(&row[0]), s(*t));
+        assert_eq!(num(&row[cx]), p.pose.position.x);
+    }
+    let joints = common::Csv::read(&dir.path().join("sim_joint_states.csv"));
+    assert_eq!(joints.header[0], "t_s");
+    joints.col("position.cu_x");
+    joints.col("effort.mc");
+    assert!(dir.path().join("events.csv").is_file());
+    assert!(
+        !dir.path().join("tf.csv").exists(),
+        "only the topics asked for"
+    );
+}
+
+#[test]
+fn simulate_writes_its_run_as_mcap_too() {
+    let dir = common::temp_dir();
+    let path = dir.path().join("sim.mcap");
+    common::acroboter([
+        "simulate",
+        "--path",
+        "assets/moves/paper_rectangle.ron",
+        "--plant",
+        "single",
+        "--quiet",
+        "--mcap",
+    ])
+    .arg(&path)
+    .run()
+    .ok();
+    let log = Log::open(&path).expect("reads back");
+    let meta = log.metadata_named("acroboter").expect("metadata");
+    assert_eq!(meta["writer"], "acroboter simulate");
+    let poses = log.read::<PoseStamped>("/sim/su_pose").expect("poses");
+    assert!(poses.len() > 100);
+    assert_eq!(log.read::<JointTrajectory>("/plan").expect("plan").len(), 1);
+    let tf = log.read::<TfMessage>("/tf").expect("tf");
+    assert!(
+        tf[0].1.transforms.iter().all(|x| x.child_frame_id != "cc"),
+        "the single plant has no CC"
+    );
+}
