@@ -321,6 +321,11 @@ fn truncated_and_bit_flipped_logs_are_reported_where_they_break_with_what_was_re
                 .broken()
                 .unwrap_or_else(|| panic!("a flip at {i} (chunk {k}) goes unseen"));
             assert_eq!(broke.offset as usize, at, "flip at {i}: {broke:?}");
+            let before = Log::from_bytes(Path::new("before.mcap"), &bytes[..at]).message_count();
+            assert_eq!(
+                broke.recovered, before,
+                "the chunks before it, whole: {broke:?}"
+            );
             assert!(broke.recovered < total, "{broke:?}");
         }
     }
@@ -335,6 +340,12 @@ fn truncated_and_bit_flipped_logs_are_reported_where_they_break_with_what_was_re
         "{broke:?}"
     );
     assert_eq!(broke.recovered, total);
+}
+
+/// Equal but for the last bit: serde_json's default float parsing may be one
+/// unit in the last place off the shortest form Python prints.
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 4.0 * f64::EPSILON * a.abs().max(b.abs())
 }
 
 #[test]
@@ -375,15 +386,19 @@ fn an_independent_reader_decodes_the_log_with_its_own_schemas() {
             .map(|x| x.as_f64().expect("number"))
             .collect();
         assert!((got[0] - p.header.stamp.as_s()).abs() < 1e-9);
-        assert_eq!(
-            got[1..],
-            [p.pose.position.x, p.pose.position.y, p.pose.position.z]
-        );
+        let want = [p.pose.position.x, p.pose.position.y, p.pose.position.z];
+        for (a, b) in got[1..].iter().zip(want) {
+            assert!(close(*a, b), "{got:?} against {want:?}");
+        }
     }
     let js = log.read::<JointState>("/sim/joint_states").expect("joints");
     let first = &theirs["topics"]["/sim/joint_states"]["values"][0];
     assert_eq!(first["name"], serde_json::json!(js[0].1.name));
-    assert_eq!(first["position"], serde_json::json!(js[0].1.position));
+    let theirs_p = first["position"].as_array().expect("positions");
+    assert_eq!(theirs_p.len(), js[0].1.position.len());
+    for (a, b) in theirs_p.iter().zip(&js[0].1.position) {
+        assert!(close(a.as_f64().expect("number"), *b), "{a} against {b}");
+    }
     let tf = log.read::<TfMessage>("/tf").expect("tf");
     let su = &theirs["topics"]["/tf"]["values"][0]["su"];
     let ours = &tf
@@ -396,8 +411,8 @@ fn an_independent_reader_decodes_the_log_with_its_own_schemas() {
         .expect("su")
         .transform;
     assert_eq!(su[0], "world");
-    assert_eq!(su[1].as_f64(), Some(ours.translation.x));
-    assert_eq!(su[4].as_f64(), Some(ours.rotation.w));
+    assert!(close(su[1].as_f64().expect("x"), ours.translation.x));
+    assert!(close(su[4].as_f64().expect("w"), ours.rotation.w));
     let events = log.read::<LogEntry>("/events").expect("events");
     let theirs_ev = theirs["topics"]["/events"]["values"]
         .as_array()

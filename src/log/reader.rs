@@ -262,9 +262,16 @@ fn walk(buf: &[u8]) -> (Walk, Option<(u64, String)>) {
                     Ok(r) => r,
                     Err(e) => return (w, Some((at, format!("chunk: {e}")))),
                 };
+                // A broken chunk is lost whole: its messages are not kept.
+                let before: Vec<usize> = w.messages.iter().map(Vec::len).collect();
+                let count = w.count;
                 for r in reader {
                     let r = r.map_err(|e| e.to_string()).and_then(|r| w.record(r));
                     if let Err(e) = r {
+                        for (m, n) in w.messages.iter_mut().zip(&before) {
+                            m.truncate(*n);
+                        }
+                        w.count = count;
                         return (w, Some((at, format!("inside the chunk at byte {at}: {e}"))));
                     }
                 }

@@ -15,10 +15,22 @@ message decoded; any failure is one line on stderr and exit 1.
 """
 
 import json
+import math
 import sys
 
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
+
+
+def clean(x):
+    """NaN (an effort not measured) as null: JSON has no NaN."""
+    if isinstance(x, float) and math.isnan(x):
+        return None
+    if isinstance(x, list):
+        return [clean(v) for v in x]
+    if isinstance(x, dict):
+        return {k: clean(v) for k, v in x.items()}
+    return x
 
 
 def main() -> int:
@@ -65,7 +77,7 @@ def main() -> int:
             t["values"] = [t["values"][-1]]
         result["topics"][topic] = t
     with open(out, "w") as f:
-        json.dump(result, f)
+        json.dump(clean(result), f, allow_nan=False)
     return 0
 
 

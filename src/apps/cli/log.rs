@@ -9,6 +9,7 @@ use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// `acroboter log`'s arguments.
 #[derive(Args, Debug)]
 pub struct LogArgs {
     /// The MCAP log (a rehearsal's run.mcap, `simulate --mcap`'s file, any MCAP of cdr channels).
@@ -94,6 +95,7 @@ pub fn summary_text(log: &Log) -> String {
     s
 }
 
+/// Summarise the log, or export its topics; one error line for a broken file.
 pub fn run(a: LogArgs) -> Result<ExitCode> {
     let log = Log::open_recovering(&a.file)?;
     if let Some(b) = log.broken() {
