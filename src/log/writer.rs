@@ -15,7 +15,11 @@ use std::collections::BTreeMap;
 use std::io::{Seek, Write};
 
 /// Target size of a chunk before compression, bytes.
-pub const CHUNK_BYTES: u64 = 512 * 1024;
+pub const CHUNK_BYTES: u64 = 256 * 1024;
+
+/// zstd's level: 1, its fastest, whose tables are small (the writer's
+/// memory stays about 1 MB however long the run).
+pub const ZSTD_LEVEL: u32 = 1;
 
 /// The nanoseconds of `t_s` seconds on the run's clock (negative and
 /// non-finite times are 0).
@@ -48,6 +52,7 @@ impl<W: Write + Seek> LogWriter<W> {
             .profile("ros2")
             .library(format!("acroboter {}", env!("CARGO_PKG_VERSION")))
             .compression(Some(mcap::Compression::Zstd))
+            .compression_level(ZSTD_LEVEL)
             .compression_threads(0)
             .chunk_size(Some(CHUNK_BYTES))
             .create(w)

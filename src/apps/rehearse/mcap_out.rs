@@ -1,6 +1,6 @@
 //! The rehearsal's `run.mcap`: the run logged as it goes into a temporary
-//! file ([`LogSpool`]), closed with the verdict in its metadata once the run
-//! is judged, and copied into the output folder with the other outputs
+//! file ([`LogSpool`]), closed with the verdict in its metadata when the
+//! outputs are written (the report judges the run then), and copied into the output folder with the other outputs
 //! (through the same [`crate::inputs::Staged`] commit).
 //!
 //! How it works: [`LogSpool::record`] hands each stretch's samples and the
@@ -14,15 +14,18 @@ use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::PathBuf;
+use std::sync::Mutex;
 
 /// A run's log in a temporary file (see the module notes).
 pub struct LogSpool {
     path: PathBuf,
+    inner: Mutex<Inner>,
+}
+
+struct Inner {
     log: Option<RunLog<BufWriter<File>>>,
-    /// Messages written.
-    pub messages: u64,
-    /// Wall time spent encoding, compressing and writing the log, s.
-    pub write_s: f64,
+    messages: u64,
+    write_s: f64,
 }
 
 impl LogSpool {
@@ -34,16 +37,15 @@ impl LogSpool {
             "acroboter-{}-{n}-run.mcap.spool",
             std::process::id()
         ));
-        let io = |cause| LogError::Io {
-            path: path.clone(),
-            cause,
-        };
         let file = std::fs::OpenOptions::new()
             .read(true)
             .write(true)
             .create_new(true)
             .open(&path)
-            .map_err(io)?;
+            .map_err(|cause| LogError::Io {
+                path: path.clone(),
+                cause,
+            })?;
         let started = std::time::Instant::now();
         let log = RunLog::new(
             BufWriter::new(file),
@@ -60,10 +62,26 @@ impl LogSpool {
         };
         Ok(LogSpool {
             path,
-            messages: log.messages(),
-            log: Some(log),
-            write_s: started.elapsed().as_secs_f64(),
+            inner: Mutex::new(Inner {
+                messages: log.messages(),
+                log: Some(log),
+                write_s: started.elapsed().as_secs_f64(),
+            }),
         })
+    }
+
+    fn inner(&self) -> std::sync::MutexGuard<'_, Inner> {
+        self.inner.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// Messages written so far.
+    pub fn messages(&self) -> u64 {
+        self.inner().messages
+    }
+
+    /// Wall time spent encoding, compressing and writing the log so far, s.
+    pub fn write_s(&self) -> f64 {
+        self.inner().write_s
     }
 
     /// Log `samples` and what else `session` did since the last call
@@ -75,32 +93,34 @@ impl LogSpool {
         ended: bool,
     ) -> Result<(), LogError> {
         let started = std::time::Instant::now();
-        if let Some(log) = &mut self.log {
+        let inner = self.inner.get_mut().unwrap_or_else(|p| p.into_inner());
+        if let Some(log) = &mut inner.log {
             log.record_session(session, samples, ended)?;
-            self.messages = log.messages();
+            inner.messages = log.messages();
         }
-        self.write_s += started.elapsed().as_secs_f64();
+        inner.write_s += started.elapsed().as_secs_f64();
         Ok(())
     }
 
     /// Close the log with `metadata` (once; later calls do nothing).
-    pub fn finish(&mut self, metadata: BTreeMap<String, String>) -> Result<(), LogError> {
+    pub fn finish(&self, metadata: BTreeMap<String, String>) -> Result<(), LogError> {
         let started = std::time::Instant::now();
-        if let Some(log) = self.log.take() {
-            self.messages = log.messages();
+        let mut inner = self.inner();
+        if let Some(log) = inner.log.take() {
+            inner.messages = log.messages();
             let mut w = log.finish(metadata)?;
             w.flush().map_err(|cause| LogError::Io {
                 path: self.path.clone(),
                 cause,
             })?;
         }
-        self.write_s += started.elapsed().as_secs_f64();
+        inner.write_s += started.elapsed().as_secs_f64();
         Ok(())
     }
 
     /// Whether [`LogSpool::finish`] closed it.
     pub fn finished(&self) -> bool {
-        self.log.is_none()
+        self.inner().log.is_none()
     }
 
     /// Copy the closed log into `w`.
@@ -115,7 +135,7 @@ impl LogSpool {
 
 impl Drop for LogSpool {
     fn drop(&mut self) {
-        self.log = None;
+        self.inner().log = None;
         let _ = std::fs::remove_file(&self.path);
     }
 }

@@ -123,8 +123,8 @@ pub struct Rehearsal {
     /// The history and exports streamed out during the run (`None`: the
     /// session kept its whole history and every plan).
     pub streamed: Option<Streamed>,
-    /// The run's MCAP log, closed with the verdict (`None`: not asked for,
-    /// [`RehearseOptions::log`]).
+    /// The run's MCAP log, closed with the verdict when the outputs are
+    /// written (`None`: not asked for, [`RehearseOptions::log`]).
     pub log: Option<LogSpool>,
 }
 
@@ -258,7 +258,7 @@ pub fn rehearse_with(
         None
     };
     let tolerances = Tolerances::of(session.scene());
-    let mut r = Rehearsal {
+    Ok(Rehearsal {
         program: program.clone(),
         session,
         schedule,
@@ -267,21 +267,15 @@ pub fn rehearse_with(
         schedule_s,
         tolerances,
         streamed,
-        log: None,
-    };
-    if let Some(mut log) = log {
-        log.finish(r.log_metadata())?;
-        r.log = Some(log);
-    }
-    Ok(r)
+        log,
+    })
 }
 
 impl Rehearsal {
     /// The metadata record of `run.mcap`: the scene's and program's hashes,
-    /// the version, and the verdict (`feasible`, `outcome_ok`, `verdict`:
-    /// `ok` or `failed`) by the run's tolerances.
-    pub fn log_metadata(&self) -> std::collections::BTreeMap<String, String> {
-        let report = self.report();
+    /// the version, and the verdict of `report` (`feasible`, `outcome_ok`,
+    /// `verdict`: `ok` or `failed`).
+    pub fn log_metadata(&self, report: &Report) -> std::collections::BTreeMap<String, String> {
         let t = &report.totals;
         let scene = self.session.scene();
         let ok = t.feasible && t.outcome_ok;
@@ -431,6 +425,7 @@ impl Rehearsal {
         })?;
         outputs.file(&dir.join("sim.csv"), |f| self.write_sim_csv(f))?;
         if let Some(log) = &self.log {
+            log.finish(self.log_metadata(&report))?;
             outputs.file(&dir.join("run.mcap"), |f| log.copy_to(f))?;
         }
         let (csv_path, meta_path) = (dir.join("actuators.csv"), dir.join("actuators.json"));
