@@ -72,10 +72,13 @@ fn a_900_s_rehearsal_holds_its_memory_flat() {
         at_900 / 1e6
     );
     assert!(t60 >= 60.0 && t900 >= 900.0, "{t60} s, {t900} s");
-    // Within 20 %, with 2 MB for the allocator's own noise at these small
-    // figures (a run's arenas are reused, not always returned).
+    // Within 20 %, with 4 MB for what does not scale with the run: the
+    // allocator's arenas (reused, not always returned) and the run log's
+    // zstd context and chunk buffers (the MCAP chunk index grows by one small
+    // entry per 256 KiB chunk). The leak this guards against grew 0.4 MB per
+    // simulated second: 340 MB here.
     assert!(
-        at_900 <= 1.2 * at_60 + 2e6,
+        at_900 <= 1.2 * at_60 + 4e6,
         "{:.1} MB after 900 s against {:.1} MB after 60 s",
         at_900 / 1e6,
         at_60 / 1e6

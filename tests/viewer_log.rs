@@ -26,7 +26,12 @@ fn the_viewer_replays_a_rehearsal_log_where_the_rehearsal_was_and_a_broken_log_d
         .run()
         .ok();
     let sim = Csv::read(&out.join("sim.csv"));
-    let (ct, cx, cy, cz) = (sim.col("t"), sim.col("su_x"), sim.col("su_y"), sim.col("su_z"));
+    let (ct, cx, cy, cz) = (
+        sim.col("t"),
+        sim.col("su_x"),
+        sim.col("su_y"),
+        sim.col("su_z"),
+    );
     let rows = sim.numbers();
     let run = out.join("run.mcap");
     let display = Display::start();
@@ -45,7 +50,10 @@ fn the_viewer_replays_a_rehearsal_log_where_the_rehearsal_was_and_a_broken_log_d
             num(&s["log"]["sample_t_s"]) > last_t + 0.5
         });
         let log = &s["log"];
-        assert!(log["missing"].as_array().is_some_and(|m| m.is_empty()), "{log:#?}");
+        assert!(
+            log["missing"].as_array().is_some_and(|m| m.is_empty()),
+            "{log:#?}"
+        );
         assert!(log["broken"].is_null(), "{log:#?}");
         assert_eq!(log["actual_topic"], "/sim/su_pose");
         let t = num(&log["sample_t_s"]);
@@ -62,7 +70,10 @@ fn the_viewer_replays_a_rehearsal_log_where_the_rehearsal_was_and_a_broken_log_d
                 row[c]
             );
         }
-        assert!(log["su_des_m"][0].as_f64().is_some(), "no plan (ghost): {log:#?}");
+        assert!(
+            log["su_des_m"][0].as_f64().is_some(),
+            "no plan (ghost): {log:#?}"
+        );
         last_t = t;
     }
     let _ = v.child.kill();

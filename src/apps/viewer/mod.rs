@@ -33,9 +33,9 @@ mod state;
 mod view3d;
 
 pub use live::{Live, LiveOptions, LIVE_SPEED_DEFAULT_MPS, LIVE_SPEED_MAX_MPS, SYNC_DISTANCE_M};
-pub use recorded::{LogReplay, ACTUAL_JOINT_TOPICS, ACTUAL_POSE_TOPICS, PLANNED_POSE_TOPIC};
 pub use offscreen::{render_rehearsal_ui_frames, OffscreenViewer};
 pub use plots::{swing_rad, PlotSettings};
+pub use recorded::{LogReplay, ACTUAL_JOINT_TOPICS, ACTUAL_POSE_TOPICS, PLANNED_POSE_TOPIC};
 pub use state::{
     Drag, FrameStats, GustSettings, ProgramFile, Replay, ViewerModel, GRAB_RADIUS_PT,
     PULL_FORCE_MAX_N, PULL_STIFFNESS_N_PER_M,

@@ -164,7 +164,9 @@ impl LogReplay {
 
     /// The sample at the cursor (the last one at or before it).
     pub fn at_cursor(&self) -> Option<&SimSample> {
-        let i = self.samples.partition_point(|s| s.t_s <= self.cursor_s + 1e-9);
+        let i = self
+            .samples
+            .partition_point(|s| s.t_s <= self.cursor_s + 1e-9);
         self.samples.get(i.saturating_sub(1))
     }
 

@@ -33,7 +33,12 @@ impl ViewerModel {
                     Some(m.cu_m),
                 );
                 if log.has_plan && m.su_des_m.iter().all(|x| x.is_finite()) {
-                    ds.add_ghost(self.session.scene(), m.su_des_m, [0.0, 0.0, 0.0, 1.0], m.cu_m);
+                    ds.add_ghost(
+                        self.session.scene(),
+                        m.su_des_m,
+                        [0.0, 0.0, 0.0, 1.0],
+                        m.cu_m,
+                    );
                 }
                 return ds;
             }
