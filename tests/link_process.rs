@@ -351,6 +351,7 @@ fn teleop_carries_out_a_program_and_injected_latency_shows_in_the_round_trip() {
             report["max_deviation_m"].as_f64().unwrap() < 0.05,
             "{report}"
         );
+        check_teleop_recording(&out.join("teleop.mcap"), [0.7, 0.6, -0.9]);
         let p50 = report["rtt_p50_s"].as_f64().unwrap();
         if latency_ms == 0.0 {
             assert!(p50 < 0.02, "round trip {p50} s on loopback");
@@ -423,6 +424,144 @@ fn an_independent_peer_moves_the_winch_only_while_it_holds_enable() {
     assert!((end - 0.5).abs() < 0.01, "{with}");
 }
 
+/// `teleop --out`'s recording of a two-move program ending at `end_m`: every
+/// live channel, the two trajectories sent, the plan's SU ending at the
+/// target and the measured SU there; an independent reader (`mcap` +
+/// `mcap-ros2-support`) decodes every message to the same counts and times.
+fn check_teleop_recording(path: &std::path::Path, end_m: [f64; 3]) {
+    use acroboter::link::PoseStamped;
+    use acroboter::log::{Log, TOPICS};
+    let log = Log::open(path).unwrap();
+    assert!(log.broken().is_none(), "{:?}", log.broken());
+    for t in TOPICS.iter().filter(|t| t.in_logs.live()) {
+        let c = log.channel(t.name);
+        assert!(c.is_some_and(|c| c.count > 0), "no {}", t.name);
+    }
+    assert_eq!(log.channel("/sent/joint_trajectory").unwrap().count, 2);
+    let pose = |topic: &str| {
+        let v = log.read::<PoseStamped>(topic).unwrap();
+        let p = v.last().unwrap().1.pose.position;
+        [p.x, p.y, p.z]
+    };
+    let gap = |a: [f64; 3], b: [f64; 3]| (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt();
+    assert!(
+        gap(pose("/planned/su_pose"), end_m) < 1e-6,
+        "the plan's SU does not end at the target"
+    );
+    assert!(
+        gap(pose("/measured/su_pose"), end_m) < 0.01,
+        "the measured SU is not at the target"
+    );
+    let meta = log.metadata_named("acroboter_live").unwrap();
+    assert_eq!(meta["verdict"], "passed");
+    assert_eq!(meta["program"], "slow");
+    let json = path.with_extension("json");
+    let out = Command::new("python3")
+        .arg(common::repo_path("tests/interop/read_mcap.py"))
+        .arg(path)
+        .arg(&json)
+        .output()
+        .expect("python3 runs");
+    assert!(
+        out.status.success(),
+        "read_mcap.py: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let theirs = common::read_json(&json);
+    for c in log.channels() {
+        let t = &theirs["topics"][&c.topic];
+        assert_eq!(t["count"].as_u64(), Some(c.count as u64), "{}", c.topic);
+        assert_eq!(t["first_ns"].as_u64(), Some(c.first_ns), "{}", c.topic);
+        assert_eq!(t["monotonic"], true, "{}", c.topic);
+    }
+    let theirs_sent = &theirs["topics"]["/sent/joint_trajectory"]["values"];
+    assert_eq!(theirs_sent[0]["joint_names"][2], "mc", "{theirs_sent}");
+}
+
+/// A live session's recording: whole, every channel monotonic, what was sent
+/// equal to `sent`, the plan after it ending at `goal` for `mc`, the measured
+/// state reaching it, the operator's and the robot's events in order.
+fn check_live_recording(path: &std::path::Path, sent: &JointTrajectory, goal: f64) {
+    use acroboter::link::PoseStamped;
+    use acroboter::log::{Log, LogEntry, TOPICS};
+    let log = Log::open(path).unwrap();
+    assert!(log.broken().is_none(), "{:?}", log.broken());
+    // No scene was given, nor the plan's SU (those are the viewer's and
+    // teleop's, tested with them).
+    let without = ["/scene", "/planned/su_pose"];
+    for t in TOPICS
+        .iter()
+        .filter(|t| t.in_logs.live() && !without.contains(&t.name))
+    {
+        let c = log.channel(t.name).unwrap_or_else(|| {
+            let names: Vec<&str> = log.channels().iter().map(|c| c.topic.as_str()).collect();
+            panic!("no {} in {names:?}", t.name)
+        });
+        assert_eq!(c.type_name, t.type_name);
+        assert!(c.count > 0, "{}", t.name);
+        let raw = log.raw(t.name).unwrap();
+        assert!(
+            raw.windows(2).all(|w| w[0].0 <= w[1].0),
+            "{} runs back in time",
+            t.name
+        );
+    }
+    let sent_log = log
+        .read::<JointTrajectory>("/sent/joint_trajectory")
+        .unwrap();
+    assert_eq!(sent_log.len(), 1);
+    assert_eq!(&sent_log[0].1, sent, "what was logged is not what was sent");
+    let t_sent = sent_log[0].0;
+    let planned = log.read::<JointState>("/planned/joint_states").unwrap();
+    assert!(
+        planned.iter().all(|(t, _)| *t >= t_sent),
+        "a plan before anything was sent"
+    );
+    let k = |js: &JointState| js.name.iter().position(|n| n == "mc").unwrap();
+    let (_, last_plan) = planned.last().unwrap();
+    assert!((last_plan.position[k(last_plan)] - goal).abs() < 1e-9);
+    let measured = log.read::<JointState>("/measured/joint_states").unwrap();
+    assert!(measured.len() > 100, "{} measured", measured.len());
+    let (_, last) = measured.last().unwrap();
+    assert!((last.position[k(last)] - goal).abs() < 2e-3, "{last:?}");
+    // Measured at 100 Hz: no gap over 0.2 s in the log.
+    let gap = measured
+        .windows(2)
+        .map(|w| (w[1].0 - w[0].0) as f64 * 1e-9)
+        .fold(0.0, f64::max);
+    assert!(gap < 0.2, "a gap of {gap} s in /measured/joint_states");
+    assert!(!log
+        .read::<PoseStamped>("/measured/su_pose")
+        .unwrap()
+        .is_empty());
+    assert!(!log
+        .read::<DiagnosticArray>("/diagnostics")
+        .unwrap()
+        .is_empty());
+    let events: Vec<String> = log
+        .read::<LogEntry>("/events")
+        .unwrap()
+        .into_iter()
+        .map(|(_, e)| format!("{}: {}", e.name, e.msg))
+        .collect();
+    let mut at = 0;
+    for want in [
+        "operator: enable held",
+        "operator: trajectory 1 sent",
+        "robot: trajectory accepted",
+        "operator: enable released",
+    ] {
+        let i = events[at..]
+            .iter()
+            .position(|e| e.starts_with(want))
+            .unwrap_or_else(|| panic!("no `{want}` after event {at} in {events:#?}"));
+        at += i + 1;
+    }
+    let meta = log.metadata_named("acroboter_live").unwrap();
+    assert_eq!(meta["trajectories_sent"], "1");
+    assert_eq!(meta["kind"], "live");
+}
+
 /// Wait (at most `secs`) until the client's status satisfies `ok`.
 fn until(
     client: &acroboter::apps::live::RobotClient,
@@ -461,15 +600,28 @@ fn the_operators_client_holds_enable_sends_stops_latched_resets_and_survives_the
         s.state == LinkState::Connected && s.measured.is_some() && s.rtt_p50_s.is_some()
     });
     let mc0 = s0.measured.as_ref().unwrap().joint("mc").unwrap();
+    // The session recorded from here until enable is released.
+    let dir = tempfile::tempdir().unwrap();
+    let rec_path = dir.path().join("rec").join("live.mcap");
+    client.record(Some((rec_path.clone(), None)));
+    until(&client, 3.0, "recording", |s| {
+        s.recording
+            .as_ref()
+            .is_some_and(|r| r.active && r.messages > 10)
+    });
+    assert!(
+        !rec_path.exists(),
+        "the recording is in place before it is whole"
+    );
     // Not enabled: the client refuses to send.
-    assert_eq!(client.send(a_move()), Err(SendRefused::NotEnabled));
+    assert_eq!(client.send(a_move(), None), Err(SendRefused::NotEnabled));
     // Held: the robot is enabled, the move is sent and carried out.
     client.set_enable(true);
     until(&client, 3.0, "enabled", |s| s.state == LinkState::Enabled);
     let traj = a_move();
     let k = traj.joint_names.iter().position(|n| n == "mc").unwrap();
     let goal = traj.points.last().unwrap().positions[k];
-    client.send(traj).unwrap();
+    client.send(traj, None).unwrap();
     let s1 = until(&client, 8.0, "the winch at the move's end", |s| {
         s.measured
             .as_ref()
@@ -500,6 +652,14 @@ fn the_operators_client_holds_enable_sends_stops_latched_resets_and_survives_the
     until(&client, 3.0, "idle after release", |s| {
         s.state == LinkState::Connected && s.robot_state.as_deref() == Some("idle")
     });
+    client.record(None);
+    let done = until(&client, 5.0, "the recording closed", |s| {
+        s.recording.as_ref().is_some_and(|r| !r.active)
+    });
+    let done = done.recording.unwrap();
+    assert_eq!(done.error, None);
+    assert_eq!(done.path, rec_path);
+    check_live_recording(&rec_path, &a_move(), goal);
     // Stop latches: enable and sends are refused until reset; reset needs
     // enable released.
     client.stop();
@@ -508,7 +668,7 @@ fn the_operators_client_holds_enable_sends_stops_latched_resets_and_survives_the
     });
     client.set_enable(true);
     assert!(!client.enable_held(), "enable while latched");
-    assert_eq!(client.send(a_move()), Err(SendRefused::Latched));
+    assert_eq!(client.send(a_move(), None), Err(SendRefused::Latched));
     client.reset().unwrap();
     until(&client, 3.0, "reset", |s| {
         s.state == LinkState::Connected && s.robot_state.as_deref() == Some("idle")
@@ -523,7 +683,7 @@ fn the_operators_client_holds_enable_sends_stops_latched_resets_and_survives_the
     });
     client.set_enable(true);
     assert_eq!(
-        client.send(a_move()),
+        client.send(a_move(), None),
         Err(SendRefused::NotConnected("disconnected"))
     );
     client.set_enable(false);

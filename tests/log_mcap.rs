@@ -46,7 +46,7 @@ fn s(t_ns: u64) -> f64 {
 fn the_rehearsal_log_has_every_channel_and_its_values_are_the_rehearsals() {
     let log = demo_log();
     assert_eq!(log.profile(), "ros2");
-    for t in TOPICS.iter().filter(|t| t.name != "/measured/joint_states") {
+    for t in TOPICS.iter().filter(|t| t.in_logs.simulated()) {
         let c = log
             .channel(t.name)
             .unwrap_or_else(|| panic!("no {}", t.name));

@@ -34,6 +34,16 @@ impl Time {
         }
     }
 
+    /// The time `t_ns` nanoseconds after the clock's epoch (clamped to what
+    /// `sec` holds), exactly.
+    pub fn from_ns(t_ns: u64) -> Time {
+        let sec = (t_ns / 1_000_000_000).min(i32::MAX as u64);
+        Time {
+            sec: sec as i32,
+            nanosec: (t_ns % 1_000_000_000) as u32,
+        }
+    }
+
     /// Seconds since the clock's epoch.
     pub fn as_s(&self) -> f64 {
         self.sec as f64 + self.nanosec as f64 * 1e-9

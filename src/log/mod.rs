@@ -12,14 +12,17 @@
 //! back record by record, each channel in time order and decoded to this
 //! crate's structs, and says where a broken file breaks and what came before
 //! it; [`write_topic_csv`] flattens a channel for pandas and PlotJuggler.
+//! [`LiveLog`] records a live session the same way: what the operator sent
+//! and what the robot measured, on a monotonic clock of Unix time.
 //! The messages the link lacks (transforms, `rcl_interfaces/msg/Log`,
 //! markers) are in [`messages`](TfMessage).
 //!
 //! Dependencies inside the layer run one way: messages, schemas, topics and
 //! the reader (which holds [`LogError`]), then the writer, then the
-//! recorder; the CSV export reads through the reader.
+//! recorders (the live one uses the run's scene markers); the CSV export reads through the reader.
 
 mod csv;
+mod live_log;
 mod messages;
 mod reader;
 mod recorder;
@@ -28,6 +31,7 @@ mod topics;
 mod writer;
 
 pub use csv::*;
+pub use live_log::*;
 pub use messages::*;
 pub use reader::*;
 pub use recorder::*;

@@ -9,6 +9,31 @@ pub struct Topic {
     pub type_name: &'static str,
     /// What it carries, its units and frames.
     pub content: &'static str,
+    /// Which logs have it.
+    pub in_logs: InLogs,
+}
+
+/// Which logs have a channel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InLogs {
+    /// Runs on a simulated plant (`rehearse`, `simulate --mcap`, the viewer's session).
+    Simulated,
+    /// Live sessions with a robot (`teleop`, `view --robot`).
+    Live,
+    /// Both.
+    Both,
+}
+
+impl InLogs {
+    /// Whether a simulated run's log has it.
+    pub fn simulated(self) -> bool {
+        self != InLogs::Live
+    }
+
+    /// Whether a live session's log has it.
+    pub fn live(self) -> bool {
+        self != InLogs::Simulated
+    }
 }
 
 /// The plan's joints at each logged instant.
@@ -16,66 +41,99 @@ pub const PLANNED_JOINT_STATES: Topic = Topic {
     name: "/planned/joint_states",
     type_name: "sensor_msgs/msg/JointState",
     content: "the joints the plan in force commands (cu_x, cu_y: the CU stage, world frame, m; mc, link, oc1…oc3: cable lengths, m), velocities m/s; no efforts",
+    in_logs: InLogs::Both,
 };
 /// The simulated plant's joints.
 pub const SIM_JOINT_STATES: Topic = Topic {
     name: "/sim/joint_states",
     type_name: "sensor_msgs/msg/JointState",
     content: "the joints as the simulated plant carried them out (m, m/s); efforts the cable tensions, N (mc, link; NaN where not measured)",
+    in_logs: InLogs::Simulated,
 };
 /// A robot's measured joints (written by a live session's recorder).
 pub const MEASURED_JOINT_STATES: Topic = Topic {
     name: "/measured/joint_states",
     type_name: "sensor_msgs/msg/JointState",
     content: "the joints a robot measured (m, m/s); efforts the cable tensions, N",
+    in_logs: InLogs::Live,
 };
 /// Where the plan wants the SU.
 pub const PLANNED_SU_POSE: Topic = Topic {
     name: "/planned/su_pose",
     type_name: "geometry_msgs/msg/PoseStamped",
     content: "where the plan wants the SU's centre, world frame, m; orientation level (identity)",
+    in_logs: InLogs::Both,
 };
 /// Where the simulated SU is.
 pub const SIM_SU_POSE: Topic = Topic {
     name: "/sim/su_pose",
     type_name: "geometry_msgs/msg/PoseStamped",
     content: "the simulated SU's centre, world frame, m, and its attitude (world from SU)",
+    in_logs: InLogs::Simulated,
+};
+/// A robot's measured SU (written by a live session's recorder).
+pub const MEASURED_SU_POSE: Topic = Topic {
+    name: "/measured/su_pose",
+    type_name: "geometry_msgs/msg/PoseStamped",
+    content:
+        "the SU's centre as the robot measured it, world frame, m, and its attitude (world from SU)",
+    in_logs: InLogs::Live,
 };
 /// The frames.
 pub const TF: Topic = Topic {
     name: "/tf",
     type_name: "tf2_msgs/msg/TFMessage",
     content: "world → cu (the winch point, z = 0), world → cc (the cable connector; plants that have one), world → su (the SU's centre and attitude), m",
+    in_logs: InLogs::Both,
 };
 /// The cables' tensions.
 pub const TENSIONS: Topic = Topic {
     name: "/tensions",
     type_name: "sensor_msgs/msg/JointState",
     content: "efforts = cable tensions, N: mc (main cable), link (CC–SU link, double plant); no positions",
+    in_logs: InLogs::Both,
 };
 /// The fans' thrusts.
 pub const FANS: Topic = Topic {
     name: "/fans",
     type_name: "sensor_msgs/msg/JointState",
     content: "efforts = fan thrusts, N: fan1 … fan6 (what the stabiliser commanded; 0 for fans the scene lacks)",
+    in_logs: InLogs::Simulated,
 };
 /// Events.
 pub const EVENTS: Topic = Topic {
     name: "/events",
     type_name: "rcl_interfaces/msg/Log",
     content: "moves started and ended (INFO, name move), disturbances (INFO/WARN, disturbance), warnings as intervals (WARN, warning.KIND), faults (ERROR, fault)",
+    in_logs: InLogs::Both,
 };
 /// The plan of each move.
 pub const PLAN: Topic = Topic {
     name: "/plan",
     type_name: "trajectory_msgs/msg/JointTrajectory",
     content: "one per move, at its start: the plan's joints at 100 Hz (stamp: the move's start on the run clock; time_from_start after it), m, m/s, m/s²",
+    in_logs: InLogs::Simulated,
+};
+/// Each trajectory a live session sent.
+pub const SENT_TRAJECTORY: Topic = Topic {
+    name: "/sent/joint_trajectory",
+    type_name: "trajectory_msgs/msg/JointTrajectory",
+    content: "live sessions: each trajectory as sent to the robot, at its send time (its joints, m, m/s, m/s²; time_from_start after it)",
+    in_logs: InLogs::Live,
+};
+/// A robot's diagnostics.
+pub const DIAGNOSTICS: Topic = Topic {
+    name: "/diagnostics",
+    type_name: "diagnostic_msgs/msg/DiagnosticArray",
+    content: "live sessions: the robot's diagnostics as it sent them (its state, watchdog trips, limit clamps, cycle times)",
+    in_logs: InLogs::Live,
 };
 /// The scene.
 pub const SCENE: Topic = Topic {
     name: "/scene",
     type_name: "visualization_msgs/msg/MarkerArray",
     content: "once, at the start: the room (ns room, a translucent box), the anchors (ns anchors, spheres), the obstacles (ns obstacles, boxes), world frame, m",
+    in_logs: InLogs::Both,
 };
 
 /// Every channel a log may have, in the order of the README's table.
@@ -85,11 +143,14 @@ pub const TOPICS: &[Topic] = &[
     MEASURED_JOINT_STATES,
     PLANNED_SU_POSE,
     SIM_SU_POSE,
+    MEASURED_SU_POSE,
     TF,
     TENSIONS,
     FANS,
     EVENTS,
     PLAN,
+    SENT_TRAJECTORY,
+    DIAGNOSTICS,
     SCENE,
 ];
 

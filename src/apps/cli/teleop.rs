@@ -37,19 +37,32 @@ pub struct TeleopArgs {
     /// The live speed limit of the SU, m/s (reduced speed, as teach pendants).
     #[arg(long, value_name = "MPS", default_value_t = 0.25, value_parser = ranged("flag.speed_max_mps"), allow_negative_numbers = true)]
     speed_max_mps: f64,
-    /// Write the measured figures here (teleop.json).
+    /// Write the measured figures here (teleop.json) and record the session
+    /// (teleop.mcap, unless --mcap names the file).
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    /// Record the session into this MCAP file: what was sent and what was
+    /// measured (written whole at the end; FILE.part until then).
+    #[arg(long, value_name = "FILE")]
+    mcap: Option<PathBuf>,
 }
 
 /// Check, confirm, send, watch, report; [`EXIT_OUTCOME`] on a breach.
 pub fn run(a: TeleopArgs) -> Result<ExitCode> {
     let scene = a.source.load()?;
     let program = MoveProgram::load_for(&a.program, Some(a.plant))?;
+    let record = a
+        .mcap
+        .clone()
+        .or_else(|| a.out.as_ref().map(|d| d.join("teleop.mcap")));
+    if let Some(m) = &a.mcap {
+        crate::inputs::check_writable(m)?;
+    }
     let opts = TeleopOptions {
         plant: a.plant,
         tolerance_m: a.tolerance,
         speed_max_mps: a.speed_max_mps,
+        record,
         ..TeleopOptions::default()
     };
     let mut link = a.link.clone();
@@ -91,6 +104,16 @@ pub fn run(a: TeleopArgs) -> Result<ExitCode> {
         report.pings,
         report.robot_state
     );
+    if let Some(rec) = &report.recording {
+        match &rec.error {
+            None => sayln!(
+                "  recorded {} messages in {}",
+                rec.messages,
+                rec.path.display()
+            ),
+            Some(e) => sayln!("  the recording stopped early: {e}"),
+        }
+    }
     if let Some(out) = &a.out {
         let mut outputs = Staged::new();
         outputs.json(&out.join("teleop.json"), &report)?;

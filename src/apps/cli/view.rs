@@ -77,6 +77,17 @@ pub struct ViewArgs {
     /// Do not read a gamepad.
     #[arg(long, conflicts_with = "gamepad_config")]
     no_gamepad: bool,
+    /// Record the session from the start (live mode records unless
+    /// --no-record; the toolbar's Record toggles it).
+    #[arg(long, conflicts_with_all = ["no_record", "log"])]
+    record: bool,
+    /// Do not record a live session from the start.
+    #[arg(long)]
+    no_record: bool,
+    /// Where recordings go: DIR/live-YYYYMMDD-HHMMSSZ.mcap (UTC), or
+    /// session-….mcap without a robot.
+    #[arg(long, value_name = "DIR", default_value = crate::apps::viewer::RECORD_DIR_DEFAULT)]
+    record_dir: PathBuf,
     /// Live mode: the SU's speed limit at start, m/s (reduced speed, as
     /// teach pendants; the link panel can raise it).
     #[arg(long, value_name = "MPS", default_value_t = crate::apps::viewer::LIVE_SPEED_DEFAULT_MPS, value_parser = ranged("flag.speed_max_mps"), allow_negative_numbers = true)]
@@ -148,6 +159,12 @@ pub fn run(a: ViewArgs) -> Result<ExitCode> {
         live,
         log: a.log,
         gamepad,
+        record: match (a.record, a.no_record) {
+            (true, _) => Some(true),
+            (_, true) => Some(false),
+            _ => None,
+        },
+        record_dir: a.record_dir,
     })?;
     Ok(ExitCode::SUCCESS)
 }

@@ -11,60 +11,39 @@
 //! the share of pings lost are measured); and sends what the window asked
 //! for (`stop`, `reset`, a trajectory). The window reads a [`LinkStatus`]
 //! snapshot each frame and sends [`RobotClient`] calls, which only queue.
+//! While recording ([`RobotClient::record`]), every message taken off the
+//! link, every trajectory sent and every operator action also goes into the
+//! session's log ([`Recording`]) on the same thread, so the window never
+//! waits on the disk either.
 //!
 //! The operator side of the rules (the robot enforces its own): Stop latches
 //! here too: while latched, enable is not sent and trajectories are refused,
 //! until Reset, which needs enable released. A trajectory is refused unless
 //! the robot is on the link with fresh state and enable is held.
 
+use super::recording::{Recording, RecordingStatus};
+use crate::inputs::Scene;
 use crate::link::{
     Bool, DiagnosticArray, Empty, Header, JointState, JointTrajectory, LinkConfig, Node,
     PoseStamped, StringMsg, Time, BOOL, DIAGNOSTIC_ARRAY, EMPTY, HEADER, JOINT_STATE,
     JOINT_TRAJECTORY, POSE_STAMPED, STRING,
 };
-use std::collections::VecDeque;
+use crate::log::LogLevel;
+use crate::planning::Path as SuPath;
+use std::collections::{BTreeMap, VecDeque};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-/// How long without `joint_states` before the link is called stale, s.
-pub const STALE_AFTER_S: f64 = 0.5;
+pub use super::link_state::{derive_state, LinkState};
+
+pub use super::link_state::STALE_AFTER_S;
 /// Pings remembered for the round trip and loss figures.
 const PINGS_KEPT: usize = 50;
 /// A ping unanswered this long counts as lost, s.
 const PING_LOST_AFTER_S: f64 = 1.0;
-
-/// The link as the operator sees it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum LinkState {
-    /// No robot on the link (not yet found, killed, or the link is down).
-    Disconnected,
-    /// The robot is there and not enabled.
-    Connected,
-    /// The robot is enabled (holding or moving).
-    Enabled,
-    /// The robot is there but its state stopped arriving.
-    Stale,
-    /// A latched stop (here or on the robot) until Reset.
-    Stopped,
-    /// The robot reports a fault.
-    Fault,
-}
-
-impl LinkState {
-    /// Its name as the panel and the state dump show it.
-    pub fn name(self) -> &'static str {
-        match self {
-            LinkState::Disconnected => "disconnected",
-            LinkState::Connected => "connected",
-            LinkState::Enabled => "enabled",
-            LinkState::Stale => "stale",
-            LinkState::Stopped => "stopped",
-            LinkState::Fault => "fault",
-        }
-    }
-}
 
 /// The robot as last measured.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -125,6 +104,8 @@ pub struct LinkStatus {
     /// The robot's latest events (`events`), oldest first, at most
     /// [`EVENTS_KEPT`].
     pub events: VecDeque<String>,
+    /// The session's recording (the one under way, or the last one).
+    pub recording: Option<RecordingStatus>,
 }
 
 /// Robot events the status keeps.
@@ -148,6 +129,7 @@ impl LinkStatus {
             trajectories_sent: 0,
             error: None,
             events: VecDeque::new(),
+            recording: None,
         }
     }
 }
@@ -172,7 +154,8 @@ pub enum SendRefused {
 enum Request {
     Stop,
     Reset,
-    Trajectory(Box<JointTrajectory>),
+    Trajectory(Box<JointTrajectory>, Option<Box<SuPath>>),
+    Record(Option<(PathBuf, Option<Box<Scene>>)>),
 }
 
 /// The app's end of the link. See the module notes.
@@ -258,8 +241,9 @@ impl RobotClient {
         self.latched.load(Ordering::SeqCst)
     }
 
-    /// Send a trajectory, if the rules allow (see the module notes).
-    pub fn send(&self, traj: JointTrajectory) -> Result<(), SendRefused> {
+    /// Send a trajectory, if the rules allow (see the module notes); the
+    /// plan's SU path, if given, goes into the recording as the planned SU.
+    pub fn send(&self, traj: JointTrajectory, su_path: Option<SuPath>) -> Result<(), SendRefused> {
         if self.latched.load(Ordering::SeqCst) {
             return Err(SendRefused::Latched);
         }
@@ -273,8 +257,19 @@ impl RobotClient {
         if !self.hold.load(Ordering::SeqCst) {
             return Err(SendRefused::NotEnabled);
         }
-        let _ = self.requests.send(Request::Trajectory(Box::new(traj)));
+        let _ = self
+            .requests
+            .send(Request::Trajectory(Box::new(traj), su_path.map(Box::new)));
         Ok(())
+    }
+
+    /// Start recording the session into `path` (a file of `scene`'s room;
+    /// one under way is finished first), or stop (None). The outcome shows
+    /// in [`LinkStatus::recording`].
+    pub fn record(&self, to: Option<(PathBuf, Option<Scene>)>) {
+        let _ = self
+            .requests
+            .send(Request::Record(to.map(|(p, s)| (p, s.map(Box::new)))));
     }
 }
 
@@ -322,6 +317,8 @@ impl Worker {
         let mut su: Option<([f64; 3], [f64; 4])> = None;
         let mut diag: Option<DiagnosticArray> = None;
         let mut sent = 0u64;
+        let mut rec: Option<Recording> = None;
+        let mut rec_error: Option<RecordingStatus> = None;
         while !self.quit.load(Ordering::SeqCst) {
             let now_s = started.elapsed().as_secs_f64();
             // The operator's enable: 50 Hz while held, one false on release.
@@ -333,18 +330,48 @@ impl Worker {
             if was_held && !held {
                 let _ = link.enable.put(&Bool { data: false });
             }
+            if let (Some(r), true) = (&mut rec, was_held != held) {
+                let what = if held { "held" } else { "released" };
+                r.operator(LogLevel::Info, format!("enable {what}"));
+            }
             was_held = held;
             for r in requests.try_iter() {
                 match r {
                     Request::Stop => {
                         let _ = link.stop.put(&Empty::default());
+                        if let Some(r) = &mut rec {
+                            r.operator(LogLevel::Warn, "stop sent (latched until reset)".into());
+                        }
                     }
                     Request::Reset => {
                         let _ = link.reset.put(&Empty::default());
+                        if let Some(r) = &mut rec {
+                            r.operator(LogLevel::Info, "reset sent".into());
+                        }
                     }
-                    Request::Trajectory(t) => {
+                    Request::Trajectory(t, su_path) => {
                         if link.trajectory.put(t.as_ref()).is_ok() {
                             sent += 1;
+                            if let Some(r) = &mut rec {
+                                r.sent(&t, su_path.as_deref());
+                            }
+                        }
+                    }
+                    Request::Record(to) => {
+                        if let Some(r) = rec.take() {
+                            rec_error = Some(r.finish(session_metadata(&lock(&self.status))));
+                        }
+                        if let Some((path, scene)) = to {
+                            match Recording::create(&path, scene.as_deref()) {
+                                Ok(r) => rec = Some(r),
+                                Err(e) => {
+                                    rec_error = Some(RecordingStatus {
+                                        path,
+                                        error: Some(e.to_string()),
+                                        ..RecordingStatus::default()
+                                    })
+                                }
+                            }
                         }
                     }
                 }
@@ -367,24 +394,38 @@ impl Worker {
                     p.2.get_or_insert(now_s - p.1);
                 }
             }
-            if let Some(js) = link.joint_states.latest() {
+            let joint_states = link.joint_states.take();
+            let su_poses = link.su_pose.take();
+            let diagnostics = link.diagnostics.take();
+            let events = link.events.take();
+            if let Some(r) = &mut rec {
+                joint_states.iter().for_each(|m| r.joint_states(&m.msg));
+                su_poses.iter().for_each(|m| r.su_pose(&m.msg));
+                diagnostics.iter().for_each(|m| r.diagnostics(&m.msg));
+                events.iter().for_each(|m| r.robot_event(&m.msg.data));
+            }
+            if let Some(js) = joint_states.into_iter().last() {
                 last_state = Some((Instant::now(), measured_of(js.msg)));
             }
-            if let Some(p) = link.su_pose.latest() {
+            if let Some(p) = su_poses.last() {
                 let (q, o) = (p.msg.pose.position, p.msg.pose.orientation);
                 su = Some(([q.x, q.y, q.z], [o.x, o.y, o.z, o.w]));
             }
-            if let Some(d) = link.diagnostics.latest() {
+            if let Some(d) = diagnostics.into_iter().last() {
                 diag = Some(d.msg);
             }
             let alive = link.watch.alive();
             let mut st = lock(&self.status);
-            for e in link.events.take() {
+            for e in events {
                 if st.events.len() >= EVENTS_KEPT {
                     st.events.pop_front();
                 }
                 st.events.push_back(e.msg.data);
             }
+            st.recording = rec
+                .as_ref()
+                .map(|r| r.status().clone())
+                .or(rec_error.clone());
             st.enable_held = held;
             st.stop_latched = self.latched.load(Ordering::SeqCst);
             st.trajectories_sent = sent;
@@ -424,33 +465,33 @@ impl Worker {
             drop(st);
             std::thread::sleep(Duration::from_millis(5));
         }
-        // Leaving: enable released once, as on any release.
+        // Leaving: enable released once, as on any release; the recording
+        // closed.
         if was_held {
             let _ = link.enable.put(&Bool { data: false });
+        }
+        if let Some(r) = rec.take() {
+            let done = r.finish(session_metadata(&lock(&self.status)));
+            lock(&self.status).recording = Some(done);
         }
     }
 }
 
-/// The link's state from what was heard (see [`LinkState`]).
-pub fn derive_state(
-    alive: bool,
-    state_age_s: f64,
-    latched: bool,
-    robot_state: &Option<String>,
-) -> LinkState {
-    if !alive {
-        return LinkState::Disconnected;
+/// The metadata of a live session's log from the link's status.
+fn session_metadata(st: &LinkStatus) -> BTreeMap<String, String> {
+    let mut m = BTreeMap::new();
+    m.insert("endpoint".into(), st.endpoint.clone());
+    m.insert("link_state_at_end".into(), st.state.name().into());
+    if let Some(s) = &st.robot_state {
+        m.insert("robot_state_at_end".into(), s.clone());
     }
-    if state_age_s > STALE_AFTER_S {
-        return LinkState::Stale;
+    m.insert("watchdog_trips".into(), st.watchdog_trips.to_string());
+    m.insert("clamps".into(), st.clamps.to_string());
+    if let Some(r) = st.rtt_p50_s {
+        m.insert("rtt_p50_ms".into(), format!("{:.3}", r * 1e3));
     }
-    match robot_state.as_deref() {
-        Some("fault") => LinkState::Fault,
-        Some("stopped") => LinkState::Stopped,
-        _ if latched => LinkState::Stopped,
-        Some("enabled" | "moving") => LinkState::Enabled,
-        _ => LinkState::Connected,
-    }
+    m.insert("ping_loss".into(), format!("{:.3}", st.loss));
+    m
 }
 
 fn median(mut v: Vec<f64>) -> Option<f64> {
@@ -494,9 +535,9 @@ impl Link {
         let node = Node::open(config)?;
         Ok(Link {
             watch: node.watch("robot")?,
-            joint_states: node.subscribe("joint_states", JOINT_STATE, 8)?,
-            su_pose: node.subscribe("su_pose", POSE_STAMPED, 8)?,
-            diagnostics: node.subscribe("diagnostics", DIAGNOSTIC_ARRAY, 8)?,
+            joint_states: node.subscribe("joint_states", JOINT_STATE, 256)?,
+            su_pose: node.subscribe("su_pose", POSE_STAMPED, 256)?,
+            diagnostics: node.subscribe("diagnostics", DIAGNOSTIC_ARRAY, 64)?,
             pong: node.subscribe("pong", HEADER, 64)?,
             events: node.subscribe("events", STRING, 64)?,
             enable: node.publisher("enable", BOOL)?,
@@ -506,52 +547,5 @@ impl Link {
             ping: node.publisher("ping", HEADER)?,
             _node: node,
         })
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_state_follows_presence_freshness_latch_and_the_robot() {
-        let s = |x: &str| Some(x.to_string());
-        assert_eq!(
-            derive_state(false, 0.0, false, &s("moving")),
-            LinkState::Disconnected
-        );
-        assert_eq!(
-            derive_state(true, 0.6, false, &s("moving")),
-            LinkState::Stale
-        );
-        assert_eq!(
-            derive_state(true, 0.1, false, &s("fault")),
-            LinkState::Fault
-        );
-        assert_eq!(
-            derive_state(true, 0.1, false, &s("stopped")),
-            LinkState::Stopped
-        );
-        assert_eq!(
-            derive_state(true, 0.1, true, &s("moving")),
-            LinkState::Stopped
-        );
-        assert_eq!(
-            derive_state(true, 0.1, false, &s("moving")),
-            LinkState::Enabled
-        );
-        assert_eq!(
-            derive_state(true, 0.1, false, &s("enabled")),
-            LinkState::Enabled
-        );
-        assert_eq!(
-            derive_state(true, 0.1, false, &s("idle")),
-            LinkState::Connected
-        );
-        assert_eq!(
-            derive_state(true, 0.1, false, &s("tripped")),
-            LinkState::Connected
-        );
-        assert_eq!(derive_state(true, 0.1, false, &None), LinkState::Connected);
     }
 }

@@ -16,9 +16,12 @@
 //! diagnostics say `stopped by the operator` and the session closes.
 
 mod client;
+mod link_state;
+mod recording;
 mod teleop;
 
 pub use client::*;
+pub use recording::*;
 pub use teleop::*;
 
 use crate::inputs::Scene;

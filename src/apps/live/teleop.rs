@@ -13,16 +13,23 @@
 //! is compared with the trajectory at the same time since it was sent; a
 //! deviation over the tolerance, or the robot leaving `enabled`/`moving`,
 //! sends `stop` and ends the run (exit 4). At the end enable is released
-//! (one `false`, then none) and the measured figures are returned.
+//! (one `false`, then none) and the measured figures are returned. With
+//! [`TeleopOptions::record`] the session is recorded as it goes (see
+//! [`Recording`]): every message measured, every trajectory sent with its
+//! plan's SU, the operator's actions and the robot's events.
 
+use super::recording::{Recording, RecordingStatus};
 use crate::apps::rehearse::rehearse;
 use crate::inputs::{MoveProgram, PlantKind, Scene};
 use crate::link::{
     trajectory_from_plan, Bool, DiagnosticArray, Empty, Header, JointState, LinkConfig, Node,
-    PoseStamped, Time, BOOL, DIAGNOSTIC_ARRAY, EMPTY, HEADER, JOINT_STATE, JOINT_TRAJECTORY,
-    POSE_STAMPED,
+    PoseStamped, StringMsg, Time, BOOL, DIAGNOSTIC_ARRAY, EMPTY, HEADER, JOINT_STATE,
+    JOINT_TRAJECTORY, POSE_STAMPED, STRING,
 };
+use crate::log::{trajectory_positions_at, LogLevel};
 use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -40,6 +47,8 @@ pub struct TeleopOptions {
     pub rate_hz: f64,
     /// How long to wait for the robot, s.
     pub connect_timeout_s: f64,
+    /// Record the session into this MCAP file.
+    pub record: Option<PathBuf>,
 }
 
 impl Default for TeleopOptions {
@@ -50,6 +59,7 @@ impl Default for TeleopOptions {
             speed_max_mps: 0.25,
             rate_hz: 100.0,
             connect_timeout_s: 10.0,
+            record: None,
         }
     }
 }
@@ -75,6 +85,9 @@ pub struct TeleopReport {
     pub robot_state: String,
     /// Why the run stopped early, if it did.
     pub aborted: Option<String>,
+    /// The session's recording, if one was asked for.
+    #[serde(skip)]
+    pub recording: Option<RecordingStatus>,
 }
 
 /// Why a teleoperated run could not start.
@@ -117,6 +130,9 @@ pub enum TeleopError {
         /// Its state.
         state: String,
     },
+    /// The recording could not start.
+    #[error("the recording: {0}; nothing was sent")]
+    Record(String),
     /// The rehearsal failed to run.
     #[error(transparent)]
     Run(#[from] crate::apps::rehearse::RehearseError),
@@ -201,8 +217,9 @@ pub fn teleop(
     let node = Node::open(config)?;
     let watch = node.watch("robot")?;
     let joint_states = node.subscribe::<JointState>("joint_states", JOINT_STATE, 512)?;
-    let su_pose = node.subscribe::<PoseStamped>("su_pose", POSE_STAMPED, 16)?;
-    let diagnostics = node.subscribe::<DiagnosticArray>("diagnostics", DIAGNOSTIC_ARRAY, 16)?;
+    let su_pose = node.subscribe::<PoseStamped>("su_pose", POSE_STAMPED, 512)?;
+    let diagnostics = node.subscribe::<DiagnosticArray>("diagnostics", DIAGNOSTIC_ARRAY, 64)?;
+    let events = node.subscribe::<StringMsg>("events", STRING, 64)?;
     let pong = node.subscribe::<Header>("pong", HEADER, 256)?;
     let trajectory = node.publisher("joint_trajectory", JOINT_TRAJECTORY)?;
     let stop = node.publisher("stop", EMPTY)?;
@@ -235,6 +252,22 @@ pub fn teleop(
                 distance_m: d,
             });
         }
+    }
+    let mut rec = match &opts.record {
+        Some(path) => Some(
+            Recording::create(path, Some(scene)).map_err(|e| TeleopError::Record(e.to_string()))?,
+        ),
+        None => None,
+    };
+    if let Some(r) = &mut rec {
+        r.operator(
+            LogLevel::Info,
+            format!(
+                "teleop of program `{}`: {} moves checked; enable held",
+                program.name,
+                plans.len().saturating_sub(1)
+            ),
+        );
     }
     // Enable held on its own thread, 50 Hz; one `false` on release.
     let hold = Arc::new(AtomicBool::new(true));
@@ -270,28 +303,33 @@ pub fn teleop(
     let mut sent = 0usize;
     let end_s = plans.last().map_or(0.0, |a| a.end_s()) + 0.5;
     // The trajectories, with when each is sent (the rehearsal's clock).
-    let trajs: Vec<(f64, crate::link::JointTrajectory)> = plans
+    let trajs: Vec<(f64, crate::link::JointTrajectory, &crate::planning::Path)> = plans
         .iter()
         .skip(1)
         .map(|a| {
             (
                 a.t0_s,
                 trajectory_from_plan(scene, &a.plan, opts.plant, opts.rate_hz),
+                &a.plan.path,
             )
         })
         .collect();
     let mut current: Option<(f64, &crate::link::JointTrajectory)> = None;
+    let mut last_pose = None;
     let names = crate::link::joint_names(opts.plant);
     while aborted.is_none() {
         let now_s = started.elapsed().as_secs_f64();
         if now_s > end_s {
             break;
         }
-        if let Some((t0, traj)) = trajs.get(sent) {
+        if let Some((t0, traj, su_path)) = trajs.get(sent) {
             if now_s >= *t0 {
                 trajectory.put(traj)?;
                 current = Some((now_s, traj));
                 sent += 1;
+                if let Some(r) = &mut rec {
+                    r.sent(traj, Some(su_path));
+                }
             }
         }
         if now_s >= next_ping_s {
@@ -307,7 +345,20 @@ pub fn teleop(
                 rtts.push(rtt);
             }
         }
-        if let Some(d) = diagnostics.latest() {
+        let diags = diagnostics.take();
+        let measured = joint_states.take();
+        let poses = su_pose.take();
+        let said = events.take();
+        if let Some(r) = &mut rec {
+            diags.iter().for_each(|d| r.diagnostics(&d.msg));
+            measured.iter().for_each(|m| r.joint_states(&m.msg));
+            poses.iter().for_each(|m| r.su_pose(&m.msg));
+            said.iter().for_each(|m| r.robot_event(&m.msg.data));
+        }
+        if let Some(p) = poses.into_iter().last() {
+            last_pose = Some(p);
+        }
+        if let Some(d) = diags.last() {
             if let Some(s) = robot_state(&d.msg) {
                 state = s;
             }
@@ -320,7 +371,7 @@ pub fn teleop(
         }
         if let Some((sent_s, traj)) = current {
             let t = now_s - sent_s;
-            for js in joint_states.take() {
+            for js in &measured {
                 if let Some(dev) = deviation(&js.msg, traj, t, names) {
                     max_dev = max_dev.max(dev);
                     if dev > opts.tolerance_m {
@@ -334,17 +385,54 @@ pub fn teleop(
         }
         std::thread::sleep(Duration::from_millis(5));
     }
-    if aborted.is_some() {
+    if let Some(why) = &aborted {
         let _ = stop.put(&Empty::default());
+        if let Some(r) = &mut rec {
+            r.operator(LogLevel::Error, format!("stop sent: {why}"));
+        }
     }
     hold.store(false, Ordering::SeqCst);
     let _ = enabler.join();
+    if let Some(r) = &mut rec {
+        r.operator(LogLevel::Info, "enable released".into());
+    }
     let target = program.moves.last().map_or(program.start_m, |m| m.target_m);
-    let final_error_m = su_pose.latest().map_or(f64::NAN, |p| {
+    // The last poses (and what else came since) into the log, the newest
+    // for the final error.
+    std::thread::sleep(Duration::from_millis(30));
+    let poses = su_pose.take();
+    if let Some(r) = &mut rec {
+        joint_states
+            .take()
+            .iter()
+            .for_each(|m| r.joint_states(&m.msg));
+        poses.iter().for_each(|m| r.su_pose(&m.msg));
+        events
+            .take()
+            .iter()
+            .for_each(|m| r.robot_event(&m.msg.data));
+    }
+    let last_pose = poses.into_iter().last().or(last_pose);
+    let final_error_m = last_pose.map_or(f64::NAN, |p| {
         let q = p.msg.pose.position;
         ((q.x - target[0]).powi(2) + (q.y - target[1]).powi(2) + (q.z - target[2]).powi(2)).sqrt()
     });
     let pings = rtts.len();
+    let recording = rec.map(|r| {
+        let mut m = BTreeMap::new();
+        m.insert("program".into(), program.name.clone());
+        m.insert("moves_sent".into(), sent.to_string());
+        m.insert("max_deviation_m".into(), format!("{max_dev:.6}"));
+        m.insert(
+            "verdict".into(),
+            match &aborted {
+                None => "passed".into(),
+                Some(why) => format!("stopped: {why}"),
+            },
+        );
+        m.insert("robot_state_at_end".into(), state.clone());
+        r.finish(m)
+    });
     Ok(TeleopReport {
         program: program.name.clone(),
         moves_sent: sent,
@@ -355,6 +443,7 @@ pub fn teleop(
         pings,
         robot_state: state,
         aborted,
+        recording,
     })
 }
 
@@ -367,28 +456,16 @@ fn deviation(
     t_s: f64,
     names: &[&str],
 ) -> Option<f64> {
-    let pts = &traj.points;
-    let k = pts.partition_point(|p| p.time_from_start.as_s() <= t_s);
-    let (a, b) = (
-        pts.get(k.saturating_sub(1))?,
-        pts.get(k).unwrap_or(pts.last()?),
-    );
-    let (ta, tb) = (a.time_from_start.as_s(), b.time_from_start.as_s());
-    let w = if tb > ta {
-        ((t_s - ta) / (tb - ta)).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
+    let want = trajectory_positions_at(traj, t_s)?;
     let mut worst = 0.0f64;
     for (j, name) in traj.joint_names.iter().enumerate() {
         if !names.contains(&name.as_str()) {
             continue;
         }
-        let want = a.positions.get(j)? * (1.0 - w) + b.positions.get(j)? * w;
         if let Some(i) = js.name.iter().position(|n| n == name) {
             let got = *js.position.get(i)?;
             if got.is_finite() {
-                worst = worst.max((got - want).abs());
+                worst = worst.max((got - want.get(j)?).abs());
             }
         }
     }

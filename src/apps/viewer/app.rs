@@ -134,6 +134,14 @@ impl App {
                     reset_button_px: centre(m.reset_button_rect),
                 }
             }),
+            recording: m.recording_status().map(|r| super::RecordDump {
+                on: m.recorder.on,
+                path: r.path.display().to_string(),
+                messages: r.messages,
+                active: r.active,
+                error: r.error,
+            }),
+            record_button_px: m.record_button_rect.map(|r| px(r.center())),
             log: m.log.as_ref().map(|l| {
                 let at = l.at_cursor();
                 super::LogDump {
@@ -326,6 +334,19 @@ impl eframe::App for App {
     }
 
     fn on_exit(&mut self) {
+        // The recording closed before the last dump, so the dump says where
+        // the whole file is.
+        self.model.finish_recording();
+        if let Some(live) = &self.model.live {
+            live.client.record(None);
+            let asked = Instant::now();
+            while live.client.status().recording.is_some_and(|r| r.active)
+                && asked.elapsed().as_secs_f64() < 3.0
+            {
+                std::thread::sleep(std::time::Duration::from_millis(10));
+            }
+            self.model.live_tick();
+        }
         self.write_dump();
     }
 }
@@ -359,6 +380,10 @@ impl App {
         let mut model = ViewerModel::new(session);
         model.live = opts.live.clone().map(super::Live::new);
         model.log = log;
+        model.recorder = super::Recorder::new(opts.record_dir.clone());
+        if model.log.is_none() && opts.record.unwrap_or(model.live.is_some()) {
+            model.set_recording(true);
+        }
         if let Some(p) = program {
             model.program = Some(p);
             if let Err(e) = model.start_replay() {

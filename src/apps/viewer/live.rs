@@ -276,7 +276,9 @@ impl ViewerModel {
         check_for_teleop(self.session.scene(), &program, &opts).map_err(|e| e.to_string())?;
         let traj = trajectory_from_plan(self.session.scene(), &plan, kind, 100.0);
         let live = self.live.as_mut().ok_or("not live")?;
-        live.client.send(traj).map_err(|e| e.to_string())?;
+        live.client
+            .send(traj, Some(plan.path.clone()))
+            .map_err(|e| e.to_string())?;
         live.moves_sent += 1;
         let name = format!("live move {}", live.moves_sent);
         self.session

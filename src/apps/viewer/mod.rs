@@ -28,6 +28,7 @@ mod orbit;
 mod pad;
 mod panels;
 mod plots;
+mod record;
 mod recorded;
 mod state;
 mod view3d;
@@ -35,6 +36,7 @@ mod view3d;
 pub use live::{Live, LiveOptions, LIVE_SPEED_DEFAULT_MPS, LIVE_SPEED_MAX_MPS, SYNC_DISTANCE_M};
 pub use offscreen::{render_rehearsal_ui_frames, OffscreenViewer};
 pub use plots::{swing_rad, PlotSettings};
+pub use record::{Recorder, RECORD_DIR_DEFAULT};
 pub use recorded::{LogReplay, ACTUAL_JOINT_TOPICS, ACTUAL_POSE_TOPICS, PLANNED_POSE_TOPIC};
 pub use state::{
     Drag, FrameStats, GustSettings, ProgramFile, Replay, ViewerModel, GRAB_RADIUS_PT,
@@ -110,6 +112,10 @@ pub struct ViewerOptions {
     /// Read a gamepad with this mapping (builds with the `gamepad` feature;
     /// None: no pad).
     pub gamepad: Option<crate::inputs::GamepadConfig>,
+    /// Record from the start (None: in live mode only).
+    pub record: Option<bool>,
+    /// Where recordings go.
+    pub record_dir: PathBuf,
 }
 
 /// What `--dump-state` writes.
@@ -167,6 +173,25 @@ pub struct StateDump {
     pub link: Option<LinkDump>,
     /// Log replay: where it is (None when not replaying).
     pub log: Option<LogDump>,
+    /// The recording under way, or the last one (None: none yet).
+    pub recording: Option<RecordDump>,
+    /// The Record toggle's centre in window pixels.
+    pub record_button_px: Option<[f32; 2]>,
+}
+
+/// A recording in a [`StateDump`].
+#[derive(Clone, Debug, Serialize)]
+pub struct RecordDump {
+    /// The toggle is on.
+    pub on: bool,
+    /// The file (`FILE.part` while it is written).
+    pub path: String,
+    /// Messages written.
+    pub messages: u64,
+    /// Still being written.
+    pub active: bool,
+    /// Why it stopped, if it failed.
+    pub error: Option<String>,
 }
 
 /// A log replay in a [`StateDump`].

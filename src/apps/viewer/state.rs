@@ -107,6 +107,10 @@ pub struct ViewerModel {
     pub(crate) pad_jogged: bool,
     /// A recorded log being replayed (None: the session is shown).
     pub log: Option<super::recorded::LogReplay>,
+    /// The Record toggle and the recording it makes.
+    pub recorder: super::record::Recorder,
+    /// The Record toggle's rectangle last frame, points.
+    pub(crate) record_button_rect: Option<Rect>,
 }
 
 /// A program replaying in the viewer: events are applied at their steps as the
@@ -204,6 +208,8 @@ impl ViewerModel {
             reset_button_rect: None,
             pad_jogged: false,
             log: None,
+            recorder: super::record::Recorder::default(),
+            record_button_rect: None,
         };
         m.fit_camera(CameraPreset::Iso);
         m

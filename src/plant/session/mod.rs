@@ -138,9 +138,17 @@ pub struct Session {
     /// Set when the plant diverged: the plant is not stepped again (the clock
     /// runs on, nothing more is recorded) until the session is rebuilt.
     diverged: Option<crate::plant::Divergence>,
+    /// Unique within the process (see [`Session::id`]).
+    id: u64,
 }
 
 impl Session {
+    /// This session's number, unique within the process: a viewer that
+    /// replaces its session (a restart, a new program) can tell.
+    pub fn id(&self) -> u64 {
+        self.id
+    }
+
     /// A session with the SU at rest at `start_m`.
     pub fn new(
         scene: Scene,
@@ -159,7 +167,9 @@ impl Session {
             &PlanCommands::new(&scene, &rest, &opts).at(0.0),
         )?;
         let n_fans = scene.fans.count as usize;
+        static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
         let mut s = Session {
+            id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             stabiliser: Stabiliser::new(FanArray::from_scene(&scene, &[]), config.stabilise),
             failed: vec![false; n_fans],
             opts,

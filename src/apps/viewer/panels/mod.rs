@@ -41,6 +41,7 @@ impl ViewerModel {
             live.key_held = !typing && ui.input(|i| i.key_down(egui::Key::Space));
         }
         self.live_tick();
+        self.record_tick();
         if let Some(log) = &mut self.log {
             // Replaying: the log's cursor moves, the session rests.
             log.advance(dt * self.speed);

@@ -10,6 +10,10 @@ impl ViewerModel {
             ui.strong("acroboter");
             ui.separator();
             self.stop_buttons(ui);
+            if self.log.is_none() {
+                self.record_button(ui);
+                ui.separator();
+            }
             self.camera_buttons(ui);
             ui.separator();
             self.run_buttons(ui);
