@@ -373,6 +373,19 @@ fn cases() -> Vec<Case> {
             ],
             vec!["nope.ron"],
         ),
+        (
+            vec![
+                "teleop",
+                DEMO,
+                "--yes",
+                "--robot",
+                "tcp/127.0.0.1:1",
+                "--mcap",
+                "{dir}/no/such/dir/t.mcap",
+            ],
+            vec!["t.mcap"],
+        ),
+        (vec!["view", "--record", "--no-record"], vec!["--no-record"]),
         // The viewer's live mode: checked before a window opens.
         (
             vec!["view", "--robot", "tcp/x"],
@@ -517,6 +530,15 @@ fn cases() -> Vec<Case> {
         }
         v.push(c);
     }
+    // Recordings go into a folder; a file there is refused before a window opens.
+    v.push(
+        case(
+            "view --record-dir FILE",
+            &["view", "--record-dir", "{dir}/a_file", "--record"],
+            &["--record-dir", "a_file", "not a folder"],
+        )
+        .file("a_file", "x\n".into()),
+    );
     // Waypoints outside the room, named by their index.
     for (points, wants) in [
         (

@@ -109,10 +109,18 @@ fn the_viewer_drives_a_robot_with_enable_held_stop_latched_and_the_link_lost_and
     let display = Display::start();
     let dir = temp_dir();
     let endpoint = format!("tcp/127.0.0.1:{port}");
+    let rec_dir = dir.path().join("recordings");
     let mut v = viewer(
         &display,
         dir.path(),
-        &["--robot", &endpoint, "--exit-after", "240"],
+        &[
+            "--robot",
+            &endpoint,
+            "--exit-after",
+            "240",
+            "--record-dir",
+            rec_dir.to_str().unwrap(),
+        ],
     );
     let d = dir.path();
     // Found, measured, the ghost moved to the robot, the round trip with the
@@ -185,11 +193,29 @@ fn the_viewer_drives_a_robot_with_enable_held_stop_latched_and_the_link_lost_and
     );
     // Released: the robot is no longer enabled.
     display.xdotool(&["keyup", "space"]);
-    wait_for(d, &mut v, 20, "enable released and the robot idle", |s| {
+    let s4b = wait_for(d, &mut v, 20, "enable released and the robot idle", |s| {
         link(s)["enable_held"] == false
             && text(s, "robot_state") == "idle"
             && text(s, "state") == "connected"
     });
+    // Recording was on from the start (live mode); the toggle closes the file.
+    let rec = &s4b["recording"];
+    assert_eq!(rec["on"], true, "{rec:#?}");
+    assert_eq!(rec["active"], true, "{rec:#?}");
+    click(&display, &s4b["record_button_px"]);
+    let s4c = wait_for(d, &mut v, 20, "the recording closed", |s| {
+        s["recording"]["active"] == false && s["recording"]["on"] == false
+    });
+    let recorded = std::path::PathBuf::from(s4c["recording"]["path"].as_str().unwrap());
+    assert_eq!(recorded.parent(), Some(rec_dir.as_path()));
+    let name = recorded.file_name().unwrap().to_string_lossy().into_owned();
+    assert!(
+        name.starts_with("live-")
+            && name.ends_with("Z.mcap")
+            && name.len() == "live-20261219-014821Z.mcap".len(),
+        "not named by date and time: {name}"
+    );
+    check_recorded(&recorded, &s0, &target);
 
     // Stop latches: Space does not enable; Reset clears it.
     click(&display, &link(&s4)["stop_button_px"]);
@@ -234,6 +260,102 @@ fn the_viewer_drives_a_robot_with_enable_held_stop_latched_and_the_link_lost_and
     wait_for(d, &mut v, 40, "the restarted robot found", |s| {
         text(s, "state") == "connected" && link(s)["su_measured_m"].is_array()
     });
+    let _ = v.child.kill();
+    let _ = v.child.wait();
+
+    // The recording replayed: the robot where the log measured it.
+    replay_recorded(&display, &recorded, dir.path());
+}
+
+/// The live recording: whole, the move sent once, the measured SU going
+/// from where it rested (`s0`) to the target, the plan's SU at the target.
+fn check_recorded(path: &std::path::Path, s0: &Value, target: &Value) {
+    use acroboter::link::PoseStamped;
+    use acroboter::log::{Log, LogEntry};
+    let log = Log::open(path).unwrap();
+    assert!(log.broken().is_none(), "{:?}", log.broken());
+    assert_eq!(
+        log.channel("/sent/joint_trajectory").map(|c| c.count),
+        Some(1)
+    );
+    assert!(log.channel("/scene").is_some_and(|c| c.count == 1));
+    let last = |topic: &str| {
+        let v = log.read::<PoseStamped>(topic).unwrap();
+        let p = v.last().unwrap().1.pose.position;
+        serde_json::json!([p.x, p.y, p.z])
+    };
+    assert!(distance(&last("/planned/su_pose"), target) < 1e-6);
+    assert!(distance(&last("/measured/su_pose"), target) < 0.03);
+    let first = log.read::<PoseStamped>("/measured/su_pose").unwrap()[0]
+        .1
+        .pose
+        .position;
+    assert!(
+        distance(
+            &serde_json::json!([first.x, first.y, first.z]),
+            &link(s0)["su_measured_m"]
+        ) < 0.01,
+        "the recording does not start where the robot rested"
+    );
+    let events: Vec<String> = log
+        .read::<LogEntry>("/events")
+        .unwrap()
+        .into_iter()
+        .map(|(_, e)| format!("{}: {}", e.name, e.msg))
+        .collect();
+    for want in [
+        "operator: enable held",
+        "operator: trajectory 1 sent",
+        "robot: trajectory accepted",
+        "operator: enable released",
+    ] {
+        assert!(
+            events.iter().any(|e| e.starts_with(want)),
+            "no `{want}` in {events:#?}"
+        );
+    }
+}
+
+/// `view --log` of the live recording: the replay reads the measured SU and
+/// shows, at its cursor, the pose the log has at that time.
+fn replay_recorded(display: &Display, path: &std::path::Path, dir: &std::path::Path) {
+    use acroboter::link::PoseStamped;
+    use acroboter::log::Log;
+    let measured = Log::open(path)
+        .unwrap()
+        .read::<PoseStamped>("/measured/su_pose")
+        .unwrap();
+    let t0 = measured[0].0;
+    let d = dir.join("replay");
+    std::fs::create_dir_all(&d).unwrap();
+    let mut v = viewer(
+        display,
+        &d,
+        &["--log", path.to_str().unwrap(), "--exit-after", "60"],
+    );
+    let mut last_t = -1.0;
+    for _ in 0..2 {
+        let s = wait_for(&d, &mut v, 40, "a later replayed sample", |s| {
+            s["log"]["sample_t_s"]
+                .as_f64()
+                .is_some_and(|t| t > last_t + 0.5)
+        });
+        let log = &s["log"];
+        assert_eq!(log["actual_topic"], "/measured/su_pose", "{log:#?}");
+        assert!(log["broken"].is_null(), "{log:#?}");
+        let t = log["sample_t_s"].as_f64().unwrap();
+        let (_, p) = measured
+            .iter()
+            .min_by_key(|(ns, _)| ((*ns - t0) as f64 * 1e-9 - t).abs().mul_add(1e9, 0.0) as u64)
+            .unwrap();
+        let want = serde_json::json!([p.pose.position.x, p.pose.position.y, p.pose.position.z]);
+        assert!(
+            distance(&log["su_m"], &want) < 1e-9,
+            "at {t} s the replay shows {} and the log has {want}",
+            log["su_m"]
+        );
+        last_t = t;
+    }
     let _ = v.child.kill();
     let _ = v.child.wait();
 }

@@ -2,7 +2,9 @@
 //! under Xvfb: the demo's rehearsal log plays with the SU where the
 //! rehearsal's `sim.csv` has it at the same times (the plan as its ghost); a
 //! log cut in half opens with what comes before the break and names where it
-//! breaks; a file that is not a log is refused before a window opens.
+//! breaks; a file that is not a log is refused before a window opens. The
+//! Record toggle without a robot records the simulated session, closed and
+//! whole when the window closes.
 
 // Helpers here are test code: a failed unwrap is a failed test.
 #![allow(clippy::unwrap_used)]
@@ -112,4 +114,56 @@ fn the_viewer_replays_a_rehearsal_log_where_the_rehearsal_was_and_a_broken_log_d
         .run()
         .fails_with(1);
     assert!(e.stderr.contains("notes.mcap"), "{}", e.stderr);
+}
+
+#[test]
+fn recording_without_a_robot_writes_the_simulated_session_whole_when_the_window_closes() {
+    use acroboter::link::PoseStamped;
+    use acroboter::log::Log;
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = temp_dir();
+    let rec = dir.path().join("rec");
+    let display = Display::start();
+    let mut v = viewer(
+        &display,
+        dir.path(),
+        &[
+            "--path",
+            "assets/moves/paper_rectangle.ron",
+            "--record",
+            "--record-dir",
+            rec.to_str().unwrap(),
+            "--exit-after",
+            "12",
+        ],
+    );
+    let s = wait_for(dir.path(), &mut v, 60, "recording", |s| {
+        s["recording"]["active"] == true && num(&s["recording"]["messages"]) > 100.0
+    });
+    let path = std::path::PathBuf::from(s["recording"]["path"].as_str().unwrap());
+    assert!(!path.exists(), "the file is in place before it is whole");
+    let status = v.child.wait().unwrap();
+    assert!(status.success(), "{status}");
+    let names: Vec<String> = std::fs::read_dir(&rec)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names.len(), 1, "{names:?}");
+    assert!(
+        names[0].starts_with("session-") && names[0].ends_with("Z.mcap"),
+        "{names:?}"
+    );
+    let log = Log::open(&path).unwrap();
+    assert!(log.broken().is_none());
+    let poses = log.read::<PoseStamped>("/sim/su_pose").unwrap();
+    assert!(poses.len() > 300, "{} poses in 12 s", poses.len());
+    assert!(poses.windows(2).all(|w| w[0].0 < w[1].0));
+    assert!(
+        log.channel("/plan").is_some_and(|c| c.count >= 1),
+        "no plan logged"
+    );
+    assert_eq!(
+        log.metadata_named("acroboter").unwrap()["kind"],
+        "viewer session"
+    );
 }

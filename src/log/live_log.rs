@@ -343,6 +343,74 @@ mod tests {
     }
 
     #[test]
+    fn the_plan_at_a_time_is_linear_between_points_and_held_at_the_ends() {
+        use crate::link::{Duration, JointTrajectoryPoint};
+        let point = |t_s: f64, x: f64| JointTrajectoryPoint {
+            positions: vec![x, -x],
+            time_from_start: Duration::from_s(t_s),
+            ..JointTrajectoryPoint::default()
+        };
+        let traj = JointTrajectory {
+            joint_names: vec!["a".into(), "b".into()],
+            points: vec![point(0.0, 1.0), point(0.5, 2.0), point(1.5, 4.0)],
+            ..JointTrajectory::default()
+        };
+        for (t, want) in [
+            (-1.0, 1.0),
+            (0.0, 1.0),
+            (0.25, 1.5),
+            (0.5, 2.0),
+            (1.0, 3.0),
+            (1.5, 4.0),
+            (9.0, 4.0),
+        ] {
+            let got = trajectory_positions_at(&traj, t).unwrap();
+            assert!(
+                (got[0] - want).abs() < 1e-12 && (got[1] + want).abs() < 1e-12,
+                "{t}: {got:?}"
+            );
+        }
+        assert_eq!(
+            trajectory_positions_at(&JointTrajectory::default(), 0.0),
+            None
+        );
+    }
+
+    #[test]
+    fn the_live_clock_never_runs_back_and_every_channel_is_monotonic() {
+        let mut log = LiveLog::new(std::io::Cursor::new(Vec::new()), None).unwrap();
+        let mut last = 0;
+        for _ in 0..1000 {
+            let t = log.now_ns();
+            assert!(t >= last);
+            last = t;
+        }
+        let js = JointState {
+            name: vec!["cu_x".into(), "cu_y".into(), "mc".into()],
+            position: vec![0.5, 0.6, 1.0],
+            effort: vec![f64::NAN, f64::NAN, 27.0],
+            ..JointState::default()
+        };
+        for _ in 0..50 {
+            log.joint_states(&js).unwrap();
+            log.su_pose(&PoseStamped::default()).unwrap();
+        }
+        let bytes = log.finish(BTreeMap::new()).unwrap().into_inner();
+        let read = crate::log::Log::from_bytes(std::path::Path::new("mem.mcap"), &bytes);
+        assert!(read.broken().is_none());
+        for c in read.channels() {
+            let raw = read.raw(&c.topic).unwrap();
+            assert!(raw.windows(2).all(|w| w[0].0 <= w[1].0), "{}", c.topic);
+        }
+        let tensions = read.read::<JointState>(TENSIONS.name).unwrap();
+        assert_eq!(tensions.len(), 50);
+        assert_eq!(tensions[0].1.name, vec!["mc".to_string()]);
+        assert_eq!(tensions[0].1.effort, vec![27.0]);
+        // Nothing sent: no plan to pair the measured state with.
+        assert!(read.channel(PLANNED_JOINT_STATES.name).is_none());
+    }
+
+    #[test]
     fn robot_events_are_levelled_by_their_words() {
         assert_eq!(robot_event_level("state fault: diverged"), LogLevel::Error);
         assert_eq!(robot_event_level("trajectory refused: NaN"), LogLevel::Warn);

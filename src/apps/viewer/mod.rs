@@ -357,6 +357,12 @@ fn check_options(opts: &ViewerOptions) -> Result<(), ViewerError> {
                 .map_err(|e| ViewerError::Output(format!("{option}: {e}")))?;
         }
     }
+    if opts.record_dir.exists() && !opts.record_dir.is_dir() {
+        return Err(ViewerError::Output(format!(
+            "--record-dir {}: not a folder (recordings go into a folder, made if need be)",
+            opts.record_dir.display()
+        )));
+    }
     if let Some(s) = opts.exit_after_s {
         if !(s.is_finite() && s >= 0.0) {
             return Err(ViewerError::Option {
