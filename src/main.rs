@@ -1,12 +1,14 @@
 //! The `acroboter` binary: parse the command line, run one command of
 //! [`acroboter::apps::cli`], print its error as one line.
 
-use acroboter::apps::cli::{one_line, parse_error, say_text, Cli, Command};
-use clap::Parser;
+use acroboter::apps::cli::{
+    ensure_runtime_dir, one_line, parse_args, parse_error, say_text, Command,
+};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
+    ensure_runtime_dir();
+    let cli = match parse_args(std::env::args_os().collect()) {
         Ok(cli) => cli,
         Err(e) => {
             let (text, to_stderr, code) = parse_error(&e);

@@ -1,6 +1,7 @@
 //! The viewer in a real window on a virtual X display (Xvfb), driven by xdotool:
 //! a press on the target, a drag and a release execute a move; resizing to a
-//! near-zero size and back is survived. Needs `xvfb` and `xdotool` (`.ci/run` installs
+//! near-zero size and back is survived; the viewer's flags work without
+//! `view`, with no runtime-folder noise. Needs `xvfb` and `xdotool` (`.ci/run` installs
 //! them) and Mesa's lavapipe.
 
 use std::time::Duration;
@@ -120,4 +121,43 @@ fn the_window_survives_resizing_to_almost_nothing_and_back() {
         |s| s["window_size_px"][0].as_f64() == Some(1024.0) && f(s, "frames_3d") > frames + 3.0,
     );
     child.wait().ok();
+}
+
+#[test]
+fn the_viewers_flags_work_without_view_and_no_runtime_folder_is_complained_of() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let display = Display::start();
+    let dir = temp_dir();
+    let shot = dir.path().join("s.png");
+    // No XDG_RUNTIME_DIR: the app makes a private one under TMPDIR.
+    let run = common::acroboter(["--exit-after", "3", "--screenshot"])
+        .arg(&shot)
+        .env("DISPLAY", &display.name)
+        .env_remove("XDG_RUNTIME_DIR")
+        .env_remove("WAYLAND_DISPLAY")
+        .env("TMPDIR", dir.path())
+        .run()
+        .ok();
+    let (w, h, _) = read_png(&shot);
+    assert!(w > 200 && h > 150, "{w}×{h}");
+    assert!(
+        !run.stderr.contains("XDG_RUNTIME_DIR"),
+        "runtime-folder noise: {}",
+        run.stderr
+    );
+    let private = std::fs::read_dir(dir.path())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .find(|e| {
+            e.file_name()
+                .to_string_lossy()
+                .starts_with("acroboter-runtime-")
+        })
+        .expect("the private runtime folder");
+    use std::os::unix::fs::PermissionsExt;
+    let mode = private.metadata().unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode, 0o700);
+    // Help and version still go to the top level.
+    let help = common::acroboter(["--help"]).run().ok();
+    assert!(help.stdout.contains("Commands:"), "{}", help.stdout);
 }

@@ -27,9 +27,7 @@ use crate::link::{
     PoseStamped, Quaternion, Time,
 };
 use crate::planning::Plan;
-use crate::plant::{
-    CommandSource, EventKind, PlanCommands, Session, SimOptions, SimSample, WARNING_MERGE_S,
-};
+use crate::plant::{CommandSource, EventKind, Session, SimSample, WARNING_MERGE_S};
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
 
@@ -364,7 +362,6 @@ impl<W: Write + Seek> RunLog<W> {
         samples: impl IntoIterator<Item = &'s SimSample>,
         ended: bool,
     ) -> Result<(), LogError> {
-        let scene = session.scene();
         let plans = session.plans();
         let first = session.plans_carried() - plans.len() as u64;
         while self.plans_seen < session.plans_carried() {
@@ -377,20 +374,13 @@ impl<W: Write + Seek> RunLog<W> {
             let a = &plans[(n - first) as usize];
             self.plan(&a.plan, a.t0_s)?;
         }
-        let opts = SimOptions::new(scene, session.config().plant);
-        let mut current: Option<(usize, PlanCommands)> = None;
-        for s in samples {
-            let k = session.plan_index_at(s.t_s);
-            let cmds = match &current {
-                Some((i, c)) if *i == k => c,
-                _ => {
-                    &current
-                        .insert((k, PlanCommands::new(scene, &plans[k].plan, &opts)))
-                        .1
-                }
-            };
-            self.sample(s, cmds, plans[k].t0_s)?;
-        }
+        let mut result = Ok(());
+        session.for_each_with_commands(samples, |s, cmds, active| {
+            if result.is_ok() {
+                result = self.sample(s, cmds, active.t0_s);
+            }
+        });
+        result?;
         for m in &session.moves()[self.moves_seen..] {
             let label = if m.name.is_empty() {
                 format!("move {}", m.index + 1)

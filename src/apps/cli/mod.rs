@@ -119,6 +119,54 @@ impl Command {
 
 pub use super::stdout::say_text;
 
+/// The command line of `args` (the program's name first). The viewer's
+/// flags work without `view` (`acroboter --exit-after 8 --screenshot s.png`),
+/// as the usage `acroboter [view] …` says: a first argument that is a flag,
+/// other than help and version, is taken as the viewer's.
+pub fn parse_args(args: Vec<std::ffi::OsString>) -> Result<Cli, clap::Error> {
+    let first = args.get(1).and_then(|a| a.to_str()).unwrap_or_default();
+    let viewer_flag =
+        first.starts_with('-') && !matches!(first, "-h" | "--help" | "-V" | "--version");
+    if !viewer_flag {
+        return Cli::try_parse_from(args);
+    }
+    let mut with_view = args;
+    with_view.insert(1, "view".into());
+    Cli::try_parse_from(with_view)
+}
+
+/// Windows and GPU libraries (winit, Mesa's Wayland code) complain on every
+/// run when `XDG_RUNTIME_DIR` is unset or not a folder: then a private one
+/// is made (`$TMPDIR/acroboter-runtime-UID`, mode 0700) and set for this
+/// process, as a login session would. Returns the folder set, if any.
+pub fn ensure_runtime_dir() -> Option<std::path::PathBuf> {
+    use std::os::unix::fs::{MetadataExt, PermissionsExt};
+    let given = std::env::var_os("XDG_RUNTIME_DIR").map(std::path::PathBuf::from);
+    if given
+        .as_ref()
+        .is_some_and(|d| d.is_absolute() && d.is_dir())
+    {
+        return None;
+    }
+    let uid = std::fs::metadata("/proc/self").ok()?.uid();
+    let dir = std::env::temp_dir().join(format!("acroboter-runtime-{uid}"));
+    match std::fs::create_dir(&dir) {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+        Err(_) => return None,
+    }
+    // Ours and private, or not used at all.
+    let meta = std::fs::symlink_metadata(&dir).ok()?;
+    if !meta.is_dir() || meta.uid() != uid {
+        return None;
+    }
+    std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700)).ok()?;
+    // Edition 2021: setting the environment is safe; this runs first in
+    // `main`, before any thread starts.
+    std::env::set_var("XDG_RUNTIME_DIR", &dir);
+    Some(dir)
+}
+
 /// An error as one line: the chain of causes joined by `: `.
 pub fn one_line(e: &anyhow::Error) -> String {
     let msg: Vec<String> = e.chain().map(|c| c.to_string()).collect();

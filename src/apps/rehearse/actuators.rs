@@ -234,22 +234,9 @@ pub(crate) fn rows_of<'s>(
     rower: &mut Rower,
     mut out: impl FnMut(ActuatorRow),
 ) {
-    let scene = session.scene();
-    let plans = session.plans();
-    let opts = SimOptions::new(scene, session.config().plant);
-    let mut current: Option<(usize, PlanCommands)> = None;
-    for s in samples {
-        let k = session.plan_index_at(s.t_s);
-        let cmds = match &current {
-            Some((i, c)) if *i == k => c,
-            _ => {
-                &current
-                    .insert((k, PlanCommands::new(scene, &plans[k].plan, &opts)))
-                    .1
-            }
-        };
-        out(rower.row(cmds, &plans[k], s.t_s));
-    }
+    session.for_each_with_commands(samples, |s, cmds, active| {
+        out(rower.row(cmds, active, s.t_s))
+    });
 }
 
 /// The actuator commands of `session` at every history sample.

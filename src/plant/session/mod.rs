@@ -274,6 +274,32 @@ impl Session {
             .partition_point(|a| a.t0_s <= t_s)
             .saturating_sub(1)
     }
+    /// Call `f` for each of `samples` (history samples whose plans are still
+    /// in [`Session::plans`]) with the commands of the plan in force then and
+    /// that plan; a plan's commands are built once for its run of samples.
+    pub fn for_each_with_commands<'s>(
+        &self,
+        samples: impl IntoIterator<Item = &'s SimSample>,
+        mut f: impl FnMut(&'s SimSample, &PlanCommands, &Active),
+    ) {
+        let opts = SimOptions::new(&self.scene, self.config.plant);
+        let mut current: Option<(usize, PlanCommands)> = None;
+        for s in samples {
+            let k = self.plan_index_at(s.t_s);
+            let cmds = match &current {
+                Some((i, c)) if *i == k => c,
+                _ => {
+                    &current
+                        .insert((
+                            k,
+                            PlanCommands::new(&self.scene, &self.plans[k].plan, &opts),
+                        ))
+                        .1
+                }
+            };
+            f(s, cmds, &self.plans[k]);
+        }
+    }
     /// The plan that was being carried out at session time `t_s`.
     pub fn active_at(&self, t_s: f64) -> &Active {
         &self.plans[self.plan_index_at(t_s)]
