@@ -161,3 +161,54 @@ fn the_viewers_flags_work_without_view_and_no_runtime_folder_is_complained_of() 
     let help = common::acroboter(["--help"]).run().ok();
     assert!(help.stdout.contains("Commands:"), "{}", help.stdout);
 }
+
+#[test]
+fn a_flick_on_the_target_grabs_it_at_any_frame_rate() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let display = Display::start();
+    let dir = temp_dir();
+    let mut child = viewer(&display, dir.path(), &["--exit-after", "60"]);
+    let first = wait_for(dir.path(), &mut child, 90, "3D frames drawn", |s| {
+        f(s, "frames_3d") >= 3.0 && s["target_window_px"].is_array()
+    });
+    let s0 = wait_for(dir.path(), &mut child, 30, "a settled state", |s| {
+        f(s, "wall_s") >= f(&first, "wall_s") + 1.5
+    });
+    let px = &s0["target_window_px"];
+    let (x, y) = (px[0].as_f64().unwrap(), px[1].as_f64().unwrap());
+    let t0: Vec<f64> = (0..3)
+        .map(|k| s0["target_m"][k].as_f64().unwrap())
+        .collect();
+    let (x0, y0) = (x.round() as i64, y.round() as i64);
+    display.xdotool(&["mousemove", &x0.to_string(), &y0.to_string()]);
+    std::thread::sleep(Duration::from_millis(300));
+    // Press, move 90 px and release with no pause: the whole flick lands
+    // between two frames (the viewer draws ~10–30 frames/s here).
+    display.xdotool(&[
+        "mousedown",
+        "1",
+        "mousemove",
+        &(x0 + 45).to_string(),
+        &(y0 + 10).to_string(),
+        "mousemove",
+        &(x0 + 90).to_string(),
+        &(y0 + 20).to_string(),
+        "mouseup",
+        "1",
+    ]);
+    let s1 = wait_for(
+        dir.path(),
+        &mut child,
+        30,
+        "the flick's move executed",
+        |s| f(s, "moves_executed") >= 1.0,
+    );
+    let t1: Vec<f64> = (0..3)
+        .map(|k| s1["target_m"][k].as_f64().unwrap())
+        .collect();
+    let moved = ((t1[0] - t0[0]).powi(2) + (t1[1] - t0[1]).powi(2)).sqrt();
+    assert!(moved > 0.05, "the flick moved the target {moved} m");
+    assert_eq!(s1["drag"], "None", "{s1:#?}");
+    let _ = child.child.kill();
+    let _ = child.child.wait();
+}

@@ -2,7 +2,12 @@
 //! (Shift: height), the Ctrl+drag pull on the SU, and the keyboard jog.
 //!
 //! A press picks what it grabs by its distance in window points to the
-//! projections of the SU and the target ([`GRAB_RADIUS_PT`]); the drag then
+//! projections of the SU and the target ([`GRAB_RADIUS_PT`]) at the press's
+//! own position: the pointer is read from the frame's raw events in order,
+//! so a flick whose press, moves and release all fall between two frames
+//! grabs what was under the pointer at the press at any frame rate, and the
+//! release carries the drag to where it was let go before the move is
+//! executed (a press that travels under [`CLICK_TRAVEL_PT`] moves nothing). The drag then
 //! moves the target on its horizontal plane (keeping the offset of the press),
 //! along its vertical line with Shift, or the pull's end on the plane through
 //! the SU facing the camera. Releasing the target executes the move; releasing
@@ -10,7 +15,10 @@
 //! camera (up is away from it), Page Up/Down in height, Enter executes, Escape cancels.
 
 use super::orbit::{self, Ray};
-use super::state::{Drag, ViewerModel, GRAB_RADIUS_PT};
+use super::state::{Drag, Press, ViewerModel, GRAB_RADIUS_PT};
+
+/// A press that travels no further than this is a click, not a drag, points.
+pub const CLICK_TRAVEL_PT: f32 = 3.0;
 use egui::PointerButton;
 use glam::Vec3;
 
@@ -86,40 +94,92 @@ impl ViewerModel {
         }
     }
 
-    /// The 3D view's pointer: what a press grabs, the drag, the release, the wheel.
+    /// The 3D view's pointer: what a press grabs, the drag, the release, the
+    /// wheel. Read from the frame's raw pointer events in their order, so a
+    /// press, its moves and its release that all land between two frames
+    /// (a flick on a slow GPU) are one drag, grabbed at the press.
     pub(crate) fn view_input(&mut self, ui: &mut egui::Ui, resp: &egui::Response) {
-        let (shift, ctrl) =
-            ui.input(|i| (i.modifiers.shift, i.modifiers.ctrl || i.modifiers.command));
+        use egui::Event;
+        let shift = ui.input(|i| i.modifiers.shift);
         self.hover_target = resp
             .hover_pos()
             .is_some_and(|p| self.near(self.target_m, p));
-        if resp.drag_started() {
-            self.drag = self.grab(resp, ctrl);
-        }
-        if resp.dragged() {
-            self.drag_to(resp, shift);
-        }
-        if resp.drag_stopped() {
-            match self.drag {
-                Drag::Target { .. } => self.execute_target(false),
-                Drag::Pull { .. } => self.session.set_force([0.0; 3]),
+        let events = ui.input(|i| i.events.clone());
+        let (rect, layer, ctx) = (self.view_rect, ui.layer_id(), ui.ctx().clone());
+        let ours = |pos: egui::Pos2| rect.contains(pos) && ctx.layer_id_at(pos) == Some(layer);
+        for e in events {
+            match e {
+                Event::PointerButton {
+                    pos,
+                    button,
+                    pressed: true,
+                    modifiers,
+                } if self.press.is_none() && ours(pos) => {
+                    self.press = Some(Press {
+                        button,
+                        at: pos,
+                        last: pos,
+                        travel_pt: 0.0,
+                    });
+                    self.drag = self.grab(button, pos, modifiers.ctrl || modifiers.command);
+                }
+                Event::PointerMoved(pos) => {
+                    if let Some(p) = &mut self.press {
+                        let delta = pos - p.last;
+                        p.last = pos;
+                        p.travel_pt = p.travel_pt.max(pos.distance(p.at));
+                        self.drag_to(delta, Some(pos), shift);
+                    }
+                }
+                Event::PointerButton {
+                    pos,
+                    button,
+                    pressed: false,
+                    ..
+                } if self.press.is_some_and(|p| p.button == button) => {
+                    if let Some(p) = &mut self.press {
+                        p.last = pos;
+                        p.travel_pt = p.travel_pt.max(pos.distance(p.at));
+                    }
+                    self.release(pos, shift);
+                }
+                Event::PointerGone | Event::WindowFocused(false) => {
+                    if let Some(p) = self.press {
+                        self.release(p.last, shift);
+                    }
+                }
                 _ => {}
             }
-            self.drag = Drag::None;
         }
         if resp.hovered() {
             self.wheel_zoom(ui, resp);
         }
     }
 
-    /// What a press starts: pan (middle or right button), the pull (Ctrl on
-    /// the SU), the target drag (on the gizmo), else orbit.
-    fn grab(&self, resp: &egui::Response, ctrl: bool) -> Drag {
-        let press = resp
-            .interact_pointer_pos()
-            .unwrap_or(self.view_rect.center());
+    /// The end of a press: the target moved there is executed (unless the
+    /// pointer never left the press: a click moves nothing), the pull's
+    /// force dropped.
+    fn release(&mut self, pos: egui::Pos2, shift: bool) {
+        let moved = self.press.is_some_and(|p| p.travel_pt > CLICK_TRAVEL_PT);
+        match self.drag {
+            Drag::Target { .. } if moved => {
+                self.drag_to(egui::Vec2::ZERO, Some(pos), shift);
+                self.execute_target(false);
+            }
+            Drag::Target { .. } => {}
+            Drag::Pull { .. } => self.session.set_force([0.0; 3]),
+            _ => {}
+        }
+        self.drag = Drag::None;
+        self.press = None;
+    }
+
+    /// What a press of `button` at `press` starts: pan (middle or right
+    /// button), the pull (Ctrl on the SU), the target drag (on the gizmo),
+    /// else orbit.
+    fn grab(&self, button: PointerButton, press: egui::Pos2, ctrl: bool) -> Drag {
         let su = self.session.state().su_m;
-        if resp.dragged_by(PointerButton::Middle) || resp.dragged_by(PointerButton::Secondary) {
+        if matches!(button, PointerButton::Middle | PointerButton::Secondary) {
             Drag::Pan
         } else if ctrl && self.near(su, press) {
             Drag::Pull { to_m: su }
@@ -138,10 +198,8 @@ impl ViewerModel {
 
     /// One frame of the drag: turn or pan the camera, move the target (and
     /// preview the move), or move the pull's end.
-    fn drag_to(&mut self, resp: &egui::Response, shift: bool) {
+    fn drag_to(&mut self, delta: egui::Vec2, pos: Option<egui::Pos2>, shift: bool) {
         let size = v2(self.view_rect.size().to_pos2());
-        let delta = resp.drag_delta();
-        let pos = resp.interact_pointer_pos();
         match self.drag {
             Drag::Orbit => orbit::orbit(&mut self.camera, glam::Vec2::new(delta.x, delta.y)),
             Drag::Pan => orbit::pan(&mut self.camera, size, glam::Vec2::new(delta.x, delta.y)),

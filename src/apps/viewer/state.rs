@@ -38,6 +38,19 @@ pub enum Drag {
     },
 }
 
+/// A pointer press on the 3D view, from its raw events.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Press {
+    /// The button.
+    pub button: egui::PointerButton,
+    /// Where it was pressed, window points.
+    pub at: egui::Pos2,
+    /// Where the pointer was last, window points.
+    pub last: egui::Pos2,
+    /// How far it has been from the press, at most, points.
+    pub travel_pt: f32,
+}
+
 /// Spring constant of the Ctrl+drag pull, N/m.
 pub const PULL_STIFFNESS_N_PER_M: f64 = 40.0;
 /// The Ctrl+drag pull's largest force, N.
@@ -65,6 +78,8 @@ pub struct ViewerModel {
     pub preview_error: Option<String>,
     /// What a drag in the 3D view is doing.
     pub drag: Drag,
+    /// The press under way on the 3D view (None: no button held there).
+    pub(crate) press: Option<Press>,
     /// The simulation is paused (the window keeps drawing).
     pub paused: bool,
     /// Simulated seconds per wall second (0.1 … 10).
@@ -209,6 +224,7 @@ impl ViewerModel {
             pad_jogged: false,
             log: None,
             recorder: super::record::Recorder::default(),
+            press: None,
             record_button_rect: None,
         };
         m.fit_camera(CameraPreset::Iso);
