@@ -140,6 +140,10 @@ fn recording_without_a_robot_writes_the_simulated_session_whole_when_the_window_
     let s = wait_for(dir.path(), &mut v, 60, "recording", |s| {
         s["recording"]["active"] == true && num(&s["recording"]["messages"]) > 100.0
     });
+    // The move file asks k = 4; the double model needs 6: planned at 6, no
+    // CU jumps at the joins.
+    assert_eq!(s["smoothness"], 6, "{s:#?}");
+    assert_eq!(s["plan_warnings"], serde_json::json!([]), "{s:#?}");
     let path = std::path::PathBuf::from(s["recording"]["path"].as_str().unwrap());
     assert!(!path.exists(), "the file is in place before it is whole");
     let status = v.child.wait().unwrap();

@@ -333,3 +333,47 @@ fn a_gamepad_jogs_the_target_relative_to_the_camera_and_letting_go_carries_the_m
         assert!(m.paused, "the stop button did not pause");
     }
 }
+
+#[test]
+fn a_click_in_a_plot_moves_the_timeline_cursor_and_a_legend_name_hides_its_curve() {
+    let mut m = model();
+    m.session.advance(4.0);
+    // One plot over the strip: the SU's.
+    m.plots.maximised = Some(0);
+    let mut h = Harness::builder()
+        .with_size([900.0, 320.0])
+        .build_ui_state(|ui, m: &mut ViewerModel| m.plots_ui(ui), m);
+    h.run_steps(2);
+    assert_eq!(h.state().scrub_t_s, None);
+    // The legend is outside the data, one clickable name per curve.
+    h.get_by_label("— y desired").click();
+    h.run_steps(2);
+    assert_eq!(h.state().plots.hidden[0], 1 << 3, "y desired not hidden");
+    h.get_by_label("— y desired").click();
+    h.run_steps(2);
+    assert_eq!(h.state().plots.hidden[0], 0, "y desired not shown again");
+    // A click in the plot: the timeline's cursor goes to that time, paused.
+    let at = egui::pos2(450.0, 200.0);
+    h.hover_at(at);
+    h.run();
+    for pressed in [true, false] {
+        h.event(egui::Event::PointerButton {
+            pos: at,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        });
+        h.run();
+    }
+    h.run_steps(2);
+    let t = h
+        .state()
+        .scrub_t_s
+        .expect("the click did not move the cursor");
+    assert!((0.5..3.9).contains(&t), "the cursor went to {t} s of 4 s");
+    assert!(h.state().paused);
+    // The maximise button goes back to the grid.
+    h.get_by_label("grid").click();
+    h.run();
+    assert_eq!(h.state().plots.maximised, None);
+}

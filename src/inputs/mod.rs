@@ -21,6 +21,7 @@ mod program;
 mod ranges;
 mod rules;
 mod scene;
+mod words;
 
 pub use atomic::*;
 pub use bad::fmt_num;
@@ -35,3 +36,4 @@ pub use program::*;
 pub(crate) use ranges::{count_within, within};
 pub use ranges::{range_of, ranges_table, Range, RANGES};
 pub use scene::*;
+pub use words::{counted, counted_as};

@@ -34,16 +34,16 @@ pub fn summary_text(log: &Log) -> String {
     let span = log.span_ns();
     let _ = writeln!(
         s,
-        "{}: MCAP ({} profile), {} bytes, {} messages on {} channels{}",
+        "{}: MCAP ({} profile), {}, {} on {}{}",
         log.path().display(),
         if log.profile().is_empty() {
             "no"
         } else {
             log.profile()
         },
-        log.bytes(),
-        log.message_count(),
-        log.channels().len(),
+        crate::inputs::counted(log.bytes(), "byte"),
+        crate::inputs::counted(log.message_count() as u64, "message"),
+        crate::inputs::counted(log.channels().len() as u64, "channel"),
         span.map_or(String::new(), |(a, b)| format!(
             ", t = {:.3} … {:.3} s ({:.3} s)",
             s_of(a),

@@ -92,12 +92,12 @@ pub fn summary_text(plan: &Plan, scene_name: &str, plan_time_s: f64) -> String {
     let st = &plan.stats;
     let _ = writeln!(
         s,
-        "plan: model {}, k = {}, {} segments, {:.3} s, {} samples at {} Hz ({:.1} ms to plan)",
+        "plan: model {}, k = {}, {}, {:.3} s, {} at {} Hz ({:.1} ms to plan)",
         plan.model,
         plan.smoothness,
-        plan.segments.len(),
+        crate::inputs::counted(plan.segments.len() as u64, "segment"),
         st.duration_s,
-        st.samples,
+        crate::inputs::counted(st.samples as u64, "sample"),
         plan.rate_hz,
         plan_time_s * 1e3
     );

@@ -80,13 +80,17 @@ pub fn run(a: TeleopArgs) -> Result<ExitCode> {
     let plans = check_for_teleop(&scene, &program, &opts)?;
     let moves = plans.len().saturating_sub(1);
     sayln!(
-        "teleop: program `{}`, {moves} moves checked (plans and simulated outcome pass, SU ≤ {} m/s); robot at {}",
+        "teleop: program `{}`, {} checked (plans and simulated outcome pass, SU ≤ {} m/s); robot at {}",
         program.name,
+        crate::inputs::counted(moves as u64, "move"),
         opts.speed_max_mps,
         config.connect.join(", ")
     );
     if !a.yes {
-        eprint!("send {moves} moves to the robot? [y/N] ");
+        eprint!(
+            "send {} to the robot? [y/N] ",
+            crate::inputs::counted(moves as u64, "move")
+        );
         let mut line = String::new();
         std::io::stdin().read_line(&mut line)?;
         if !matches!(line.trim(), "y" | "Y" | "yes") {
@@ -95,13 +99,13 @@ pub fn run(a: TeleopArgs) -> Result<ExitCode> {
     }
     let report = teleop(&scene, &program, &plans, config, &opts)?;
     sayln!(
-        "  sent {} moves; max deviation {:.1} mm; SU {:.1} mm from the last target; round trip p50 {:.2} ms, p99 {:.2} ms ({} pings); robot {}",
-        report.moves_sent,
+        "  sent {}; max deviation {:.1} mm; SU {:.1} mm from the last target; round trip p50 {:.2} ms, p99 {:.2} ms ({}); robot {}",
+        crate::inputs::counted(report.moves_sent as u64, "move"),
         report.max_deviation_m * 1e3,
         report.final_error_m * 1e3,
         report.rtt_p50_s * 1e3,
         report.rtt_p99_s * 1e3,
-        report.pings,
+        crate::inputs::counted(report.pings as u64, "ping"),
         report.robot_state
     );
     if let Some(rec) = &report.recording {

@@ -77,6 +77,11 @@ pub struct ViewArgs {
     /// Do not read a gamepad.
     #[arg(long, conflicts_with = "gamepad_config")]
     no_gamepad: bool,
+    /// Smoothness order k of the planned paths (polynomial degree 2k+1);
+    /// default: what the plan model needs (4 single, 6 the others), or a
+    /// move file's if that is higher.
+    #[arg(long, value_name = "K", value_parser = super::args::smoothness)]
+    smoothness: Option<usize>,
     /// Record the session from the start (live mode records unless
     /// --no-record; the toolbar's Record toggles it).
     #[arg(long, conflicts_with_all = ["no_record", "log"])]
@@ -143,7 +148,7 @@ pub fn run(a: ViewArgs) -> Result<ExitCode> {
             model: a.plan_model,
             plant: a.plant,
             stabilise: !a.no_stabilise,
-            smoothness: None,
+            smoothness: a.smoothness,
             rate_hz: None,
             budget: a.budget.budget(),
         },

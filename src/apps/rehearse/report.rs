@@ -531,8 +531,12 @@ pub fn report_markdown(r: &Report) -> String {
 pub fn summary_text(r: &Report) -> String {
     let t = &r.totals;
     let mut s = format!(
-        "rehearse: {} moves on plant {:?}, {:.3} s simulated in {:.3} s ({:.1}× real time)\n",
-        t.moves, r.plant, t.simulated_s, t.wall_s, t.real_time_factor
+        "rehearse: {} on plant {:?}, {:.3} s simulated in {:.3} s ({:.1}× real time)\n",
+        crate::inputs::counted(t.moves as u64, "move"),
+        r.plant,
+        t.simulated_s,
+        t.wall_s,
+        t.real_time_factor
     );
     s += &format!(
         "  {:<16}{:>10}{:>10}{:>12}{:>12}{:>12}  plan   outcome\n",
@@ -574,8 +578,14 @@ pub fn summary_text(r: &Report) -> String {
         s += "  plans: every move holds every limit\n";
     } else {
         s += &format!(
-            "  plans INFEASIBLE: {} of {} moves break a limit\n",
-            t.infeasible_moves, t.moves
+            "  plans INFEASIBLE: {} of {} {} a limit\n",
+            t.infeasible_moves,
+            crate::inputs::counted(t.moves as u64, "move"),
+            if t.infeasible_moves == 1 {
+                "breaks"
+            } else {
+                "break"
+            }
         );
     }
     if t.outcome_ok {
@@ -586,8 +596,9 @@ pub fn summary_text(r: &Report) -> String {
         );
     } else {
         s += &format!(
-            "  outcome FAILED: {} of {} moves broke a tolerance or a rule of the simulated run\n",
-            t.failed_outcomes, t.moves
+            "  outcome FAILED: {} of {} broke a tolerance or a rule of the simulated run\n",
+            t.failed_outcomes,
+            crate::inputs::counted(t.moves as u64, "move")
         );
     }
     s

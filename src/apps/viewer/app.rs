@@ -95,6 +95,13 @@ impl App {
                 .map(|w| format!("[{}] {}", w.kind, w.summary()))
                 .collect(),
             model: m.session.config().model.name().to_string(),
+            smoothness: m.session.config().k(),
+            plan_warnings: m
+                .session
+                .plans()
+                .last()
+                .map(|a| a.plan.warnings())
+                .unwrap_or_default(),
             plant: format!("{:?}", m.session.config().plant).to_lowercase(),
             adapter: self.adapter.clone(),
             camera: [

@@ -161,6 +161,10 @@ pub struct StateDump {
     pub warnings: Vec<String>,
     /// The plan model's name.
     pub model: String,
+    /// The smoothness order moves are planned with.
+    pub smoothness: usize,
+    /// The plan in force's warnings (CU jumps at its joins).
+    pub plan_warnings: Vec<String>,
     /// The plant, lower case (`single`, `double`, `rapier`).
     pub plant: String,
     /// The GPU adapter: name (device type, backend).
@@ -311,7 +315,12 @@ pub fn program_of_path(
         model: config.model,
         plant: Some(config.plant),
         stabilise: config.stabilise,
-        smoothness: m.smoothness.map(|k| k as usize).or(config.smoothness),
+        // The flag's, else the move file's but never below what the model
+        // needs (a rougher path makes the CU jump at the joins).
+        smoothness: config.smoothness.or_else(|| {
+            m.smoothness
+                .map(|k| (k as usize).max(config.model.required_smoothness()))
+        }),
         rate_hz: config.rate_hz,
         moves: m
             .waypoints

@@ -1,18 +1,24 @@
 //! The plots under the 3D view: a table of curve groups over the last
 //! [`PlotSettings::window_s`] of history (or up to the timeline's cursor).
 //!
-//! [`PLOTS`] lists each group once: its plot id, title, toggle label, whether
-//! it is shown at start, and its curves (name, colour, the value of a
-//! [`SimSample`] in the title's unit). The fan group has a curve per fan; only
-//! the scene's fans are drawn. Each frame the shown groups are laid out in a
-//! grid of as many plots as fit at a readable size, with about one point per
-//! pixel (more only costs tessellation), the x axes linked, and the cursor as
-//! a vertical line when inspecting the past.
+//! [`PLOTS`] lists each group once: its plot id, title, unit, the smallest
+//! span its y axis shows, toggle label, whether it is shown at start, and its
+//! curves (name, colour, the value of a [`SimSample`] in the unit). The fan
+//! group has a curve per fan; only the scene's fans are drawn. Each frame the
+//! shown groups are laid out in a grid of as many plots as fit at a readable
+//! size (or one, maximised, over the whole strip), with about one point per
+//! pixel (more only costs tessellation). Each plot has its legend above it,
+//! outside the data (click a name to hide or show its curve), axis labels
+//! with units, a y span never under the group's minimum (so 0.02° of noise
+//! looks like noise, not violent swinging), the hovered value with its name
+//! and time; the x axes and the hover cursor are linked across the plots,
+//! the timeline's cursor is a vertical line on all of them, and a click in a
+//! plot moves the timeline's cursor there.
 
 use super::state::ViewerModel;
 use crate::plant::SimSample;
 use egui::Color32;
-use egui_plot::{Legend, Line, Plot, VLine};
+use egui_plot::{uniform_grid_spacer, AxisHints, Line, Plot, VLine};
 
 /// One curve of a plot: its legend name, colour and value (in the plot's unit).
 pub(crate) struct Curve {
@@ -25,8 +31,12 @@ pub(crate) struct Curve {
 pub(crate) struct PlotGroup {
     /// The plot's egui id.
     id: &'static str,
-    /// The title above the plot, with its unit.
+    /// The title above the plot.
     title: &'static str,
+    /// The y axis's unit.
+    unit: &'static str,
+    /// The smallest span the y axis shows, in the unit.
+    min_span: f64,
     /// The toggle's label.
     toggle: &'static str,
     /// Shown when the viewer starts.
@@ -54,7 +64,9 @@ const fn curve(name: &'static str, color: Color32, value: fn(&SimSample) -> f64)
 pub(crate) const PLOTS: [PlotGroup; 7] = [
     PlotGroup {
         id: "su",
-        title: "SU position, m",
+        title: "SU position",
+        unit: "m",
+        min_span: 0.05,
         toggle: "SU x y z",
         shown: true,
         per_fan: false,
@@ -69,7 +81,9 @@ pub(crate) const PLOTS: [PlotGroup; 7] = [
     },
     PlotGroup {
         id: "err",
-        title: "tracking error, mm",
+        title: "tracking error",
+        unit: "mm",
+        min_span: 5.0,
         toggle: "tracking error",
         shown: true,
         per_fan: false,
@@ -77,7 +91,9 @@ pub(crate) const PLOTS: [PlotGroup; 7] = [
     },
     PlotGroup {
         id: "cu",
-        title: "CU position, m",
+        title: "CU position",
+        unit: "m",
+        min_span: 0.05,
         toggle: "CU x y",
         shown: false,
         per_fan: false,
@@ -88,7 +104,9 @@ pub(crate) const PLOTS: [PlotGroup; 7] = [
     },
     PlotGroup {
         id: "mc",
-        title: "MC length, m",
+        title: "MC length",
+        unit: "m",
+        min_span: 0.05,
         toggle: "MC length",
         shown: false,
         per_fan: false,
@@ -96,7 +114,9 @@ pub(crate) const PLOTS: [PlotGroup; 7] = [
     },
     PlotGroup {
         id: "tension",
-        title: "tension, N",
+        title: "tension",
+        unit: "N",
+        min_span: 2.0,
         toggle: "tensions",
         shown: false,
         per_fan: false,
@@ -107,7 +127,9 @@ pub(crate) const PLOTS: [PlotGroup; 7] = [
     },
     PlotGroup {
         id: "swing",
-        title: "swing, °",
+        title: "swing",
+        unit: "°",
+        min_span: 2.0,
         toggle: "swing",
         shown: true,
         per_fan: false,
@@ -117,7 +139,9 @@ pub(crate) const PLOTS: [PlotGroup; 7] = [
     },
     PlotGroup {
         id: "fans",
-        title: "fan thrust, N",
+        title: "fan thrust",
+        unit: "N",
+        min_span: 1.0,
         toggle: "fan thrusts",
         shown: true,
         per_fan: true,
@@ -132,12 +156,16 @@ pub(crate) const PLOTS: [PlotGroup; 7] = [
     },
 ];
 
-/// Which plots are shown, and over how long.
+/// Which plots are shown, over how long, which curves are hidden.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlotSettings {
     /// Per entry of the plot table, in toggle order (SU, tracking error, CU,
     /// MC length, tensions, swing, fan thrusts): shown.
     pub shown: [bool; PLOTS.len()],
+    /// Per entry of the plot table: bit `k` set hides curve `k`.
+    pub hidden: [u8; PLOTS.len()],
+    /// The plot shown alone over the whole strip (None: the grid).
+    pub maximised: Option<usize>,
     /// Seconds of history the plots show.
     pub window_s: f64,
 }
@@ -146,6 +174,8 @@ impl Default for PlotSettings {
     fn default() -> Self {
         PlotSettings {
             shown: PLOTS.map(|g| g.shown),
+            hidden: [0; PLOTS.len()],
+            maximised: None,
             window_s: 20.0,
         }
     }
@@ -171,6 +201,70 @@ struct Span {
     cursor_s: Option<f64>,
 }
 
+/// What the plots did this frame that the model must hear of.
+#[derive(Default)]
+struct PlotActions {
+    /// A click in a plot: the timeline's cursor goes there, s.
+    scrub_to_s: Option<f64>,
+    /// A legend entry clicked: (group, curve).
+    toggle_curve: Option<(usize, usize)>,
+    /// A plot's maximise button clicked (group).
+    toggle_maximised: Option<usize>,
+}
+
+/// Grid steps for `bounds` with about `ticks` labelled lines: the labelled
+/// step 1, 2 or 5 × 10ᵏ, a fine one a fifth of it, a coarse one ten times it.
+pub fn nice_steps(bounds: (f64, f64), ticks: f64) -> [f64; 3] {
+    let span = (bounds.1 - bounds.0).abs();
+    let raw = if span.is_finite() && span > 0.0 {
+        span / ticks.max(1.0)
+    } else {
+        1.0
+    };
+    let p = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * p)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * p);
+    [step / 5.0, step, step * 10.0]
+}
+
+/// A tick's label with as many decimals as its step needs (0.5 → `-0.5`,
+/// never `-0`).
+fn tick_label(mark: egui_plot::GridMark, _range: &std::ops::RangeInclusive<f64>) -> String {
+    let decimals = if mark.step_size > 0.0 {
+        (-mark.step_size.log10() - 1e-9).ceil().max(0.0) as usize
+    } else {
+        0
+    };
+    let text = format!("{:.*}", decimals, mark.value);
+    // -0.0 prints as "-0".
+    if text
+        .trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        text.trim_start_matches('-').to_string()
+    } else {
+        text
+    }
+}
+
+/// The y range that shows `values` with at least `min_span` of span.
+pub fn y_range(values: impl Iterator<Item = f64>, min_span: f64) -> Option<(f64, f64)> {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if lo > hi {
+        return None;
+    }
+    let (mid, half) = ((lo + hi) / 2.0, ((hi - lo) / 2.0).max(min_span / 2.0));
+    Some((mid - half, mid + half))
+}
+
 impl ViewerModel {
     /// The plots of the last `plots.window_s` of history (desired against simulated).
     pub fn plots_ui(&mut self, ui: &mut egui::Ui) {
@@ -188,7 +282,7 @@ impl ViewerModel {
         let span = Span {
             start_s: end_s - self.plots.window_s,
             end_s,
-            cursor_s: self.scrub_t_s,
+            cursor_s: self.scrub_t_s.or(log_end),
         };
         let i0 = h.partition_point(|s| s.t_s < span.start_s);
         let i1 = h.partition_point(|s| s.t_s <= end_s + 1e-9);
@@ -196,13 +290,36 @@ impl ViewerModel {
         let stride = (i1.saturating_sub(i0) / 250).max(1);
         let pts: Vec<&SimSample> = h.range(i0..i1).step_by(stride).collect();
         let fans = (self.session.scene().fans.count as usize).min(6);
-        let groups: Vec<&PlotGroup> = PLOTS
-            .iter()
-            .zip(self.plots.shown)
-            .filter_map(|(g, shown)| shown.then_some(g))
-            .collect();
-        if !groups.is_empty() {
-            plot_grid(ui, groups, &pts, fans, span);
+        let groups: Vec<usize> = match self.plots.maximised {
+            Some(k) if self.plots.shown[k] => vec![k],
+            _ => (0..PLOTS.len()).filter(|&k| self.plots.shown[k]).collect(),
+        };
+        if groups.is_empty() {
+            return;
+        }
+        let actions = plot_grid(ui, &groups, &pts, fans, span, &self.plots);
+        if let Some(t) = actions.scrub_to_s {
+            match &mut self.log {
+                Some(l) => {
+                    l.cursor_s = t.clamp(0.0, l.duration_s);
+                    l.playing = false;
+                }
+                None if self.live.is_none() => {
+                    let now = self.session.time_s();
+                    self.scrub_t_s = Some(t.clamp(0.0, now));
+                    self.paused = true;
+                }
+                None => {}
+            }
+        }
+        if let Some((g, c)) = actions.toggle_curve {
+            self.plots.hidden[g] ^= 1 << c;
+        }
+        if let Some(g) = actions.toggle_maximised {
+            self.plots.maximised = match self.plots.maximised {
+                Some(k) if k == g => None,
+                _ => Some(g),
+            };
         }
     }
 
@@ -224,72 +341,202 @@ impl ViewerModel {
 /// As many plots as fit at a readable size (the rest left out), in a grid.
 fn plot_grid(
     ui: &mut egui::Ui,
-    mut groups: Vec<&PlotGroup>,
+    groups: &[usize],
     pts: &[&SimSample],
     fans: usize,
     span: Span,
-) {
+    settings: &PlotSettings,
+) -> PlotActions {
     let avail = ui.available_size();
-    let cols = ((avail.x / 190.0).floor() as usize).clamp(1, groups.len().min(4));
-    let rows_fit = ((avail.y / 90.0).floor() as usize).max(1);
-    groups.truncate(cols * rows_fit);
+    let cols = ((avail.x / 220.0).floor() as usize).clamp(1, groups.len().min(4));
+    let rows_fit = ((avail.y / 110.0).floor() as usize).max(1);
+    let groups = &groups[..groups.len().min(cols * rows_fit)];
     let rows = groups.len().div_ceil(cols);
     let size = egui::vec2(
         (avail.x / cols as f32 - 8.0).max(60.0),
-        (avail.y / rows as f32 - 24.0).max(40.0),
+        (avail.y / rows as f32 - 40.0).max(40.0),
     );
     let link = ui.make_persistent_id("plots time");
+    let mut actions = PlotActions::default();
     egui::Grid::new("plots").num_columns(cols).show(ui, |ui| {
-        for (k, g) in groups.into_iter().enumerate() {
+        for (k, &gi) in groups.iter().enumerate() {
+            let g = &PLOTS[gi];
             ui.vertical(|ui| {
-                ui.small(g.title);
                 let curves = if g.per_fan {
                     &g.curves[..fans.min(g.curves.len())]
                 } else {
                     g.curves
                 };
-                one_plot(ui, g.id, curves, pts, size, link, span);
+                let hidden = settings.hidden[gi];
+                legend_row(ui, gi, g, curves, hidden, settings.maximised, &mut actions);
+                let clicked = one_plot(ui, g, curves, hidden, pts, size, link, span);
+                if clicked.is_some() {
+                    actions.scrub_to_s = clicked;
+                }
             });
             if (k + 1) % cols == 0 {
                 ui.end_row();
             }
         }
     });
+    actions
 }
 
-/// One plot of `curves` over `pts`, `size` points, its x axis linked to `link`.
+/// The plot's title and legend above it, outside the data: each curve's
+/// name in its colour (dimmed when hidden; a click toggles it), and the
+/// maximise button.
+fn legend_row(
+    ui: &mut egui::Ui,
+    gi: usize,
+    g: &PlotGroup,
+    curves: &[Curve],
+    hidden: u8,
+    maximised: Option<usize>,
+    actions: &mut PlotActions,
+) {
+    ui.horizontal_wrapped(|ui| {
+        ui.spacing_mut().item_spacing.x = 6.0;
+        let max = maximised == Some(gi);
+        let b = ui
+            .small_button(if max { "grid" } else { "max" })
+            .on_hover_text(if max {
+                "back to the grid"
+            } else {
+                "maximise this plot"
+            });
+        if b.clicked() {
+            actions.toggle_maximised = Some(gi);
+        }
+        ui.label(egui::RichText::new(g.title).small().strong());
+        for (c, curve) in curves.iter().enumerate() {
+            let off = hidden & (1 << c) != 0;
+            let color = if off {
+                Color32::from_gray(110)
+            } else {
+                curve.color
+            };
+            let text = egui::RichText::new(format!("— {}", curve.name))
+                .small()
+                .color(color);
+            let text = if off { text.strikethrough() } else { text };
+            let r = ui
+                .add(egui::Label::new(text).sense(egui::Sense::click()))
+                .on_hover_text(if off {
+                    "show this curve"
+                } else {
+                    "hide this curve"
+                });
+            if r.clicked() {
+                actions.toggle_curve = Some((gi, c));
+            }
+        }
+    });
+}
+
+/// One plot of the shown `curves` over `pts`, `size` points, its x axis and
+/// hover cursor linked to `link`; the time clicked, if it was.
+#[allow(clippy::too_many_arguments)]
 fn one_plot(
     ui: &mut egui::Ui,
-    id: &str,
+    g: &PlotGroup,
     curves: &[Curve],
+    hidden: u8,
     pts: &[&SimSample],
     size: egui::Vec2,
     link: egui::Id,
     span: Span,
-) {
-    Plot::new(id)
+) -> Option<f64> {
+    let shown = || {
+        curves
+            .iter()
+            .enumerate()
+            .filter(move |(c, _)| hidden & (1 << c) == 0)
+            .map(|(_, c)| c)
+    };
+    let range = y_range(
+        shown().flat_map(|c| pts.iter().map(|s| (c.value)(s))),
+        g.min_span,
+    );
+    let unit = g.unit;
+    let mut plot = Plot::new(g.id)
         .width(size.x)
         .height(size.y)
-        .legend(
-            Legend::default()
-                .text_style(egui::TextStyle::Small)
-                .background_alpha(0.4)
-                .position(egui_plot::Corner::LeftTop),
-        )
+        .custom_x_axes(vec![AxisHints::new_x()
+            .label("t, s")
+            .formatter(tick_label)
+            .label_spacing(26.0..=40.0)])
+        .custom_y_axes(vec![AxisHints::new_y()
+            .label(unit)
+            .formatter(tick_label)
+            .label_spacing(12.0..=20.0)
+            .min_thickness(36.0)])
+        .x_grid_spacer(uniform_grid_spacer(|i| nice_steps(i.bounds, 4.0)))
+        .y_grid_spacer(uniform_grid_spacer(|i| nice_steps(i.bounds, 3.0)))
         .link_axis(link, [true, false])
+        .link_cursor(link, [true, false])
         .include_x(span.start_s.max(0.0))
         .include_x(span.end_s)
-        .show(ui, |pu| {
-            for c in curves {
-                let series: Vec<[f64; 2]> = pts
-                    .iter()
-                    .map(|s| [s.t_s, (c.value)(s)])
-                    .filter(|p| p[1].is_finite())
-                    .collect();
-                pu.line(Line::new(c.name, series).color(c.color));
-            }
-            if let Some(t) = span.cursor_s {
-                pu.vline(VLine::new("", t).color(Color32::GRAY));
+        .label_formatter(move |pos| match pos {
+            egui_plot::HoverPosition::NearDataPoint {
+                plot_name,
+                position,
+                ..
+            } => Some(format!(
+                "{plot_name}: {:.4} {unit}\nt = {:.2} s",
+                position.y, position.x
+            )),
+            egui_plot::HoverPosition::Elsewhere { position } => {
+                Some(format!("t = {:.2} s", position.x))
             }
         });
+    if let Some((lo, hi)) = range {
+        plot = plot.include_y(lo).include_y(hi);
+    }
+    let r = plot.show(ui, |pu| {
+        for c in shown() {
+            let series: Vec<[f64; 2]> = pts
+                .iter()
+                .map(|s| [s.t_s, (c.value)(s)])
+                .filter(|p| p[1].is_finite())
+                .collect();
+            pu.line(Line::new(c.name, series).color(c.color));
+        }
+        if let Some(t) = span.cursor_s {
+            pu.vline(VLine::new("", t).color(Color32::GRAY));
+        }
+        pu.pointer_coordinate()
+    });
+    if r.response.clicked() {
+        r.inner.map(|p| p.x)
+    } else {
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_steps_are_one_two_or_five_times_a_power_of_ten() {
+        assert_eq!(nice_steps((0.0, 20.0), 4.0)[1], 5.0);
+        assert_eq!(nice_steps((-0.9, -0.7), 3.0)[1], 0.1);
+        assert_eq!(nice_steps((0.0, 7.0), 3.0)[1], 5.0);
+        let s = nice_steps((0.0, 0.003), 3.0)[1];
+        assert!((s - 0.001).abs() < 1e-15, "{s}");
+        assert_eq!(nice_steps((1.0, 1.0), 3.0), [0.2, 1.0, 10.0]);
+    }
+
+    #[test]
+    fn the_y_span_is_never_under_the_minimum_and_covers_the_data() {
+        // 0.02° of noise on a swing plot: ±1°, centred.
+        let (lo, hi) = y_range([0.50, 0.52, 0.51].into_iter(), 2.0).unwrap();
+        assert!((hi - lo - 2.0).abs() < 1e-12 && (lo + hi - 1.02).abs() < 1e-12);
+        // A real swing keeps its own span.
+        let (lo, hi) = y_range([-3.0, 4.0].into_iter(), 2.0).unwrap();
+        assert_eq!((lo, hi), (-3.0, 4.0));
+        // NaN (an effort not measured) is left out; nothing finite: no range.
+        assert_eq!(y_range([f64::NAN, 1.0].into_iter(), 0.0), Some((1.0, 1.0)));
+        assert_eq!(y_range([f64::NAN].into_iter(), 1.0), None);
+    }
 }

@@ -183,7 +183,7 @@ impl ViewerModel {
     /// The Record toggle, for the toolbar.
     pub(crate) fn record_button(&mut self, ui: &mut egui::Ui) {
         let on = self.recorder.on;
-        let text = egui::RichText::new(if on { "● REC" } else { "Record" });
+        let text = egui::RichText::new(if on { "REC" } else { "Record" });
         let text = if on {
             text.color(egui::Color32::WHITE).strong()
         } else {

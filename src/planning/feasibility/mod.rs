@@ -71,17 +71,28 @@ impl std::fmt::Display for Violation {
         } else {
             "below the minimum"
         };
+        // Angles as a person reads them: degrees, with the radians after.
+        let amount = |v: f64, decimals: usize| {
+            if self.unit == "rad" {
+                format!("{:.3}° ({v:.*} rad)", v.to_degrees(), decimals)
+            } else {
+                format!("{v:.*} {}", decimals, self.unit)
+            }
+        };
         let worst = if self.non_finite {
             "not a finite number (overflow, or no valid answer of the model)".to_string()
         } else {
-            format!("{:.6} {}", self.worst_value, self.unit)
+            amount(self.worst_value, 6)
+        };
+        let limit = if self.unit == "rad" {
+            amount(self.limit, 4)
+        } else {
+            format!("{} {}", self.limit, self.unit)
         };
         write!(
             f,
-            "{} {rel} {} {}: first at t = {:.3} s, worst {worst} at t = {:.3} s ({} at {:.3}, {:.3}, {:.3} m), last at t = {:.3} s",
+            "{} {rel} {limit}: first at t = {:.3} s, worst {worst} at t = {:.3} s ({} at {:.3}, {:.3}, {:.3} m), last at t = {:.3} s",
             self.what,
-            self.limit,
-            self.unit,
             self.first_t_s,
             self.worst_t_s,
             self.subject,

@@ -17,10 +17,30 @@ impl ViewerModel {
         ui.separator();
         ui.heading("Warnings");
         let w = self.session.warnings();
-        if w.is_empty() {
+        // The plan in force: smoothness below what its model needs shows as
+        // jumps of the CU at the joins (as `acroboter plan` warns).
+        let plan_warnings = self
+            .session
+            .plans()
+            .last()
+            .map(|a| a.plan.warnings())
+            .unwrap_or_default();
+        if w.is_empty() && plan_warnings.is_empty() {
             ui.label("none");
-        } else {
-            ui.label(format!("{} (newest first)", w.len()));
+        } else if !w.is_empty() {
+            ui.label(format!(
+                "{} (newest first)",
+                crate::inputs::counted(w.len() as u64, "warning")
+            ));
+        }
+        for p in plan_warnings.iter().take(4) {
+            ui.colored_label(Color32::from_rgb(220, 160, 30), format!("[plan] {p}"));
+        }
+        if plan_warnings.len() > 4 {
+            ui.label(format!(
+                "… and {} more of the plan",
+                plan_warnings.len() - 4
+            ));
         }
         // Intervals, newest first, in a scrolled list of their own.
         egui::ScrollArea::vertical()
