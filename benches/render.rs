@@ -35,7 +35,7 @@ fn bench_render(c: &mut Criterion) {
     };
     eprintln!("adapter: {:?}", gpu.adapter);
     let ds = DrawScene::build(&scene, &p, 3.0, None, &[]);
-    let cam = Camera::framing(CameraPreset::Iso, &ds);
+    let cam = Camera::framing(CameraPreset::Iso, &ds, 1280.0 / 720.0);
     c.bench_function("render_1280x720_msaa4_draw_and_readback", |b| {
         b.iter(|| black_box(gpu.render_rgba(black_box(&ds), &cam).unwrap()))
     });

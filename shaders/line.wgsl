@@ -21,8 +21,7 @@ struct VertexOut {
     @location(0) color: vec4<f32>,
 };
 
-@vertex
-fn vs_main(@builtin(vertex_index) vi: u32, s: SegmentIn) -> VertexOut {
+fn vertex(vi: u32, s: SegmentIn) -> VertexOut {
     // Two triangles: corners (end, side) = (0,-1) (1,-1) (1,1) (0,-1) (1,1) (0,1).
     var ends = array<f32, 6>(0.0, 1.0, 1.0, 0.0, 1.0, 0.0);
     var sides = array<f32, 6>(-1.0, -1.0, 1.0, -1.0, 1.0, 1.0);
@@ -45,6 +44,21 @@ fn vs_main(@builtin(vertex_index) vi: u32, s: SegmentIn) -> VertexOut {
     var out: VertexOut;
     out.clip = vec4<f32>(c.xy + offset_px / (px * 0.5) * w, c.z, c.w);
     out.color = s.color;
+    return out;
+}
+
+@vertex
+fn vs_main(@builtin(vertex_index) vi: u32, s: SegmentIn) -> VertexOut {
+    return vertex(vi, s);
+}
+
+// Drawn in front of everything else (the viewer's gizmo): the depth squeezed
+// into the nearest 0.2 % of the range, so overlays still hide one another
+// in their own order of depth.
+@vertex
+fn vs_on_top(@builtin(vertex_index) vi: u32, s: SegmentIn) -> VertexOut {
+    var out = vertex(vi, s);
+    out.clip.z = out.clip.z * 0.002;
     return out;
 }
 

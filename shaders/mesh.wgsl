@@ -26,8 +26,7 @@ struct VertexOut {
     @location(1) color: vec4<f32>,
 };
 
-@vertex
-fn vs_main(v: VertexIn) -> VertexOut {
+fn vertex(v: VertexIn) -> VertexOut {
     let world_from_local = mat4x4<f32>(v.m0, v.m1, v.m2, v.m3);
     let world = world_from_local * vec4<f32>(v.position, 1.0);
     // Normals: the instances scale non-uniformly, so use the inverse transpose of
@@ -42,6 +41,21 @@ fn vs_main(v: VertexIn) -> VertexOut {
     out.clip = frame.clip_from_world * world;
     out.normal = normalize(n);
     out.color = v.color;
+    return out;
+}
+
+@vertex
+fn vs_main(v: VertexIn) -> VertexOut {
+    return vertex(v);
+}
+
+// Drawn in front of everything else (the viewer's gizmo): the depth squeezed
+// into the nearest 0.2 % of the range, so overlays still hide one another
+// in their own order of depth.
+@vertex
+fn vs_on_top(v: VertexIn) -> VertexOut {
+    var out = vertex(v);
+    out.clip.z = out.clip.z * 0.002;
     return out;
 }
 

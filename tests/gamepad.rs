@@ -264,6 +264,7 @@ fn camera_axes(yaw: f64) -> ([f64; 2], [f64; 2]) {
         yaw_rad: yaw as f32,
         pitch_rad: 0.5,
         fov_y_rad: 0.9,
+        orthographic: false,
     };
     let look = cam.target - cam.eye();
     let f = glam::Vec2::new(look.x, look.y).normalize();

@@ -45,34 +45,45 @@ fn the_su_is_where_the_camera_projects_it_and_the_background_elsewhere() {
         CameraPreset::Side,
     ] {
         let ds = DrawScene::build(&scene, &p, 3.0, None, &[]);
-        let cam = Camera::framing(preset, &ds);
+        let cam = Camera::framing(preset, &ds, w as f32 / h as f32);
         let rgba = gpu.render_rgba(&ds, &cam).unwrap();
-        // Project the SU's top centre (the plate's upper face).
-        let c = glam::Vec3::from(ds.su_centre_m) + glam::Vec3::Z * 0.019;
-        let clip = cam.clip_from_world(w as f32 / h as f32) * c.extend(1.0);
-        let ndc = clip.truncate() / clip.w;
-        let (x, y) = (
-            ((ndc.x + 1.0) * 0.5 * w as f32) as u32,
-            ((1.0 - ndc.y) * 0.5 * h as f32) as u32,
-        );
+        // Project points of the plate's upper face: its centre and eight at
+        // 0.12 m from it (from above, the winch hangs over the centre).
+        let centre = glam::Vec3::from(ds.su_centre_m) + glam::Vec3::Z * 0.019;
+        let mut seen = 0;
+        let mut looked = Vec::new();
+        for k in 0..9 {
+            let a = k as f32 * std::f32::consts::FRAC_PI_4;
+            let r = if k == 8 { 0.0 } else { 0.12 };
+            let c = centre + glam::Vec3::new(a.cos(), a.sin(), 0.0) * r;
+            let clip = cam.clip_from_world(w as f32 / h as f32) * c.extend(1.0);
+            let ndc = clip.truncate() / clip.w;
+            let (x, y) = (
+                ((ndc.x + 1.0) * 0.5 * w as f32) as u32,
+                ((1.0 - ndc.y) * 0.5 * h as f32) as u32,
+            );
+            assert!(
+                x < w && y < h,
+                "{preset:?}: SU projects off the image at ({x}, {y})"
+            );
+            // The plate's blue around the point (a cable may cross the exact pixel).
+            let blue = (0..3)
+                .flat_map(|dy| {
+                    (0..3)
+                        .map(move |dx| (x + dx).saturating_sub(1).min(w - 1))
+                        .map(move |xx| (xx, (y + dy).saturating_sub(1).min(h - 1)))
+                })
+                .map(|(xx, yy)| pixel(&rgba, w, xx, yy))
+                .filter(|p| p[2] as i32 > p[0] as i32 + 60 && p[2] as i32 > p[1] as i32 + 30)
+                .count();
+            if blue >= 3 {
+                seen += 1;
+            }
+            looked.push(((x, y), pixel(&rgba, w, x, y)));
+        }
         assert!(
-            x < w && y < h,
-            "{preset:?}: SU projects off the image at ({x}, {y})"
-        );
-        // look around the projected centre for the plate's blue (a cable may cross the exact pixel)
-        let blue = (0..5)
-            .flat_map(|dy| {
-                (0..5)
-                    .map(move |dx| (x + dx).saturating_sub(2).min(w - 1))
-                    .map(move |xx| (xx, (y + dy).saturating_sub(2).min(h - 1)))
-            })
-            .map(|(xx, yy)| pixel(&rgba, w, xx, yy))
-            .filter(|p| p[2] as i32 > p[0] as i32 + 60 && p[2] as i32 > p[1] as i32 + 30)
-            .count();
-        assert!(
-            blue >= 10,
-            "{preset:?}: the SU's blue is not around pixel ({x}, {y}): {:?}",
-            pixel(&rgba, w, x, y)
+            seen >= 5,
+            "{preset:?}: the SU's blue is at only {seen} of 9 points of its plate: {looked:?}"
         );
         // A pixel far from every object: the top-left corner in the iso view shows the background.
         if preset == CameraPreset::Iso {
@@ -97,7 +108,7 @@ fn two_renders_of_the_same_scene_are_identical() {
     let scene = Scene::prototype();
     let p = spatial_rectangle();
     let ds = DrawScene::build(&scene, &p, 4.5, None, &[]);
-    let cam = Camera::framing(CameraPreset::Iso, &ds);
+    let cam = Camera::framing(CameraPreset::Iso, &ds, 16.0 / 9.0);
     let mut gpu = Headless::new(256, 144).unwrap();
     let a = gpu.render_rgba(&ds, &cam).unwrap();
     let b = gpu.render_rgba(&ds, &cam).unwrap();
@@ -107,8 +118,11 @@ fn two_renders_of_the_same_scene_are_identical() {
     // and a different instant is a different picture
     let later = DrawScene::build(&scene, &p, 6.5, None, &[]);
     assert_ne!(
-        gpu.render_rgba(&later, &Camera::framing(CameraPreset::Iso, &later))
-            .unwrap(),
+        gpu.render_rgba(
+            &later,
+            &Camera::framing(CameraPreset::Iso, &later, 16.0 / 9.0)
+        )
+        .unwrap(),
         a
     );
 }
@@ -129,7 +143,9 @@ fn frames_match_the_golden_images() {
         ("rectangle_top_t5", CameraPreset::Top, 5.0),
     ] {
         let ds = DrawScene::build(&scene, &p, t, None, &[]);
-        let rgba = gpu.render_rgba(&ds, &Camera::framing(preset, &ds)).unwrap();
+        let rgba = gpu
+            .render_rgba(&ds, &Camera::framing(preset, &ds, w as f32 / h as f32))
+            .unwrap();
         let golden = golden_dir.join(format!("{name}.png"));
         if std::env::var_os("ACROBOTER_BLESS").is_some() || !golden.exists() {
             acroboter::render::encode_png(&rgba, w, h, std::fs::File::create(&golden).unwrap())
@@ -308,4 +324,33 @@ fn the_drawn_plate_follows_the_simulated_attitude() {
         "plate drawn at {rot:?}, simulated {q:?}"
     );
     assert!((pos - glam::Vec3::from(ds.su_centre_m)).length() < 1e-6);
+}
+
+#[test]
+fn the_gizmo_is_drawn_in_front_of_the_plate_it_sits_in() {
+    use acroboter::draw::GizmoLook;
+    let scene = Scene::prototype();
+    let p = spatial_rectangle();
+    let (w, h) = (320, 180);
+    let mut gpu = Headless::new(w, h).unwrap();
+    let mut ds = DrawScene::build(&scene, &p, 0.0, None, &[]);
+    // The gizmo at the SU's centre, inside the plate, as at start.
+    let su = ds.su_centre_m.map(f64::from);
+    ds.add_target_gizmo(su, scene.floor_z_m(), GizmoLook::Idle);
+    for preset in [CameraPreset::Iso, CameraPreset::Front] {
+        let cam = Camera::framing(preset, &ds, w as f32 / h as f32);
+        let rgba = gpu.render_rgba(&ds, &cam).unwrap();
+        let clip =
+            cam.clip_from_world(w as f32 / h as f32) * glam::Vec3::from(ds.su_centre_m).extend(1.0);
+        let ndc = clip.truncate() / clip.w;
+        let (x, y) = (
+            ((ndc.x + 1.0) * 0.5 * w as f32) as u32,
+            ((1.0 - ndc.y) * 0.5 * h as f32) as u32,
+        );
+        let green = pixel(&rgba, w, x, y);
+        assert!(
+            green[1] as i32 > green[0] as i32 + 60 && green[1] as i32 > green[2] as i32 + 60,
+            "{preset:?}: the gizmo's green is not at the SU's centre ({x}, {y}): {green:?}"
+        );
+    }
 }

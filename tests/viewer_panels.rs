@@ -161,10 +161,19 @@ fn a_recording_saved_from_the_viewer_loads_back_as_the_same_program() {
     assert_eq!(m.save_recording(&path).unwrap(), 2);
     m.load_program(&path).unwrap();
     let loaded = m.program.clone().unwrap();
-    assert_eq!(
-        loaded,
-        acroboter::inputs::MoveProgram::from_session(&m.session)
-    );
+    let recorded = acroboter::inputs::MoveProgram::from_session(&m.session);
+    assert_eq!(loaded, recorded.clone().starting_at_first_action());
+    // The recording starts at the first action: the 0.2 s of rest before it are cut.
+    assert_eq!(loaded.moves[0].at_s, Some(0.0));
+    let shift = recorded.moves[0].at_s.unwrap();
+    assert!(shift >= 0.2 - 1e-9, "{shift}");
+    for (a, b) in loaded.moves.iter().zip(&recorded.moves) {
+        assert!((a.at_s.unwrap() - (b.at_s.unwrap() - shift)).abs() < 1e-12);
+    }
+    for (a, b) in loaded.disturbances.iter().zip(&recorded.disturbances) {
+        assert!((a.at_s() - (b.at_s() - shift)).abs() < 1e-12);
+    }
+    assert!((loaded.end_s.unwrap() - (recorded.end_s.unwrap() - shift)).abs() < 1e-12);
     assert!(loaded.moves[1].jog, "the jog was not recorded as one");
 }
 
@@ -376,4 +385,125 @@ fn a_click_in_a_plot_moves_the_timeline_cursor_and_a_legend_name_hides_its_curve
     h.get_by_label("grid").click();
     h.run();
     assert_eq!(h.state().plots.maximised, None);
+}
+
+#[test]
+fn the_program_editor_adds_duplicates_reorders_deletes_and_badges_each_move() {
+    let mut m = model();
+    m.load_program(std::path::Path::new(DEMO_PATH)).unwrap();
+    m.program.as_mut().unwrap().plant = Some(PlantKind::Double);
+    let n0 = m.program.as_ref().unwrap().moves.len();
+    assert!(n0 >= 2);
+    let first = m.program.as_ref().unwrap().moves[0].name.clone();
+    let second = m.program.as_ref().unwrap().moves[1].name.clone();
+    let mut h = Harness::builder()
+        .with_size([1000.0, 700.0])
+        .build_ui_state(|ui, m: &mut ViewerModel| m.program_editor_ui(ui), m);
+    h.run_steps(2);
+    // Badges: every move of the demo is planned and feasible.
+    h.state_mut().update_program_checks();
+    let checks = h.state().program_checks.checks.clone();
+    assert_eq!(checks.len(), n0);
+    assert!(checks.iter().all(|c| c.feasible()), "{checks:?}");
+    h.run_steps(2);
+    assert_eq!(
+        h.get_all_by_label_contains("ok ").count(),
+        n0,
+        "one ok badge per move"
+    );
+    // Reorder: the first move's "down" swaps it with the second.
+    h.get_all_by_label("down").next().unwrap().click();
+    h.run_steps(2);
+    let names: Vec<String> = h
+        .state()
+        .program
+        .as_ref()
+        .unwrap()
+        .moves
+        .iter()
+        .map(|m| m.name.clone())
+        .collect();
+    assert_eq!(
+        (names[0].as_str(), names[1].as_str()),
+        (second.as_str(), first.as_str())
+    );
+    // Duplicate the (new) first, then delete the copy.
+    h.get_all_by_label("copy").next().unwrap().click();
+    h.run_steps(2);
+    let p = h.state().program.clone().unwrap();
+    assert_eq!(p.moves.len(), n0 + 1);
+    assert_eq!(p.moves[1].target_m, p.moves[0].target_m);
+    assert!(p.moves[1].name.ends_with("(copy)"));
+    h.get_all_by_label("delete").nth(1).unwrap().click();
+    h.run_steps(2);
+    assert_eq!(h.state().program.as_ref().unwrap().moves.len(), n0);
+    // Add a move at the gizmo: out of reach, so its badge says it fails.
+    h.state_mut().target_m = [40.0, 0.5, -0.8];
+    h.get_by_label("Add move").click();
+    h.run_steps(2);
+    assert_eq!(h.state().program.as_ref().unwrap().moves.len(), n0 + 1);
+    h.state_mut().update_program_checks();
+    let last = h.state().program_checks.checks.last().cloned().unwrap();
+    assert!(
+        !last.feasible(),
+        "a move out of the room is feasible: {last:?}"
+    );
+    h.run_steps(2);
+    assert_eq!(h.get_all_by_label("fails").count(), 1);
+    // A fixed duration instead of auto.
+    h.get_all_by_label("auto").next().unwrap().click();
+    h.run_steps(2);
+    assert_eq!(
+        h.state().program.as_ref().unwrap().moves[0].duration,
+        Duration::Seconds(3.0)
+    );
+    // Disturbances in their own list: add a gust and a fan failure, delete the gust.
+    let nd = h.state().program.as_ref().unwrap().disturbances.len();
+    h.get_by_label("Add gust").click();
+    h.run_steps(2);
+    h.get_by_label("Add fan failure").click();
+    h.run_steps(2);
+    let d = h.state().program.as_ref().unwrap().disturbances.clone();
+    assert_eq!(d.len(), nd + 2);
+    assert!(matches!(
+        d[nd],
+        acroboter::inputs::ProgramDisturbance::Gust { .. }
+    ));
+    assert!(matches!(
+        d[nd + 1],
+        acroboter::inputs::ProgramDisturbance::Fan {
+            fan: 1,
+            failed: true,
+            ..
+        }
+    ));
+    h.state_mut().update_program_checks();
+    h.run_steps(2);
+    h.snapshot("program_editor");
+}
+
+#[test]
+fn a_click_on_a_moves_number_jumps_the_timeline_to_it() {
+    let mut m = model();
+    m.load_program(std::path::Path::new(DEMO_PATH)).unwrap();
+    m.program.as_mut().unwrap().plant = Some(PlantKind::Double);
+    m.start_replay().unwrap();
+    let mut frames = 0;
+    while !m.replay_done() && frames < 5000 {
+        m.tick(0.05);
+        frames += 1;
+    }
+    let starts: Vec<f64> = m.session.moves().iter().map(|r| r.t0_s).collect();
+    assert!(starts.len() >= 2);
+    let mut h = Harness::builder()
+        .with_size([400.0, 700.0])
+        .build_ui_state(|ui, m: &mut ViewerModel| m.program_ui(ui), m);
+    h.run_steps(2);
+    h.get_by_label("2").click();
+    h.run_steps(2);
+    assert_eq!(h.state().scrub_t_s, Some(starts[1]));
+    assert!(h.state().paused);
+    h.get_by_label("1").click();
+    h.run_steps(2);
+    assert_eq!(h.state().scrub_t_s, Some(starts[0]));
 }

@@ -212,3 +212,100 @@ fn a_flick_on_the_target_grabs_it_at_any_frame_rate() {
     let _ = child.child.kill();
     let _ = child.child.wait();
 }
+
+#[test]
+fn the_height_handle_and_a_quick_ctrl_pull_grab_what_was_under_the_press() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let display = Display::start();
+    let dir = temp_dir();
+    let mut child = viewer(&display, dir.path(), &["--exit-after", "80"]);
+    let first = wait_for(dir.path(), &mut child, 90, "3D frames drawn", |s| {
+        f(s, "frames_3d") >= 3.0 && s["height_handle_window_px"].is_array()
+    });
+    let s0 = wait_for(dir.path(), &mut child, 30, "a settled state", |s| {
+        f(s, "wall_s") >= f(&first, "wall_s") + 1.5
+    });
+    // The height handle: press on its knob and flick straight up, release at once.
+    let px = &s0["height_handle_window_px"];
+    let (x0, y0) = (
+        px[0].as_f64().unwrap().round() as i64,
+        px[1].as_f64().unwrap().round() as i64,
+    );
+    let z0 = s0["target_m"][2].as_f64().unwrap();
+    let xy0 = [
+        s0["target_m"][0].as_f64().unwrap(),
+        s0["target_m"][1].as_f64().unwrap(),
+    ];
+    display.xdotool(&["mousemove", &x0.to_string(), &y0.to_string()]);
+    std::thread::sleep(Duration::from_millis(300));
+    display.xdotool(&[
+        "mousedown",
+        "1",
+        "mousemove",
+        &x0.to_string(),
+        &(y0 - 30).to_string(),
+        "mousemove",
+        &x0.to_string(),
+        &(y0 - 60).to_string(),
+        "mouseup",
+        "1",
+    ]);
+    let s1 = wait_for(
+        dir.path(),
+        &mut child,
+        30,
+        "the height move executed",
+        |s| f(s, "moves_executed") >= 1.0,
+    );
+    let z1 = s1["target_m"][2].as_f64().unwrap();
+    assert!(
+        z1 > z0 + 0.05,
+        "the handle's flick moved the target from z {z0} to {z1}"
+    );
+    for k in 0..2 {
+        let v = s1["target_m"][k].as_f64().unwrap();
+        assert!(
+            (v - xy0[k]).abs() < 1e-9,
+            "the height handle moved the target sideways"
+        );
+    }
+    // Ctrl on the SU: press and move in one go, hold, release: a pull from the press.
+    let s2 = wait_for(dir.path(), &mut child, 40, "the move over", |s| {
+        s["moving"] == false && f(s, "wall_s") >= f(&s1, "wall_s") + 1.0
+    });
+    let su = &s2["su_window_px"];
+    let (sx, sy) = (
+        su[0].as_f64().unwrap().round() as i64,
+        su[1].as_f64().unwrap().round() as i64,
+    );
+    // Keys go to the focused window; there is no window manager to focus it.
+    let id = display.xdotool(&["search", "--sync", "--name", "acroboter"]);
+    let id = id.lines().next().unwrap_or_default().to_string();
+    display.xdotool(&["windowfocus", "--sync", &id]);
+    display.xdotool(&["mousemove", &sx.to_string(), &sy.to_string()]);
+    std::thread::sleep(Duration::from_millis(300));
+    display.xdotool(&[
+        "keydown",
+        "ctrl",
+        "mousedown",
+        "1",
+        "mousemove",
+        &(sx + 60).to_string(),
+        &sy.to_string(),
+    ]);
+    let held = wait_for(dir.path(), &mut child, 30, "the pull recorded", |s| {
+        f(s, "pulls") >= 1.0
+    });
+    assert!(
+        held["drag"].as_str().unwrap_or("").starts_with("Pull"),
+        "the press on the SU with Ctrl did not grab it: {}",
+        held["drag"]
+    );
+    display.xdotool(&["mouseup", "1", "keyup", "ctrl"]);
+    let s3 = wait_for(dir.path(), &mut child, 30, "the pull released", |s| {
+        s["drag"] == "None"
+    });
+    assert_eq!(f(&s3, "moves_executed"), 1.0, "the pull executed a move");
+    let _ = child.child.kill();
+    let _ = child.child.wait();
+}

@@ -61,3 +61,25 @@ pub const PREVIEW_BAD: [f32; 4] = [1.00, 0.10, 0.10, 1.0];
 pub const PULL: [f32; 4] = [0.95, 0.10, 0.75, 1.0];
 /// The planned robot drawn as a ghost over the measured one (live mode).
 pub const GHOST: [f32; 4] = [0.20, 0.75, 0.95, 1.0];
+/// The ceiling's grid between the anchors.
+pub const CEILING_GRID: [f32; 4] = [0.50, 0.51, 0.55, 1.0];
+/// Text naming parts (CU, CC, SU, fan numbers).
+pub const LABEL: [f32; 4] = [0.02, 0.02, 0.03, 1.0];
+/// Text of lesser parts (anchors' indices).
+pub const LABEL_FAINT: [f32; 4] = [0.30, 0.30, 0.33, 1.0];
+/// The x axis (triad, gizmo ticks).
+pub const AXIS_X: [f32; 4] = [0.85, 0.10, 0.10, 1.0];
+/// The y axis.
+pub const AXIS_Y: [f32; 4] = [0.10, 0.60, 0.10, 1.0];
+/// The z axis (and the gizmo's height handle).
+pub const AXIS_Z: [f32; 4] = [0.10, 0.25, 0.90, 1.0];
+/// The scale bar on the floor.
+pub const SCALE_BAR: [f32; 4] = [0.05, 0.05, 0.06, 1.0];
+/// The dashed drop line from the SU to the floor.
+pub const DROP_LINE: [f32; 4] = [0.35, 0.35, 0.40, 1.0];
+/// A failed fan's duct.
+pub const FAN_FAILED: [f32; 4] = [0.02, 0.02, 0.02, 1.0];
+/// The cross over a failed fan.
+pub const FAILED_CROSS: [f32; 4] = [1.00, 0.15, 0.05, 1.0];
+/// A gust's force arrow.
+pub const GUST: [f32; 4] = [0.95, 0.45, 0.00, 1.0];

@@ -12,7 +12,7 @@
 //! (`clip_from_world`, the light direction, the ambient term, the viewport).
 
 use super::meshes::{mesh_vertices, Vertex, SHAPES};
-use crate::draw::{Camera, DrawScene};
+use crate::draw::{Camera, DrawScene, MeshInstance};
 use std::ops::Range;
 
 /// Errors of the renderer.
@@ -102,6 +102,9 @@ pub struct Renderer {
     queue: wgpu::Queue,
     mesh_pipeline: wgpu::RenderPipeline,
     line_pipeline: wgpu::RenderPipeline,
+    /// The same two, in front of everything (the scene's overlay lists).
+    mesh_on_top: wgpu::RenderPipeline,
+    line_on_top: wgpu::RenderPipeline,
     uniform: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     meshes: Vec<(wgpu::Buffer, u32)>,
@@ -165,14 +168,13 @@ fn frame_bind_group(
     (layout, bind_group)
 }
 
-/// One pipeline shape for meshes and lines: the shader's vs_main/fs_main,
-/// depth-tested, `samples` per pixel, into the sRGB target; only the vertex
-/// buffers differ.
+/// One pipeline shape for meshes and lines: the shader's `vs_entry` and
+/// fs_main, depth-tested, `samples` per pixel, into the sRGB target; only the
+/// vertex buffers differ.
 fn pipeline(
     device: &wgpu::Device,
     layout: &wgpu::PipelineLayout,
-    label: &str,
-    source: &str,
+    (label, source, vs_entry): (&str, &str, &str),
     buffers: &[Option<wgpu::VertexBufferLayout>],
     samples: u32,
 ) -> wgpu::RenderPipeline {
@@ -190,7 +192,7 @@ fn pipeline(
         layout: Some(layout),
         vertex: wgpu::VertexState {
             module: &module,
-            entry_point: Some("vs_main"),
+            entry_point: Some(vs_entry),
             compilation_options: Default::default(),
             buffers,
         },
@@ -221,19 +223,24 @@ fn pipeline(
 }
 
 /// The mesh pipeline (per-vertex position and normal, per-instance transform
-/// and colour) and the line pipeline (one instance per segment).
+/// and colour) and the line pipeline (one instance per segment), each with
+/// `vs_entry` (`vs_main`, or `vs_on_top` for the overlays).
 fn pipelines(
     device: &wgpu::Device,
     layout: &wgpu::PipelineLayout,
     samples: u32,
+    vs_entry: &str,
 ) -> (wgpu::RenderPipeline, wgpu::RenderPipeline) {
     let vertex_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
     let instance_attrs = wgpu::vertex_attr_array![2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4];
     let mesh = pipeline(
         device,
         layout,
-        "mesh.wgsl",
-        include_str!("../../shaders/mesh.wgsl"),
+        (
+            "mesh.wgsl",
+            include_str!("../../shaders/mesh.wgsl"),
+            vs_entry,
+        ),
         &[
             Some(wgpu::VertexBufferLayout {
                 array_stride: std::mem::size_of::<Vertex>() as u64,
@@ -252,8 +259,11 @@ fn pipelines(
     let line = pipeline(
         device,
         layout,
-        "line.wgsl",
-        include_str!("../../shaders/line.wgsl"),
+        (
+            "line.wgsl",
+            include_str!("../../shaders/line.wgsl"),
+            vs_entry,
+        ),
         &[Some(wgpu::VertexBufferLayout {
             array_stride: std::mem::size_of::<Segment>() as u64,
             step_mode: wgpu::VertexStepMode::Instance,
@@ -282,16 +292,17 @@ fn upload_meshes(device: &wgpu::Device, queue: &wgpu::Queue) -> Vec<(wgpu::Buffe
         .collect()
 }
 
-/// The scene's mesh instances grouped by shape (in [`SHAPES`] order), with
-/// each shape's range of instances.
-fn instances_by_shape(scene: &DrawScene) -> (Vec<Instance>, Vec<(usize, Range<u32>)>) {
-    let mut instances = Vec::with_capacity(scene.meshes.len());
+/// `meshes` grouped by shape (in [`SHAPES`] order) appended to `instances`,
+/// with each shape's range of instances.
+fn instances_by_shape(
+    meshes: &[MeshInstance],
+    instances: &mut Vec<Instance>,
+) -> Vec<(usize, Range<u32>)> {
     let mut ranges = Vec::new();
     for (si, &shape) in SHAPES.iter().enumerate() {
         let start = instances.len() as u32;
         instances.extend(
-            scene
-                .meshes
+            meshes
                 .iter()
                 .filter(|m| m.shape == shape)
                 .map(|m| Instance {
@@ -301,7 +312,16 @@ fn instances_by_shape(scene: &DrawScene) -> (Vec<Instance>, Vec<(usize, Range<u3
         );
         ranges.push((si, start..instances.len() as u32));
     }
-    (instances, ranges)
+    ranges
+}
+
+/// What one frame draws: each shape's range of instances and the range of
+/// segments, for the scene and for its overlays.
+struct FrameRanges {
+    meshes: Vec<(usize, Range<u32>)>,
+    lines: Range<u32>,
+    overlay_meshes: Vec<(usize, Range<u32>)>,
+    overlay_lines: Range<u32>,
 }
 
 impl Renderer {
@@ -327,7 +347,9 @@ impl Renderer {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let (mesh_pipeline, line_pipeline) = pipelines(&device, &pipeline_layout, samples);
+        let (mesh_pipeline, line_pipeline) =
+            pipelines(&device, &pipeline_layout, samples, "vs_main");
+        let (mesh_on_top, line_on_top) = pipelines(&device, &pipeline_layout, samples, "vs_on_top");
         let meshes = upload_meshes(&device, &queue);
         let vertex = wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST;
         let instances = buffer(&device, "instances", 1 << 16, vertex);
@@ -338,6 +360,8 @@ impl Renderer {
             queue,
             mesh_pipeline,
             line_pipeline,
+            mesh_on_top,
+            line_on_top,
             uniform,
             bind_group,
             meshes,
@@ -372,29 +396,39 @@ impl Renderer {
         };
         self.queue
             .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
-        let (ranges, n_segments) = self.upload(scene);
+        let ranges = self.upload(scene);
         let mut encoder = self
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("frame"),
             });
-        self.draw(&mut encoder, scene.background, target, ranges, n_segments);
+        self.draw(&mut encoder, scene.background, target, ranges);
         self.queue.submit([encoder.finish()]);
     }
 
-    /// Upload the frame's instances and segments (growing the buffers as
-    /// needed): each shape's range of instances, and the number of segments.
-    fn upload(&mut self, scene: &DrawScene) -> (Vec<(usize, Range<u32>)>, u32) {
-        let (instances, ranges) = instances_by_shape(scene);
+    /// Upload the frame's instances and segments, the scene's then its
+    /// overlays' (growing the buffers as needed).
+    fn upload(&mut self, scene: &DrawScene) -> FrameRanges {
+        let mut instances = Vec::with_capacity(scene.meshes.len() + scene.overlay_meshes.len());
+        let meshes = instances_by_shape(&scene.meshes, &mut instances);
+        let overlay_meshes = instances_by_shape(&scene.overlay_meshes, &mut instances);
         let segments: Vec<Segment> = scene
             .lines
             .iter()
+            .chain(&scene.overlay_lines)
             .map(|l| Segment {
                 a: [l.a[0], l.a[1], l.a[2], l.width_px],
                 b: [l.b[0], l.b[1], l.b[2], l.width_px],
                 color: l.color,
             })
             .collect();
+        let n_lines = scene.lines.len() as u32;
+        let ranges = FrameRanges {
+            meshes,
+            lines: 0..n_lines,
+            overlay_meshes,
+            overlay_lines: n_lines..segments.len() as u32,
+        };
         grow(
             &self.device,
             &mut self.instances,
@@ -415,17 +449,17 @@ impl Renderer {
             self.queue
                 .write_buffer(&self.segments, 0, bytemuck::cast_slice(&segments));
         }
-        (ranges, segments.len() as u32)
+        ranges
     }
 
-    /// The frame's render pass: clear to `background`, the meshes by shape, then the lines.
+    /// The frame's render pass: clear to `background`, the meshes by shape,
+    /// the lines, then the overlays' meshes and lines in front.
     fn draw(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         background: [f32; 4],
         target: &TargetViews,
-        ranges: Vec<(usize, Range<u32>)>,
-        n_segments: u32,
+        ranges: FrameRanges,
     ) {
         let multisampled = self.samples > 1;
         let bg = background;
@@ -466,20 +500,35 @@ impl Renderer {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &self.bind_group, &[]);
-        pass.set_pipeline(&self.mesh_pipeline);
         pass.set_vertex_buffer(1, self.instances.slice(..));
-        for (si, range) in ranges {
-            if range.is_empty() {
-                continue;
+        for (meshes, lines, mesh_pipeline, line_pipeline) in [
+            (
+                &ranges.meshes,
+                &ranges.lines,
+                &self.mesh_pipeline,
+                &self.line_pipeline,
+            ),
+            (
+                &ranges.overlay_meshes,
+                &ranges.overlay_lines,
+                &self.mesh_on_top,
+                &self.line_on_top,
+            ),
+        ] {
+            pass.set_pipeline(mesh_pipeline);
+            for (si, range) in meshes {
+                if range.is_empty() {
+                    continue;
+                }
+                let (vb, n) = &self.meshes[*si];
+                pass.set_vertex_buffer(0, vb.slice(..));
+                pass.draw(0..*n, range.clone());
             }
-            let (vb, n) = &self.meshes[si];
-            pass.set_vertex_buffer(0, vb.slice(..));
-            pass.draw(0..*n, range);
-        }
-        if n_segments > 0 {
-            pass.set_pipeline(&self.line_pipeline);
-            pass.set_vertex_buffer(0, self.segments.slice(..));
-            pass.draw(0..6, 0..n_segments);
+            if !lines.is_empty() {
+                pass.set_pipeline(line_pipeline);
+                pass.set_vertex_buffer(0, self.segments.slice(..));
+                pass.draw(0..6, lines.clone());
+            }
         }
     }
 }

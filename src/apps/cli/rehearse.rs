@@ -46,6 +46,9 @@ pub struct RehearseArgs {
     /// Camera preset (with --frames).
     #[arg(long, value_parser = kind::<CameraPreset>(), default_value_t = CameraPreset::Iso)]
     camera: CameraPreset,
+    /// An orthographic projection, the presets axis-aligned (with --frames).
+    #[arg(long)]
+    ortho: bool,
     /// Encode the frames as a video with ffmpeg (with --frames).
     #[arg(long, value_name = "FILE.mp4", requires = "frames")]
     video: Option<PathBuf>,
@@ -78,6 +81,7 @@ pub fn run(a: RehearseArgs) -> Result<ExitCode> {
         height: a.size.1,
         fps: a.fps,
         camera: a.camera,
+        orthographic: a.ortho,
         video: a.video.clone(),
         budget: a.budget.budget(),
     });

@@ -52,6 +52,9 @@ pub struct RenderArgs {
     /// Camera preset.
     #[arg(long, value_parser = kind::<CameraPreset>(), default_value_t = CameraPreset::Iso)]
     camera: CameraPreset,
+    /// An orthographic projection, the presets axis-aligned.
+    #[arg(long)]
+    ortho: bool,
     /// Number of frames (default: the whole move at --fps).
     #[arg(long, value_name = "N", conflicts_with = "duration", value_parser = ranged_count("flag.frames"), allow_negative_numbers = true)]
     frames: Option<usize>,
@@ -123,7 +126,7 @@ pub fn run(a: RenderArgs) -> Result<ExitCode> {
             trail.push(s.su_m);
         }
         let ds = DrawScene::build(&scene, &plan, t, state.as_ref(), &trail);
-        let cam = Camera::framing(a.camera, &ds);
+        let cam = Camera::framing_with(a.camera, &ds, w as f32 / h.max(1) as f32, a.ortho);
         gpu.render_rgba(&ds, &cam)
     })?;
     let info = serde_json::json!({
@@ -132,6 +135,7 @@ pub fn run(a: RenderArgs) -> Result<ExitCode> {
         "height": h,
         "fps_animation": fps,
         "camera": a.camera,
+        "orthographic": a.ortho,
         "adapter": gpu.adapter,
         "msaa_samples": render::MSAA_SAMPLES,
         "wall_s": wall_s,

@@ -28,6 +28,10 @@ pub struct ViewArgs {
     /// A move file: the SU starts at its start and carries out its waypoints.
     #[arg(long, value_name = "FILE")]
     path: Option<PathBuf>,
+    /// A move program (`assets/programs/*.ron`): loaded into the Program
+    /// panel and replayed from its start, disturbances and all.
+    #[arg(long, value_name = "PROGRAM.ron", conflicts_with = "path")]
+    program: Option<PathBuf>,
     /// Plan model (the rapier plant needs spatial).
     #[arg(long, value_parser = kind::<Model>(), default_value_t = Model::Spatial)]
     plan_model: Model,
@@ -37,6 +41,12 @@ pub struct ViewArgs {
     /// Start with the fan stabiliser off.
     #[arg(long)]
     no_stabilise: bool,
+    /// The camera preset at start (it frames the robot and its plan).
+    #[arg(long, value_parser = kind::<crate::draw::CameraPreset>(), default_value_t = crate::draw::CameraPreset::Iso)]
+    camera: crate::draw::CameraPreset,
+    /// Start with the orthographic camera (the presets axis-aligned).
+    #[arg(long)]
+    ortho: bool,
     /// Window size in points, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x800", value_parser = crate::render::parse_size)]
     size: (u32, u32),
@@ -134,12 +144,17 @@ pub fn run(a: ViewArgs) -> Result<ExitCode> {
         (None, false) if cfg!(feature = "gamepad") => Some(crate::inputs::GamepadConfig::default()),
         (None, false) => None,
     };
-    let (start_m, initial_path) = match &a.path {
-        Some(p) => {
+    let initial_program = match &a.program {
+        Some(p) => Some(crate::inputs::MoveProgram::load(p)?),
+        None => None,
+    };
+    let (start_m, initial_path) = match (&a.path, &initial_program) {
+        (Some(p), _) => {
             let m = MovePath::load(p)?;
             (m.start, Some(m))
         }
-        None => (default_start(&scene), None),
+        (None, Some(p)) => (p.start_m, None),
+        (None, None) => (default_start(&scene), None),
     };
     viewer::run(ViewerOptions {
         scene,
@@ -153,10 +168,13 @@ pub fn run(a: ViewArgs) -> Result<ExitCode> {
             budget: a.budget.budget(),
         },
         initial_path,
+        initial_program,
         width_pt: a.size.0 as f32,
         height_pt: a.size.1 as f32,
         msaa: a.msaa.unwrap_or(0),
         exit_after_s: a.exit_after,
+        camera: a.camera,
+        orthographic: a.ortho,
         screenshot: a.screenshot,
         dump_state: a.dump_state,
         bench_drag_frames: a.bench_drag,

@@ -22,6 +22,8 @@ pub struct FrameOptions {
     pub fps: f64,
     /// Where the camera looks from (framing the robot at each frame).
     pub camera: CameraPreset,
+    /// An orthographic projection (axis-aligned Front, Side and Top).
+    pub orthographic: bool,
     /// Encode the frames with ffmpeg to this file.
     pub video: Option<PathBuf>,
     /// The run's budget (its cap on frames).
@@ -35,6 +37,7 @@ impl Default for FrameOptions {
             height: 720,
             fps: 30.0,
             camera: CameraPreset::Iso,
+            orthographic: false,
             video: None,
             budget: crate::inputs::Budget::DEFAULT,
         }
@@ -54,6 +57,8 @@ pub struct FramesInfo {
     pub fps: f64,
     /// The camera preset.
     pub camera: CameraPreset,
+    /// Whether the projection was orthographic.
+    pub orthographic: bool,
     /// The GPU adapter that drew them.
     pub adapter: render::AdapterDescription,
     /// Wall time to draw and write them, s.
@@ -97,7 +102,8 @@ pub fn render_rehearsal_frames(
             state,
             &trail,
         );
-        let cam = Camera::framing(opts.camera, &ds);
+        let aspect = opts.width as f32 / opts.height.max(1) as f32;
+        let cam = Camera::framing_with(opts.camera, &ds, aspect, opts.orthographic);
         gpu.render_rgba(&ds, &cam)
     })
 }
@@ -135,6 +141,7 @@ pub fn write_frames(
         height: opts.height,
         fps,
         camera: opts.camera,
+        orthographic: opts.orthographic,
         adapter,
         wall_s,
         frames_per_second: frames as f64 / wall_s.max(1e-9),

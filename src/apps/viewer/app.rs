@@ -80,6 +80,16 @@ impl App {
             ],
             target_m: m.target_m,
             target_window_px: m.to_window_pt(m.target_m).map(px),
+            height_handle_window_px: m.to_window_pt(m.height_handle_m()).map(px),
+            orthographic: m.camera.orthographic,
+            pulls: m
+                .session
+                .events()
+                .iter()
+                .filter(|e| {
+                    matches!(e.kind, crate::plant::EventKind::Force { force_n } if force_n != [0.0; 3])
+                })
+                .count(),
             su_m: s.su_m,
             su_window_px: m.to_window_pt(s.su_m).map(px),
             tracking_error_m: s.err_m,
@@ -196,7 +206,16 @@ impl App {
         let share = p.iter().sum::<f64>() / f.iter().sum::<f64>().max(1e-9);
         f.sort_by(f64::total_cmp);
         p.sort_by(f64::total_cmp);
+        let mut previews = self
+            .model
+            .planner
+            .as_ref()
+            .map_or_else(Vec::new, |p| p.plan_ms.clone());
+        previews.sort_by(f64::total_cmp);
         let b = DragBench {
+            previews: previews.len(),
+            preview_ms_median: percentile(&previews, 0.5),
+            preview_ms_p99: percentile(&previews, 0.99),
             frames: f.len(),
             window_size_px: self.window_size_px,
             adapter: self.adapter.clone(),
@@ -261,7 +280,10 @@ impl App {
             let a = self.bench_frame as f64 * 0.05;
             let c = self.bench_centre;
             self.model.target_m = [c[0] + 0.3 * a.cos(), c[1] + 0.3 * a.sin(), c[2]];
-            self.model.drag = Drag::Target { offset: [0.0; 2] };
+            self.model.drag = Drag::Target {
+                offset: [0.0; 2],
+                height: false,
+            };
             self.bench_frame += 1;
         } else if !self.closing {
             self.model.drag = Drag::None;
@@ -385,6 +407,8 @@ impl App {
         let res = view3d::ViewResources::new(&rs.device, &rs.queue, rs.target_format, samples);
         rs.renderer.write().callback_resources.insert(res);
         let mut model = ViewerModel::new(session);
+        // Previews are planned on their own thread: a slow plan never holds a frame.
+        model.planner = super::preview::PreviewPlanner::spawn().ok();
         model.live = opts.live.clone().map(super::Live::new);
         model.log = log;
         model.recorder = super::Recorder::new(opts.record_dir.clone());
@@ -397,7 +421,9 @@ impl App {
                 model.program_file.status = Some(e);
             }
         }
-        model.fit_camera(crate::draw::CameraPreset::Iso);
+        model.orthographic = opts.orthographic;
+        model.fit_camera(opts.camera);
+        model.refit = Some(opts.camera);
         let bench_centre = model.session.target_m();
         #[cfg(feature = "gamepad")]
         let pad =

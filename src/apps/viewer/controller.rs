@@ -13,15 +13,55 @@ use crate::plant::Session;
 use std::time::Instant;
 
 impl ViewerModel {
-    /// Point the camera at the robot and the room with a preset.
+    /// Point the camera at the robot and its plan with a preset (orthographic
+    /// and axis-aligned when the Ortho toggle is on).
     pub fn fit_camera(&mut self, preset: CameraPreset) {
+        self.camera_preset = preset;
         let ds = self.draw_scene();
-        self.camera = Camera::framing(preset, &ds);
+        self.camera = Camera::framing_with(preset, &ds, self.view_aspect(), self.orthographic);
     }
 
-    /// Plan a preview to the gizmo (what a drag or a jog shows).
+    /// Frame the robot and the plan in force (and a preview) at the camera's
+    /// own angles: the toolbar's Fit.
+    pub fn fit_robot(&mut self) {
+        let ds = self.draw_scene();
+        let c = self.camera;
+        self.camera = Camera::fit(
+            ds.subject_bounds_m,
+            c.yaw_rad,
+            c.pitch_rad,
+            c.orthographic,
+            self.view_aspect(),
+        );
+    }
+
+    /// Switch the projection, keeping the camera where it is.
+    pub fn set_orthographic(&mut self, on: bool) {
+        self.orthographic = on;
+        self.camera.orthographic = on;
+    }
+
+    /// The 3D view's width over its height.
+    pub(crate) fn view_aspect(&self) -> f32 {
+        self.view_rect.width().max(1.0) / self.view_rect.height().max(1.0)
+    }
+
+    /// Plan a preview to the gizmo (what a drag or a jog shows): on the
+    /// preview thread when there is one (the window), else here.
     pub fn replan_preview(&mut self) {
         let t0 = Instant::now();
+        if let Some(planner) = &mut self.planner {
+            match self.session.plan_request(self.target_m, Duration::Auto) {
+                Ok(r) => planner.request(r),
+                Err(e) => {
+                    planner.invalidate();
+                    self.preview = None;
+                    self.preview_error = Some(e.to_string());
+                }
+            }
+            self.stats.plan_ms_this_frame += t0.elapsed().as_secs_f64() * 1e3;
+            return;
+        }
         match self.session.plan_move(self.target_m, Duration::Auto) {
             Ok(p) => {
                 self.preview = Some(p);
@@ -34,6 +74,33 @@ impl ViewerModel {
         }
         self.stats.last_plan_ms = t0.elapsed().as_secs_f64() * 1e3;
         self.stats.plan_ms_this_frame += self.stats.last_plan_ms;
+    }
+
+    /// Take the preview thread's newest plan, if one has come (once a frame).
+    pub(crate) fn poll_preview(&mut self) {
+        let Some(reply) = self.planner.as_mut().and_then(|p| p.poll()) else {
+            return;
+        };
+        self.stats.last_plan_ms = reply.plan_ms;
+        match reply.result {
+            Ok(p) => {
+                self.preview = Some(p);
+                self.preview_error = None;
+            }
+            Err(e) => {
+                self.preview = None;
+                self.preview_error = Some(e);
+            }
+        }
+    }
+
+    /// No preview, and none still coming from the preview thread.
+    pub(crate) fn clear_preview(&mut self) {
+        self.preview = None;
+        self.preview_error = None;
+        if let Some(p) = &mut self.planner {
+            p.invalidate();
+        }
     }
 
     /// Carry out the move to the gizmo (release of a drag, or Enter).
@@ -53,16 +120,14 @@ impl ViewerModel {
             Err(e) => self.last_error = Some(e.to_string()),
         }
         self.stats.plan_ms_this_frame += t0.elapsed().as_secs_f64() * 1e3;
-        self.preview = None;
-        self.preview_error = None;
+        self.clear_preview();
         self.scrub_t_s = None;
     }
 
     /// Drop the pending target (Escape): the gizmo goes back to the active move's target.
     pub fn cancel_target(&mut self) {
         self.target_m = self.session.target_m();
-        self.preview = None;
-        self.preview_error = None;
+        self.clear_preview();
         if matches!(self.drag, Drag::Target { .. }) {
             self.drag = Drag::None;
         }
@@ -81,7 +146,7 @@ impl ViewerModel {
                 self.session = s;
                 self.last_error = None;
                 self.target_m = at;
-                self.preview = None;
+                self.clear_preview();
                 self.scrub_t_s = None;
             }
             Err(e) => self.last_error = Some(e.to_string()),
@@ -156,7 +221,7 @@ impl ViewerModel {
     /// Save what was done so far (moves, jogs, disturbances) as a move program;
     /// the number of moves saved.
     pub fn save_recording(&mut self, path: &std::path::Path) -> Result<usize, String> {
-        let p = MoveProgram::from_session(&self.session);
+        let p = MoveProgram::from_session(&self.session).starting_at_first_action();
         p.save(path).map_err(|e| e.to_string())?;
         Ok(p.moves.len())
     }
@@ -178,7 +243,9 @@ impl ViewerModel {
         self.pending = session.config().clone();
         self.session = session;
         self.target_m = p.moves.last().map_or(p.start_m, |m| m.target_m);
-        self.preview = None;
+        self.clear_preview();
+        // The program starts where it says: frame the robot there.
+        self.refit = Some(self.camera_preset);
         self.scrub_t_s = None;
         self.paused = false;
         self.replay = Some(Replay {

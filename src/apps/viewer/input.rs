@@ -52,6 +52,12 @@ impl ViewerModel {
         orbit::ray(&self.camera, size, v2((pos - self.view_rect.min).to_pos2()))
     }
 
+    /// Where the gizmo's height handle (its knob) is, world frame, m.
+    pub fn height_handle_m(&self) -> [f64; 3] {
+        let t = self.target_m;
+        [t[0], t[1], t[2] + crate::draw::GIZMO_HEIGHT_HANDLE_M]
+    }
+
     fn near(&self, world: [f64; 3], pos: egui::Pos2) -> bool {
         self.to_window_pt(world)
             .is_some_and(|p| p.distance(pos) <= GRAB_RADIUS_PT)
@@ -103,7 +109,7 @@ impl ViewerModel {
         let shift = ui.input(|i| i.modifiers.shift);
         self.hover_target = resp
             .hover_pos()
-            .is_some_and(|p| self.near(self.target_m, p));
+            .is_some_and(|p| self.near(self.target_m, p) || self.near(self.height_handle_m(), p));
         let events = ui.input(|i| i.events.clone());
         let (rect, layer, ctx) = (self.view_rect, ui.layer_id(), ui.ctx().clone());
         let ours = |pos: egui::Pos2| rect.contains(pos) && ctx.layer_id_at(pos) == Some(layer);
@@ -190,7 +196,15 @@ impl ViewerModel {
                 .map_or([0.0; 2], |h| {
                     [self.target_m[0] - h.x as f64, self.target_m[1] - h.y as f64]
                 });
-            Drag::Target { offset: hit }
+            Drag::Target {
+                offset: hit,
+                height: false,
+            }
+        } else if self.near(self.height_handle_m(), press) {
+            Drag::Target {
+                offset: [0.0; 2],
+                height: true,
+            }
         } else {
             Drag::Orbit
         }
@@ -203,10 +217,10 @@ impl ViewerModel {
         match self.drag {
             Drag::Orbit => orbit::orbit(&mut self.camera, glam::Vec2::new(delta.x, delta.y)),
             Drag::Pan => orbit::pan(&mut self.camera, size, glam::Vec2::new(delta.x, delta.y)),
-            Drag::Target { offset } => {
+            Drag::Target { offset, height } => {
                 if let Some(pos) = pos {
                     let r = self.ray_at(pos);
-                    if shift {
+                    if shift || height {
                         let z = r.closest_z_on_vertical(f3(self.target_m));
                         self.target_m[2] = z as f64;
                     } else if let Some(h) = r.hit_horizontal(self.target_m[2] as f32) {

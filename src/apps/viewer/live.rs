@@ -192,7 +192,14 @@ impl ViewerModel {
                     self.session = s;
                     self.target_m = measured.su_m;
                     self.preview = None;
+                    if let Some(p) = &mut self.planner {
+                        p.invalidate();
+                    }
                     live.syncs += 1;
+                    if live.syncs == 1 {
+                        // First seen: frame the robot where it is.
+                        self.refit = Some(self.camera_preset);
+                    }
                     live.history.clear();
                 }
                 Err(e) => live.message = Some(format!("the ghost cannot start at the robot: {e}")),
@@ -204,8 +211,7 @@ impl ViewerModel {
     /// module notes for what must hold. Runs the same plan in the ghost.
     pub(crate) fn live_execute(&mut self) {
         let result = self.live_send();
-        self.preview = None;
-        self.preview_error = None;
+        self.clear_preview();
         if let Some(live) = &mut self.live {
             live.message = Some(match &result {
                 Ok(text) => text.clone(),

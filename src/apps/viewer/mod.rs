@@ -15,7 +15,8 @@
 //! the model is split by concern: `state.rs` (what the viewer holds),
 //! `controller.rs` (the operator's actions), `input.rs` (pointer and
 //! keyboard), `panels/` (one file per panel, and the window's layout),
-//! `plots.rs` (the plots as a table of curves); `view3d.rs` draws the 3D view
+//! `plots.rs` (the plots as a table of curves), `preview.rs` (the thread that
+//! plans the previews); `view3d.rs` draws the 3D view
 //! inside egui, `offscreen.rs` the whole window without one, `orbit.rs` is the
 //! camera's math.
 
@@ -28,6 +29,7 @@ mod orbit;
 mod pad;
 mod panels;
 mod plots;
+mod preview;
 mod record;
 mod recorded;
 mod state;
@@ -89,6 +91,9 @@ pub struct ViewerOptions {
     /// A move file to carry out from the start (its waypoints in order, as a
     /// program the Program panel shows and can replay).
     pub initial_path: Option<crate::inputs::MovePath>,
+    /// A move program to load into the Program panel and replay from its
+    /// start (`--program`; instead of `initial_path`).
+    pub initial_program: Option<crate::inputs::MoveProgram>,
     /// The window's inner width, points.
     pub width_pt: f32,
     /// The window's inner height, points.
@@ -97,6 +102,10 @@ pub struct ViewerOptions {
     pub msaa: u32,
     /// Close the window after this many seconds of wall time.
     pub exit_after_s: Option<f64>,
+    /// The camera preset at start.
+    pub camera: crate::draw::CameraPreset,
+    /// Start with the orthographic camera.
+    pub orthographic: bool,
     /// Save the whole window as PNG here just before closing (with `exit_after_s`).
     pub screenshot: Option<PathBuf>,
     /// Write a [`StateDump`] here every second and on exit.
@@ -181,6 +190,12 @@ pub struct StateDump {
     pub recording: Option<RecordDump>,
     /// The Record toggle's centre in window pixels.
     pub record_button_px: Option<[f32; 2]>,
+    /// The gizmo's height handle (its knob) in window pixels.
+    pub height_handle_window_px: Option<[f32; 2]>,
+    /// The camera is orthographic.
+    pub orthographic: bool,
+    /// Pulls the session recorded (steady forces set to other than zero).
+    pub pulls: usize,
 }
 
 /// A recording in a [`StateDump`].
@@ -276,10 +291,17 @@ pub struct DragBench {
     pub frame_ms_p99: f64,
     /// Frame time, longest, ms.
     pub frame_ms_max: f64,
-    /// Planning time per frame, median, ms.
+    /// Planning time per frame on the window's thread (handing the request
+    /// to the preview thread), median, ms.
     pub plan_ms_median: f64,
-    /// Planning time per frame, 99th percentile, ms.
+    /// Planning time per frame on the window's thread, 99th percentile, ms.
     pub plan_ms_p99: f64,
+    /// Previews planned on the preview thread while dragging.
+    pub previews: usize,
+    /// A preview's planning time on its thread, median, ms.
+    pub preview_ms_median: f64,
+    /// A preview's planning time on its thread, 99th percentile, ms.
+    pub preview_ms_p99: f64,
     /// Time in the app's own code each frame (simulation, planning, layout of
     /// the panels and plots, building the 3D scene), ms; the rest of a frame is
     /// egui's tessellation, the GPU work and presenting.
@@ -402,10 +424,11 @@ pub fn run(opts: ViewerOptions) -> Result<(), ViewerError> {
         }
         None => None,
     };
-    let program = opts
-        .initial_path
-        .as_ref()
-        .map(|m| program_of_path(m, &opts.config));
+    let program = opts.initial_program.clone().or_else(|| {
+        opts.initial_path
+            .as_ref()
+            .map(|m| program_of_path(m, &opts.config))
+    });
     let mut native = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("acroboter")

@@ -11,7 +11,7 @@
 //! the panels in `panels/`, the plots in `plots.rs`.
 
 use super::plots::PlotSettings;
-use crate::draw::{Camera, CameraPreset};
+use crate::draw::{Camera, CameraPreset, Layers};
 use crate::inputs::{MoveProgram, Scene};
 use crate::planning::Plan;
 use crate::plant::{Session, SessionConfig, SessionEvent, SimSample};
@@ -30,6 +30,8 @@ pub enum Drag {
     Target {
         /// Target minus the point hit on its horizontal plane at the press, x and y, m.
         offset: [f64; 2],
+        /// Grabbed by the height handle: the drag moves it up and down only.
+        height: bool,
     },
     /// Ctrl+drag on the SU: a spring from the SU to `to_m`.
     Pull {
@@ -70,10 +72,20 @@ pub struct ViewerModel {
     pub pending: SessionConfig,
     /// The 3D view's camera.
     pub camera: Camera,
+    /// New framings are orthographic (the Ortho toggle).
+    pub orthographic: bool,
+    /// The camera preset chosen last (what a refit uses).
+    pub camera_preset: CameraPreset,
+    /// A preset to frame once the view's size is known (the first frame).
+    pub(crate) refit: Option<CameraPreset>,
+    /// Which groups of parts the 3D view shows.
+    pub layers: Layers,
     /// The gizmo: where the next move goes, world frame, m.
     pub target_m: [f64; 3],
     /// The plan previewed while dragging or jogging (None: nothing pending).
     pub preview: Option<Plan>,
+    /// The thread that plans previews (the window's; None: plan on the spot).
+    pub(crate) planner: Option<super::preview::PreviewPlanner>,
     /// Why the preview could not be planned (None: it could, or nothing pending).
     pub preview_error: Option<String>,
     /// What a drag in the 3D view is doing.
@@ -108,6 +120,10 @@ pub struct ViewerModel {
     pub program: Option<MoveProgram>,
     /// The move-program file the Program panel saves to and loads from.
     pub program_file: ProgramFile,
+    /// Each move's feasibility, planned for the program as last checked.
+    pub program_checks: ProgramChecks,
+    /// The program editor's window is open.
+    pub program_editor_open: bool,
     /// A program being replayed: its events on the session clock and the next one.
     pub replay: Option<Replay>,
     /// Live mode: the robot link (None: the viewer drives only its simulation).
@@ -174,6 +190,17 @@ pub struct FrameStats {
     pub plan_ms_this_frame: f64,
 }
 
+/// The program's moves as last planned for their badges.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ProgramChecks {
+    /// The program they were planned for (None: none yet).
+    pub for_program: Option<MoveProgram>,
+    /// One per move, in order.
+    pub checks: Vec<crate::plant::MoveCheck>,
+    /// Why the program could not be laid out at all (its start, its configuration).
+    pub error: Option<String>,
+}
+
 /// The Program panel's file and what it last said.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ProgramFile {
@@ -195,8 +222,13 @@ impl ViewerModel {
             scene_edit,
             scene_error: None,
             camera: Camera::preset(CameraPreset::Iso, ([-1.0; 3], [1.0; 3]), [0.0; 3]),
+            orthographic: false,
+            camera_preset: CameraPreset::Iso,
+            refit: Some(CameraPreset::Iso),
+            layers: Layers::default(),
             target_m,
             preview: None,
+            planner: None,
             preview_error: None,
             drag: Drag::None,
             paused: false,
@@ -216,6 +248,8 @@ impl ViewerModel {
                 path: "session.ron".into(),
                 status: None,
             },
+            program_checks: ProgramChecks::default(),
+            program_editor_open: false,
             replay: None,
             live: None,
             stop_button_rect: None,

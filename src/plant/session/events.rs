@@ -64,7 +64,46 @@ pub enum EventKind {
     },
 }
 
+/// What acted on the SU at one instant, from the session's events.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DisturbancesAt {
+    /// The steady force (the spring pull), world frame, N.
+    pub steady_n: [f64; 3],
+    /// The gusts blowing then, summed, world frame, N.
+    pub gust_n: [f64; 3],
+    /// The fans failed then, 0-based, ascending.
+    pub failed_fans: Vec<usize>,
+}
+
 impl Session {
+    /// What acted on the SU at session time `t_s` (the present or a past
+    /// instant the timeline shows), from the recorded events.
+    pub fn disturbances_at(&self, t_s: f64) -> DisturbancesAt {
+        let mut d = DisturbancesAt::default();
+        let mut failed = vec![false; self.failed.len()];
+        for e in self.events.iter().take_while(|e| e.t_s <= t_s) {
+            match &e.kind {
+                EventKind::Force { force_n } => d.steady_n = *force_n,
+                EventKind::Gust {
+                    force_n,
+                    duration_s,
+                } if t_s < e.t_s + duration_s => {
+                    for k in 0..3 {
+                        d.gust_n[k] += force_n[k];
+                    }
+                }
+                EventKind::Fan { fan, failed: f } => {
+                    if let Some(x) = failed.get_mut(*fan) {
+                        *x = *f;
+                    }
+                }
+                _ => {}
+            }
+        }
+        d.failed_fans = (0..failed.len()).filter(|&i| failed[i]).collect();
+        d
+    }
+
     /// Set the steady external force on the SU (the spring pull), N; recorded.
     pub fn set_force(&mut self, force_n: [f64; 3]) {
         if force_n == self.force_n {

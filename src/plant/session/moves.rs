@@ -53,7 +53,66 @@ pub struct MoveRecord {
     pub(super) n: usize,
 }
 
+/// What planning a move needs, taken off a session so the plan can be made
+/// elsewhere (the viewer's preview thread): the same inputs
+/// [`Session::plan_move`] plans from, so [`PlanRequest::plan`] gives the
+/// same plan.
+#[derive(Clone)]
+pub struct PlanRequest {
+    /// The scene.
+    pub scene: Scene,
+    /// The configuration of the move (its model).
+    pub config: SessionConfig,
+    /// The plan in force.
+    pub active: Active,
+    /// The session time the move starts at, s.
+    pub t_s: f64,
+    /// Where the SU comes to rest, world frame, m.
+    pub target_m: [f64; 3],
+    /// Given or automatic.
+    pub duration: Duration,
+}
+
+impl PlanRequest {
+    /// Plan the move.
+    pub fn plan(&self) -> Result<Plan, SessionError> {
+        plan_from(
+            &self.scene,
+            &self.config,
+            &self.active,
+            self.t_s,
+            self.target_m,
+            self.duration,
+        )
+    }
+}
+
 impl Session {
+    /// What [`Session::plan_move`] would plan from (the target checked as it
+    /// checks it; counted as a plan made), to plan on another thread.
+    pub fn plan_request(
+        &mut self,
+        target_m: [f64; 3],
+        duration: Duration,
+    ) -> Result<PlanRequest, SessionError> {
+        finite3("target_m", target_m)?;
+        self.scene
+            .check_in_room("target_m", target_m)
+            .map_err(|b| {
+                SessionError::OutsideRoom(format!("target `{}` = {}: {}", b.field, b.value, b.rule))
+            })?;
+        let config = self.config.for_move(None)?;
+        self.plans_made += 1;
+        Ok(PlanRequest {
+            scene: self.scene.clone(),
+            config,
+            active: self.active.clone(),
+            t_s: self.time_s(),
+            target_m,
+            duration,
+        })
+    }
+
     /// Plan a move from the current step to rest at `target_m` (not carried out).
     pub fn plan_move(
         &mut self,

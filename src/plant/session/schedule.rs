@@ -69,6 +69,24 @@ pub struct Schedule {
     pub end_s: f64,
 }
 
+/// What [`MoveProgram::plan_each_move`] found of one move.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MoveCheck {
+    /// When it would start on the session clock, s.
+    pub start_s: f64,
+    /// Its plan's duration, s (None: it could not be planned).
+    pub duration_s: Option<f64>,
+    /// The first rule its plan breaks, or why it could not be planned (None: feasible).
+    pub problem: Option<String>,
+}
+
+impl MoveCheck {
+    /// Whether the move can be carried out as planned.
+    pub fn feasible(&self) -> bool {
+        self.problem.is_none()
+    }
+}
+
 impl MoveProgram {
     /// The session configuration the program runs with on `plant` (`None`: the
     /// program's, else rapier).
@@ -269,6 +287,88 @@ impl MoveProgram {
             events.push(SessionEvent { t_s: t, kind });
         }
         Ok((events, end))
+    }
+
+    /// The program with the idle time before its first action cut: every
+    /// move's `at_s`, every disturbance's time and `end_s` moved earlier by
+    /// the first one's time (the SU rests at the start until then, so the
+    /// replay is the same motion, sooner). A program with no action is as it was.
+    pub fn starting_at_first_action(mut self) -> MoveProgram {
+        let first = self
+            .moves
+            .iter()
+            .filter_map(|m| m.at_s)
+            .chain(self.disturbances.iter().map(|d| d.at_s()))
+            .fold(f64::INFINITY, f64::min);
+        if !(first.is_finite() && first > 0.0) || self.moves.iter().any(|m| m.at_s.is_none()) {
+            return self;
+        }
+        for m in &mut self.moves {
+            m.at_s = m.at_s.map(|t| t - first);
+        }
+        for d in &mut self.disturbances {
+            match d {
+                ProgramDisturbance::Gust { at_s, .. }
+                | ProgramDisturbance::Force { at_s, .. }
+                | ProgramDisturbance::Fan { at_s, .. }
+                | ProgramDisturbance::Stabilise { at_s, .. } => *at_s -= first,
+            }
+        }
+        self.end_s = self.end_s.map(|e| e - first);
+        self
+    }
+
+    /// Plan every move as a replay on `session` would (each from the plan
+    /// before it, at its start) and say of each whether it can be carried out:
+    /// its plan's duration, or the first rule it breaks, or why it could not
+    /// be planned. A move after one that fails is planned from the failed
+    /// one's start, as the session would hold there. Nothing is simulated.
+    pub fn plan_each_move(&self, session: &Session) -> Vec<MoveCheck> {
+        let step = session.step_s();
+        let mut active: Active = session.active().clone();
+        let mut next_free = session.time_s();
+        let mut out = Vec::with_capacity(self.moves.len());
+        for m in &self.moves {
+            let t = match m.at_s {
+                Some(t) => snap(session, t),
+                None => (next_free / step - 1e-9).ceil().max(0.0) as u64 as f64 * step,
+            };
+            let planned = session
+                .scene()
+                .check_in_room("target_m", m.target_m)
+                .map_err(|b| {
+                    SessionError::OutsideRoom(format!(
+                        "target `{}` = {}: {}",
+                        b.field, b.value, b.rule
+                    ))
+                })
+                .and_then(|()| session.config().for_move(m.model))
+                .and_then(|c| plan_from(session.scene(), &c, &active, t, m.target_m, m.duration));
+            match planned {
+                Ok(plan) => {
+                    let duration_s = plan.path.duration_s();
+                    out.push(MoveCheck {
+                        start_s: t,
+                        duration_s: Some(duration_s),
+                        problem: plan.violations.first().map(|v| v.to_string()),
+                    });
+                    next_free = t + duration_s + m.dwell_s;
+                    active = Active {
+                        plan: Arc::new(plan),
+                        t0_s: t,
+                    };
+                }
+                Err(e) => {
+                    out.push(MoveCheck {
+                        start_s: t,
+                        duration_s: None,
+                        problem: Some(e.to_string()),
+                    });
+                    next_free = t + m.dwell_s;
+                }
+            }
+        }
+        out
     }
 
     /// Schedule the program on `session` and run it there to its end.

@@ -32,6 +32,7 @@ impl ViewerModel {
         self.pixels_per_point = ui.ctx().pixels_per_point();
         let dt = ui.input(|i| i.unstable_dt) as f64;
         self.tick(dt);
+        self.poll_preview();
         let typing = ui.ctx().egui_wants_keyboard_input();
         if !typing {
             self.keyboard(ui);
@@ -84,6 +85,14 @@ impl ViewerModel {
         egui::CentralPanel::default()
             .frame(egui::Frame::NONE)
             .show(ui, |ui| self.view_ui(ui));
+        if self.program_editor_open {
+            let mut open = true;
+            egui::Window::new("Program editor")
+                .open(&mut open)
+                .default_width(760.0)
+                .show(ui.ctx(), |ui| self.program_editor_ui(ui));
+            self.program_editor_open &= open;
+        }
         ui.ctx().request_repaint();
     }
 }

@@ -1,35 +1,72 @@
-//! The Program panel: record, save, load, edit and replay move programs.
+//! The Program panel: a move-program editor. New, save, load and replay;
+//! per move its name, target, duration (seconds or automatic), dwell and
+//! model, with add, duplicate, delete and reorder; the disturbances in their
+//! own list; each move's feasibility badge, planned as a replay would plan it
+//! whenever the program changes (not while a value is being dragged); a click
+//! on a move's number jumps the timeline to where the replay carried it out.
 
+use crate::apps::viewer::state::ProgramChecks;
 use crate::apps::viewer::ViewerModel;
+use crate::inputs::{counted, Duration, Model, MoveProgram, ProgramDisturbance, ProgramMove};
+
+use super::{ERROR_RED, OK_GREEN};
+
+/// What a row's buttons asked for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum RowAction {
+    Up(usize),
+    Down(usize),
+    Duplicate(usize),
+    Delete(usize),
+    Jump(usize),
+}
 
 impl ViewerModel {
-    /// Record, save, load, edit and replay move programs.
+    /// The Program panel: the file, New/Save/Load, each move with its badge
+    /// (its number jumps the timeline), the editor's toggle, Replay.
     pub fn program_ui(&mut self, ui: &mut egui::Ui) {
         ui.heading("Program");
         ui.horizontal(|ui| {
-            ui.label("file");
-            ui.text_edit_singleline(&mut self.program_file.path);
+            let file = ui.label("file").id;
+            ui.text_edit_singleline(&mut self.program_file.path)
+                .labelled_by(file);
         });
         self.save_load_buttons(ui);
+        if !ui.ctx().egui_is_using_pointer() {
+            self.update_program_checks();
+        }
         let mut replay = false;
-        if let Some(p) = &mut self.program {
-            egui::Grid::new("program moves")
-                .num_columns(2)
+        let mut action = None;
+        if let Some(p) = &self.program {
+            egui::Grid::new("program summary")
+                .num_columns(3)
                 .show(ui, |ui| {
-                    for m in p.moves.iter_mut() {
+                    for (i, m) in p.moves.iter().enumerate() {
+                        if ui
+                            .small_button(format!("{}", i + 1))
+                            .on_hover_text("jump the timeline to this move")
+                            .clicked()
+                        {
+                            action = Some(RowAction::Jump(i));
+                        }
                         ui.label(&m.name);
-                        ui.horizontal(|ui| {
-                            for k in 0..3 {
-                                ui.add(egui::DragValue::new(&mut m.target_m[k]).speed(0.01));
-                            }
-                        });
+                        badge(ui, self.program_checks.checks.get(i));
                         ui.end_row();
                     }
                 });
-            replay = ui
-                .button("Replay from the start")
-                .on_hover_text("restart at the program's start and carry it out as listed")
-                .clicked();
+            ui.horizontal(|ui| {
+                ui.toggle_value(&mut self.program_editor_open, "Edit")
+                    .on_hover_text(
+                        "the program editor: targets, durations, dwell, models, disturbances",
+                    );
+                replay = ui
+                    .button("Replay from the start")
+                    .on_hover_text("restart at the program's start and carry it out as listed")
+                    .clicked();
+            });
+        }
+        if let Some(a) = action {
+            self.apply_row_action(a);
         }
         if replay {
             if let Err(e) = self.start_replay() {
@@ -49,18 +86,152 @@ impl ViewerModel {
         }
     }
 
-    /// Save the recording to the file, or load a program from it.
+    /// The program editor (a window of its own): every move's fields, the
+    /// row actions, Add move, the disturbances. See the module notes.
+    pub fn program_editor_ui(&mut self, ui: &mut egui::Ui) {
+        let now_s = self.scrub_t_s.unwrap_or(self.session.time_s());
+        let fans = self.session.scene().fans.count as usize;
+        let target_m = self.target_m;
+        let Some(p) = &mut self.program else {
+            ui.label("no program: New or Load one");
+            return;
+        };
+        let action = egui::ScrollArea::both()
+            .max_height(360.0)
+            .show(ui, |ui| moves_table(ui, p, &self.program_checks))
+            .inner;
+        if ui
+            .button("Add move")
+            .on_hover_text("a move to the gizmo's target, after the last")
+            .clicked()
+        {
+            p.moves.push(ProgramMove {
+                name: format!("move {}", p.moves.len() + 1),
+                target_m,
+                duration: Duration::Auto,
+                dwell_s: 0.5,
+                model: None,
+                at_s: None,
+                jog: false,
+                tolerances: None,
+            });
+        }
+        disturbances_list(ui, p, now_s, fans);
+        if let Some(a) = action {
+            self.apply_row_action(a);
+        }
+    }
+
+    /// Re-plan the program's moves when it differs from the one last checked.
+    pub fn update_program_checks(&mut self) {
+        let Some(p) = &self.program else {
+            self.program_checks = ProgramChecks::default();
+            return;
+        };
+        if self.program_checks.for_program.as_ref() == Some(p) {
+            return;
+        }
+        // The session at the program's start with its configuration: each
+        // move gets its own badge (one bad move does not hide the others'),
+        // what is wrong with the program as a whole is said above them.
+        let scene = self.scene_edit.clone();
+        let whole = p
+            .validate(None)
+            .and_then(|()| p.check_in_scene(&scene))
+            .err()
+            .map(|e| e.to_string());
+        let (checks, error) =
+            match crate::plant::Session::new(scene, p.start_m, p.session_config(None)) {
+                Ok(session) => (p.plan_each_move(&session), whole),
+                Err(e) => (Vec::new(), Some(e.to_string())),
+            };
+        self.program_checks = ProgramChecks {
+            for_program: Some(p.clone()),
+            checks,
+            error,
+        };
+    }
+
+    fn apply_row_action(&mut self, a: RowAction) {
+        let Some(p) = &mut self.program else {
+            return;
+        };
+        let n = p.moves.len();
+        match a {
+            RowAction::Up(i) if i > 0 && i < n => p.moves.swap(i - 1, i),
+            RowAction::Down(i) if i + 1 < n => p.moves.swap(i, i + 1),
+            RowAction::Duplicate(i) if i < n => {
+                let mut m = p.moves[i].clone();
+                m.name = format!("{} (copy)", m.name);
+                m.at_s = None;
+                p.moves.insert(i + 1, m);
+            }
+            RowAction::Delete(i) if i < n => {
+                p.moves.remove(i);
+            }
+            RowAction::Jump(i) => self.jump_to_move(i),
+            _ => {}
+        }
+    }
+
+    /// Move the timeline's cursor to where move `i` started, when the
+    /// session has carried it out (after a replay); else to where the
+    /// program's schedule puts it, if the session has run that far.
+    pub fn jump_to_move(&mut self, i: usize) {
+        let t = match (self.replay.is_some(), self.session.moves().get(i)) {
+            (true, Some(m)) => Some(m.t0_s),
+            _ => self.program_checks.checks.get(i).map(|c| c.start_s),
+        };
+        match t {
+            Some(t) if t <= self.session.time_s() => {
+                self.scrub_t_s = Some(t);
+                self.paused = true;
+            }
+            Some(t) => {
+                self.program_file.status = Some(format!(
+                    "move {} starts at {t:.2} s: the session is at {:.2} s (replay the program to see it)",
+                    i + 1,
+                    self.session.time_s()
+                ))
+            }
+            None => {}
+        }
+    }
+
+    /// New, save the recording, load.
     fn save_load_buttons(&mut self, ui: &mut egui::Ui) {
         let path = std::path::PathBuf::from(&self.program_file.path);
         ui.horizontal(|ui| {
             if ui
+                .button("New")
+                .on_hover_text("an empty program from where the SU starts, to add moves to")
+                .clicked()
+            {
+                let mut p = MoveProgram::from_session(&self.session);
+                p.name = "new program".into();
+                p.notes = String::new();
+                p.moves.clear();
+                p.disturbances.clear();
+                p.end_s = None;
+                self.program = Some(p);
+            }
+            if ui
                 .button("Save recording")
-                .on_hover_text("every move, jog and disturbance so far, as a move program")
+                .on_hover_text(
+                    "every move, jog and disturbance so far, as a move program (from the first action)",
+                )
                 .clicked()
             {
                 self.program_file.status = Some(match self.save_recording(&path) {
-                    Ok(n) => format!("saved {n} moves to {}", path.display()),
+                    Ok(n) => format!("saved {} to {}", counted(n as u64, "move"), path.display()),
                     Err(e) => e,
+                });
+            }
+            if self.program.is_some() && ui.button("Save program").clicked() {
+                self.program_file.status = Some(match self.program.as_ref().map(|p| p.save(&path)) {
+                    Some(Ok(())) => format!("saved the program to {}", path.display()),
+                    Some(Err(e)) => e.to_string(),
+                    None => "no program".into(),
                 });
             }
             if ui.button("Load").clicked() {
@@ -71,4 +242,233 @@ impl ViewerModel {
             }
         });
     }
+}
+
+/// The moves, one row each, with their badges; what a row's button asked.
+fn moves_table(
+    ui: &mut egui::Ui,
+    p: &mut MoveProgram,
+    checks: &ProgramChecks,
+) -> Option<RowAction> {
+    let mut action = None;
+    if let Some(e) = &checks.error {
+        ui.colored_label(ERROR_RED, e);
+    }
+    let n = p.moves.len();
+    egui::Grid::new("program moves")
+        .num_columns(8)
+        .striped(true)
+        .show(ui, |ui| {
+            let heads: Vec<egui::Id> = [
+                "#",
+                "name",
+                "target x, y, z (m)",
+                "duration",
+                "dwell",
+                "model",
+                "plan",
+                "",
+            ]
+            .into_iter()
+            .map(|h| ui.strong(h).id)
+            .collect();
+            ui.end_row();
+            for (i, m) in p.moves.iter_mut().enumerate() {
+                if ui
+                    .button(format!("{}", i + 1))
+                    .on_hover_text("jump the timeline to this move")
+                    .clicked()
+                {
+                    action = Some(RowAction::Jump(i));
+                }
+                ui.add(egui::TextEdit::singleline(&mut m.name).desired_width(110.0))
+                    .labelled_by(heads[1]);
+                ui.horizontal(|ui| {
+                    for (k, axis) in ["x ", "y ", "z "].into_iter().enumerate() {
+                        ui.add(
+                            egui::DragValue::new(&mut m.target_m[k])
+                                .speed(0.01)
+                                .fixed_decimals(2)
+                                .prefix(axis),
+                        );
+                    }
+                });
+                duration_cell(ui, &mut m.duration, heads[3]);
+                ui.add(
+                    egui::DragValue::new(&mut m.dwell_s)
+                        .speed(0.05)
+                        .range(0.0..=60.0)
+                        .suffix(" s"),
+                )
+                .labelled_by(heads[4]);
+                model_cell(ui, i, &mut m.model, heads[5]);
+                badge(ui, checks.checks.get(i));
+                ui.horizontal(|ui| {
+                    if ui.small_button("up").clicked() {
+                        action = Some(RowAction::Up(i));
+                    }
+                    if ui.small_button("down").clicked() {
+                        action = Some(RowAction::Down(i));
+                    }
+                    if ui.small_button("copy").clicked() {
+                        action = Some(RowAction::Duplicate(i));
+                    }
+                    if ui.small_button("delete").clicked() {
+                        action = Some(RowAction::Delete(i));
+                    }
+                });
+                ui.end_row();
+            }
+        });
+    if n == 0 {
+        ui.label("no moves: Add move puts one at the gizmo's target");
+    }
+    action
+}
+
+/// Automatic, or a duration in seconds.
+fn duration_cell(ui: &mut egui::Ui, d: &mut Duration, head: egui::Id) {
+    ui.horizontal(|ui| {
+        let mut auto = matches!(d, Duration::Auto);
+        if ui
+            .checkbox(&mut auto, "auto")
+            .on_hover_text("the shortest duration the limits allow")
+            .changed()
+        {
+            *d = if auto {
+                Duration::Auto
+            } else {
+                Duration::Seconds(3.0)
+            };
+        }
+        if let Duration::Seconds(s) = d {
+            ui.add(
+                egui::DragValue::new(s)
+                    .speed(0.05)
+                    .range(0.1..=600.0)
+                    .suffix(" s"),
+            )
+            .labelled_by(head);
+        }
+    });
+}
+
+/// The move's model: the program's, or one of the models.
+fn model_cell(ui: &mut egui::Ui, i: usize, model: &mut Option<Model>, head: egui::Id) {
+    let shown = model.map_or("program's", |m| m.name());
+    egui::ComboBox::from_id_salt(("move model", i))
+        .selected_text(shown)
+        .show_ui(ui, |ui| {
+            ui.selectable_value(model, None, "program's");
+            for &m in Model::ALL {
+                ui.selectable_value(model, Some(m), m.name());
+            }
+        })
+        .response
+        .labelled_by(head);
+}
+
+/// "ok 3.20 s" in green, "fails" in red with the reason on hover, or "…".
+fn badge(ui: &mut egui::Ui, check: Option<&crate::plant::MoveCheck>) {
+    match check {
+        Some(c) if c.feasible() => {
+            ui.colored_label(
+                OK_GREEN,
+                format!("ok {:.2} s", c.duration_s.unwrap_or(f64::NAN)),
+            )
+            .on_hover_text(format!("starts at {:.2} s", c.start_s));
+        }
+        Some(c) => {
+            ui.colored_label(ERROR_RED, "fails")
+                .on_hover_text(c.problem.clone().unwrap_or_default());
+        }
+        None => {
+            ui.label("…");
+        }
+    }
+}
+
+/// The disturbances, each in words with Delete; add a gust or a fan
+/// failure at `now_s` (the timeline's cursor or the session's time).
+fn disturbances_list(ui: &mut egui::Ui, p: &mut MoveProgram, now_s: f64, fans: usize) {
+    ui.separator();
+    ui.strong(format!("Disturbances ({})", p.disturbances.len()));
+    let mut delete = None;
+    for (i, d) in p.disturbances.iter_mut().enumerate() {
+        ui.horizontal(|ui| {
+            let at = match d {
+                ProgramDisturbance::Gust { at_s, .. }
+                | ProgramDisturbance::Force { at_s, .. }
+                | ProgramDisturbance::Fan { at_s, .. }
+                | ProgramDisturbance::Stabilise { at_s, .. } => at_s,
+            };
+            ui.add(
+                egui::DragValue::new(at)
+                    .speed(0.05)
+                    .range(0.0..=3600.0)
+                    .prefix("at ")
+                    .suffix(" s"),
+            );
+            match d {
+                ProgramDisturbance::Gust {
+                    duration_s,
+                    force_n,
+                    ..
+                } => {
+                    for (k, axis) in ["fx ", "fy ", "fz "].into_iter().enumerate() {
+                        ui.add(
+                            egui::DragValue::new(&mut force_n[k])
+                                .speed(0.1)
+                                .range(-100.0..=100.0)
+                                .prefix(axis)
+                                .suffix(" N"),
+                        );
+                    }
+                    ui.add(
+                        egui::DragValue::new(duration_s)
+                            .speed(0.01)
+                            .range(0.01..=60.0)
+                            .prefix("for ")
+                            .suffix(" s"),
+                    );
+                }
+                ProgramDisturbance::Fan { fan, failed, .. } => {
+                    ui.add(egui::DragValue::new(fan).range(1..=fans).prefix("fan "));
+                    ui.checkbox(failed, "fails");
+                }
+                _ => {}
+            }
+            ui.label(d.describe());
+            if ui.small_button("delete").clicked() {
+                delete = Some(i);
+            }
+        });
+    }
+    if let Some(i) = delete {
+        p.disturbances.remove(i);
+    }
+    ui.horizontal(|ui| {
+        if ui
+            .button("Add gust")
+            .on_hover_text("a 6 N push along +x for 0.2 s at the timeline's time")
+            .clicked()
+        {
+            p.disturbances.push(ProgramDisturbance::Gust {
+                at_s: now_s,
+                duration_s: 0.2,
+                force_n: [6.0, 0.0, 0.0],
+            });
+        }
+        if ui
+            .button("Add fan failure")
+            .on_hover_text("fan 1 fails at the timeline's time")
+            .clicked()
+        {
+            p.disturbances.push(ProgramDisturbance::Fan {
+                at_s: now_s,
+                fan: 1,
+                failed: true,
+            });
+        }
+    });
 }

@@ -1,6 +1,7 @@
 //! The timeline: the recorded history as a bar with a marker per move (green,
-//! red where the move broke a rule) and the cursor; click or drag to inspect a
-//! past instant (pauses), "Live" to return.
+//! red where the move broke a rule), each gust as an orange span and each fan
+//! failure as a dark tick (in the bar's lower half), and the cursor; click or
+//! drag to inspect a past instant (pauses), "Live" to return.
 
 use super::{ERROR_RED, OK_GREEN};
 use crate::apps::viewer::ViewerModel;
@@ -56,6 +57,30 @@ impl ViewerModel {
                 [egui::pos2(x, rect.top()), egui::pos2(x, rect.bottom())],
                 egui::Stroke::new(2.0, color),
             );
+        }
+        let low = rect.center().y;
+        for e in self.session.events() {
+            match &e.kind {
+                crate::plant::EventKind::Gust { duration_s, .. } => {
+                    let (a, b) = (x_of(e.t_s), x_of(e.t_s + duration_s));
+                    p.rect_filled(
+                        egui::Rect::from_min_max(
+                            egui::pos2(a, low),
+                            egui::pos2(b.max(a + 3.0), rect.bottom()),
+                        ),
+                        0.0,
+                        egui::Color32::from_rgb(245, 150, 20),
+                    );
+                }
+                crate::plant::EventKind::Fan { failed: true, .. } => {
+                    let x = x_of(e.t_s);
+                    p.line_segment(
+                        [egui::pos2(x, low), egui::pos2(x, rect.bottom())],
+                        egui::Stroke::new(3.0, egui::Color32::from_rgb(30, 30, 30)),
+                    );
+                }
+                _ => {}
+            }
         }
         let cursor = self.scrub_t_s.unwrap_or(t1);
         let x = x_of(cursor);

@@ -1,4 +1,5 @@
-//! The toolbar: camera presets and Fit, Run/Pause, Step, Reset, the speed.
+//! The toolbar: camera presets, Fit, the Ortho toggle and the Show menu
+//! (which groups of parts the 3D view draws), Run/Pause, Step, Reset, the speed.
 
 use crate::apps::viewer::ViewerModel;
 use crate::draw::CameraPreset;
@@ -40,15 +41,24 @@ impl ViewerModel {
         }
         if ui
             .button("Fit")
-            .on_hover_text("fit the robot and the room")
+            .on_hover_text("frame the robot and the plan at the camera's angles")
             .clicked()
         {
-            let yaw = self.camera.yaw_rad;
-            let pitch = self.camera.pitch_rad;
-            self.fit_camera(CameraPreset::Iso);
-            self.camera.yaw_rad = yaw;
-            self.camera.pitch_rad = pitch;
+            self.fit_robot();
         }
+        let mut ortho = self.orthographic;
+        if ui
+            .toggle_value(&mut ortho, "Ortho")
+            .on_hover_text("orthographic projection; the presets become axis-aligned")
+            .changed()
+        {
+            self.set_orthographic(ortho);
+        }
+        ui.menu_button("Show", |ui| {
+            for (name, on) in self.layers.entries() {
+                ui.checkbox(on, name);
+            }
+        });
     }
 
     /// Run/Pause (Run also leaves the timeline's past), Step 10 ms, Reset.

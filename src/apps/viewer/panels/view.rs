@@ -1,11 +1,13 @@
 //! The 3D view: the frame's [`DrawScene`] (the platform live or at the
-//! timeline's cursor, the trail, the gizmo, the preview, the pull) handed to
-//! the renderer as a paint callback, the pointer's input, and the target's
+//! timeline's cursor, the trail, the gizmo, the preview, the pull, the
+//! forces and failed fans at that instant, only the layers the Show menu
+//! keeps) handed to the renderer as a paint callback, the pointer's input,
+//! the scene's labels painted at their projections, and the target's
 //! coordinates beside the gizmo while it is hovered or dragged.
 
 use crate::apps::viewer::view3d::ViewCallback;
 use crate::apps::viewer::{Drag, ViewerModel};
-use crate::draw::{DrawScene, GizmoLook};
+use crate::draw::{palette, DrawScene, GizmoLook};
 use eframe::egui_wgpu;
 use egui::{Color32, Sense};
 
@@ -24,7 +26,8 @@ impl ViewerModel {
                 let from = log.samples.partition_point(|x| x.t_s < m.t_s - 10.0);
                 let to = log.samples.partition_point(|x| x.t_s <= m.t_s);
                 let trail: Vec<[f64; 3]> = log.samples.range(from..to).map(|x| x.su_m).collect();
-                let mut ds = DrawScene::build_at(
+                let mut ds = DrawScene::build_with(
+                    &self.layers,
                     self.session.scene(),
                     &active.plan,
                     active.plan_time_s(s.t_s),
@@ -53,7 +56,8 @@ impl ViewerModel {
                 let h = &live.history;
                 let from = h.partition_point(|x| x.t_s < s.t_s - 10.0);
                 let trail: Vec<[f64; 3]> = h.range(from..).map(|x| x.su_m).collect();
-                let mut ds = DrawScene::build_at(
+                let mut ds = DrawScene::build_with(
+                    &self.layers,
                     self.session.scene(),
                     &active.plan,
                     active.plan_time_s(s.t_s),
@@ -64,13 +68,23 @@ impl ViewerModel {
                 ds.add_ghost(self.session.scene(), s.su_m, s.su_attitude_xyzw, s.cu_m);
                 ds
             }
-            None => DrawScene::build(
-                self.session.scene(),
-                &active.plan,
-                active.plan_time_s(s.t_s),
-                Some(&s),
-                &trail,
-            ),
+            None => {
+                let mut ds = DrawScene::build_with(
+                    &self.layers,
+                    self.session.scene(),
+                    &active.plan,
+                    active.plan_time_s(s.t_s),
+                    Some(&s),
+                    &trail,
+                    None,
+                );
+                // What acted on the simulated SU then: failed fans, the pull, gusts.
+                let d = self.session.disturbances_at(s.t_s);
+                ds.mark_failed_fans(&d.failed_fans);
+                ds.add_force(s.su_m, d.steady_n, palette::PULL);
+                ds.add_force(s.su_m, d.gust_n, palette::GUST);
+                ds
+            }
         };
         let look = if self.preview.as_ref().is_some_and(|p| !p.feasible())
             || self.preview_error.is_some()
@@ -110,8 +124,12 @@ impl ViewerModel {
         if size_px[0] == 0 || size_px[1] == 0 {
             return;
         }
+        if let Some(preset) = self.refit.take() {
+            self.fit_camera(preset);
+        }
         let mut scene = self.draw_scene();
         scene.scale_line_widths(ppp);
+        let labels = std::mem::take(&mut scene.labels);
         ui.painter().add(egui_wgpu::Callback::new_paint_callback(
             rect,
             ViewCallback {
@@ -120,6 +138,21 @@ impl ViewerModel {
                 size_px,
             },
         ));
+        let painter = ui.painter_at(rect);
+        for l in &labels {
+            if let Some(p) = self.to_window_pt(l.at_m.map(f64::from)) {
+                let [r, g, b, _] = l.color;
+                let galley = painter.layout_no_wrap(
+                    l.text.clone(),
+                    egui::FontId::proportional(12.0),
+                    Color32::from(egui::Rgba::from_rgb(r, g, b)),
+                );
+                let at = p + egui::vec2(5.0, -5.0 - galley.size().y);
+                let bg = egui::Rect::from_min_size(at, galley.size()).expand(1.5);
+                painter.rect_filled(bg, 2.0, Color32::from_rgba_unmultiplied(255, 255, 255, 170));
+                painter.galley(at, galley, Color32::BLACK);
+            }
+        }
         if let Some(p) = self.to_window_pt(self.target_m) {
             if self.hover_target || matches!(self.drag, Drag::Target { .. }) {
                 ui.painter().text(
