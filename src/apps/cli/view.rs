@@ -35,9 +35,9 @@ pub struct ViewArgs {
     /// Plan model (the rapier plant needs spatial).
     #[arg(long, value_parser = kind::<Model>(), default_value_t = Model::Spatial)]
     plan_model: Model,
-    /// The simulated plant.
-    #[arg(long, value_parser = kind::<PlantKind>(), default_value_t = PlantKind::Rapier)]
-    plant: PlantKind,
+    /// The simulated plant (default rapier; given, it overrides a --program's).
+    #[arg(long, value_parser = kind::<PlantKind>())]
+    plant: Option<PlantKind>,
     /// Start with the fan stabiliser off.
     #[arg(long)]
     no_stabilise: bool,
@@ -145,7 +145,11 @@ pub fn run(a: ViewArgs) -> Result<ExitCode> {
         (None, false) => None,
     };
     let initial_program = match &a.program {
-        Some(p) => Some(crate::inputs::MoveProgram::load(p)?),
+        Some(p) => {
+            let mut p = crate::inputs::MoveProgram::load(p)?;
+            p.plant = a.plant.or(p.plant);
+            Some(p)
+        }
         None => None,
     };
     let (start_m, initial_path) = match (&a.path, &initial_program) {
@@ -161,7 +165,7 @@ pub fn run(a: ViewArgs) -> Result<ExitCode> {
         start_m,
         config: SessionConfig {
             model: a.plan_model,
-            plant: a.plant,
+            plant: a.plant.unwrap_or(PlantKind::Rapier),
             stabilise: !a.no_stabilise,
             smoothness: a.smoothness,
             rate_hz: None,

@@ -17,14 +17,14 @@ impl ViewerModel {
     /// and axis-aligned when the Ortho toggle is on).
     pub fn fit_camera(&mut self, preset: CameraPreset) {
         self.camera_preset = preset;
-        let ds = self.draw_scene();
+        let ds = self.framed_scene();
         self.camera = Camera::framing_with(preset, &ds, self.view_aspect(), self.orthographic);
     }
 
     /// Frame the robot and the plan in force (and a preview) at the camera's
     /// own angles: the toolbar's Fit.
     pub fn fit_robot(&mut self) {
-        let ds = self.draw_scene();
+        let ds = self.framed_scene();
         let c = self.camera;
         self.camera = Camera::fit(
             ds.subject_bounds_m,
@@ -33,6 +33,19 @@ impl ViewerModel {
             c.orthographic,
             self.view_aspect(),
         );
+    }
+
+    /// The frame's scene, its framing also holding a loaded program's start
+    /// and targets (where the robot will go).
+    fn framed_scene(&self) -> crate::draw::DrawScene {
+        let mut ds = self.draw_scene();
+        if let Some(p) = &self.program {
+            ds.include_in_framing(p.start_m);
+            for m in &p.moves {
+                ds.include_in_framing(m.target_m);
+            }
+        }
+        ds
     }
 
     /// Switch the projection, keeping the camera where it is.

@@ -352,6 +352,12 @@ impl DrawScene {
         self.mesh(Shape::Box, m, color);
     }
 
+    /// Make a camera's framing hold `p` too (world frame, m): a program's
+    /// later targets, say.
+    pub fn include_in_framing(&mut self, p: [f64; 3]) {
+        self.frame_point(f3(p));
+    }
+
     /// Grow the subject's bounds to hold `p`.
     fn frame_point(&mut self, p: Vec3) {
         if !p.is_finite() {

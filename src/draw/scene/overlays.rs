@@ -10,7 +10,7 @@ use crate::planning::Plan;
 use glam::{Mat4, Quat, Vec3};
 
 /// Metres of arrow per newton of an external force (pull, gust).
-pub const FORCE_M_PER_N: f32 = 0.05;
+pub const FORCE_M_PER_N: f32 = 0.08;
 /// The gizmo's ring radius (round the SU's plate), m.
 pub const GIZMO_RING_M: f32 = 0.32;
 /// How far above the gizmo's centre its height handle's knob is, m.
@@ -115,7 +115,7 @@ impl DrawScene {
         self.layer = Layer::Forces;
         let v = f * FORCE_M_PER_N;
         let tail = f3(at_m) - v;
-        self.arrow(tail, v, color, 3.5);
+        self.arrow(tail, v, color, 5.0);
         self.layer = Layer::Labels;
         self.label(tail, format!("{n:.1} N"), color);
         self.layer = Layer::Always;

@@ -1,6 +1,6 @@
 //! The timeline: the recorded history as a bar with a marker per move (green,
 //! red where the move broke a rule), each gust as an orange span and each fan
-//! failure as a dark tick (in the bar's lower half), and the cursor; click or
+//! failure as a magenta tick (in the bar's lower half), and the cursor; click or
 //! drag to inspect a past instant (pauses), "Live" to return.
 
 use super::{ERROR_RED, OK_GREEN};
@@ -76,7 +76,7 @@ impl ViewerModel {
                     let x = x_of(e.t_s);
                     p.line_segment(
                         [egui::pos2(x, low), egui::pos2(x, rect.bottom())],
-                        egui::Stroke::new(3.0, egui::Color32::from_rgb(30, 30, 30)),
+                        egui::Stroke::new(3.0, egui::Color32::from_rgb(200, 40, 200)),
                     );
                 }
                 _ => {}
