@@ -292,7 +292,12 @@ fn forces_are_arrows_as_long_as_their_newtons_and_end_at_the_su() {
     ] {
         let mut ds = base.clone();
         ds.add_force(su, f, palette::GUST);
-        let shaft: Vec<_> = ds.lines[base.lines.len()..].to_vec();
+        assert_eq!(
+            ds.lines.len(),
+            base.lines.len(),
+            "drawn in front, not depth-tested"
+        );
+        let shaft: Vec<_> = ds.overlay_lines[base.overlay_lines.len()..].to_vec();
         let n = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
         if n.is_nan() || n <= 1e-3 {
             assert!(

@@ -104,8 +104,8 @@ impl DrawScene {
     }
 
     /// An external force `force_n` (N, world frame) on the SU at `at_m`, as
-    /// an arrow [`FORCE_M_PER_N`] long per newton ending at the SU, labelled
-    /// with its size.
+    /// an arrow [`FORCE_M_PER_N`] long per newton ending at the SU (drawn in
+    /// front), labelled with its size.
     pub fn add_force(&mut self, at_m: [f64; 3], force_n: [f64; 3], color: [f32; 4]) {
         let f = f3(force_n);
         let n = f.length();
@@ -115,7 +115,10 @@ impl DrawScene {
         self.layer = Layer::Forces;
         let v = f * FORCE_M_PER_N;
         let tail = f3(at_m) - v;
+        // In front: it ends inside the plate, which would hide it.
+        self.on_top = true;
         self.arrow(tail, v, color, 5.0);
+        self.on_top = false;
         self.layer = Layer::Labels;
         self.label(tail, format!("{n:.1} N"), color);
         self.layer = Layer::Always;
