@@ -484,6 +484,17 @@ fn the_program_editor_adds_duplicates_reorders_deletes_and_badges_each_move() {
 
 #[test]
 fn a_click_on_a_moves_number_jumps_the_timeline_to_it() {
+    // Not replayed yet: the cursor stays, the panel says when the move starts.
+    let mut idle = model();
+    idle.load_program(std::path::Path::new(DEMO_PATH)).unwrap();
+    idle.update_program_checks();
+    idle.jump_to_move(1);
+    assert_eq!(idle.scrub_t_s, None);
+    let said = idle.program_file.status.clone().unwrap_or_default();
+    assert!(
+        said.contains("move 2 has not been carried out") && said.contains("starts at"),
+        "{said}"
+    );
     let mut m = model();
     m.load_program(std::path::Path::new(DEMO_PATH)).unwrap();
     m.program.as_mut().unwrap().plant = Some(PlantKind::Double);

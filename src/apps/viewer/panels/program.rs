@@ -175,26 +175,32 @@ impl ViewerModel {
     }
 
     /// Move the timeline's cursor to where move `i` started, when the
-    /// session has carried it out (after a replay); else to where the
-    /// program's schedule puts it, if the session has run that far.
+    /// session has carried it out in a replay of the program; else say
+    /// when it will start and that a replay shows it.
     pub fn jump_to_move(&mut self, i: usize) {
-        let t = match (self.replay.is_some(), self.session.moves().get(i)) {
-            (true, Some(m)) => Some(m.t0_s),
-            _ => self.program_checks.checks.get(i).map(|c| c.start_s),
-        };
-        match t {
-            Some(t) if t <= self.session.time_s() => {
+        let done = self
+            .replay
+            .as_ref()
+            .and_then(|_| self.session.moves().get(i))
+            .map(|m| m.t0_s);
+        match done {
+            Some(t) => {
                 self.scrub_t_s = Some(t);
                 self.paused = true;
             }
-            Some(t) => {
+            None => {
+                let when = self
+                    .program_checks
+                    .checks
+                    .get(i)
+                    .map_or(String::new(), |c| {
+                        format!(" (it starts at {:.2} s)", c.start_s)
+                    });
                 self.program_file.status = Some(format!(
-                    "move {} starts at {t:.2} s: the session is at {:.2} s (replay the program to see it)",
-                    i + 1,
-                    self.session.time_s()
-                ))
+                    "move {} has not been carried out{when}: Replay from the start shows it",
+                    i + 1
+                ));
             }
-            None => {}
         }
     }
 
