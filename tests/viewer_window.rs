@@ -309,3 +309,53 @@ fn the_height_handle_and_a_quick_ctrl_pull_grab_what_was_under_the_press() {
     let _ = child.child.kill();
     let _ = child.child.wait();
 }
+
+#[test]
+fn the_drag_benchmark_drags_and_reports_the_frame_and_the_apps_share() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let display = Display::start();
+    let dir = temp_dir();
+    let out = dir.path().join("bench.json");
+    let mut child = viewer(
+        &display,
+        dir.path(),
+        &[
+            "--bench-drag",
+            "40",
+            "--bench-out",
+            out.to_str().unwrap(),
+            "--exit-after",
+            "120",
+        ],
+    );
+    let status = child.child.wait().unwrap();
+    assert!(status.success(), "the benchmark run failed: {status}");
+    let b: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert!(b["frames"].as_u64().unwrap() >= 30, "{b:#}");
+    assert!(
+        b["previews"].as_u64().unwrap() >= 1,
+        "no preview was planned: {b:#}"
+    );
+    for k in [
+        "frame_ms_median",
+        "frame_ms_p99",
+        "app_ms_median",
+        "app_ms_p99",
+        "app_cpu_ms_median",
+        "app_cpu_ms_p99",
+        "preview_ms_median",
+    ] {
+        let v = b[k].as_f64().unwrap_or(f64::NAN);
+        assert!(v.is_finite() && v > 0.0, "{k} = {v}: {b:#}");
+    }
+    // The app's share is part of the frame; its CPU time is at most its wall time.
+    assert!(
+        f(&b, "app_ms_median") <= f(&b, "frame_ms_median") * 1.5,
+        "{b:#}"
+    );
+    assert!(
+        f(&b, "app_cpu_ms_median") <= f(&b, "app_ms_median") * 1.05 + 0.1,
+        "{b:#}"
+    );
+}

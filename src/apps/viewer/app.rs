@@ -31,6 +31,9 @@ pub(crate) struct App {
     frame_ms: Vec<f64>,
     plan_ms: Vec<f64>,
     app_ms: Vec<f64>,
+    /// The same on the window thread's CPU clock (time the thread ran, not
+    /// time it waited for a core), ms.
+    app_cpu_ms: Vec<f64>,
     last_dump_s: f64,
     screenshot: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
     screenshot_requested: bool,
@@ -203,6 +206,8 @@ impl App {
         let mut p: Vec<f64> = self.plan_ms[skip.min(self.plan_ms.len())..].to_vec();
         let mut a: Vec<f64> = self.app_ms[skip.min(self.app_ms.len())..].to_vec();
         a.sort_by(f64::total_cmp);
+        let mut c: Vec<f64> = self.app_cpu_ms[skip.min(self.app_cpu_ms.len())..].to_vec();
+        c.sort_by(f64::total_cmp);
         let share = p.iter().sum::<f64>() / f.iter().sum::<f64>().max(1e-9);
         f.sort_by(f64::total_cmp);
         p.sort_by(f64::total_cmp);
@@ -226,6 +231,8 @@ impl App {
             plan_ms_p99: percentile(&p, 0.99),
             app_ms_median: percentile(&a, 0.5),
             app_ms_p99: percentile(&a, 0.99),
+            app_cpu_ms_median: percentile(&c, 0.5),
+            app_cpu_ms_p99: percentile(&c, 0.99),
             plan_share: share,
         };
         match &self.opts.bench_out {
@@ -339,6 +346,7 @@ impl App {
 impl eframe::App for App {
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         let now = Instant::now();
+        let cpu = cpu_time::ThreadTime::now();
         let ctx = ui.ctx().clone();
         self.measure(&ctx, frame, now);
         self.bench_step(&ctx);
@@ -354,6 +362,7 @@ impl eframe::App for App {
             self.model.replan_preview();
         }
         self.app_ms.push(now.elapsed().as_secs_f64() * 1e3);
+        self.app_cpu_ms.push(cpu.elapsed().as_secs_f64() * 1e3);
         let wall = self.started.elapsed().as_secs_f64();
         if wall - self.last_dump_s >= 1.0 {
             self.last_dump_s = wall;
@@ -443,6 +452,7 @@ impl App {
             frame_ms: Vec::new(),
             plan_ms: Vec::new(),
             app_ms: Vec::new(),
+            app_cpu_ms: Vec::new(),
             last_dump_s: f64::NEG_INFINITY,
             screenshot: Arc::new(Mutex::new(None)),
             screenshot_requested: false,

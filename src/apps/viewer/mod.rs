@@ -308,6 +308,12 @@ pub struct DragBench {
     pub app_ms_median: f64,
     /// Time in the app's own code per frame, 99th percentile, ms.
     pub app_ms_p99: f64,
+    /// The app's own code per frame on the window thread's CPU clock (the
+    /// time it ran, without the waits for a core the GPU driver's threads
+    /// hold on a software adapter), median, ms.
+    pub app_cpu_ms_median: f64,
+    /// The same, 99th percentile, ms.
+    pub app_cpu_ms_p99: f64,
     /// Planning time / frame time, summed over the frames.
     pub plan_share: f64,
 }
