@@ -386,6 +386,25 @@ fn cases() -> Vec<Case> {
             vec!["t.mcap"],
         ),
         (vec!["view", "--record", "--no-record"], vec!["--no-record"]),
+        (
+            vec!["view", "--camera", "diagonal"],
+            vec!["--camera", "iso, top, front, side"],
+        ),
+        (
+            vec!["view", "--program", "{dir}/no_such.ron"],
+            vec!["no_such.ron", "cannot read"],
+        ),
+        (
+            vec![
+                "view",
+                "--program",
+                "assets/programs/demo.ron",
+                "--path",
+                "assets/moves/paper_rectangle.ron",
+            ],
+            vec!["--program", "--path"],
+        ),
+        (vec!["render", "--ortho", "--ortho"], vec!["--ortho"]),
         // The viewer's live mode: checked before a window opens.
         (
             vec!["view", "--robot", "tcp/x"],
