@@ -354,3 +354,117 @@ fn the_gizmo_is_drawn_in_front_of_the_plate_it_sits_in() {
         );
     }
 }
+
+/// The PNG's iTXt chunks, keyword and text.
+fn png_text(path: &std::path::Path) -> Vec<(String, String)> {
+    let file = std::fs::File::open(path).unwrap();
+    let reader = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .unwrap();
+    reader
+        .info()
+        .utf8_text
+        .iter()
+        .map(|c| (c.keyword.clone(), c.get_text().unwrap()))
+        .collect()
+}
+
+#[test]
+fn a_still_at_4k_has_its_size_its_text_and_the_same_bytes_from_a_fixed_shot() {
+    let dir = temp_dir();
+    let still = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        acroboter([
+            "render",
+            "--path",
+            RECTANGLE_PATH,
+            "--smoothness",
+            "6",
+            "--still",
+            "3.0",
+        ])
+        .args(extra)
+        .arg("--out")
+        .arg(&out)
+        .runtime_dir_in(dir.path())
+        .run()
+        .ok();
+        out
+    };
+    let big = still("big.png", &["--size", "3840x2160"]);
+    let (w, h, rgba) = read_png(&big);
+    assert_eq!((w, h), (3840, 2160));
+    assert_eq!(rgba.len(), 3840 * 2160 * 4);
+    let text = png_text(&big);
+    let get = |k: &str| {
+        text.iter()
+            .find(|(key, _)| key == k)
+            .map(|(_, v)| v.clone())
+            .unwrap_or_default()
+    };
+    assert!(get("Title").contains("t = 3.000 s"), "{text:?}");
+    assert!(
+        get("Description").contains("ACROBOTER prototype")
+            && get("Description").contains("camera iso"),
+        "{text:?}"
+    );
+    assert!(get("Software").starts_with("acroboter "), "{text:?}");
+    // A fixed shot: the same bytes run to run, and not the preset's picture.
+    let shot = "eye=4.5,-2.5,0.5;target=1.8,1.5,-1.0;fov=40";
+    let a = read_png(&still("a.png", &["--size", "320x180", "--camera", shot])).2;
+    let b = read_png(&still("b.png", &["--size", "320x180", "--camera", shot])).2;
+    let iso = read_png(&still("iso.png", &["--size", "320x180"])).2;
+    assert!(a == b, "a fixed shot differs run to run");
+    assert!(a != iso, "the fixed shot is the preset's picture");
+    // A still never leaves a folder's worth of frames.
+    assert!(!dir.path().join("frame_00000.png").exists());
+}
+
+#[test]
+fn a_transparent_frame_has_alpha_0_where_nothing_is_drawn_and_255_on_the_robot() {
+    let scene = Scene::prototype();
+    let p = spatial_rectangle();
+    let (w, h) = (320, 180);
+    let mut gpu = Headless::new(w, h).unwrap();
+    let mut ds = DrawScene::build(&scene, &p, 3.0, None, &[]);
+    let cam = Camera::framing(CameraPreset::Iso, &ds, w as f32 / h as f32);
+    let opaque = gpu.render_rgba(&ds, &cam).unwrap();
+    assert!(
+        opaque.chunks(4).all(|px| px[3] == 255),
+        "an opaque frame has alpha < 255"
+    );
+    ds.background[3] = 0.0;
+    let clear = gpu.render_rgba(&ds, &cam).unwrap();
+    let zero = clear.chunks(4).filter(|px| px[3] == 0).count();
+    assert!(
+        zero > (w * h / 50) as usize,
+        "only {zero} pixels are transparent"
+    );
+    // The plate's centre: opaque, and the same colour as in the opaque frame.
+    let c = glam::Vec3::from(ds.su_centre_m) + glam::Vec3::Z * 0.019;
+    let clip = cam.clip_from_world(w as f32 / h as f32) * c.extend(1.0);
+    let ndc = clip.truncate() / clip.w;
+    let (x, y) = (
+        ((ndc.x + 1.0) * 0.5 * w as f32) as u32,
+        ((1.0 - ndc.y) * 0.5 * h as f32) as u32,
+    );
+    let i = ((y * w + x) * 4) as usize;
+    assert_eq!(clear[i + 3], 255, "the robot is not opaque at ({x}, {y})");
+    assert_eq!(clear[i..i + 3], opaque[i..i + 3]);
+    // Where alpha is 0, nothing was drawn: the opaque frame has the background there.
+    let bg = [
+        srgb_byte(palette::BACKGROUND[0]),
+        srgb_byte(palette::BACKGROUND[1]),
+        srgb_byte(palette::BACKGROUND[2]),
+    ];
+    for (t, o) in clear.chunks(4).zip(opaque.chunks(4)) {
+        if t[3] == 0 {
+            for k in 0..3 {
+                assert!(
+                    (o[k] as i32 - bg[k] as i32).abs() <= 1,
+                    "{o:?} behind a transparent pixel"
+                );
+            }
+        }
+    }
+}

@@ -182,3 +182,159 @@ impl Camera {
         proj * self.world_from_view().inverse()
     }
 }
+
+/// Where a headless frame is seen from: a preset that frames the subject,
+/// or a fixed shot (the same eye, target and field of view across runs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CameraShot {
+    /// A preset, framing the robot and its move.
+    Preset(CameraPreset),
+    /// A fixed camera.
+    Fixed {
+        /// The eye, world frame, m.
+        eye_m: [f32; 3],
+        /// What it looks at, world frame, m.
+        target_m: [f32; 3],
+        /// The vertical field of view, degrees.
+        fov_deg: f32,
+    },
+}
+
+/// The default field of view of a fixed shot, degrees (the presets').
+pub const DEFAULT_FOV_DEG: f32 = 50.0;
+
+impl std::fmt::Display for CameraShot {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CameraShot::Preset(p) => write!(f, "{p}"),
+            CameraShot::Fixed {
+                eye_m: e,
+                target_m: t,
+                fov_deg,
+            } => write!(
+                f,
+                "eye={},{},{};target={},{},{};fov={fov_deg}",
+                e[0], e[1], e[2], t[0], t[1], t[2]
+            ),
+        }
+    }
+}
+
+impl std::str::FromStr for CameraShot {
+    type Err = String;
+
+    /// `iso`, `top`, `front`, `side`, or `eye=X,Y,Z;target=X,Y,Z[;fov=DEG]`
+    /// (m and degrees; the fov 1 … 170°, the eye apart from the target).
+    fn from_str(text: &str) -> Result<CameraShot, String> {
+        let text = text.trim();
+        if !text.contains('=') {
+            return text
+                .parse::<CameraPreset>()
+                .map(CameraShot::Preset)
+                .map_err(|_| {
+                    format!(
+                        "`{text}`: expected a preset (iso, top, front, side) or eye=X,Y,Z;target=X,Y,Z[;fov=DEG]"
+                    )
+                });
+        }
+        let (mut eye, mut target, mut fov) = (None, None, DEFAULT_FOV_DEG);
+        for part in text.split(';').map(str::trim).filter(|p| !p.is_empty()) {
+            let (key, value) = part
+                .split_once('=')
+                .ok_or_else(|| format!("`{part}`: expected KEY=VALUE (eye, target, fov)"))?;
+            let point = |v: &str| -> Result<[f32; 3], String> {
+                let xs: Vec<f32> = v
+                    .split(',')
+                    .map(|x| x.trim().parse::<f32>())
+                    .collect::<Result<_, _>>()
+                    .map_err(|_| format!("`{key}` = `{v}`: expected three numbers X,Y,Z in m"))?;
+                match xs[..] {
+                    [x, y, z] if xs.iter().all(|a| a.is_finite() && a.abs() <= 1e4) => {
+                        Ok([x, y, z])
+                    }
+                    _ => Err(format!(
+                        "`{key}` = `{v}`: expected three finite numbers X,Y,Z in m (each within ±10 km)"
+                    )),
+                }
+            };
+            match key.trim() {
+                "eye" => eye = Some(point(value)?),
+                "target" => target = Some(point(value)?),
+                "fov" => {
+                    fov = value
+                        .trim()
+                        .parse::<f32>()
+                        .ok()
+                        .filter(|f| (1.0..=170.0).contains(f))
+                        .ok_or_else(|| {
+                            format!("`fov` = `{value}`: expected degrees from 1 to 170")
+                        })?
+                }
+                other => return Err(format!("`{other}`: unknown; expected eye, target or fov")),
+            }
+        }
+        let (Some(eye_m), Some(target_m)) = (eye, target) else {
+            return Err(format!(
+                "`{text}`: a fixed shot needs both eye= and target="
+            ));
+        };
+        if (Vec3::from(eye_m) - Vec3::from(target_m)).length() < 1e-3 {
+            return Err(format!(
+                "`{text}`: the eye must be apart from the target (by 1 mm at least)"
+            ));
+        }
+        Ok(CameraShot::Fixed {
+            eye_m,
+            target_m,
+            fov_deg: fov,
+        })
+    }
+}
+
+impl Camera {
+    /// A camera at `eye_m` looking at `target_m` with a vertical field of view
+    /// of `fov_deg` (perspective).
+    pub fn look_from(eye_m: [f32; 3], target_m: [f32; 3], fov_deg: f32) -> Camera {
+        let (eye, target) = (Vec3::from(eye_m), Vec3::from(target_m));
+        let d = eye - target;
+        let distance = d.length().max(1e-3);
+        Camera {
+            target,
+            distance,
+            yaw_rad: d.y.atan2(d.x),
+            pitch_rad: (d.z / distance).clamp(-1.0, 1.0).asin(),
+            fov_y_rad: fov_deg.to_radians(),
+            orthographic: false,
+        }
+    }
+
+    /// The camera of `shot` for a run whose subject (over all its frames) is
+    /// `subject` in images of `aspect`: a preset frames it, a fixed shot
+    /// ignores it (orthographic only for presets).
+    pub fn for_shot(
+        shot: CameraShot,
+        subject: ([f32; 3], [f32; 3]),
+        aspect: f32,
+        orthographic: bool,
+    ) -> Camera {
+        match shot {
+            CameraShot::Preset(p) => {
+                let (yaw, pitch) = Camera::preset_angles(p, orthographic);
+                Camera::fit(subject, yaw, pitch, orthographic, aspect)
+            }
+            CameraShot::Fixed {
+                eye_m,
+                target_m,
+                fov_deg,
+            } => Camera::look_from(eye_m, target_m, fov_deg),
+        }
+    }
+}
+
+/// The smallest box holding both `a` and `b` (min and max corners).
+pub fn union_bounds(a: ([f32; 3], [f32; 3]), b: ([f32; 3], [f32; 3])) -> ([f32; 3], [f32; 3]) {
+    (
+        Vec3::from(a.0).min(Vec3::from(b.0)).into(),
+        Vec3::from(a.1).max(Vec3::from(b.1)).into(),
+    )
+}

@@ -328,7 +328,22 @@ pub fn encode_png(
     height: u32,
     w: impl std::io::Write,
 ) -> Result<(), png::EncodingError> {
+    encode_png_with_text(rgba, width, height, &[], w)
+}
+
+/// Encode RGBA8 pixels as a PNG with `text` as iTXt chunks (keyword, UTF-8
+/// text): what a still shows, for whoever finds the file later.
+pub fn encode_png_with_text(
+    rgba: &[u8],
+    width: u32,
+    height: u32,
+    text: &[(&str, String)],
+    w: impl std::io::Write,
+) -> Result<(), png::EncodingError> {
     let mut enc = png::Encoder::new(w, width, height);
+    for (k, v) in text {
+        enc.add_itxt_chunk(k.to_string(), v.clone())?;
+    }
     // Fast deflate with the Sub filter: frames are exported by the hundred.
     enc.set_compression(png::Compression::Fast);
     enc.set_filter(png::FilterType::Sub);

@@ -478,7 +478,8 @@ impl Renderer {
                         r: bg[0] as f64,
                         g: bg[1] as f64,
                         b: bg[2] as f64,
-                        a: 1.0,
+                        // 0 for a transparent still: alpha 0 where nothing is drawn.
+                        a: bg[3].clamp(0.0, 1.0) as f64,
                     }),
                     store: if multisampled {
                         wgpu::StoreOp::Discard

@@ -1,9 +1,16 @@
 //! `acroboter render`: plan a move (and simulate it), draw it off-screen to
-//! PNG frames, `render.json` and, optionally, a video.
+//! PNG frames, `render.json` and, optionally, a video; or one still
+//! (`--still T`, any size up to 8192 px a side, `--transparent` for alpha 0
+//! where nothing is drawn, the scene, move and time in the PNG's text).
+//!
+//! The camera is fixed for the whole run: a preset frames the robot and its
+//! move over every frame (the union of each instant's subject), so the shot
+//! does not wander; `--camera eye=…;target=…;fov=…` gives the same shot
+//! across runs.
 
 use super::args::{kind, ranged, ranged_count, smoothness, BudgetArgs, SceneSource};
 use super::MoveSource;
-use crate::draw::{Camera, CameraPreset, DrawScene};
+use crate::draw::{union_bounds, Camera, CameraShot, DrawScene};
 use crate::inputs::{Model, PlantKind, Staged};
 use crate::planning::{self, DurationOverride, PlanOptions};
 use crate::plant::{self, Disturbance, SimOptions};
@@ -12,6 +19,21 @@ use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
+
+/// `--camera`: a preset or a fixed shot.
+fn camera_shot(text: &str) -> Result<CameraShot, String> {
+    text.parse()
+}
+
+/// The simulated state at `t` (the sample at or after it, the last after the end).
+fn state_at(run: Option<&plant::SimRun>, t: f64) -> Option<plant::SimSample> {
+    run.and_then(|r| {
+        let k = r.samples.partition_point(|s| s.t_s < t);
+        r.samples
+            .get(k.min(r.samples.len().saturating_sub(1)))
+            .copied()
+    })
+}
 
 /// `acroboter render`'s arguments.
 #[derive(Args, Debug)]
@@ -49,12 +71,19 @@ pub struct RenderArgs {
     /// Frames per second of the animation.
     #[arg(long, default_value_t = 30.0, value_parser = ranged("flag.fps"), allow_negative_numbers = true)]
     fps: f64,
-    /// Camera preset.
-    #[arg(long, value_parser = kind::<CameraPreset>(), default_value_t = CameraPreset::Iso)]
-    camera: CameraPreset,
+    /// Camera: a preset (iso, top, front, side), framing the robot and the
+    /// move, or a fixed shot `eye=X,Y,Z;target=X,Y,Z[;fov=DEG]` (m, degrees).
+    #[arg(long, value_parser = camera_shot, default_value = "iso")]
+    camera: CameraShot,
     /// An orthographic projection, the presets axis-aligned.
     #[arg(long)]
     ortho: bool,
+    /// Draw one still at this time of the move, s, into --out FILE.png.
+    #[arg(long, value_name = "T", value_parser = ranged("flag.duration_s"), allow_negative_numbers = true, conflicts_with_all = ["frames", "duration", "video"])]
+    still: Option<f64>,
+    /// A transparent background: alpha 0 where nothing is drawn (RGBA PNG).
+    #[arg(long)]
+    transparent: bool,
     /// Number of frames (default: the whole move at --fps).
     #[arg(long, value_name = "N", conflicts_with = "duration", value_parser = ranged_count("flag.frames"), allow_negative_numbers = true)]
     frames: Option<usize>,
@@ -110,32 +139,90 @@ pub fn run(a: RenderArgs) -> Result<ExitCode> {
     if let Some(video) = &a.video {
         render::find_ffmpeg(video, &a.out)?;
     }
+    if a.ortho && matches!(a.camera, CameraShot::Fixed { .. }) {
+        anyhow::bail!(
+            "--ortho with --camera {}: a fixed shot is perspective; --ortho applies to the presets",
+            a.camera
+        );
+    }
     let mut gpu = Headless::new(w, h)?;
+    // One camera for the whole run: the robot and the move at every instant.
+    let instants = 48;
+    let span_s = a.still.unwrap_or(length_s);
+    let subject = (0..=instants)
+        .map(|k| span_s * k as f64 / instants as f64)
+        .map(|t| {
+            DrawScene::build(&scene, &plan, t, state_at(run.as_ref(), t).as_ref(), &[])
+                .subject_bounds_m
+        })
+        .reduce(union_bounds)
+        .unwrap_or(([-1.0; 3], [1.0; 3]));
+    let cam = Camera::for_shot(a.camera, subject, w as f32 / h.max(1) as f32, a.ortho);
+    let draw = |t: f64, trail: &[[f64; 3]]| {
+        let mut ds = DrawScene::build(&scene, &plan, t, state_at(run.as_ref(), t).as_ref(), trail);
+        if a.transparent {
+            ds.background[3] = 0.0;
+        }
+        ds
+    };
+    if let Some(t) = a.still {
+        let trail: Vec<[f64; 3]> = run.as_ref().map_or_else(Vec::new, |r| {
+            r.samples
+                .iter()
+                .take_while(|s| s.t_s <= t)
+                .map(|s| s.su_m)
+                .collect()
+        });
+        let rgba = gpu.render_rgba(&draw(t, &trail), &cam)?;
+        let text = [
+            (
+                "Software",
+                format!("acroboter {}", env!("CARGO_PKG_VERSION")),
+            ),
+            ("Title", format!("{} at t = {t:.3} s", moves.name)),
+            (
+                "Description",
+                format!(
+                    "scene `{}`, plant {}, plan model {}, camera {}{}",
+                    scene.name,
+                    a.plant
+                        .map_or("none (the plan)".to_string(), |p| p.to_string()),
+                    model.name(),
+                    a.camera,
+                    if a.ortho { " (orthographic)" } else { "" }
+                ),
+            ),
+        ];
+        crate::inputs::write_atomic(&a.out, |f| {
+            render::encode_png_with_text(&rgba, w, h, &text, f).map_err(std::io::Error::other)
+        })
+        .map_err(|e| anyhow::anyhow!("--out {}: {e}", a.out.display()))?;
+        sayln!(
+            "render: a still {w}×{h} at t = {t:.3} s to {} on {} ({})",
+            a.out.display(),
+            gpu.adapter.name,
+            gpu.adapter.device_type
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
     let mut trail: Vec<[f64; 3]> = Vec::new();
     // Frames, render.json and the video go in place together at the end.
     let mut outputs = Staged::new();
     let staging = outputs.folder(&a.out)?;
     let wall_s = render::write_png_frames(&staging, frames, fps, (w, h), |_, t| {
-        let state = run.as_ref().and_then(|r| {
-            let k = r.samples.partition_point(|s| s.t_s < t);
-            r.samples
-                .get(k.min(r.samples.len().saturating_sub(1)))
-                .copied()
-        });
-        if let Some(s) = &state {
+        if let Some(s) = state_at(run.as_ref(), t) {
             trail.push(s.su_m);
         }
-        let ds = DrawScene::build(&scene, &plan, t, state.as_ref(), &trail);
-        let cam = Camera::framing_with(a.camera, &ds, w as f32 / h.max(1) as f32, a.ortho);
-        gpu.render_rgba(&ds, &cam)
+        gpu.render_rgba(&draw(t, &trail), &cam)
     })?;
     let info = serde_json::json!({
         "frames": frames,
         "width": w,
         "height": h,
         "fps_animation": fps,
-        "camera": a.camera,
+        "camera": a.camera.to_string(),
         "orthographic": a.ortho,
+        "transparent": a.transparent,
         "adapter": gpu.adapter,
         "msaa_samples": render::MSAA_SAMPLES,
         "wall_s": wall_s,

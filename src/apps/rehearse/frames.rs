@@ -20,7 +20,7 @@ pub struct FrameOptions {
     pub height: u32,
     /// Frames per second of the animation (session seconds).
     pub fps: f64,
-    /// Where the camera looks from (framing the robot at each frame).
+    /// Where the camera looks from (framing the robot and every move, fixed for the run).
     pub camera: CameraPreset,
     /// An orthographic projection (axis-aligned Front, Side and Top).
     pub orthographic: bool,
@@ -88,23 +88,36 @@ pub fn render_rehearsal_frames(
 ) -> Result<FramesInfo, RehearseError> {
     let mut gpu = Headless::new(opts.width, opts.height)?;
     let adapter = gpu.adapter.clone();
-    let mut trail: Vec<[f64; 3]> = Vec::new();
-    write_frames(session.time_s(), opts, (dir, outputs), adapter, |t| {
+    let build = |t: f64, trail: &[[f64; 3]]| {
         let active = session.active_at(t);
-        let state = sample_at(session.history(), t);
-        if let Some(s) = state {
-            trail.push(s.su_m);
-        }
-        let ds = DrawScene::build(
+        DrawScene::build(
             session.scene(),
             &active.plan,
             active.plan_time_s(t),
-            state,
-            &trail,
-        );
-        let aspect = opts.width as f32 / opts.height.max(1) as f32;
-        let cam = Camera::framing_with(opts.camera, &ds, aspect, opts.orthographic);
-        gpu.render_rgba(&ds, &cam)
+            sample_at(session.history(), t),
+            trail,
+        )
+    };
+    // One camera for the whole rehearsal: the robot and every move, at 64
+    // instants, so the shot does not wander from frame to frame.
+    let end_s = session.time_s();
+    let subject = (0..=64)
+        .map(|k| build(end_s * k as f64 / 64.0, &[]).subject_bounds_m)
+        .reduce(crate::draw::union_bounds)
+        .unwrap_or(([-1.0; 3], [1.0; 3]));
+    let aspect = opts.width as f32 / opts.height.max(1) as f32;
+    let cam = Camera::for_shot(
+        crate::draw::CameraShot::Preset(opts.camera),
+        subject,
+        aspect,
+        opts.orthographic,
+    );
+    let mut trail: Vec<[f64; 3]> = Vec::new();
+    write_frames(end_s, opts, (dir, outputs), adapter, |t| {
+        if let Some(s) = sample_at(session.history(), t) {
+            trail.push(s.su_m);
+        }
+        gpu.render_rgba(&build(t, &trail), &cam)
     })
 }
 
