@@ -357,15 +357,15 @@ fn the_gizmo_is_drawn_in_front_of_the_plate_it_sits_in() {
 
 /// The PNG's iTXt chunks, keyword and text.
 fn png_text(path: &std::path::Path) -> Vec<(String, String)> {
-    let file = std::fs::File::open(path).unwrap();
+    let file = std::fs::File::open(path).expect("the still");
     let reader = png::Decoder::new(std::io::BufReader::new(file))
         .read_info()
-        .unwrap();
+        .expect("a PNG");
     reader
         .info()
         .utf8_text
         .iter()
-        .map(|c| (c.keyword.clone(), c.get_text().unwrap()))
+        .map(|c| (c.keyword.clone(), c.get_text().expect("UTF-8 text")))
         .collect()
 }
 
