@@ -468,3 +468,73 @@ fn a_transparent_frame_has_alpha_0_where_nothing_is_drawn_and_255_on_the_robot()
         }
     }
 }
+
+#[test]
+fn frames_carry_a_title_a_legend_and_labels_drawn_the_same_every_run_and_hide_leaves_them_out() {
+    let dir = temp_dir();
+    let still = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        acroboter([
+            "render",
+            "--path",
+            RECTANGLE_PATH,
+            "--smoothness",
+            "6",
+            "--still",
+            "3.0",
+            "--size",
+            "1280x720",
+        ])
+        .args(extra)
+        .arg("--out")
+        .arg(&out)
+        .runtime_dir_in(dir.path())
+        .run()
+        .ok();
+        read_png(&out).2
+    };
+    let with = still("with.png", &[]);
+    let again = still("again.png", &[]);
+    let bare = still("bare.png", &["--hide", "labels,legend,title,axes"]);
+    assert!(with == again, "the text is not drawn the same run to run");
+    let w = 1280;
+    let count =
+        |img: &[u8], (x0, y0, x1, y1): (u32, u32, u32, u32), f: &dyn Fn([u8; 3]) -> bool| {
+            (y0..y1)
+                .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+                .filter(|&(x, y)| f(pixel(img, w, x, y)))
+                .count()
+        };
+    // The title's glyphs: dark pixels in the top-left corner.
+    let dark = |p: [u8; 3]| (p[0] as u32 + p[1] as u32 + p[2] as u32) < 200;
+    let title = (12, 12, 300, 32);
+    assert!(count(&with, title, &dark) >= 40, "no title text");
+    assert!(
+        count(&bare, title, &dark) <= 5,
+        "text where none was asked for"
+    );
+    // The legend's first swatch: the planned SU path's colour at the bottom left.
+    let su_path = [
+        srgb_byte(palette::SU_PATH[0]),
+        srgb_byte(palette::SU_PATH[1]),
+        srgb_byte(palette::SU_PATH[2]),
+    ];
+    let is_su_path = |p: [u8; 3]| (0..3).all(|k| (p[k] as i32 - su_path[k] as i32).abs() <= 2);
+    let legend = (0, 720 - 120, 60, 720);
+    assert!(count(&with, legend, &is_su_path) >= 20, "no legend swatch");
+    assert_eq!(
+        count(&bare, legend, &is_su_path),
+        0,
+        "a legend swatch with --hide legend"
+    );
+    // Labels: text boxes over the picture elsewhere too.
+    let differ = with
+        .chunks(4)
+        .zip(bare.chunks(4))
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(
+        differ > 2000,
+        "only {differ} pixels differ with the overlays"
+    );
+}

@@ -4,14 +4,17 @@
 //! procedural meshes (`meshes.rs`) and draws a [`crate::draw::DrawScene`] per
 //! frame; `headless.rs` holds what every off-screen caller shares: the device,
 //! the target textures ([`RenderTargets`]), the read-back ([`ReadBack`]),
-//! [`Headless`] and PNG encoding. The renderer imports only draw data: it
-//! knows nothing of plans, plants or apps.
+//! [`Headless`] and PNG encoding; `text.rs` writes the labels, the legend and
+//! the title onto headless frames ([`TextPainter`]). The renderer imports only
+//! draw data: it knows nothing of plans, plants or apps.
 
 mod frames;
 mod headless;
 mod meshes;
 mod renderer;
+mod text;
 
 pub use frames::*;
 pub use headless::*;
 pub use renderer::*;
+pub use text::*;

@@ -37,6 +37,9 @@ pub enum RenderError {
     /// Copying the frame back to the CPU failed.
     #[error("reading the frame back failed: {0}")]
     Readback(String),
+    /// The frames' text could not be drawn (the bundled font).
+    #[error("the frames' text: {0}")]
+    Text(String),
     /// A frame size outside what the caller allows.
     #[error("size {width}×{height}: {rule}")]
     Size {

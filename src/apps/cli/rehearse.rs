@@ -49,6 +49,10 @@ pub struct RehearseArgs {
     /// An orthographic projection, the presets axis-aligned (with --frames).
     #[arg(long)]
     ortho: bool,
+    /// Overlays to leave out of the frames, comma-separated: labels, legend,
+    /// title, axes (with --frames).
+    #[arg(long, value_name = "LIST", value_parser = crate::render::hidden_overlays, default_value = "")]
+    hide: crate::render::Overlays,
     /// Encode the frames as a video with ffmpeg (with --frames).
     #[arg(long, value_name = "FILE.mp4", requires = "frames")]
     video: Option<PathBuf>,
@@ -82,6 +86,7 @@ pub fn run(a: RehearseArgs) -> Result<ExitCode> {
         fps: a.fps,
         camera: a.camera,
         orthographic: a.ortho,
+        overlays: a.hide,
         video: a.video.clone(),
         budget: a.budget.budget(),
     });

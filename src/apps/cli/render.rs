@@ -84,6 +84,9 @@ pub struct RenderArgs {
     /// A transparent background: alpha 0 where nothing is drawn (RGBA PNG).
     #[arg(long)]
     transparent: bool,
+    /// Overlays to leave out, comma-separated: labels, legend, title, axes.
+    #[arg(long, value_name = "LIST", value_parser = render::hidden_overlays, default_value = "")]
+    hide: render::Overlays,
     /// Number of frames (default: the whole move at --fps).
     #[arg(long, value_name = "N", conflicts_with = "duration", value_parser = ranged_count("flag.frames"), allow_negative_numbers = true)]
     frames: Option<usize>,
@@ -158,12 +161,43 @@ pub fn run(a: RenderArgs) -> Result<ExitCode> {
         .reduce(union_bounds)
         .unwrap_or(([-1.0; 3], [1.0; 3]));
     let cam = Camera::for_shot(a.camera, subject, w as f32 / h.max(1) as f32, a.ortho);
+    let layers = crate::draw::Layers {
+        axes: a.hide.axes,
+        ..Default::default()
+    };
     let draw = |t: f64, trail: &[[f64; 3]]| {
-        let mut ds = DrawScene::build(&scene, &plan, t, state_at(run.as_ref(), t).as_ref(), trail);
+        let mut ds = DrawScene::build_with(
+            &layers,
+            &scene,
+            &plan,
+            t,
+            state_at(run.as_ref(), t).as_ref(),
+            trail,
+            None,
+        );
         if a.transparent {
             ds.background[3] = 0.0;
         }
         ds
+    };
+    let painter = render::TextPainter::new()?;
+    let text_at = |t: f64| render::FrameText {
+        title: a
+            .hide
+            .title
+            .then(|| format!("{} · t = {t:.2} s", moves.name)),
+        legend: if a.hide.legend {
+            render::path_legend()
+        } else {
+            Vec::new()
+        },
+        labels: a.hide.labels,
+    };
+    let mut frame = |t: f64, trail: &[[f64; 3]]| {
+        let ds = draw(t, trail);
+        let mut rgba = gpu.render_rgba(&ds, &cam)?;
+        painter.draw(&mut rgba, (w, h), &ds, &cam, &text_at(t));
+        Ok::<_, render::RenderError>(rgba)
     };
     if let Some(t) = a.still {
         let trail: Vec<[f64; 3]> = run.as_ref().map_or_else(Vec::new, |r| {
@@ -173,7 +207,7 @@ pub fn run(a: RenderArgs) -> Result<ExitCode> {
                 .map(|s| s.su_m)
                 .collect()
         });
-        let rgba = gpu.render_rgba(&draw(t, &trail), &cam)?;
+        let rgba = frame(t, &trail)?;
         let text = [
             (
                 "Software",
@@ -213,7 +247,7 @@ pub fn run(a: RenderArgs) -> Result<ExitCode> {
         if let Some(s) = state_at(run.as_ref(), t) {
             trail.push(s.su_m);
         }
-        gpu.render_rgba(&draw(t, &trail), &cam)
+        frame(t, &trail)
     })?;
     let info = serde_json::json!({
         "frames": frames,
@@ -223,6 +257,7 @@ pub fn run(a: RenderArgs) -> Result<ExitCode> {
         "camera": a.camera.to_string(),
         "orthographic": a.ortho,
         "transparent": a.transparent,
+        "overlays": a.hide,
         "adapter": gpu.adapter,
         "msaa_samples": render::MSAA_SAMPLES,
         "wall_s": wall_s,

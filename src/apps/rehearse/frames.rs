@@ -24,6 +24,8 @@ pub struct FrameOptions {
     pub camera: CameraPreset,
     /// An orthographic projection (axis-aligned Front, Side and Top).
     pub orthographic: bool,
+    /// The labels, legend, title and axes drawn on each frame.
+    pub overlays: render::Overlays,
     /// Encode the frames with ffmpeg to this file.
     pub video: Option<PathBuf>,
     /// The run's budget (its cap on frames).
@@ -38,6 +40,7 @@ impl Default for FrameOptions {
             fps: 30.0,
             camera: CameraPreset::Iso,
             orthographic: false,
+            overlays: render::Overlays::default(),
             video: None,
             budget: crate::inputs::Budget::DEFAULT,
         }
@@ -88,15 +91,39 @@ pub fn render_rehearsal_frames(
 ) -> Result<FramesInfo, RehearseError> {
     let mut gpu = Headless::new(opts.width, opts.height)?;
     let adapter = gpu.adapter.clone();
+    let layers = crate::draw::Layers {
+        axes: opts.overlays.axes,
+        ..Default::default()
+    };
     let build = |t: f64, trail: &[[f64; 3]]| {
         let active = session.active_at(t);
-        DrawScene::build(
+        DrawScene::build_with(
+            &layers,
             session.scene(),
             &active.plan,
             active.plan_time_s(t),
             sample_at(session.history(), t),
             trail,
+            None,
         )
+    };
+    let painter = render::TextPainter::new()?;
+    let text_at = |t: f64| render::FrameText {
+        title: opts.overlays.title.then(|| {
+            let name = session
+                .moves()
+                .iter()
+                .rev()
+                .find(|m| m.t0_s <= t + 1e-9)
+                .map_or("at rest", |m| m.name.as_str());
+            format!("{name} · t = {t:.2} s")
+        }),
+        legend: if opts.overlays.legend {
+            render::path_legend()
+        } else {
+            Vec::new()
+        },
+        labels: opts.overlays.labels,
     };
     // One camera for the whole rehearsal: the robot and every move, at 64
     // instants, so the shot does not wander from frame to frame.
@@ -117,7 +144,10 @@ pub fn render_rehearsal_frames(
         if let Some(s) = sample_at(session.history(), t) {
             trail.push(s.su_m);
         }
-        gpu.render_rgba(&build(t, &trail), &cam)
+        let ds = build(t, &trail);
+        let mut rgba = gpu.render_rgba(&ds, &cam)?;
+        painter.draw(&mut rgba, (opts.width, opts.height), &ds, &cam, &text_at(t));
+        Ok(rgba)
     })
 }
 
