@@ -53,6 +53,14 @@ pub struct MoveRecord {
     pub(super) n: usize,
 }
 
+/// A move's target: finite and inside the scene's room.
+pub(super) fn target_in_room(scene: &Scene, target_m: [f64; 3]) -> Result<(), SessionError> {
+    finite3("target_m", target_m)?;
+    scene.check_in_room("target_m", target_m).map_err(|b| {
+        SessionError::OutsideRoom(format!("target `{}` = {}: {}", b.field, b.value, b.rule))
+    })
+}
+
 /// What planning a move needs, taken off a session so the plan can be made
 /// elsewhere (the viewer's preview thread): the same inputs
 /// [`Session::plan_move`] plans from, so [`PlanRequest::plan`] gives the
@@ -95,12 +103,7 @@ impl Session {
         target_m: [f64; 3],
         duration: Duration,
     ) -> Result<PlanRequest, SessionError> {
-        finite3("target_m", target_m)?;
-        self.scene
-            .check_in_room("target_m", target_m)
-            .map_err(|b| {
-                SessionError::OutsideRoom(format!("target `{}` = {}: {}", b.field, b.value, b.rule))
-            })?;
+        target_in_room(&self.scene, target_m)?;
         let config = self.config.for_move(None)?;
         self.plans_made += 1;
         Ok(PlanRequest {
@@ -129,12 +132,7 @@ impl Session {
         duration: Duration,
         model: Option<Model>,
     ) -> Result<Plan, SessionError> {
-        finite3("target_m", target_m)?;
-        self.scene
-            .check_in_room("target_m", target_m)
-            .map_err(|b| {
-                SessionError::OutsideRoom(format!("target `{}` = {}: {}", b.field, b.value, b.rule))
-            })?;
+        target_in_room(&self.scene, target_m)?;
         let config = self.config.for_move(model)?;
         self.plans_made += 1;
         plan_from(

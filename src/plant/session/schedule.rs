@@ -333,15 +333,7 @@ impl MoveProgram {
                 Some(t) => snap(session, t),
                 None => (next_free / step - 1e-9).ceil().max(0.0) as u64 as f64 * step,
             };
-            let planned = session
-                .scene()
-                .check_in_room("target_m", m.target_m)
-                .map_err(|b| {
-                    SessionError::OutsideRoom(format!(
-                        "target `{}` = {}: {}",
-                        b.field, b.value, b.rule
-                    ))
-                })
+            let planned = super::moves::target_in_room(session.scene(), m.target_m)
                 .and_then(|()| session.config().for_move(m.model))
                 .and_then(|c| plan_from(session.scene(), &c, &active, t, m.target_m, m.duration));
             match planned {
