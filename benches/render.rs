@@ -1,5 +1,6 @@
 //! Headless frames per second at 1280×720 with 4× MSAA for the paper's rectangle:
-//! drawing and reading back a frame, and with PNG encoding too (the `render`
+//! drawing (with the key light's shadow map, and without) and reading back a
+//! frame, and with PNG encoding too (the `render`
 //! command encodes on a second thread, so its rate is the slower of the two).
 //! FPS = 1 / the time shown. Run: `cargo bench --bench render` (on lavapipe
 //! without a GPU: `apt-get install -y mesa-vulkan-drivers`).
@@ -38,6 +39,13 @@ fn bench_render(c: &mut Criterion) {
     let cam = Camera::framing(CameraPreset::Iso, &ds, 1280.0 / 720.0);
     c.bench_function("render_1280x720_msaa4_draw_and_readback", |b| {
         b.iter(|| black_box(gpu.render_rgba(black_box(&ds), &cam).unwrap()))
+    });
+    // The same frame without the key light's shadow map (its cost is the
+    // difference between the two).
+    let mut flat = ds.clone();
+    flat.layers.shadows = false;
+    c.bench_function("render_1280x720_msaa4_draw_and_readback_no_shadows", |b| {
+        b.iter(|| black_box(gpu.render_rgba(black_box(&flat), &cam).unwrap()))
     });
     let rgba = gpu.render_rgba(&ds, &cam).unwrap();
     c.bench_function("png_encode_1280x720", |b| {

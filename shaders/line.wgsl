@@ -1,11 +1,17 @@
 // Thick lines: each instance is a segment (a, b) drawn as a screen-space quad
 // `width_px` wide, flat coloured. Positions in world metres.
 
+// The renderer's frame block (the mesh shader's layout); the shadow pass
+// binds the light's block instead, whose viewport is the shadow map's and whose
+// width scale widens the cables' shadows.
 struct Frame {
     clip_from_world: mat4x4<f32>,
+    light_clip_from_world: mat4x4<f32>,
     light_dir: vec4<f32>,
-    ambient: vec4<f32>,
-    viewport: vec4<f32>,    // width, height (px)
+    sky: vec4<f32>,
+    ground: vec4<f32>,
+    shadow: vec4<f32>,
+    viewport: vec4<f32>,    // width, height (px), line width scale
 };
 
 @group(0) @binding(0) var<uniform> frame: Frame;
@@ -40,7 +46,7 @@ fn vertex(vi: u32, s: SegmentIn) -> VertexOut {
     let e = ends[vi];
     let c = mix(ca, cb, e);
     let w = max(c.w, 1e-4);
-    let offset_px = n * sides[vi] * 0.5 * s.a.w;
+    let offset_px = n * sides[vi] * 0.5 * s.a.w * frame.viewport.z;
     var out: VertexOut;
     out.clip = vec4<f32>(c.xy + offset_px / (px * 0.5) * w, c.z, c.w);
     out.color = s.color;

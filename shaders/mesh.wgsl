@@ -1,14 +1,20 @@
-// Instanced meshes (boxes, cylinders, spheres, rings) lit by one directional
-// light with an ambient term. Positions in world metres, z up.
+// Instanced meshes (boxes, cylinders, spheres, rings) lit by a directional
+// key light with a shadow map (percentage-closer filtered) and a hemisphere
+// light (sky above, ground below). Positions in world metres, z up.
 
 struct Frame {
     clip_from_world: mat4x4<f32>,
-    light_dir: vec4<f32>,   // towards the light, world frame (w unused)
-    ambient: vec4<f32>,     // x: ambient strength
-    viewport: vec4<f32>,    // width, height (px)
+    light_clip_from_world: mat4x4<f32>, // the shadow map's clip space
+    light_dir: vec4<f32>,   // towards the key light, world frame; w: its strength
+    sky: vec4<f32>,         // hemisphere colour from above (rgb)
+    ground: vec4<f32>,      // hemisphere colour from below (rgb)
+    shadow: vec4<f32>,      // filter reach u, v; depth bias; on (1) / off (0)
+    viewport: vec4<f32>,    // width, height (px), line width scale
 };
 
 @group(0) @binding(0) var<uniform> frame: Frame;
+@group(1) @binding(0) var shadow_map: texture_depth_2d;
+@group(1) @binding(1) var shadow_sampler: sampler_comparison;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
@@ -24,6 +30,9 @@ struct VertexOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) normal: vec3<f32>,
     @location(1) color: vec4<f32>,
+    @location(2) world: vec3<f32>,
+    // 1: receives shadows; 0: an overlay drawn in front (never shadowed).
+    @location(3) receives: f32,
 };
 
 fn vertex(v: VertexIn) -> VertexOut {
@@ -41,6 +50,8 @@ fn vertex(v: VertexIn) -> VertexOut {
     out.clip = frame.clip_from_world * world;
     out.normal = normalize(n);
     out.color = v.color;
+    out.world = world.xyz;
+    out.receives = 1.0;
     return out;
 }
 
@@ -56,13 +67,43 @@ fn vs_main(v: VertexIn) -> VertexOut {
 fn vs_on_top(v: VertexIn) -> VertexOut {
     var out = vertex(v);
     out.clip.z = out.clip.z * 0.002;
+    out.receives = 0.0;
     return out;
+}
+
+// The share of the key light reaching `world` (1 lit, 0 in shadow): nine
+// bilinear comparisons over the filter's reach, so edges are soft.
+fn key_light_visibility(world: vec3<f32>, n_to_light: vec3<f32>) -> f32 {
+    // Offset along the normal (towards the light) against self-shadowing.
+    let p = frame.light_clip_from_world * vec4<f32>(world + n_to_light * 0.002, 1.0);
+    let ndc = p.xyz / p.w;
+    let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
+    if (any(uv < vec2<f32>(0.0)) || any(uv > vec2<f32>(1.0)) || ndc.z > 1.0) {
+        return 1.0;
+    }
+    let depth = ndc.z - frame.shadow.z;
+    var lit = 0.0;
+    for (var i = -1; i <= 1; i++) {
+        for (var j = -1; j <= 1; j++) {
+            let o = vec2<f32>(f32(i), f32(j)) * frame.shadow.xy;
+            lit += textureSampleCompareLevel(shadow_map, shadow_sampler, uv + o, depth);
+        }
+    }
+    return lit / 9.0;
 }
 
 @fragment
 fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
     let l = normalize(frame.light_dir.xyz);
-    let diffuse = abs(dot(normalize(in.normal), l));
-    let shade = frame.ambient.x + (1.0 - frame.ambient.x) * diffuse;
-    return vec4<f32>(in.color.rgb * shade, in.color.a);
+    let n = normalize(in.normal);
+    let facing = dot(n, l);
+    // Lit from both sides (the ducts are open tubes): the side facing the light.
+    let n_to_light = select(-n, n, facing >= 0.0);
+    var visible = 1.0;
+    if (frame.shadow.w > 0.5 && in.receives > 0.5) {
+        visible = key_light_visibility(in.world, n_to_light);
+    }
+    let hemisphere = mix(frame.ground.rgb, frame.sky.rgb, 0.5 + 0.5 * n.z);
+    let key = frame.light_dir.w * abs(facing) * visible;
+    return vec4<f32>(in.color.rgb * (hemisphere + vec3<f32>(key)), in.color.a);
 }

@@ -101,6 +101,102 @@ fn every_preset_in_both_projections_frames_the_robot_and_its_plan_with_a_margin(
     }
 }
 
+/// The robot's own points in `ds`: the centres of the parts that cast
+/// shadows but the obstacles (crawler, winch, CC, SU, fans) and the cables'
+/// ends.
+fn robot_points(ds: &DrawScene) -> Vec<Vec3> {
+    ds.meshes
+        .iter()
+        .filter(|m| m.casts_shadow && m.color != palette::OBSTACLE)
+        .map(|m| m.world_from_local.transform_point3(Vec3::ZERO))
+        .chain(
+            ds.lines
+                .iter()
+                .filter(|l| l.casts_shadow)
+                .flat_map(|l| [Vec3::from(l.a), Vec3::from(l.b)]),
+        )
+        .collect()
+}
+
+#[test]
+fn the_robot_alone_spans_at_least_half_the_frame_in_every_preset() {
+    let scene = Scene::prototype();
+    let plan = rectangle();
+    for t in [0.0, 3.0, 7.5] {
+        let ds = DrawScene::build(&scene, &plan, t, None, &[]);
+        let robot = robot_points(&ds);
+        // The SU, the crawler's arms and the cables are all in it.
+        assert!(robot.len() > 20, "t={t}: only {} robot points", robot.len());
+        assert!(robot
+            .iter()
+            .any(|p| (*p - Vec3::from(ds.su_centre_m)).length() < 1e-4));
+        for aspect in [16.0 / 9.0, 1.0, 0.6] {
+            for ortho in [false, true] {
+                for preset in PRESETS {
+                    let cam = Camera::framing_with(preset, &ds, aspect, ortho);
+                    let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
+                    for p in &robot {
+                        let q = ndc(&cam, aspect, *p);
+                        lo = lo.min(q);
+                        hi = hi.max(q);
+                    }
+                    // Half the frame: a span of 1 in NDC (−1 … 1 across).
+                    let (across, up) = ((hi.x - lo.x) * 0.5, (hi.y - lo.y) * 0.5);
+                    assert!(
+                        across.max(up) >= 0.5,
+                        "{preset:?} ortho={ortho} aspect={aspect} t={t}: the robot spans {across:.2} of the width and {up:.2} of the height"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn only_the_robot_and_the_obstacles_cast_shadows() {
+    let scene = Scene::prototype();
+    let plan = rectangle();
+    let ds = DrawScene::build(&scene, &plan, 3.0, None, &[]);
+    let casting: Vec<_> = ds.meshes.iter().filter(|m| m.casts_shadow).collect();
+    assert!(!casting.is_empty());
+    for m in &ds.meshes {
+        let is_room = [
+            palette::FLOOR,
+            palette::ANCHOR,
+            palette::ANCHOR_GRIPPED,
+            palette::FOOTPRINT,
+        ]
+        .contains(&m.color);
+        assert!(
+            !(is_room && m.casts_shadow),
+            "a room part ({:?}, colour {:?}) casts a shadow",
+            m.shape,
+            m.color
+        );
+    }
+    assert!(ds
+        .meshes
+        .iter()
+        .any(|m| m.color == palette::OBSTACLE && m.casts_shadow));
+    // Cables cast; the paths, the grid, the room's edges and the overlays do not.
+    assert!(ds.lines.iter().any(|l| l.casts_shadow));
+    for l in &ds.lines {
+        if [
+            palette::SU_PATH,
+            palette::CU_PATH,
+            palette::GRID,
+            palette::ROOM_EDGE,
+            palette::DROP_LINE,
+        ]
+        .contains(&l.color)
+        {
+            assert!(!l.casts_shadow, "a {:?} line casts a shadow", l.color);
+        }
+    }
+    assert!(ds.overlay_meshes.iter().all(|m| !m.casts_shadow));
+    assert!(ds.overlay_lines.iter().all(|l| !l.casts_shadow));
+}
+
 #[test]
 fn orthographic_views_are_parallel_and_axis_aligned() {
     let scene = Scene::prototype();
@@ -203,7 +299,10 @@ fn each_layer_hides_what_it_names_and_nothing_else() {
     );
     let no_depth = hidden(|l| l.depth_cues = false);
     assert_eq!(count_color(&no_depth, palette::DROP_LINE), 0);
-    assert!(!no_depth.meshes.iter().any(|m| m.color == palette::SHADOW));
+    assert!(!no_depth
+        .meshes
+        .iter()
+        .any(|m| m.color == palette::FOOTPRINT));
     let indices = hidden(|l| l.anchor_labels = true);
     let n_anchors = (0..scene.grid.count_x)
         .flat_map(|i| (0..scene.grid.count_y).map(move |j| (i, j)))

@@ -415,7 +415,7 @@ fn cases() -> Vec<Case> {
                 "--hide",
                 "labels,clouds",
             ],
-            vec!["--hide", "`clouds`", "labels, legend, title, axes"],
+            vec!["--hide", "`clouds`", "labels, legend, title, axes, shadows"],
         ),
         (
             vec![

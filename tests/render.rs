@@ -538,3 +538,111 @@ fn frames_carry_a_title_a_legend_and_labels_drawn_the_same_every_run_and_hide_le
         "only {differ} pixels differ with the overlays"
     );
 }
+
+/// The mean of a `(2r+1)²` patch's channels round (x, y), 0…255 sRGB.
+fn patch_mean(rgba: &[u8], w: u32, h: u32, (x, y): (u32, u32), r: u32) -> f32 {
+    let mut sum = 0.0;
+    let mut n = 0.0;
+    for yy in y.saturating_sub(r)..=(y + r).min(h - 1) {
+        for xx in x.saturating_sub(r)..=(x + r).min(w - 1) {
+            let p = pixel(rgba, w, xx, yy);
+            sum += (p[0] as f32 + p[1] as f32 + p[2] as f32) / 3.0;
+            n += 1.0;
+        }
+    }
+    sum / n
+}
+
+/// Where `p` falls in `cam`'s image of `w`×`h`, pixels (None off the image).
+fn project_px(cam: &Camera, w: u32, h: u32, p: glam::Vec3) -> Option<(u32, u32)> {
+    let c = cam.clip_from_world(w as f32 / h as f32) * p.extend(1.0);
+    let ndc = c.truncate() / c.w;
+    let (x, y) = (
+        (ndc.x + 1.0) * 0.5 * w as f32,
+        (1.0 - ndc.y) * 0.5 * h as f32,
+    );
+    (c.w > 0.0 && x >= 0.0 && y >= 0.0 && x < w as f32 && y < h as f32)
+        .then_some((x as u32, y as u32))
+}
+
+#[test]
+fn the_su_casts_a_soft_shadow_on_the_floor_where_the_light_puts_it_and_the_undersides_are_lit() {
+    let scene = Scene::prototype();
+    let p = spatial_rectangle();
+    let (w, h) = (320, 240);
+    let mut gpu = Headless::new(w, h).expect("a GPU adapter (lavapipe in CI)");
+    let l = glam::Vec3::from(acroboter::render::KEY_LIGHT_DIR).normalize();
+    let floor_z = scene.room_bounds_m().0[2] as f32;
+    let no_shadows = acroboter::draw::Layers {
+        shadows: false,
+        ..Default::default()
+    };
+    for t in [0.0, 3.0, 6.0] {
+        let lit = DrawScene::build(&scene, &p, t, None, &[]);
+        let unlit = DrawScene::build_with(&no_shadows, &scene, &p, t, None, &[], None);
+        let su = glam::Vec3::from(lit.su_centre_m);
+        // Where the light puts the SU's centre on the floor, and a point
+        // beside it: as far again sideways, across the light.
+        let under = su - l * ((su.z - floor_z) / l.z);
+        let across = glam::Vec3::new(-l.y, l.x, 0.0).normalize();
+        let beside = under + across * 0.5;
+        // Looking straight down from 1 m above the shadow (below the SU).
+        let cam = Camera::look_from(
+            [under.x, under.y + 1e-3, floor_z + 1.0],
+            [under.x, under.y, floor_z],
+            60.0,
+        );
+        let with = gpu.render_rgba(&lit, &cam).unwrap();
+        let without = gpu.render_rgba(&unlit, &cam).unwrap();
+        let at_under = project_px(&cam, w, h, under).expect("the shadow's point in view");
+        let at_beside = project_px(&cam, w, h, beside).expect("the point beside in view");
+        let floor_lit = patch_mean(&without, w, h, at_under, 2);
+        let floor_shadowed = patch_mean(&with, w, h, at_under, 2);
+        let beside_with = patch_mean(&with, w, h, at_beside, 2);
+        let beside_without = patch_mean(&without, w, h, at_beside, 2);
+        assert!(
+            floor_shadowed < 0.8 * floor_lit,
+            "t={t}: the floor where the SU's shadow falls is {floor_shadowed:.0} with shadows and {floor_lit:.0} without"
+        );
+        assert!(
+            floor_shadowed < 0.8 * beside_with,
+            "t={t}: the floor in the SU's shadow ({floor_shadowed:.0}) is not darker than beside it ({beside_with:.0})"
+        );
+        assert!(
+            (beside_with - beside_without).abs() < 2.0,
+            "t={t}: beside the shadow the floor changed with shadows: {beside_with:.0} against {beside_without:.0}"
+        );
+        // Soft edges: between the shadow and the lit floor there are grey
+        // levels between the two (not a hard step).
+        let steps = 24;
+        let levels: Vec<f32> = (0..=steps)
+            .filter_map(|k| {
+                let q = under + across * (0.5 * k as f32 / steps as f32);
+                project_px(&cam, w, h, q).map(|px| patch_mean(&with, w, h, px, 0))
+            })
+            .collect();
+        let (dark, bright) = (floor_shadowed, beside_with);
+        let between = levels
+            .iter()
+            .filter(|v| {
+                **v > dark + 0.15 * (bright - dark) && **v < bright - 0.15 * (bright - dark)
+            })
+            .count();
+        assert!(
+            between >= 1,
+            "t={t}: no penumbra between the shadow and the lit floor: {levels:?}"
+        );
+    }
+    // Undersides: from below, the plate's bottom is lit by the hemisphere
+    // (not black), and the same with or without shadows' maps.
+    let ds = DrawScene::build(&scene, &p, 3.0, None, &[]);
+    let su = glam::Vec3::from(ds.su_centre_m);
+    let cam = Camera::look_from([su.x + 0.3, su.y - 0.6, su.z - 0.6], su.into(), 40.0);
+    let rgba = gpu.render_rgba(&ds, &cam).unwrap();
+    let bottom = project_px(&cam, w, h, su - glam::Vec3::Z * 0.02).unwrap();
+    let px = pixel(&rgba, w, bottom.0, bottom.1);
+    assert!(
+        px[2] > 60 && px[2] as i32 > px[0] as i32 + 20,
+        "the plate's underside is {px:?}, too dark to read"
+    );
+}

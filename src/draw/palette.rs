@@ -45,8 +45,8 @@ pub const TRAIL: [f32; 4] = [0.95, 0.80, 0.05, 1.0];
 pub const TARGET: [f32; 4] = [0.10, 0.75, 0.20, 1.0];
 /// An obstacle box.
 pub const OBSTACLE: [f32; 4] = [0.55, 0.38, 0.22, 1.0];
-/// The blob shadow under the SU.
-pub const SHADOW: [f32; 4] = [0.30, 0.30, 0.32, 1.0];
+/// The footprint ring on the floor right under the SU.
+pub const FOOTPRINT: [f32; 4] = [0.36, 0.36, 0.40, 1.0];
 /// The viewer's target gizmo, reachable.
 pub const GIZMO: [f32; 4] = [0.10, 0.80, 0.25, 1.0];
 /// The gizmo hovered or being dragged.

@@ -9,10 +9,19 @@
 //!
 //! Meshes are procedural (`meshes.rs`), uploaded once; each frame uploads
 //! only the instance and segment arrays and one uniform block
-//! (`clip_from_world`, the light direction, the ambient term, the viewport).
+//! (`clip_from_world`, the light's matrix and direction, the hemisphere's sky
+//! and ground, the shadow parameters, the viewport). Before the main pass the
+//! key light's shadow map is drawn (`shadow.rs`) when the scene's
+//! [`crate::draw::Layers::shadows`] is on; the mesh shader reads it with
+//! percentage-closer filtering, and a hemisphere term (sky above, ground
+//! below) lights what the key light does not reach.
 
+use super::gpu_data::{
+    buffer, instances_by_shape, upload_vertices, FrameUniform, Segment, VertexLayouts,
+};
 use super::meshes::{mesh_vertices, Vertex, SHAPES};
-use crate::draw::{Camera, DrawScene, MeshInstance};
+use super::shadow::{light_block, light_fit, sample_layout, shadow_params, ShadowMap};
+use crate::draw::{Camera, DrawScene};
 use std::ops::Range;
 
 /// Errors of the renderer.
@@ -52,36 +61,20 @@ pub enum RenderError {
     },
 }
 
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct FrameUniform {
-    clip_from_world: [[f32; 4]; 4],
-    light_dir: [f32; 4],
-    ambient: [f32; 4],
-    viewport: [f32; 4],
-}
-
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Instance {
-    world_from_local: [[f32; 4]; 4],
-    color: [f32; 4],
-}
-
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Segment {
-    a: [f32; 4],
-    b: [f32; 4],
-    color: [f32; 4],
-}
+/// The hemisphere light's colour from above (linear RGB, the share of the
+/// surface's colour it lights).
+const SKY: [f32; 4] = [0.43, 0.45, 0.50, 0.0];
+/// The key light's strength (the share of the surface's colour it lights,
+/// facing it).
+const KEY_STRENGTH: f32 = 0.6;
+/// The hemisphere light's colour from below (the floor's bounce).
+const GROUND: [f32; 4] = [0.30, 0.28, 0.26, 0.0];
 
 /// The samples per pixel of the colour and depth attachments.
 pub const MSAA_SAMPLES: u32 = 4;
 /// The colour format the renderer draws into (sRGB output).
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
-/// The depth attachment's format.
-pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+pub(crate) use super::gpu_data::DEPTH_FORMAT;
 
 /// The views a frame is drawn into.
 pub struct TargetViews<'a> {
@@ -113,33 +106,8 @@ pub struct Renderer {
     meshes: Vec<(wgpu::Buffer, u32)>,
     instances: wgpu::Buffer,
     segments: wgpu::Buffer,
-}
-
-fn buffer(
-    device: &wgpu::Device,
-    label: &str,
-    size: u64,
-    usage: wgpu::BufferUsages,
-) -> wgpu::Buffer {
-    device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some(label),
-        size: size.max(16),
-        usage,
-        mapped_at_creation: false,
-    })
-}
-
-/// A vertex buffer of at least `need` bytes: `buf` itself, or a new one of the
-/// next power of two.
-fn grow(device: &wgpu::Device, buf: &mut wgpu::Buffer, need: u64, label: &str) {
-    if buf.size() < need {
-        *buf = buffer(
-            device,
-            label,
-            need.next_power_of_two(),
-            wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-        );
-    }
+    /// The key light's shadow map.
+    shadow: ShadowMap,
 }
 
 /// The frame's bind group: one uniform block seen by both shader stages.
@@ -234,8 +202,7 @@ fn pipelines(
     samples: u32,
     vs_entry: &str,
 ) -> (wgpu::RenderPipeline, wgpu::RenderPipeline) {
-    let vertex_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
-    let instance_attrs = wgpu::vertex_attr_array![2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4];
+    let layouts = VertexLayouts::new();
     let mesh = pipeline(
         device,
         layout,
@@ -244,21 +211,9 @@ fn pipelines(
             include_str!("../../shaders/mesh.wgsl"),
             vs_entry,
         ),
-        &[
-            Some(wgpu::VertexBufferLayout {
-                array_stride: std::mem::size_of::<Vertex>() as u64,
-                step_mode: wgpu::VertexStepMode::Vertex,
-                attributes: &vertex_attrs,
-            }),
-            Some(wgpu::VertexBufferLayout {
-                array_stride: std::mem::size_of::<Instance>() as u64,
-                step_mode: wgpu::VertexStepMode::Instance,
-                attributes: &instance_attrs,
-            }),
-        ],
+        &layouts.mesh(),
         samples,
     );
-    let segment_attrs = wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4, 2 => Float32x4];
     let line = pipeline(
         device,
         layout,
@@ -267,11 +222,7 @@ fn pipelines(
             include_str!("../../shaders/line.wgsl"),
             vs_entry,
         ),
-        &[Some(wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<Segment>() as u64,
-            step_mode: wgpu::VertexStepMode::Instance,
-            attributes: &segment_attrs,
-        })],
+        &layouts.line(),
         samples,
     );
     (mesh, line)
@@ -293,29 +244,6 @@ fn upload_meshes(device: &wgpu::Device, queue: &wgpu::Queue) -> Vec<(wgpu::Buffe
             (b, v.len() as u32)
         })
         .collect()
-}
-
-/// `meshes` grouped by shape (in [`SHAPES`] order) appended to `instances`,
-/// with each shape's range of instances.
-fn instances_by_shape(
-    meshes: &[MeshInstance],
-    instances: &mut Vec<Instance>,
-) -> Vec<(usize, Range<u32>)> {
-    let mut ranges = Vec::new();
-    for (si, &shape) in SHAPES.iter().enumerate() {
-        let start = instances.len() as u32;
-        instances.extend(
-            meshes
-                .iter()
-                .filter(|m| m.shape == shape)
-                .map(|m| Instance {
-                    world_from_local: m.world_from_local.to_cols_array_2d(),
-                    color: m.color,
-                }),
-        );
-        ranges.push((si, start..instances.len() as u32));
-    }
-    ranges
 }
 
 /// What one frame draws: each shape's range of instances and the range of
@@ -345,9 +273,11 @@ impl Renderer {
             wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         );
         let (layout, bind_group) = frame_bind_group(&device, &uniform);
+        let shadow_layout = sample_layout(&device);
+        let shadow = ShadowMap::new(&device, &layout, &shadow_layout, &VertexLayouts::new());
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("frame"),
-            bind_group_layouts: &[Some(&layout)],
+            bind_group_layouts: &[Some(&layout), Some(&shadow_layout)],
             immediate_size: 0,
         });
         let (mesh_pipeline, line_pipeline) =
@@ -370,6 +300,7 @@ impl Renderer {
             meshes,
             instances,
             segments,
+            shadow,
         }
     }
 
@@ -388,14 +319,27 @@ impl Renderer {
         &self.queue
     }
 
-    /// Draw `scene` seen by `camera` into `target`, and submit.
+    /// Draw `scene` seen by `camera` into `target`, and submit: the key
+    /// light's shadow map first (when the scene's layers show shadows), then
+    /// the frame.
     pub fn render(&mut self, scene: &DrawScene, camera: &Camera, target: &TargetViews) {
         let aspect = target.width as f32 / target.height.max(1) as f32;
+        let fit = if scene.layers.shadows {
+            light_fit(scene)
+        } else {
+            None
+        };
+        let l = super::shadow::KEY_LIGHT_DIR;
         let u = FrameUniform {
             clip_from_world: camera.clip_from_world(aspect).to_cols_array_2d(),
-            light_dir: [0.35, -0.45, 0.82, 0.0],
-            ambient: [0.35, 0.0, 0.0, 0.0],
-            viewport: [target.width as f32, target.height as f32, 0.0, 0.0],
+            light_clip_from_world: fit
+                .map_or(glam::Mat4::IDENTITY, |f| f.clip_from_world)
+                .to_cols_array_2d(),
+            light_dir: [l[0], l[1], l[2], KEY_STRENGTH],
+            sky: SKY,
+            ground: GROUND,
+            shadow: shadow_params(fit.as_ref()),
+            viewport: [target.width as f32, target.height as f32, 1.0, 0.0],
         };
         self.queue
             .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
@@ -405,6 +349,20 @@ impl Renderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("frame"),
             });
+        if let Some(f) = &fit {
+            self.queue.write_buffer(
+                &self.shadow.light_uniform,
+                0,
+                bytemuck::bytes_of(&light_block(f, u)),
+            );
+            self.shadow.pass(
+                &self.device,
+                &self.queue,
+                &mut encoder,
+                Some(scene),
+                &self.meshes,
+            );
+        }
         self.draw(&mut encoder, scene.background, target, ranges);
         self.queue.submit([encoder.finish()]);
     }
@@ -419,11 +377,7 @@ impl Renderer {
             .lines
             .iter()
             .chain(&scene.overlay_lines)
-            .map(|l| Segment {
-                a: [l.a[0], l.a[1], l.a[2], l.width_px],
-                b: [l.b[0], l.b[1], l.b[2], l.width_px],
-                color: l.color,
-            })
+            .map(Segment::from)
             .collect();
         let n_lines = scene.lines.len() as u32;
         let ranges = FrameRanges {
@@ -432,26 +386,20 @@ impl Renderer {
             overlay_meshes,
             overlay_lines: n_lines..segments.len() as u32,
         };
-        grow(
+        upload_vertices(
             &self.device,
+            &self.queue,
             &mut self.instances,
-            (instances.len() * std::mem::size_of::<Instance>()) as u64,
+            &instances,
             "instances",
         );
-        grow(
+        upload_vertices(
             &self.device,
+            &self.queue,
             &mut self.segments,
-            (segments.len() * std::mem::size_of::<Segment>()) as u64,
+            &segments,
             "segments",
         );
-        if !instances.is_empty() {
-            self.queue
-                .write_buffer(&self.instances, 0, bytemuck::cast_slice(&instances));
-        }
-        if !segments.is_empty() {
-            self.queue
-                .write_buffer(&self.segments, 0, bytemuck::cast_slice(&segments));
-        }
         ranges
     }
 
@@ -504,6 +452,7 @@ impl Renderer {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &self.bind_group, &[]);
+        pass.set_bind_group(1, &self.shadow.sample_group, &[]);
         pass.set_vertex_buffer(1, self.instances.slice(..));
         for (meshes, lines, mesh_pipeline, line_pipeline) in [
             (

@@ -214,6 +214,8 @@ pub struct Overlays {
     pub title: bool,
     /// The axes triad and the scale bar.
     pub axes: bool,
+    /// The key light's shadows.
+    pub shadows: bool,
 }
 
 impl Default for Overlays {
@@ -223,12 +225,13 @@ impl Default for Overlays {
             legend: true,
             title: true,
             axes: true,
+            shadows: true,
         }
     }
 }
 
-/// `labels,legend,title,axes` (any of them, comma-separated): the overlays
-/// left out (`--hide`).
+/// `labels,legend,title,axes,shadows` (any of them, comma-separated): the
+/// overlays left out (`--hide`).
 pub fn hidden_overlays(text: &str) -> Result<Overlays, String> {
     let mut o = Overlays::default();
     for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
@@ -237,9 +240,10 @@ pub fn hidden_overlays(text: &str) -> Result<Overlays, String> {
             "legend" => o.legend = false,
             "title" => o.title = false,
             "axes" => o.axes = false,
+            "shadows" => o.shadows = false,
             other => {
                 return Err(format!(
-                    "`{other}`: expected a comma-separated list of labels, legend, title, axes"
+                    "`{other}`: expected a comma-separated list of labels, legend, title, axes, shadows"
                 ))
             }
         }

@@ -50,7 +50,7 @@ pub struct RehearseArgs {
     #[arg(long)]
     ortho: bool,
     /// Overlays to leave out of the frames, comma-separated: labels, legend,
-    /// title, axes (with --frames).
+    /// title, axes, shadows (with --frames).
     #[arg(long, value_name = "LIST", value_parser = crate::render::hidden_overlays, default_value = "")]
     hide: crate::render::Overlays,
     /// Encode the frames as a video with ffmpeg (with --frames).

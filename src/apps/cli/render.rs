@@ -84,7 +84,8 @@ pub struct RenderArgs {
     /// A transparent background: alpha 0 where nothing is drawn (RGBA PNG).
     #[arg(long)]
     transparent: bool,
-    /// Overlays to leave out, comma-separated: labels, legend, title, axes.
+    /// Overlays to leave out, comma-separated: labels, legend, title, axes,
+    /// shadows.
     #[arg(long, value_name = "LIST", value_parser = render::hidden_overlays, default_value = "")]
     hide: render::Overlays,
     /// Number of frames (default: the whole move at --fps).
@@ -163,6 +164,7 @@ pub fn run(a: RenderArgs) -> Result<ExitCode> {
     let cam = Camera::for_shot(a.camera, subject, w as f32 / h.max(1) as f32, a.ortho);
     let layers = crate::draw::Layers {
         axes: a.hide.axes,
+        shadows: a.hide.shadows,
         ..Default::default()
     };
     let draw = |t: f64, trail: &[[f64; 3]]| {

@@ -93,6 +93,7 @@ pub fn render_rehearsal_frames(
     let adapter = gpu.adapter.clone();
     let layers = crate::draw::Layers {
         axes: opts.overlays.axes,
+        shadows: opts.overlays.shadows,
         ..Default::default()
     };
     let build = |t: f64, trail: &[[f64; 3]]| {

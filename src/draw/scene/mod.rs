@@ -49,6 +49,9 @@ pub struct MeshInstance {
     pub world_from_local: Mat4,
     /// Linear RGBA.
     pub color: [f32; 4],
+    /// Whether it casts a shadow from the key light (the robot and the
+    /// obstacles do; the floor, the ceiling's anchors and overlays do not).
+    pub casts_shadow: bool,
 }
 
 /// A thick line segment, `width_px` wide on screen.
@@ -62,6 +65,8 @@ pub struct LineSegment {
     pub color: [f32; 4],
     /// Width on screen, physical pixels.
     pub width_px: f32,
+    /// Whether it casts a shadow from the key light (the cables do).
+    pub casts_shadow: bool,
 }
 
 /// A text label at a world point (drawn at the point's projection, offset
@@ -109,7 +114,7 @@ pub enum Layer {
     AnchorLabels,
     /// The axes triad and the scale bar.
     Axes,
-    /// The drop line and the shadow under the SU.
+    /// The drop line and the footprint under the SU.
     DepthCues,
 }
 
@@ -132,8 +137,10 @@ pub struct Layers {
     pub anchor_labels: bool,
     /// Axes triad and scale bar.
     pub axes: bool,
-    /// Drop line and shadow.
+    /// Drop line and footprint.
     pub depth_cues: bool,
+    /// Shadows cast by the key light (a shadow map, drawn by the renderer).
+    pub shadows: bool,
 }
 
 impl Default for Layers {
@@ -148,6 +155,7 @@ impl Default for Layers {
             anchor_labels: false,
             axes: true,
             depth_cues: true,
+            shadows: true,
         }
     }
 }
@@ -170,7 +178,7 @@ impl Layers {
     }
 
     /// Every switchable layer with its name, for a menu.
-    pub fn entries(&mut self) -> [(&'static str, &mut bool); 9] {
+    pub fn entries(&mut self) -> [(&'static str, &mut bool); 10] {
         [
             ("grids", &mut self.grid),
             ("cables", &mut self.cables),
@@ -180,7 +188,8 @@ impl Layers {
             ("labels", &mut self.labels),
             ("anchor indices", &mut self.anchor_labels),
             ("axes and scale", &mut self.axes),
-            ("drop line and shadow", &mut self.depth_cues),
+            ("drop line and footprint", &mut self.depth_cues),
+            ("shadows", &mut self.shadows),
         ]
     }
 }
@@ -226,6 +235,8 @@ pub struct DrawScene {
     layer: Layer,
     /// Whether parts go to the overlay lists now.
     on_top: bool,
+    /// Whether parts added now cast shadows (the robot's and the obstacles').
+    casting: bool,
 }
 
 pub(super) fn f3(a: [f64; 3]) -> Vec3 {
@@ -283,6 +294,7 @@ impl DrawScene {
             shape,
             world_from_local,
             color,
+            casts_shadow: self.casting && !self.on_top,
         };
         if self.on_top {
             self.overlay_meshes.push(m);
@@ -300,6 +312,7 @@ impl DrawScene {
             b: b.into(),
             color,
             width_px,
+            casts_shadow: self.casting && !self.on_top,
         };
         if self.on_top {
             self.overlay_lines.push(l);
@@ -425,11 +438,14 @@ impl DrawScene {
             .gait
             .joints_at(tc, planned.cu_m, planned.cu_vel_mps, planned.cu_acc_mps2);
         ds.add_anchors(scene, joints.anchor);
+        // The robot casts shadows; the room (but its obstacles) does not.
+        ds.casting = true;
         let winch = ds.add_crawler(scene, &joints, &planned);
         let su = SuPose::new(scene, &planned, state);
         ds.su_centre_m = su.centre.into();
         ds.add_cables(scene, &planned, winch, &su);
         ds.add_su(scene, &su, state, f3(lo).z);
+        ds.casting = false;
         ds.add_paths(plan, trail);
         ds.add_axes(scene);
         if !ds.subject_bounds_m.0[0].is_finite() {

@@ -153,9 +153,11 @@ impl DrawScene {
             "SU",
             palette::LABEL,
         );
-        // A drop line (dashed, 5 cm on, 5 cm off) and a shadow on the floor
-        // under the SU: its height reads from any angle.
+        // A drop line (dashed, 5 cm on, 5 cm off) and a footprint ring on the
+        // floor under the SU: its height reads from any angle. Neither casts a
+        // shadow (the key light's shadow falls aside, along the light).
         self.layer = Layer::DepthCues;
+        let casting = std::mem::replace(&mut self.casting, false);
         let bottom = centre.z - 0.5 * th;
         let mut z = bottom;
         while z - 0.05 > floor_z {
@@ -168,14 +170,15 @@ impl DrawScene {
             z -= 0.1;
         }
         self.mesh(
-            Shape::Cylinder,
+            Shape::Ring,
             Mat4::from_scale_rotation_translation(
                 Vec3::new(r * 1.1, r * 1.1, 0.004),
                 Quat::IDENTITY,
                 Vec3::new(centre.x, centre.y, floor_z + 0.003),
             ),
-            palette::SHADOW,
+            palette::FOOTPRINT,
         );
+        self.casting = casting;
         self.layer = Layer::Always;
     }
 

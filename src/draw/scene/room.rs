@@ -77,6 +77,7 @@ impl DrawScene {
         for (a, b) in ROOM_EDGES {
             self.line(corner(a), corner(b), palette::ROOM_EDGE, 1.5);
         }
+        self.casting = true;
         for o in &scene.obstacles {
             let (a, b) = (f3(o.min_m), f3(o.max_m));
             self.mesh(
@@ -85,6 +86,7 @@ impl DrawScene {
                 palette::OBSTACLE,
             );
         }
+        self.casting = false;
     }
 
     /// The ceiling's anchors as flat discs under their grid (a line between
