@@ -46,7 +46,7 @@ pub const TARGET: [f32; 4] = [0.10, 0.75, 0.20, 1.0];
 /// An obstacle box.
 pub const OBSTACLE: [f32; 4] = [0.55, 0.38, 0.22, 1.0];
 /// The footprint ring on the floor right under the SU.
-pub const FOOTPRINT: [f32; 4] = [0.36, 0.36, 0.40, 1.0];
+pub const FOOTPRINT: [f32; 4] = [0.47, 0.48, 0.52, 1.0];
 /// The viewer's target gizmo, reachable.
 pub const GIZMO: [f32; 4] = [0.10, 0.80, 0.25, 1.0];
 /// The gizmo hovered or being dragged.

@@ -219,13 +219,24 @@ pub fn run(a: RenderArgs) -> Result<ExitCode> {
             (
                 "Description",
                 format!(
-                    "scene `{}`, plant {}, plan model {}, camera {}{}",
+                    "scene `{}`, plant {}, plan model {}, camera {}{}{}",
                     scene.name,
                     a.plant
                         .map_or("none (the plan)".to_string(), |p| p.to_string()),
                     model.name(),
                     a.camera,
-                    if a.ortho { " (orthographic)" } else { "" }
+                    if a.ortho { " (orthographic)" } else { "" },
+                    match a.camera {
+                        // The preset's shot as `--camera` takes it, to reuse or adjust.
+                        CameraShot::Preset(_) if !a.ortho => {
+                            let (e, c) = (cam.eye(), cam.target);
+                            format!(
+                                " (--camera \"eye={:.3},{:.3},{:.3};target={:.3},{:.3},{:.3};fov={:.1}\")",
+                                e.x, e.y, e.z, c.x, c.y, c.z, cam.fov_y_rad.to_degrees()
+                            )
+                        }
+                        _ => String::new(),
+                    }
                 ),
             ),
         ];
