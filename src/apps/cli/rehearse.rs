@@ -24,7 +24,8 @@ pub struct RehearseArgs {
     /// The plant (default: the program's, else rapier).
     #[arg(long, value_parser = kind::<PlantKind>())]
     plant: Option<PlantKind>,
-    /// Folder for report.json, report.md, sim.csv, actuators.csv (created if missing).
+    /// Folder for report.json, report.md, report.html, plots/, sim.csv,
+    /// actuators.csv (created if missing).
     #[arg(long, value_name = "DIR", default_value = "rehearsal")]
     out: PathBuf,
     /// Rate of sim.csv and actuators.csv, Hz (must divide the plant's step rate).
@@ -71,6 +72,10 @@ pub struct RehearseArgs {
     /// Leave the fans' feedforward columns out of actuators.csv.
     #[arg(long)]
     no_fans: bool,
+    /// Draw no plots (report.html and plots/ are written by default: per
+    /// move, the SU planned against simulated, error, swing, MC, tensions, fans).
+    #[arg(long)]
+    no_plots: bool,
     /// Print nothing unless a move fails.
     #[arg(long, short)]
     quiet: bool,
@@ -107,6 +112,7 @@ pub fn run(a: RehearseArgs) -> Result<ExitCode> {
     let opts = ExportOptions {
         allow_infeasible: a.allow_infeasible,
         fans: !a.no_fans,
+        plots: !a.no_plots,
     };
     let mut outputs = Staged::new();
     let written = run.stage_outputs(&a.out, &opts, &mut outputs)?;
@@ -131,25 +137,30 @@ pub fn run(a: RehearseArgs) -> Result<ExitCode> {
         None => None,
     };
     outputs.commit()?;
+    let plots = if a.no_plots {
+        ""
+    } else {
+        ", report.html, plots/"
+    };
     if !a.quiet || !passed || check_failed {
         say!("{}", rehearse::summary_text(report));
         match &written.export_check {
             Some(c) if c.passed() || a.allow_infeasible => {
                 sayln!(
-                    "  wrote {}/report.json, report.md, sim.csv, run.mcap, actuators.csv, actuators.json",
+                    "  wrote {}/report.json, report.md{plots}, sim.csv, run.mcap, actuators.csv, actuators.json",
                     a.out.display()
                 );
                 say!("{}", super::check::check_text(c));
             }
             Some(c) => {
                 sayln!(
-                    "  wrote {}/report.json, report.md, sim.csv, run.mcap; the actuator export failed its check and was not written",
+                    "  wrote {}/report.json, report.md{plots}, sim.csv, run.mcap; the actuator export failed its check and was not written",
                     a.out.display()
                 );
                 say!("{}", super::check::check_text(c));
             }
             None => sayln!(
-                "  wrote {}/report.json, report.md, sim.csv, run.mcap; no actuator export for a failing program (--allow-infeasible writes one)",
+                "  wrote {}/report.json, report.md{plots}, sim.csv, run.mcap; no actuator export for a failing program (--allow-infeasible writes one)",
                 a.out.display()
             ),
         }

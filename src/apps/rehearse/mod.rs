@@ -30,6 +30,7 @@ mod check;
 mod export;
 mod frames;
 mod mcap_out;
+pub mod plots;
 mod report;
 mod stream;
 
@@ -159,6 +160,8 @@ pub struct ExportOptions {
     pub allow_infeasible: bool,
     /// Include the fans' feedforward columns.
     pub fans: bool,
+    /// Draw the per-move plots (`plots/`, `report.html`; see [`plots`]).
+    pub plots: bool,
 }
 
 impl Default for ExportOptions {
@@ -166,6 +169,7 @@ impl Default for ExportOptions {
         ExportOptions {
             allow_infeasible: false,
             fans: true,
+            plots: true,
         }
     }
 }
@@ -381,8 +385,9 @@ impl Rehearsal {
             .report)
     }
 
-    /// Write `report.json`, `report.md`, `sim.csv` and `run.mcap` (when the
-    /// run was logged) into `dir` (created if missing), each through a
+    /// Write `report.json`, `report.md`, `sim.csv`, `run.mcap` (when the
+    /// run was logged) and, with `opts.plots`, `report.html` and `plots/`
+    /// ([`plots::stage_plots`]) into `dir` (created if missing), each through a
     /// temporary file; and `actuators.csv` with
     /// `actuators.json` when the program passes its plans and its outcome (or
     /// `opts.allow_infeasible`), checked by [`check_export`] once written. A
@@ -420,10 +425,19 @@ impl Rehearsal {
         })?;
         let report = self.report();
         outputs.json(&dir.join("report.json"), &report)?;
+        let sim_tmp = outputs.file(&dir.join("sim.csv"), |f| self.write_sim_csv(f))?;
+        let figures = if opts.plots {
+            let fans = self.session.scene().fans.count as usize;
+            plots::stage_plots(&report, &sim_tmp, fans.min(6), dir, outputs)?
+        } else {
+            plots::remove_plots(dir, &[], outputs);
+            outputs.remove_at_commit(&dir.join("report.html"));
+            Vec::new()
+        };
         outputs.file(&dir.join("report.md"), |f| {
-            f.write_all(report_markdown(&report).as_bytes())
+            f.write_all(report_markdown(&report).as_bytes())?;
+            f.write_all(plots::plots_markdown(&figures).as_bytes())
         })?;
-        outputs.file(&dir.join("sim.csv"), |f| self.write_sim_csv(f))?;
         if let Some(log) = &self.log {
             log.finish(self.log_metadata(&report))?;
             outputs.file(&dir.join("run.mcap"), |f| log.copy_to(f))?;
