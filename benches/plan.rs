@@ -1,15 +1,18 @@
 //! Plan latency: path + inverse model + feasibility + crawler gait of the paper's
 //! rectangle (four 2 s segments) sampled at 1 kHz, for each model; with automatic
-//! durations; and the gait planner alone.
+//! durations; the gait planner alone; and the viewer's preview of one move
+//! (what its preview thread plans: [`acroboter::plant::PlanRequest::plan`] from a session at
+//! rest, spatial at 1 kHz, automatic duration or a given one).
 //!
 //! Run: `cargo bench --bench plan`.
 #![allow(missing_docs, clippy::unwrap_used)] // criterion_group! makes an undocumented pub fn; a failed setup should stop the bench
 
-use acroboter::inputs::MovePath;
 use acroboter::inputs::Scene;
+use acroboter::inputs::{Duration, MovePath};
 use acroboter::planning::Gait;
 use acroboter::planning::Model;
 use acroboter::planning::{plan, DurationOverride, PlanOptions};
+use acroboter::plant::{Session, SessionConfig};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
 const RECTANGLE: &str = include_str!("../assets/moves/paper_rectangle.ron");
@@ -47,9 +50,28 @@ fn bench_plan(c: &mut Criterion) {
     });
 }
 
+fn bench_preview(c: &mut Criterion) {
+    // The viewer's session (spatial plans, 1 kHz) at rest, the target 0.3 m away.
+    let mut s = Session::new(
+        Scene::prototype(),
+        [0.6, 0.6, -0.82],
+        SessionConfig::default(),
+    )
+    .unwrap();
+    let target = [0.9, 0.6, -0.85];
+    let auto = s.plan_request(target, Duration::Auto).unwrap();
+    c.bench_function("preview_one_segment_auto_1khz", |b| {
+        b.iter(|| black_box(auto.plan().unwrap()))
+    });
+    let given = s.plan_request(target, Duration::Seconds(1.0)).unwrap();
+    c.bench_function("preview_one_segment_1s_1khz", |b| {
+        b.iter(|| black_box(given.plan().unwrap()))
+    });
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(30).measurement_time(std::time::Duration::from_secs(3));
-    targets = bench_plan
+    targets = bench_plan, bench_preview
 }
 criterion_main!(benches);
