@@ -139,8 +139,9 @@ pub struct Gait {
     pub violations: Vec<Violation>,
 }
 
-/// Position, velocity and acceleration of the CU point at sample times.
-pub trait CuPath {
+/// Position, velocity and acceleration of the CU point at sample times
+/// (shared by the threads that check a gait in parallel blocks).
+pub trait CuPath: Sync {
     /// Number of samples.
     fn len(&self) -> usize;
     /// Whether there are no samples.

@@ -43,13 +43,11 @@ pub(super) struct Geometry {
     s2_max: f64,
 }
 
-impl Geometry {
-    /// The scene's grid and crawler.
-    pub(super) fn from_scene(scene: &Scene) -> Geometry {
-        let g = &scene.grid;
-        let (nx, ny) = (g.count_x as i64, g.count_y as i64);
-        let present = g.presence();
-        // Extremes of the unit step's first two derivatives.
+/// The largest `|s'|` and `|s''|` of the bar's unit rest-to-rest step over
+/// 1001 points of τ ∈ [0, 1] (the same for every scene: found once).
+fn unit_step_extremes() -> (f64, f64) {
+    static EXTREMES: std::sync::OnceLock<(f64, f64)> = std::sync::OnceLock::new();
+    *EXTREMES.get_or_init(|| {
         let unit = Segment::rest_to_rest(0.0, 1.0, [0.0; 3], [1.0, 0.0, 0.0], BAR_SMOOTHNESS)
             .expect("supported order");
         let (mut s1_max, mut s2_max) = (0.0f64, 0.0f64);
@@ -58,6 +56,17 @@ impl Geometry {
             s1_max = s1_max.max(d[0][1].abs());
             s2_max = s2_max.max(d[0][2].abs());
         }
+        (s1_max, s2_max)
+    })
+}
+
+impl Geometry {
+    /// The scene's grid and crawler.
+    pub(super) fn from_scene(scene: &Scene) -> Geometry {
+        let g = &scene.grid;
+        let (nx, ny) = (g.count_x as i64, g.count_y as i64);
+        let present = g.presence();
+        let (s1_max, s2_max) = unit_step_extremes();
         let c = &scene.crawler;
         Geometry {
             d: g.spacing_m,

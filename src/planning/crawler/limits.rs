@@ -14,6 +14,7 @@ use super::gait::{CuPath, Gait};
 use super::kinematics::arm_state;
 use crate::inputs::{Crawler, Scene};
 use crate::planning::{Track, Violation};
+use rayon::prelude::*;
 
 /// The joint limits of one gait fed CU states in time order.
 #[derive(Clone, Debug)]
@@ -90,13 +91,27 @@ impl<'g> GaitCheck<'g> {
 }
 
 impl Gait {
-    /// Check every sample against the joint limits.
+    /// Check every sample against the joint limits (in parallel blocks whose
+    /// findings merge in time order, as one pass would find them).
     pub(super) fn check(&mut self, scene: &Scene, cu: &(impl CuPath + ?Sized)) {
-        let mut check = GaitCheck::new(scene, self);
-        for i in 0..cu.len() {
-            check.see(cu.t_s(i), cu.p(i), cu.v(i), cu.a(i));
-        }
-        let found = check.violations();
+        const BLOCK: usize = 1024;
+        let gait = &*self;
+        let n = cu.len();
+        let found = (0..n.div_ceil(BLOCK))
+            .into_par_iter()
+            .map(|b| {
+                let mut check = GaitCheck::new(scene, gait);
+                for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
+                    check.see(cu.t_s(i), cu.p(i), cu.v(i), cu.a(i));
+                }
+                check
+            })
+            .reduce_with(|mut a, b| {
+                a.merge_later(b);
+                a
+            })
+            .map(|c| c.violations())
+            .unwrap_or_default();
         self.violations.extend(found);
     }
 }

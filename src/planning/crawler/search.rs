@@ -393,6 +393,10 @@ struct Dp<'s, 'g> {
     /// A rotation is only worth considering when the hold loses its margin
     /// within this many decision steps (one long rotation, and a little).
     lead: usize,
+    /// Per (edge, pivot end, delta): the decision step of the last rotation
+    /// looked at and its `(turning slack, deficit)`. Both gripped ends of a
+    /// node make the same rotations about the same anchor: found once.
+    turns: Vec<(usize, f64, f64)>,
 }
 
 impl<'s, 'g> Dp<'s, 'g> {
@@ -408,6 +412,7 @@ impl<'s, 'g> Dp<'s, 'g> {
             neighbours: s.neighbours(),
             next_bad: s.next_bad(),
             lead,
+            turns: vec![(usize::MAX, 0.0, 0.0); 8 * s.edges.len()],
         }
     }
 
@@ -529,7 +534,12 @@ impl<'s, 'g> Dp<'s, 'g> {
             if ke > self.n_dec {
                 continue;
             }
-            let (turning, deficit) = s.turn_slack(x_m, arc, f0, nei, ke);
+            let memo = &mut self.turns[(2 * ei + pivot_end) * 4 + di];
+            if memo.0 != k {
+                let (turning, deficit) = s.turn_slack(x_m, arc, f0, nei, ke);
+                *memo = (k, turning, deficit);
+            }
+            let (turning, deficit) = (memo.1, memo.2);
             let swap = u32::from(pivot_end != end);
             let slack = cur
                 .slack
