@@ -95,8 +95,9 @@ impl PolyTable {
 
     /// `dⁿp/dtⁿ` for n in 0..=max_order at τ (higher orders are computed too when
     /// it costs nothing). The powers of the local variable are formed once and each
-    /// order is a fixed-length dot product with them (the tables are zero-padded), so
-    /// the loops have constant trip counts and vectorise.
+    /// order is a dot product with them in chunks of four (the tables are
+    /// zero-padded; chunks holding only zeros are skipped), so the inner loops
+    /// have constant trip counts and vectorise.
     #[inline]
     pub(super) fn eval_upto(&self, tau: f64, max_order: usize, out: &mut [f64; NDERIV]) {
         let (table, x, flip) = if tau <= 0.5 {
@@ -109,9 +110,12 @@ impl PolyTable {
             pw[j] = pw[j - 1] * x;
         }
         let orders = (max_order + 1).min(NDERIV);
-        for (o, row) in out.iter_mut().zip(table.iter()).take(orders) {
+        for (n, (o, row)) in out.iter_mut().zip(table.iter()).take(orders).enumerate() {
+            // Row n holds degree + 1 − n coefficients, then zeros: the chunks of
+            // zeros are left out (adding +0 would not change the sum).
+            let chunks = (self.degree + 1).saturating_sub(n).div_ceil(4);
             let mut acc = [0.0; 4];
-            for (r, p) in row.chunks_exact(4).zip(pw.chunks_exact(4)) {
+            for (r, p) in row.chunks_exact(4).zip(pw.chunks_exact(4)).take(chunks) {
                 for l in 0..4 {
                     acc[l] += r[l] * p[l];
                 }
