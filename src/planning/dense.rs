@@ -78,27 +78,70 @@ fn piece_times(t0: f64, duration: f64, steps: usize) -> impl Iterator<Item = f64
 
 /// Check one segment alone at the plan's check points; returns the first
 /// time-scalable rule broken (the search only needs to know whether one is).
+/// The points are seen in blocks of [`SCALABLE_BLOCK`] in time order and the
+/// check stops after the first block that breaks one; the rule is the first,
+/// in rule order, that block breaks.
 pub fn segment_scalable_violation(
     scene: &Scene,
     params: &ModelParams,
     model: Model,
     seg: &Segment,
 ) -> Option<String> {
-    let mut checker = Checker::new(scene, model);
+    let checker = Checker::new(scene, model);
+    checker.rule_of(segment_scalable_bits(&checker, params, model, seg, 1))
+}
+
+/// Check points per block of [`segment_scalable_violation`].
+pub const SCALABLE_BLOCK: usize = 16;
+
+/// The time-scalable rules (bits of their track indices) that the first
+/// block of a lone segment's check points breaking any breaks (0: none),
+/// looking at every `stride`-th point and the last only (stride 1: every
+/// one, as [`segment_scalable_violation`]). A break seen with a stride is a
+/// break of the full check: the points are the same, and so are their
+/// figures. The blocks are checked in parallel (a stride: in turn).
+pub(crate) fn segment_scalable_bits(
+    checker: &Checker,
+    params: &ModelParams,
+    model: Model,
+    seg: &Segment,
+    stride: usize,
+) -> u32 {
     let order = model.required_smoothness();
     let steps = check_steps(seg.degree(), seg.duration_s, CHECK_STEP_MAX_S);
-    for (i, t) in piece_times(seg.t0_s, seg.duration_s, steps).enumerate() {
-        checker.see(&inverse::solve(model, params, t, &seg.eval_upto(t, order)));
-        if i % 16 == 15 && checker.any_time_scalable() {
-            break;
-        }
-    }
-    checker
-        .violations()
-        .into_iter()
-        .find(|v| v.time_scalable)
-        .map(|v| v.rule)
+    // The times of `piece_times`, point by point.
+    let point = |i: usize| -> u32 {
+        let t = if i == steps {
+            seg.t0_s + seg.duration_s
+        } else {
+            seg.t0_s + seg.duration_s * (i as f64 / steps as f64)
+        };
+        checker.scalable_broken(&inverse::solve(model, params, t, &seg.eval_upto(t, order)))
+    };
+    let block = |b: usize| -> Option<u32> {
+        let (lo, hi) = (
+            b * SCALABLE_BLOCK,
+            ((b + 1) * SCALABLE_BLOCK).min(steps + 1),
+        );
+        let bits = (lo..hi)
+            .filter(|&i| i % stride == 0 || i == steps)
+            .fold(0, |bits, i| bits | point(i));
+        (bits != 0).then_some(bits)
+    };
+    let blocks = (steps + 1).div_ceil(SCALABLE_BLOCK);
+    let found = if stride > 1 {
+        (0..blocks).find_map(block)
+    } else {
+        (0..blocks)
+            .into_par_iter()
+            .with_min_len(SCALABLE_BLOCKS_PER_TASK)
+            .find_map_first(block)
+    };
+    found.unwrap_or(0)
 }
+
+/// Blocks of [`segment_scalable_bits`] per parallel task.
+const SCALABLE_BLOCKS_PER_TASK: usize = 8;
 
 /// A plan's verdict from the dense check.
 pub struct Verdict {

@@ -6,9 +6,10 @@
 //! sample; [`feasibility`] checks every limit, which [`dense`] feeds at a
 //! resolution the trajectory sets (the verdict never depends on the output rate); [`crawler`] plans the climbing
 //! unit's gait over the anchors; [`plan()`] ties them together (with automatic
-//! durations) and [`export`] writes the CSV and the summary JSON. Planning
+//! durations, [`auto_duration`]) and [`export`] writes the CSV and the summary JSON. Planning
 //! never sees a plant, a GPU or a screen.
 
+mod auto;
 mod crawler;
 mod dense;
 mod export;
@@ -20,6 +21,7 @@ mod plan;
 mod plan_types;
 mod trajectory;
 
+pub use auto::*;
 pub use crawler::*;
 pub use dense::*;
 pub use export::*;

@@ -8,22 +8,21 @@
 //! does the last two for any path, for example one replanned mid-move with
 //! [`Path::replanned`].
 //!
-//! Automatic duration: a rest-to-rest segment starts and ends at rest, so its
-//! feasibility does not depend on its neighbours, and slowing it down by a factor
-//! σ scales every derivative of order n by σ⁻ⁿ. The shortest duration in
-//! `[auto_duration_min_s, auto_duration_max_s]` at which no time-scalable rule
-//! (speeds, accelerations, tensions, swing) is broken is found by bisection to
-//! 1 ms with the dense check of the lone segment, the same points the plan's
-//! check sees there (so the verdicts agree).
+//! Automatic durations come from [`auto_duration`] (its own file). While
+//! automatic durations may still be lengthened for the crawler's gait, a plan
+//! is made without its output samples (the lengthening needs the verdict
+//! only); the samples are made once, for the durations that stay. The output
+//! samples and the verdict are independent, so they are made side by side.
 
 use crate::inputs::Scene;
 use crate::inputs::{Budget, Model};
 use crate::inputs::{Duration, MovePath};
+use crate::planning::auto::make_segment;
 use crate::planning::inverse::{self, norm2, ModelParams, Sample};
-use crate::planning::{check_path, segment_scalable_violation, Verdict};
+use crate::planning::{auto_duration, check_path, Verdict};
 use crate::planning::{lengthen_until_feasible, lengthened_s};
 use crate::planning::{DurationOverride, JoinReport, Plan, PlanError, PlanOptions, SegmentReport};
-use crate::planning::{Path, Segment, SegmentKind, TrajectoryError, MAX_SMOOTHNESS};
+use crate::planning::{Path, Segment, SegmentKind, MAX_SMOOTHNESS};
 use rayon::prelude::*;
 
 /// Sample times `i / rate` over `[t0, t1]`, with `t1` itself always included.
@@ -102,7 +101,7 @@ pub fn evaluate_path_reusing(
         path,
         (model, smoothness, rate_hz),
         budget,
-        buffer,
+        Some(buffer),
         None,
     )
 }
@@ -121,23 +120,91 @@ pub fn evaluate_path_from(
         path,
         (model, smoothness, rate_hz),
         budget,
-        Vec::new(),
+        Some(Vec::new()),
         gait_start,
     )
 }
 
+/// [`evaluate_path_from`] without the output samples and the joins (left
+/// empty, `stats.samples` 0): the verdict only, for a plan that may yet be
+/// made again with other durations; [`add_samples`] adds them.
+pub fn evaluate_verdict_from(
+    scene: &Scene,
+    path: Path,
+    (model, smoothness, rate_hz): (Model, usize, f64),
+    budget: &Budget,
+    gait_start: Option<&crate::planning::GaitStart>,
+) -> Result<Plan, PlanError> {
+    evaluate_path_with(
+        scene,
+        path,
+        (model, smoothness, rate_hz),
+        budget,
+        None,
+        gait_start,
+    )
+}
+
+/// The output samples (in `buffer`'s memory) and the joins of a plan made by
+/// [`evaluate_verdict_from`]: then it is the plan [`evaluate_path_from`] makes.
+pub fn add_samples(scene: &Scene, plan: &mut Plan, buffer: Vec<Sample>) {
+    let (samples, joins) = sample_path(scene, &plan.path, plan.model, plan.rate_hz, buffer);
+    plan.stats.samples = samples.len();
+    plan.samples = samples;
+    plan.joins = joins;
+}
+
+/// The plan of `path`: with `buffer`, its output samples (made beside the
+/// verdict) and joins; without, the verdict only.
 fn evaluate_path_with(
     scene: &Scene,
     path: Path,
     (model, smoothness, rate_hz): (Model, usize, f64),
     budget: &Budget,
-    buffer: Vec<Sample>,
+    buffer: Option<Vec<Sample>>,
     gait_start: Option<&crate::planning::GaitStart>,
 ) -> Result<Plan, PlanError> {
-    let params = ModelParams::from_scene(scene);
     let duration = path.duration_s();
     check_grid(budget, scene)?;
     check_plan_samples(budget, duration, rate_hz)?;
+    let verdict = || check_path(scene, &path, model, gait_start, budget);
+    let ((samples, joins), verdict) = match buffer {
+        Some(buffer) => rayon::join(
+            || sample_path(scene, &path, model, rate_hz, buffer),
+            verdict,
+        ),
+        None => ((Vec::new(), Vec::new()), verdict()),
+    };
+    let Verdict {
+        violations,
+        mut stats,
+        gait,
+    } = verdict?;
+    stats.samples = samples.len();
+    Ok(Plan {
+        model,
+        smoothness,
+        rate_hz,
+        path,
+        samples,
+        segments: Vec::new(),
+        joins,
+        violations,
+        stats,
+        gait,
+    })
+}
+
+/// The output samples of `path` at `rate_hz` (in `buffer`'s memory) and its joins.
+fn sample_path(
+    scene: &Scene,
+    path: &Path,
+    model: Model,
+    rate_hz: f64,
+    buffer: Vec<Sample>,
+) -> (Vec<Sample>, Vec<JoinReport>) {
+    let params = ModelParams::from_scene(scene);
+    let duration = path.duration_s();
     let mut samples = buffer;
     // The orders the model reads (DESIGN.md, "Smoothness").
     let order = model.required_smoothness();
@@ -186,25 +253,7 @@ fn evaluate_path_with(
             }
         })
         .collect();
-    drop(times);
-    let Verdict {
-        violations,
-        mut stats,
-        gait,
-    } = check_path(scene, &path, model, gait_start, budget)?;
-    stats.samples = samples.len();
-    Ok(Plan {
-        model,
-        smoothness,
-        rate_hz,
-        path,
-        samples,
-        segments: Vec::new(),
-        joins,
-        violations,
-        stats,
-        gait,
-    })
+    (samples, joins)
 }
 
 /// The smoothness a plan uses: the option, else the move file's, else the model's need.
@@ -212,76 +261,6 @@ pub fn effective_smoothness(moves: &MovePath, opts: &PlanOptions) -> usize {
     opts.smoothness
         .or(moves.smoothness.map(|k| k as usize))
         .unwrap_or_else(|| opts.model.required_smoothness())
-}
-
-fn make_segment(
-    paper_fit: bool,
-    t0: f64,
-    duration: f64,
-    from: [f64; 3],
-    to: [f64; 3],
-    k: usize,
-) -> Result<Segment, TrajectoryError> {
-    if paper_fit {
-        Ok(Segment::paper_fit(t0, duration, from, to))
-    } else {
-        Segment::rest_to_rest(t0, duration, from, to, k)
-    }
-}
-
-/// The shortest duration of the segment `from → to` that breaks no time-scalable rule.
-/// Returns the duration and the rule that binds (if any). The verdict is the
-/// plan's dense check of the segment (whatever the output rate), whose points
-/// are bounded by the segment's degree and a 10 ms floor, not by a budget.
-pub fn auto_duration(
-    scene: &Scene,
-    model: Model,
-    from: [f64; 3],
-    to: [f64; 3],
-    k: usize,
-    paper_fit: bool,
-) -> Result<(f64, Option<String>), PlanError> {
-    let params = ModelParams::from_scene(scene);
-    let (t_min, t_max) = (
-        scene.planner.auto_duration_min_s,
-        scene.planner.auto_duration_max_s,
-    );
-    let check = |t: f64| -> Result<Option<String>, TrajectoryError> {
-        let seg = make_segment(paper_fit, 0.0, t, from, to, k)?;
-        Ok(segment_scalable_violation(scene, &params, model, &seg))
-    };
-    if check(t_min)?.is_none() {
-        return Ok((t_min, None));
-    }
-    if let Some(rule) = check(t_max)? {
-        // Even the slowest allowed move breaks a rule: report it, keep the slowest.
-        return Ok((t_max, Some(rule)));
-    }
-    let (mut lo, mut hi) = (t_min, t_max);
-    let mut binding = check(lo)?;
-    while hi - lo > 1e-3 {
-        let mid = 0.5 * (lo + hi);
-        match check(mid)? {
-            Some(rule) => {
-                lo = mid;
-                binding = Some(rule);
-            }
-            None => hi = mid,
-        }
-    }
-    // Rounded up to the millisecond; lengthened by 1% steps should the check
-    // not be monotonic in the duration there.
-    let mut t = (hi * 1000.0).ceil() / 1000.0;
-    for _ in 0..100 {
-        match check(t)? {
-            None => break,
-            Some(rule) => {
-                binding = Some(rule);
-                t = ((t * 1.01) * 1000.0).ceil() / 1000.0;
-            }
-        }
-    }
-    Ok((t.min(t_max), binding))
 }
 
 /// Plan a move: segments, samples, inverse model, feasibility.
@@ -329,29 +308,49 @@ pub fn plan_reusing(
     };
     let mut rest_s: f64 = moves.waypoints.iter().map(shortest).sum();
     check_plan_samples(&opts.budget, rest_s, rate_hz)?;
-    // Durations first: given, or the shortest the scene's limits allow.
+    // Durations first: given, or the shortest the scene's limits allow (each
+    // automatic one on its own, so they are searched in parallel; taken in
+    // order below, so an error is the one the first failing segment gives).
+    let froms: Vec<[f64; 3]> = std::iter::once(moves.start)
+        .chain(moves.waypoints.iter().map(|w| w.position_m))
+        .collect();
+    let auto_of = |i: usize, wp: &crate::inputs::Waypoint| {
+        auto_duration(
+            scene,
+            opts.model,
+            froms[i],
+            wp.position_m,
+            k,
+            opts.paper_fit,
+        )
+    };
+    let mut autos: Vec<_> = moves
+        .waypoints
+        .par_iter()
+        .enumerate()
+        .map(|(i, wp)| matches!(duration_of(wp), Duration::Auto).then(|| auto_of(i, wp)))
+        .collect();
     let mut durations: Vec<(f64, bool, Option<String>)> = Vec::new();
     let mut done_s = 0.0;
-    let mut from = moves.start;
-    for wp in &moves.waypoints {
+    for (i, wp) in moves.waypoints.iter().enumerate() {
         rest_s -= shortest(wp);
         durations.push(match duration_of(wp) {
             Duration::Seconds(s) => (s, false, None),
             Duration::Auto => {
-                let (s, rule) =
-                    auto_duration(scene, opts.model, from, wp.position_m, k, opts.paper_fit)?;
+                let (s, rule) = autos[i].take().unwrap_or_else(|| auto_of(i, wp))?;
                 (s, true, rule)
             }
         });
         done_s += durations.last().map_or(0.0, |d| d.0) + wp.dwell_s;
         check_plan_samples(&opts.budget, done_s + rest_s.max(0.0), rate_hz)?;
-        from = wp.position_m;
     }
     // The crawler may not keep up with the fastest move the cables allow: lengthen
-    // the automatic segments during which the gait breaks a limit.
+    // the automatic segments during which the gait breaks a limit. Until none
+    // is, a plan is its verdict only (the lengthening reads nothing else).
     let t_max = scene.planner.auto_duration_max_s;
+    let any_auto = durations.iter().any(|d| d.1);
     let mut first_buffer = Some(buffer);
-    lengthen_until_feasible(
+    let mut plan = lengthen_until_feasible(
         &mut durations,
         |durations, previous: Option<Plan>| {
             let buffer = match previous {
@@ -362,13 +361,29 @@ pub fn plan_reusing(
                 + moves.waypoints.iter().map(|w| w.dwell_s).sum::<f64>();
             check_plan_samples(&opts.budget, total, rate_hz)?;
             let (path, reports) = build_path(moves, opts, k, durations)?;
-            let mut plan =
-                evaluate_path_reusing(scene, path, opts.model, k, rate_hz, &opts.budget, buffer)?;
+            let mut plan = if any_auto {
+                let mut p = evaluate_verdict_from(
+                    scene,
+                    path,
+                    (opts.model, k, rate_hz),
+                    &opts.budget,
+                    None,
+                )?;
+                p.samples = buffer;
+                p
+            } else {
+                evaluate_path_reusing(scene, path, opts.model, k, rate_hz, &opts.budget, buffer)?
+            };
             plan.segments = reports;
-            Ok(plan)
+            Ok::<Plan, PlanError>(plan)
         },
         |durations, plan| lengthen_for_gait(durations, plan, t_max),
-    )
+    )?;
+    if any_auto {
+        let buffer = std::mem::take(&mut plan.samples);
+        add_samples(scene, &mut plan, buffer);
+    }
+    Ok(plan)
 }
 
 /// Lengthen (up to `t_max`, s) the automatic durations of the segments during

@@ -146,14 +146,19 @@ impl Track {
     /// the model has no valid answer there; ±∞: an overflow).
     #[inline(always)]
     pub(crate) fn see(&mut self, t: f64, value: f64, su: [f64; 3]) {
-        let ok = if self.is_max {
+        if self.breaks(value) {
+            self.broken(t, value, su);
+        }
+    }
+
+    /// Whether `value` breaks the rule (what [`Track::see`] records).
+    #[inline(always)]
+    fn breaks(&self, value: f64) -> bool {
+        !(if self.is_max {
             value <= self.limit
         } else {
             value >= self.limit
-        } && value.is_finite();
-        if !ok {
-            self.broken(t, value, su);
-        }
+        } && value.is_finite())
     }
 
     /// The violation, if the rule was broken (figures finite: see the module notes).
@@ -330,6 +335,54 @@ impl Checker {
             let c = cylinder_box_distance_m(su, r, ht, lo, hi);
             tr[T_OBST + k].see(t, c, su);
         }
+    }
+
+    /// The time-scalable rules `s` breaks, as bits of their track indices (the
+    /// same tests as [`Checker::see`]; nothing is recorded).
+    #[inline]
+    pub(crate) fn scalable_broken(&self, s: &Sample) -> u32 {
+        let tr = &self.tracks;
+        let mut bits = 0u32;
+        let mut flag = |i: usize, broken: bool| bits |= u32::from(broken) << i;
+        flag(T_MARGIN, tr[T_MARGIN].breaks(s.tension_margin_mps2));
+        flag(T_MC_TENSION, tr[T_MC_TENSION].breaks(s.mc_tension_n));
+        let a = s.su_acc_mps2;
+        flag(
+            T_SWING,
+            !at_most(
+                norm2(a[0], a[1]),
+                s.tension_margin_mps2 * self.tan_swing_max,
+            ) && tr[T_SWING].breaks(s.swing_rad()),
+        );
+        let f = s.mc_force_on_cu_n;
+        flag(
+            T_MC_SWING,
+            !at_most(norm2(f[0], f[1]), -f[2] * self.tan_swing_max)
+                && tr[T_MC_SWING].breaks(s.mc_swing_rad()),
+        );
+        flag(
+            T_CU_SPEED,
+            tr[T_CU_SPEED].breaks(norm2(s.cu_vel_mps[0], s.cu_vel_mps[1])),
+        );
+        flag(
+            T_CU_ACCEL,
+            tr[T_CU_ACCEL].breaks(norm2(s.cu_acc_mps2[0], s.cu_acc_mps2[1])),
+        );
+        flag(T_WINCH, tr[T_WINCH].breaks(s.mc_rate_mps.abs()));
+        match self.model {
+            Model::Double => flag(T_LINK, tr[T_LINK].breaks(s.link_tension_n)),
+            Model::Planar => flag(T_PLANAR, tr[T_PLANAR].breaks(s.planar_residual_n.abs())),
+            _ => {}
+        }
+        for k in 0..self.n_oc {
+            flag(T_OC + k, tr[T_OC + k].breaks(s.oc_tension_n[k]));
+        }
+        bits
+    }
+
+    /// The rule of the lowest track index among `bits` (see [`Checker::scalable_broken`]).
+    pub(crate) fn rule_of(&self, bits: u32) -> Option<String> {
+        (bits != 0).then(|| self.tracks[bits.trailing_zeros() as usize].rule.clone())
     }
 
     /// Fold in the findings of a checker that saw the samples right after this one's.
