@@ -271,18 +271,20 @@ pub fn plan_from(
     let gait_start = GaitStart::of(&active.plan.gait, tau);
     let t_max = scene.planner.auto_duration_max_s;
     let (mut dur, auto) = first_duration(scene, config, from, target_m, duration)?;
-    let plan = lengthen_until_feasible(
+    // An automatic duration may yet be lengthened: until it stays, a plan is
+    // its verdict only, and the samples are made once at the end.
+    let mut plan = lengthen_until_feasible(
         &mut dur,
         |&dur, _replaced| {
             let mut path = Path::new();
             path.push(Segment::from_state(0.0, dur, &state, target_m, k)?);
-            crate::planning::evaluate_path_from(
-                scene,
-                path,
-                (config.model, k, rate_hz),
-                &config.budget,
-                gait_start.as_ref(),
-            )
+            let how = (config.model, k, rate_hz);
+            let (budget, start) = (&config.budget, gait_start.as_ref());
+            if auto {
+                crate::planning::evaluate_verdict_from(scene, path, how, budget, start)
+            } else {
+                crate::planning::evaluate_path_from(scene, path, how, budget, start)
+            }
         },
         |dur, plan| {
             let slower_helps =
@@ -294,6 +296,9 @@ pub fn plan_from(
             true
         },
     )?;
+    if auto {
+        crate::planning::add_samples(scene, &mut plan, Vec::new());
+    }
     Ok(plan)
 }
 
