@@ -6,7 +6,8 @@
 //! link at the scene's CC elevation and pays the rest out on the MC; a plan
 //! with a CC driving the `single` plant joins both into one cable from the CU
 //! to the SU. The last two commands are kept, since a plant step asks for its
-//! end and the next step for the same instant as its start.
+//! end and the next step for the same instant as its start; after the plan's
+//! end every command is the one at rest but for its time, solved once.
 
 use crate::inputs::{PlantKind, Scene};
 use crate::planning::{solve, ModelParams, Plan};
@@ -26,6 +27,9 @@ pub struct PlanCommands<'p> {
     /// The last two commands computed (a plant step asks for its end, and the
     /// next step for the same instant as its start).
     memo: std::cell::RefCell<[Option<ActuatorCommand>; 2]>,
+    /// The command at rest after the plan's end (the same at every such
+    /// instant but for its time): solved once.
+    at_rest: std::cell::OnceCell<ActuatorCommand>,
 }
 
 impl<'p> PlanCommands<'p> {
@@ -40,6 +44,7 @@ impl<'p> PlanCommands<'p> {
                 .then_some(scene.cc.elevation_m),
             join_cables: opts.plant == PlantKind::Single && plan.model.has_cc(),
             memo: std::cell::RefCell::new([None, None]),
+            at_rest: std::cell::OnceCell::new(),
         }
     }
 }
@@ -50,7 +55,14 @@ impl CommandSource for PlanCommands<'_> {
         if let Some(c) = memo.iter().flatten().find(|c| c.t_s == t_s) {
             return *c;
         }
-        let c = self.compute(t_s);
+        let c = if t_s >= self.end_s {
+            ActuatorCommand {
+                t_s,
+                ..*self.at_rest.get_or_init(|| self.compute(t_s))
+            }
+        } else {
+            self.compute(t_s)
+        };
         memo[1] = memo[0];
         memo[0] = Some(c);
         c
