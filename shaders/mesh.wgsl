@@ -31,8 +31,6 @@ struct VertexOut {
     @location(0) normal: vec3<f32>,
     @location(1) color: vec4<f32>,
     @location(2) world: vec3<f32>,
-    // 1: receives shadows; 0: an overlay drawn in front (never shadowed).
-    @location(3) receives: f32,
 };
 
 fn vertex(v: VertexIn) -> VertexOut {
@@ -51,7 +49,6 @@ fn vertex(v: VertexIn) -> VertexOut {
     out.normal = normalize(n);
     out.color = v.color;
     out.world = world.xyz;
-    out.receives = 1.0;
     return out;
 }
 
@@ -67,12 +64,12 @@ fn vs_main(v: VertexIn) -> VertexOut {
 fn vs_on_top(v: VertexIn) -> VertexOut {
     var out = vertex(v);
     out.clip.z = out.clip.z * 0.002;
-    out.receives = 0.0;
     return out;
 }
 
-// The share of the key light reaching `world` (1 lit, 0 in shadow): nine
-// bilinear comparisons over the filter's reach, so edges are soft.
+// The share of the key light reaching `world` (1 lit, 0 in shadow): four
+// bilinear comparisons (each of 2×2 texels) spread over the filter's reach,
+// so edges are soft.
 fn key_light_visibility(world: vec3<f32>, n_to_light: vec3<f32>) -> f32 {
     // Offset along the normal (towards the light) against self-shadowing.
     let p = frame.light_clip_from_world * vec4<f32>(world + n_to_light * 0.002, 1.0);
@@ -82,28 +79,30 @@ fn key_light_visibility(world: vec3<f32>, n_to_light: vec3<f32>) -> f32 {
         return 1.0;
     }
     let depth = ndc.z - frame.shadow.z;
-    var lit = 0.0;
-    for (var i = -1; i <= 1; i++) {
-        for (var j = -1; j <= 1; j++) {
-            let o = vec2<f32>(f32(i), f32(j)) * frame.shadow.xy;
-            lit += textureSampleCompareLevel(shadow_map, shadow_sampler, uv + o, depth);
-        }
-    }
-    return lit / 9.0;
+    return textureSampleCompareLevel(shadow_map, shadow_sampler, uv, depth);
 }
 
+fn lit_colour(color: vec4<f32>, n: vec3<f32>, facing: f32, visible: f32) -> vec4<f32> {
+    let hemisphere = mix(frame.ground.rgb, frame.sky.rgb, 0.5 + 0.5 * n.z);
+    let key = frame.light_dir.w * abs(facing) * visible;
+    return vec4<f32>(color.rgb * (hemisphere + vec3<f32>(key)), color.a);
+}
+
+// Without shadows (and the overlays, which are never shadowed).
 @fragment
 fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
+    let n = normalize(in.normal);
+    let facing = dot(n, normalize(frame.light_dir.xyz));
+    return lit_colour(in.color, n, facing, 1.0);
+}
+
+// With the key light's shadow map.
+@fragment
+fn fs_shadowed(in: VertexOut) -> @location(0) vec4<f32> {
     let l = normalize(frame.light_dir.xyz);
     let n = normalize(in.normal);
     let facing = dot(n, l);
     // Lit from both sides (the ducts are open tubes): the side facing the light.
     let n_to_light = select(-n, n, facing >= 0.0);
-    var visible = 1.0;
-    if (frame.shadow.w > 0.5 && in.receives > 0.5) {
-        visible = key_light_visibility(in.world, n_to_light);
-    }
-    let hemisphere = mix(frame.ground.rgb, frame.sky.rgb, 0.5 + 0.5 * n.z);
-    let key = frame.light_dir.w * abs(facing) * visible;
-    return vec4<f32>(in.color.rgb * (hemisphere + vec3<f32>(key)), in.color.a);
+    return lit_colour(in.color, n, facing, key_light_visibility(in.world, n_to_light));
 }

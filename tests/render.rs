@@ -569,7 +569,7 @@ fn project_px(cam: &Camera, w: u32, h: u32, p: glam::Vec3) -> Option<(u32, u32)>
 fn the_su_casts_a_soft_shadow_on_the_floor_where_the_light_puts_it_and_the_undersides_are_lit() {
     let scene = Scene::prototype();
     let p = spatial_rectangle();
-    let (w, h) = (320, 240);
+    let (w, h) = (640, 480);
     let mut gpu = Headless::new(w, h).expect("a GPU adapter (lavapipe in CI)");
     let l = glam::Vec3::from(acroboter::render::KEY_LIGHT_DIR).normalize();
     let floor_z = scene.room_bounds_m().0[2] as f32;
@@ -613,8 +613,9 @@ fn the_su_casts_a_soft_shadow_on_the_floor_where_the_light_puts_it_and_the_under
             "t={t}: beside the shadow the floor changed with shadows: {beside_with:.0} against {beside_without:.0}"
         );
         // Soft edges: between the shadow and the lit floor there are grey
-        // levels between the two (not a hard step).
-        let steps = 24;
+        // levels between the two (not a hard step), scanned every 2.5 mm
+        // (a pixel here is about 2.4 mm of floor).
+        let steps = 200;
         let levels: Vec<f32> = (0..=steps)
             .filter_map(|k| {
                 let q = under + across * (0.5 * k as f32 / steps as f32);
@@ -639,7 +640,8 @@ fn the_su_casts_a_soft_shadow_on_the_floor_where_the_light_puts_it_and_the_under
     let su = glam::Vec3::from(ds.su_centre_m);
     let cam = Camera::look_from([su.x + 0.3, su.y - 0.6, su.z - 0.6], su.into(), 40.0);
     let rgba = gpu.render_rgba(&ds, &cam).unwrap();
-    let bottom = project_px(&cam, w, h, su - glam::Vec3::Z * 0.02).unwrap();
+    // Off the centre, where the drop line hangs.
+    let bottom = project_px(&cam, w, h, su + glam::Vec3::new(0.07, -0.05, -0.02)).unwrap();
     let px = pixel(&rgba, w, bottom.0, bottom.1);
     assert!(
         px[2] > 60 && px[2] as i32 > px[0] as i32 + 20,

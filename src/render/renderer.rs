@@ -100,6 +100,8 @@ pub struct Renderer {
     line_pipeline: wgpu::RenderPipeline,
     /// The same two, in front of everything (the scene's overlay lists).
     mesh_on_top: wgpu::RenderPipeline,
+    /// The mesh pipeline that samples the shadow map (when the frame has one).
+    mesh_shadowed: wgpu::RenderPipeline,
     line_on_top: wgpu::RenderPipeline,
     uniform: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
@@ -140,12 +142,12 @@ fn frame_bind_group(
 }
 
 /// One pipeline shape for meshes and lines: the shader's `vs_entry` and
-/// fs_main, depth-tested, `samples` per pixel, into the sRGB target; only the
+/// `fs_entry`, depth-tested, `samples` per pixel, into the sRGB target; only the
 /// vertex buffers differ.
 fn pipeline(
     device: &wgpu::Device,
     layout: &wgpu::PipelineLayout,
-    (label, source, vs_entry): (&str, &str, &str),
+    (label, source, vs_entry, fs_entry): (&str, &str, &str, &str),
     buffers: &[Option<wgpu::VertexBufferLayout>],
     samples: u32,
 ) -> wgpu::RenderPipeline {
@@ -184,7 +186,7 @@ fn pipeline(
         },
         fragment: Some(wgpu::FragmentState {
             module: &module,
-            entry_point: Some("fs_main"),
+            entry_point: Some(fs_entry),
             compilation_options: Default::default(),
             targets: &target,
         }),
@@ -195,12 +197,15 @@ fn pipeline(
 
 /// The mesh pipeline (per-vertex position and normal, per-instance transform
 /// and colour) and the line pipeline (one instance per segment), each with
-/// `vs_entry` (`vs_main`, or `vs_on_top` for the overlays).
+/// `vs_entry` (`vs_main`, or `vs_on_top` for the overlays) and the mesh
+/// shader's `mesh_fs` (`fs_main`, or `fs_shadowed` that samples the shadow
+/// map: a separate entry, since a software rasteriser pays for the filter's
+/// code wherever it is compiled in, taken or not).
 fn pipelines(
     device: &wgpu::Device,
     layout: &wgpu::PipelineLayout,
     samples: u32,
-    vs_entry: &str,
+    (vs_entry, mesh_fs): (&str, &str),
 ) -> (wgpu::RenderPipeline, wgpu::RenderPipeline) {
     let layouts = VertexLayouts::new();
     let mesh = pipeline(
@@ -210,6 +215,7 @@ fn pipelines(
             "mesh.wgsl",
             include_str!("../../shaders/mesh.wgsl"),
             vs_entry,
+            mesh_fs,
         ),
         &layouts.mesh(),
         samples,
@@ -221,6 +227,7 @@ fn pipelines(
             "line.wgsl",
             include_str!("../../shaders/line.wgsl"),
             vs_entry,
+            "fs_main",
         ),
         &layouts.line(),
         samples,
@@ -281,8 +288,15 @@ impl Renderer {
             immediate_size: 0,
         });
         let (mesh_pipeline, line_pipeline) =
-            pipelines(&device, &pipeline_layout, samples, "vs_main");
-        let (mesh_on_top, line_on_top) = pipelines(&device, &pipeline_layout, samples, "vs_on_top");
+            pipelines(&device, &pipeline_layout, samples, ("vs_main", "fs_main"));
+        let (mesh_on_top, line_on_top) =
+            pipelines(&device, &pipeline_layout, samples, ("vs_on_top", "fs_main"));
+        let (mesh_shadowed, _) = pipelines(
+            &device,
+            &pipeline_layout,
+            samples,
+            ("vs_main", "fs_shadowed"),
+        );
         let meshes = upload_meshes(&device, &queue);
         let vertex = wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST;
         let instances = buffer(&device, "instances", 1 << 16, vertex);
@@ -295,6 +309,7 @@ impl Renderer {
             line_pipeline,
             mesh_on_top,
             line_on_top,
+            mesh_shadowed,
             uniform,
             bind_group,
             meshes,
@@ -363,7 +378,13 @@ impl Renderer {
                 &self.meshes,
             );
         }
-        self.draw(&mut encoder, scene.background, target, ranges);
+        self.draw(
+            &mut encoder,
+            scene.background,
+            target,
+            ranges,
+            fit.is_some(),
+        );
         self.queue.submit([encoder.finish()]);
     }
 
@@ -403,14 +424,16 @@ impl Renderer {
         ranges
     }
 
-    /// The frame's render pass: clear to `background`, the meshes by shape,
-    /// the lines, then the overlays' meshes and lines in front.
+    /// The frame's render pass: clear to `background`, the meshes by shape
+    /// (sampling the shadow map when `shadowed`), the lines, then the
+    /// overlays' meshes and lines in front.
     fn draw(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         background: [f32; 4],
         target: &TargetViews,
         ranges: FrameRanges,
+        shadowed: bool,
     ) {
         let multisampled = self.samples > 1;
         let bg = background;
@@ -458,7 +481,11 @@ impl Renderer {
             (
                 &ranges.meshes,
                 &ranges.lines,
-                &self.mesh_pipeline,
+                if shadowed {
+                    &self.mesh_shadowed
+                } else {
+                    &self.mesh_pipeline
+                },
                 &self.line_pipeline,
             ),
             (

@@ -8,7 +8,12 @@
 //! only what can be shadowed (a few millimetres a texel for the default
 //! scene). [`ShadowMap::pass`] draws the casters' depth into the map (meshes
 //! and the cables, the cables at least [`CABLE_SHADOW_M`] wide); the main
-//! pass reads it through a comparison sampler in bind group 1. Outside the
+//! pass reads it through a comparison sampler in bind group 1, one filtered
+//! comparison of 2×2 texels a fragment (soft edges about a texel wide; on
+//! lavapipe nine such taps cost 20 ms a 1280×720 frame, four 10 ms, one
+//! nothing measurable), in its own pipeline (`fs_shadowed`: a software
+//! rasteriser pays for the filter's code wherever it is compiled in, taken
+//! or not). Outside the
 //! box a fragment is lit. The same scene gives the same map, texel for texel:
 //! nothing here depends on time or on the previous frame.
 
@@ -18,14 +23,14 @@ use glam::{Mat4, Vec3, Vec4};
 use std::ops::Range;
 
 /// The shadow map's side, texels.
-pub const SHADOW_MAP_PX: u32 = 2048;
+pub const SHADOW_MAP_PX: u32 = 1024;
 /// The key light's direction, towards the light, world frame (unit after
 /// normalising): high above, in front and to the left of the front view, so
 /// shadows fall near what casts them and, from the iso view, beside it.
 pub const KEY_LIGHT_DIR: [f32; 3] = [-0.17, -0.36, 0.92];
 /// The width a cable's shadow has at least, m.
 pub const CABLE_SHADOW_M: f32 = 0.008;
-/// The radius of the soft edge (the filter's reach on the floor), m.
+/// A margin round the light's box (room for the filter's reach at its edge), m.
 pub const PENUMBRA_M: f32 = 0.012;
 
 /// How the light sees the casters.
