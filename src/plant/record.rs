@@ -76,6 +76,18 @@ impl SimSample {
             su_attitude_xyzw: st.su_attitude_xyzw,
         }
     }
+
+    /// The swing angle: the SU's hanging line (from the CC, else the winch)
+    /// against the vertical, rad.
+    pub fn swing_rad(&self) -> f64 {
+        let top = if self.cc_m[0].is_finite() {
+            self.cc_m
+        } else {
+            [self.cu_m[0], self.cu_m[1], 0.0]
+        };
+        let h = ((self.su_m[0] - top[0]).powi(2) + (self.su_m[1] - top[1]).powi(2)).sqrt();
+        h.atan2(top[2] - self.su_m[2])
+    }
 }
 
 /// Figures of a run.

@@ -12,6 +12,7 @@
 //! messages that say what failed, not bare unwraps.
 #![allow(dead_code)]
 
+pub mod guard;
 pub mod window;
 
 use acroboter::inputs::{MovePath, MoveProgram, Scene};

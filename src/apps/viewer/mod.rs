@@ -37,7 +37,7 @@ mod view3d;
 
 pub use live::{Live, LiveOptions, LIVE_SPEED_DEFAULT_MPS, LIVE_SPEED_MAX_MPS, SYNC_DISTANCE_M};
 pub use offscreen::{render_rehearsal_ui_frames, OffscreenViewer};
-pub use plots::{swing_rad, PlotSettings};
+pub use plots::PlotSettings;
 pub use record::{Recorder, RECORD_DIR_DEFAULT};
 pub use recorded::{LogReplay, ACTUAL_JOINT_TOPICS, ACTUAL_POSE_TOPICS, PLANNED_POSE_TOPIC};
 pub use state::{

@@ -134,7 +134,7 @@ pub(crate) const PLOTS: [PlotGroup; 7] = [
         shown: true,
         per_fan: false,
         curves: &[curve("swing", rgb(220, 120, 200), |s| {
-            swing_rad(s).to_degrees()
+            s.swing_rad().to_degrees()
         })],
     },
     PlotGroup {
@@ -179,18 +179,6 @@ impl Default for PlotSettings {
             window_s: 20.0,
         }
     }
-}
-
-/// The swing angle of a sample: the SU's hanging line (from the CC, else the
-/// winch) against the vertical, rad.
-pub fn swing_rad(s: &SimSample) -> f64 {
-    let top = if s.cc_m[0].is_finite() {
-        s.cc_m
-    } else {
-        [s.cu_m[0], s.cu_m[1], 0.0]
-    };
-    let h = ((s.su_m[0] - top[0]).powi(2) + (s.su_m[1] - top[1]).powi(2)).sqrt();
-    h.atan2(top[2] - s.su_m[2])
 }
 
 /// The time span the plots cover, s.

@@ -76,18 +76,6 @@ const fn fan(k: usize, name: &'static str, color: Rgb, value: fn(&SimSample) -> 
     }
 }
 
-/// The swing angle of a sample: the SU's hanging line (from the CC, else the
-/// winch) against the vertical, rad (as the viewer's `swing_rad`).
-pub fn swing_rad(s: &SimSample) -> f64 {
-    let top = if s.cc_m[0].is_finite() {
-        s.cc_m
-    } else {
-        [s.cu_m[0], s.cu_m[1], 0.0]
-    };
-    let h = ((s.su_m[0] - top[0]).powi(2) + (s.su_m[1] - top[1]).powi(2)).sqrt();
-    h.atan2(top[2] - s.su_m[2])
-}
-
 /// The panels, top to bottom (the viewer's quantities, names and colours).
 pub const PANELS: [PanelDef; 6] = [
     PanelDef {
@@ -120,7 +108,7 @@ pub const PANELS: [PanelDef; 6] = [
         unit: "°",
         min_span: 2.0,
         curves: &[c("swing", [220, 120, 200], false, |s| {
-            swing_rad(s).to_degrees()
+            s.swing_rad().to_degrees()
         })],
     },
     PanelDef {

@@ -2,7 +2,7 @@
 //! feasibility (and the rules it breaks) and the session's warnings.
 
 use super::{ERROR_RED, OK_GREEN};
-use crate::apps::viewer::{swing_rad, ViewerModel};
+use crate::apps::viewer::ViewerModel;
 use egui::Color32;
 
 impl ViewerModel {
@@ -83,7 +83,7 @@ impl ViewerModel {
             "SU",
             format!("{:.3}, {:.3}, {:.3} m", s.su_m[0], s.su_m[1], s.su_m[2]),
         );
-        row("swing", format!("{:.2}°", swing_rad(&s).to_degrees()));
+        row("swing", format!("{:.2}°", s.swing_rad().to_degrees()));
         row(
             "MC",
             format!("{:.3} m, {:.1} N", s.mc_length_m, s.mc_tension_n),
