@@ -13,6 +13,34 @@ pub fn write_csv(run: &SimRun, plant: PlantKind, w: impl std::io::Write) -> std:
     write_samples_csv(&run.samples, plant, w)
 }
 
+/// The columns every sample row has, in order (SI units: s, m, N;
+/// `fans_saturated` 0 or 1).
+pub const SAMPLE_COLUMNS: [&str; 19] = [
+    "t",
+    "su_x",
+    "su_y",
+    "su_z",
+    "su_des_x",
+    "su_des_y",
+    "su_des_z",
+    "err",
+    "cu_x",
+    "cu_y",
+    "mc_length",
+    "mc_tension",
+    "fan1",
+    "fan2",
+    "fan3",
+    "fan4",
+    "fan5",
+    "fan6",
+    "fans_saturated",
+];
+/// The CC's columns, after [`SAMPLE_COLUMNS`] (every plant but `single`), m.
+pub const CC_COLUMNS: [&str; 3] = ["cc_x", "cc_y", "cc_z"];
+/// The CC–SU link's tension column, last (the `double` plant), N.
+pub const LINK_TENSION_COLUMN: &str = "link_tension";
+
 /// Write samples as CSV, with the columns of [`write_csv`] (a session's history, say).
 pub fn write_samples_csv<'s>(
     samples: impl IntoIterator<Item = &'s SimSample>,
@@ -21,32 +49,12 @@ pub fn write_samples_csv<'s>(
 ) -> std::io::Result<()> {
     use std::io::Write;
     let mut w = std::io::BufWriter::new(w);
-    let mut header = vec![
-        "t",
-        "su_x",
-        "su_y",
-        "su_z",
-        "su_des_x",
-        "su_des_y",
-        "su_des_z",
-        "err",
-        "cu_x",
-        "cu_y",
-        "mc_length",
-        "mc_tension",
-        "fan1",
-        "fan2",
-        "fan3",
-        "fan4",
-        "fan5",
-        "fan6",
-        "fans_saturated",
-    ];
+    let mut header = SAMPLE_COLUMNS.to_vec();
     if plant != PlantKind::Single {
-        header.extend(["cc_x", "cc_y", "cc_z"]);
+        header.extend(CC_COLUMNS);
     }
     if plant == PlantKind::Double {
-        header.push("link_tension");
+        header.push(LINK_TENSION_COLUMN);
     }
     writeln!(w, "{}", header.join(","))?;
     for s in samples {

@@ -273,35 +273,20 @@ fn points(buckets: &[Bucket]) -> Vec<Option<[f64; 2]>> {
 /// `sim.csv` read back as samples (see the module notes).
 pub struct CsvSamples<R> {
     lines: std::io::Lines<R>,
-    /// Per field of [`SimSample`] (in [`FIELDS`] order): its column, if written.
+    /// Per field of [`SimSample`] (in [`fields`] order): its column, if written.
     columns: Vec<Option<usize>>,
 }
 
-/// The columns a sample is read from, in the order [`CsvSamples`] fills them.
-const FIELDS: [&str; 22] = [
-    "t",
-    "su_x",
-    "su_y",
-    "su_z",
-    "su_des_x",
-    "su_des_y",
-    "su_des_z",
-    "err",
-    "cu_x",
-    "cu_y",
-    "mc_length",
-    "mc_tension",
-    "fan1",
-    "fan2",
-    "fan3",
-    "fan4",
-    "fan5",
-    "fan6",
-    "cc_x",
-    "cc_y",
-    "cc_z",
-    "link_tension",
-];
+/// The columns a sample is read from, in the order [`CsvSamples`] fills them:
+/// the writer's (`plant::write_samples_csv`) but `fans_saturated`.
+fn fields() -> impl Iterator<Item = &'static str> {
+    use crate::plant::{CC_COLUMNS, LINK_TENSION_COLUMN, SAMPLE_COLUMNS};
+    SAMPLE_COLUMNS
+        .into_iter()
+        .filter(|c| *c != "fans_saturated")
+        .chain(CC_COLUMNS)
+        .chain([LINK_TENSION_COLUMN])
+}
 
 impl<R: BufRead> CsvSamples<R> {
     /// A reader of `csv` (its header read now).
@@ -309,9 +294,8 @@ impl<R: BufRead> CsvSamples<R> {
         let mut lines = csv.lines();
         let header = lines.next().transpose()?.unwrap_or_default();
         let names: Vec<&str> = header.split(',').collect();
-        let columns = FIELDS
-            .iter()
-            .map(|f| names.iter().position(|n| n == f))
+        let columns = fields()
+            .map(|f| names.iter().position(|n| *n == f))
             .collect();
         Ok(CsvSamples { lines, columns })
     }
