@@ -234,9 +234,11 @@ proptest! {
             let s = acroboter::planning::solve(Model::Spatial, &params, t1, &p.path.eval(t1));
             prop_assert!((s.cu_m[0] - seg.to_m[0]).abs() < 1e-9 && (s.cu_m[1] - seg.to_m[1]).abs() < 1e-9);
         }
-        // Automatic durations leave no time-scalable violation, but in a
-        // segment already at the longest duration allowed (the crawler's gait
-        // can break a limit however slow the move: then the plan says so).
+        // Automatic durations leave no time-scalable violation of the SU's
+        // rules. The crawler's gait can break its arm's limits however slow
+        // the move (its spikes do not shrink as the move slows): such a
+        // violation is left only in a segment the planner lengthened for the
+        // gait or took to the longest duration allowed, and the plan says so.
         let t_max = Scene::prototype().planner.auto_duration_max_s;
         for v in p.violations.iter().filter(|v| v.time_scalable) {
             let seg = p
@@ -244,8 +246,12 @@ proptest! {
                 .iter()
                 .find(|s| v.first_t_s >= s.t0_s - 1e-9 && v.first_t_s <= s.t0_s + s.duration_s + 1e-9);
             prop_assert!(
-                seg.is_some_and(|s| s.duration_s >= t_max - 1e-9),
-                "auto durations leave a dynamic violation in a segment shorter than {t_max} s: {v:?} in {seg:?}"
+                v.subject == "CU"
+                    && seg.is_some_and(|s| {
+                        s.duration_s >= t_max - 1e-9
+                            || s.limited_by.as_deref() == Some("crawler gait")
+                    }),
+                "auto durations leave a dynamic violation: {v:?} in {seg:?}"
             );
         }
     }
