@@ -2,6 +2,9 @@
 //! drawing (with the key light's shadow map, and without) and reading back a
 //! frame, and with PNG encoding too (the `render`
 //! command encodes on a second thread, so its rate is the slower of the two).
+//! The first benchmark draws one scene again and again (the viewer at rest:
+//! the renderer keeps the shadow map); `..._moving` draws a new instant every
+//! frame (playback, `render`: the map is drawn every frame).
 //! FPS = 1 / the time shown. Run: `cargo bench --bench render` (on lavapipe
 //! without a GPU: `apt-get install -y mesa-vulkan-drivers`).
 #![allow(missing_docs, clippy::unwrap_used)] // criterion_group! makes an undocumented pub fn; a failed setup should stop the bench
@@ -46,6 +49,18 @@ fn bench_render(c: &mut Criterion) {
     flat.layers.shadows = false;
     c.bench_function("render_1280x720_msaa4_draw_and_readback_no_shadows", |b| {
         b.iter(|| black_box(gpu.render_rgba(black_box(&flat), &cam).unwrap()))
+    });
+    // A new instant every frame (scenes built beforehand): the shadow map is
+    // drawn for each.
+    let moving: Vec<DrawScene> = (0..30)
+        .map(|i| DrawScene::build(&scene, &p, 3.0 + i as f64 / 30.0, None, &[]))
+        .collect();
+    let mut i = 0;
+    c.bench_function("render_1280x720_msaa4_draw_and_readback_moving", |b| {
+        b.iter(|| {
+            i = (i + 1) % moving.len();
+            black_box(gpu.render_rgba(black_box(&moving[i]), &cam).unwrap())
+        })
     });
     let rgba = gpu.render_rgba(&ds, &cam).unwrap();
     c.bench_function("png_encode_1280x720", |b| {

@@ -30,7 +30,10 @@ struct VertexOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) normal: vec3<f32>,
     @location(1) color: vec4<f32>,
-    @location(2) world: vec3<f32>,
+    // Where the point lands in the shadow map: u, v and depth (the light's
+    // projection is orthographic, so this is linear in the world position and
+    // interpolates exactly; worked out per vertex, not per fragment).
+    @location(2) light: vec3<f32>,
 };
 
 fn vertex(v: VertexIn) -> VertexOut {
@@ -48,7 +51,11 @@ fn vertex(v: VertexIn) -> VertexOut {
     out.clip = frame.clip_from_world * world;
     out.normal = normalize(n);
     out.color = v.color;
-    out.world = world.xyz;
+    // Offset along the normal, towards the light (the ducts are open tubes,
+    // lit from both sides), against self-shadowing.
+    let towards = select(-out.normal, out.normal, dot(out.normal, frame.light_dir.xyz) >= 0.0);
+    let p = frame.light_clip_from_world * vec4<f32>(world.xyz + towards * 0.002, 1.0);
+    out.light = vec3<f32>(p.x * 0.5 + 0.5, 0.5 - p.y * 0.5, p.z - frame.shadow.z);
     return out;
 }
 
@@ -67,19 +74,14 @@ fn vs_on_top(v: VertexIn) -> VertexOut {
     return out;
 }
 
-// The share of the key light reaching `world` (1 lit, 0 in shadow): four
-// bilinear comparisons (each of 2×2 texels) spread over the filter's reach,
-// so edges are soft.
-fn key_light_visibility(world: vec3<f32>, n_to_light: vec3<f32>) -> f32 {
-    // Offset along the normal (towards the light) against self-shadowing.
-    let p = frame.light_clip_from_world * vec4<f32>(world + n_to_light * 0.002, 1.0);
-    let ndc = p.xyz / p.w;
-    let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
-    if (any(uv < vec2<f32>(0.0)) || any(uv > vec2<f32>(1.0)) || ndc.z > 1.0) {
+// The share of the key light reaching a point at `light` in the shadow map
+// (u, v, biased depth; 1 lit, 0 in shadow): one filtered comparison of 2×2
+// texels, so edges are soft. Outside the map's box the point is lit.
+fn key_light_visibility(light: vec3<f32>) -> f32 {
+    if (any(light.xy < vec2<f32>(0.0)) || any(light.xy > vec2<f32>(1.0)) || light.z > 1.0) {
         return 1.0;
     }
-    let depth = ndc.z - frame.shadow.z;
-    return textureSampleCompareLevel(shadow_map, shadow_sampler, uv, depth);
+    return textureSampleCompareLevel(shadow_map, shadow_sampler, light.xy, light.z);
 }
 
 fn lit_colour(color: vec4<f32>, n: vec3<f32>, facing: f32, visible: f32) -> vec4<f32> {
@@ -99,10 +101,7 @@ fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
 // With the key light's shadow map.
 @fragment
 fn fs_shadowed(in: VertexOut) -> @location(0) vec4<f32> {
-    let l = normalize(frame.light_dir.xyz);
     let n = normalize(in.normal);
-    let facing = dot(n, l);
-    // Lit from both sides (the ducts are open tubes): the side facing the light.
-    let n_to_light = select(-n, n, facing >= 0.0);
-    return lit_colour(in.color, n, facing, key_light_visibility(in.world, n_to_light));
+    let facing = dot(n, normalize(frame.light_dir.xyz));
+    return lit_colour(in.color, n, facing, key_light_visibility(in.light));
 }

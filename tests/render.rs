@@ -648,3 +648,58 @@ fn the_su_casts_a_soft_shadow_on_the_floor_where_the_light_puts_it_and_the_under
         "the plate's underside is {px:?}, too dark to read"
     );
 }
+
+/// The shadow map is kept while the casters and the light stay (the camera
+/// orbiting a scene at rest, a layer that casts nothing switched) and drawn
+/// again when they move: every frame is byte-identical to one from a fresh
+/// renderer, whatever came before it.
+#[test]
+fn a_kept_shadow_map_gives_the_frame_a_fresh_one_gives() {
+    let scene = Scene::prototype();
+    let p = spatial_rectangle();
+    let (w, h) = (320, 180);
+    let at = |t: f64| DrawScene::build(&scene, &p, t, None, &[]);
+    let a = at(3.0);
+    let b = at(6.0);
+    let mut a_no_paths = a.clone();
+    a_no_paths.layers.paths = false;
+    let mut a_flat = a.clone();
+    a_flat.layers.shadows = false;
+    let iso = Camera::framing(CameraPreset::Iso, &a, w as f32 / h as f32);
+    let front = Camera::framing(CameraPreset::Front, &a, w as f32 / h as f32);
+    // (scene, camera, whether the map must be drawn for it)
+    let sequence: [(&DrawScene, &Camera, bool); 8] = [
+        (&a, &iso, true),
+        (&a, &front, false),        // orbit: the same casters, the same light
+        (&a_no_paths, &iso, false), // paths cast nothing
+        (&a_flat, &iso, false),     // no shadows: no pass, the map stays
+        (&a, &front, false),        // back on: still the map of `a`
+        (&b, &iso, true),           // the robot moved
+        (&a, &iso, true),           // and back
+        (&b, &front, true),
+    ];
+    let mut kept = Headless::new(w, h).expect("a GPU adapter (lavapipe in CI)");
+    let mut passes = kept.renderer.shadow_passes();
+    for (i, (ds, cam, draws)) in sequence.iter().enumerate() {
+        let frame = kept.render_rgba(ds, cam).unwrap();
+        let now = kept.renderer.shadow_passes();
+        assert_eq!(
+            now - passes,
+            u64::from(*draws),
+            "frame {i}: shadow passes drawn {} (expected {})",
+            now - passes,
+            u64::from(*draws)
+        );
+        passes = now;
+        let mut fresh = Headless::new(w, h).unwrap();
+        assert!(
+            fresh.render_rgba(ds, cam).unwrap() == frame,
+            "frame {i} differs from a fresh renderer's"
+        );
+    }
+    // And a kept map does shadow: the frame with shadows differs from the flat one.
+    assert_ne!(
+        kept.render_rgba(&a, &iso).unwrap(),
+        kept.render_rgba(&a_flat, &iso).unwrap()
+    );
+}

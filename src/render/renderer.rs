@@ -110,6 +110,9 @@ pub struct Renderer {
     segments: wgpu::Buffer,
     /// The key light's shadow map.
     shadow: ShadowMap,
+    /// Shadow passes drawn so far (a frame whose casters and light did not
+    /// change keeps the map and draws none).
+    shadow_passes: u64,
 }
 
 /// The frame's bind group: one uniform block seen by both shader stages.
@@ -316,7 +319,14 @@ impl Renderer {
             instances,
             segments,
             shadow,
+            shadow_passes: 0,
         }
+    }
+
+    /// How many times the shadow map has been drawn: once per frame whose
+    /// casters or light differ from the map's (for tests and statistics).
+    pub fn shadow_passes(&self) -> u64 {
+        self.shadow_passes
     }
 
     /// The device the renderer's objects live on.
@@ -335,7 +345,8 @@ impl Renderer {
     }
 
     /// Draw `scene` seen by `camera` into `target`, and submit: the key
-    /// light's shadow map first (when the scene's layers show shadows), then
+    /// light's shadow map first (when the scene's layers show shadows, and
+    /// the map does not already hold these casters under this light), then
     /// the frame.
     pub fn render(&mut self, scene: &DrawScene, camera: &Camera, target: &TargetViews) {
         let aspect = target.width as f32 / target.height.max(1) as f32;
@@ -365,18 +376,14 @@ impl Renderer {
                 label: Some("frame"),
             });
         if let Some(f) = &fit {
-            self.queue.write_buffer(
-                &self.shadow.light_uniform,
-                0,
-                bytemuck::bytes_of(&light_block(f, u)),
-            );
-            self.shadow.pass(
+            let drew = self.shadow.pass(
                 &self.device,
                 &self.queue,
                 &mut encoder,
-                Some(scene),
+                (scene, light_block(f, u)),
                 &self.meshes,
             );
+            self.shadow_passes += u64::from(drew);
         }
         self.draw(
             &mut encoder,

@@ -15,7 +15,9 @@
 //! rasteriser pays for the filter's code wherever it is compiled in, taken
 //! or not). Outside the
 //! box a fragment is lit. The same scene gives the same map, texel for texel:
-//! nothing here depends on time or on the previous frame.
+//! nothing here depends on time or on the previous frame. So a frame whose
+//! casters and light are the previous frame's (the viewer at rest while the
+//! camera orbits) keeps the map and skips the pass.
 
 use super::meshes::SHAPES;
 use crate::draw::{DrawScene, MeshInstance};
@@ -169,11 +171,15 @@ pub(super) struct ShadowMap {
     /// Group 0 of the shadow pass: the light's uniform block.
     light_group: wgpu::BindGroup,
     /// The light's uniform block (the frame's layout, the light's matrix).
-    pub(super) light_uniform: wgpu::Buffer,
+    light_uniform: wgpu::Buffer,
     mesh_pipeline: wgpu::RenderPipeline,
     line_pipeline: wgpu::RenderPipeline,
     instances: wgpu::Buffer,
     segments: wgpu::Buffer,
+    /// What the map holds: the light's block, the casters' instances and
+    /// segments, as bytes (`None`: not drawn yet). The same again draws the
+    /// same depth, so the pass is skipped (the viewer at rest, orbiting).
+    drawn: Option<Vec<u8>>,
 }
 
 /// The layout of group 1 (the map and its sampler, seen by fragments).
@@ -289,24 +295,32 @@ impl ShadowMap {
             line_pipeline,
             instances: super::gpu_data::buffer(device, "shadow instances", 1 << 14, vertex),
             segments: super::gpu_data::buffer(device, "shadow segments", 1 << 12, vertex),
+            drawn: None,
         }
     }
 
-    /// Draw `scene`'s casters' depth from the light (cleared to far first;
-    /// with `None`, or no casters, the map is only cleared). `meshes` are the
-    /// renderer's vertex buffers by shape.
+    /// Draw `scene`'s casters' depth from the light whose uniform block is
+    /// `light` (cleared to far first; with no casters the map is only
+    /// cleared), unless the map already holds exactly that: returns whether
+    /// it drew. `meshes` are the renderer's vertex buffers by shape.
     pub(super) fn pass(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         encoder: &mut wgpu::CommandEncoder,
-        scene: Option<&DrawScene>,
+        (scene, light): (&DrawScene, super::gpu_data::FrameUniform),
         meshes: &[(wgpu::Buffer, u32)],
-    ) {
-        let (ranges, lines) = match scene {
-            Some(s) => self.upload(device, queue, s),
-            None => (Vec::new(), 0..0),
-        };
+    ) -> bool {
+        let Casters(instances, ranges, segments) = casters(scene);
+        let mut key = bytemuck::bytes_of(&light).to_vec();
+        key.extend_from_slice(bytemuck::cast_slice(&instances));
+        key.extend_from_slice(bytemuck::cast_slice(&segments));
+        if self.drawn.as_ref() == Some(&key) {
+            return false;
+        }
+        self.drawn = Some(key);
+        queue.write_buffer(&self.light_uniform, 0, bytemuck::bytes_of(&light));
+        let lines = self.upload(device, queue, &instances, &segments);
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("shadow"),
             color_attachments: &[],
@@ -338,46 +352,61 @@ impl ShadowMap {
             pass.set_vertex_buffer(0, self.segments.slice(..));
             pass.draw(0..6, lines);
         }
+        true
     }
 
-    /// Upload the casters: instances by shape and the casting segments.
+    /// Upload the casters' instances and segments; the segments' range.
     fn upload(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        scene: &DrawScene,
-    ) -> (Vec<(usize, Range<u32>)>, Range<u32>) {
-        let casters: Vec<MeshInstance> = scene
-            .meshes
-            .iter()
-            .filter(|m| m.casts_shadow)
-            .copied()
-            .collect();
-        let mut instances = Vec::with_capacity(casters.len());
-        let ranges = super::gpu_data::instances_by_shape(&casters, &mut instances);
-        debug_assert_eq!(ranges.len(), SHAPES.len());
-        let segments: Vec<super::gpu_data::Segment> = scene
-            .lines
-            .iter()
-            .filter(|l| l.casts_shadow)
-            .map(super::gpu_data::Segment::from)
-            .collect();
+        instances: &[super::gpu_data::Instance],
+        segments: &[super::gpu_data::Segment],
+    ) -> Range<u32> {
         super::gpu_data::upload_vertices(
             device,
             queue,
             &mut self.instances,
-            &instances,
+            instances,
             "shadow instances",
         );
         super::gpu_data::upload_vertices(
             device,
             queue,
             &mut self.segments,
-            &segments,
+            segments,
             "shadow segments",
         );
-        (ranges, 0..segments.len() as u32)
+        0..segments.len() as u32
     }
+}
+
+/// What casts, as the GPU takes it: mesh instances, each shape's range of
+/// them, and the casting segments.
+struct Casters(
+    Vec<super::gpu_data::Instance>,
+    Vec<(usize, Range<u32>)>,
+    Vec<super::gpu_data::Segment>,
+);
+
+/// `scene`'s casters (mesh instances by shape and the casting segments).
+fn casters(scene: &DrawScene) -> Casters {
+    let casters: Vec<MeshInstance> = scene
+        .meshes
+        .iter()
+        .filter(|m| m.casts_shadow)
+        .copied()
+        .collect();
+    let mut instances = Vec::with_capacity(casters.len());
+    let ranges = super::gpu_data::instances_by_shape(&casters, &mut instances);
+    debug_assert_eq!(ranges.len(), SHAPES.len());
+    let segments = scene
+        .lines
+        .iter()
+        .filter(|l| l.casts_shadow)
+        .map(super::gpu_data::Segment::from)
+        .collect();
+    Casters(instances, ranges, segments)
 }
 
 /// The light's uniform block for `fit`: its matrix as the clip, the map's
