@@ -181,12 +181,12 @@ impl Dyn {
         dx
     }
 
-    /// Positions, velocities and cable tensions of state `x` under commands `c`.
-    pub(super) fn output(&self, c: &ActuatorCommand, x: &State, f_su: [f64; 3]) -> Out {
-        let dx = self.deriv(c, x, f_su);
+    /// Positions, velocities and cable tensions of state `x` under commands
+    /// `c`, with `dx` its state derivative ([`Dyn::deriv`] of the same).
+    pub(super) fn output(&self, c: &ActuatorCommand, x: &State, f_su: [f64; 3], dx: &State) -> Out {
         match self.kind {
-            Reference::Single => self.output_single(c, x, f_su, &dx),
-            Reference::Double => self.output_double(c, x, f_su, &dx),
+            Reference::Single => self.output_single(c, x, f_su, dx),
+            Reference::Double => self.output_double(c, x, f_su, dx),
         }
     }
 

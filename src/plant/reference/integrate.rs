@@ -7,10 +7,17 @@
 
 use super::dynamics::State;
 
-/// One fixed RK4 step of `h` from `t`.
-pub(super) fn rk4(f: &impl Fn(f64, &State) -> State, t: f64, x: &State, h: f64) -> State {
+/// One fixed RK4 step of `h` from `t`; `k1`, when given, is `f(t, x)`
+/// already known (the plant's output at the step's start worked it out).
+pub(super) fn rk4(
+    f: &impl Fn(f64, &State) -> State,
+    t: f64,
+    x: &State,
+    h: f64,
+    k1: Option<State>,
+) -> State {
     let add = |x: &State, k: &State, s: f64| -> State { std::array::from_fn(|i| x[i] + s * k[i]) };
-    let k1 = f(t, x);
+    let k1 = k1.unwrap_or_else(|| f(t, x));
     let k2 = f(t + 0.5 * h, &add(x, &k1, 0.5 * h));
     let k3 = f(t + 0.5 * h, &add(x, &k2, 0.5 * h));
     let k4 = f(t + h, &add(x, &k3, h));

@@ -34,6 +34,37 @@ pub struct ReferencePlant {
     x: State,
     integrator: Integrator,
     h_adapt: f64,
+    /// The last state derivative [`Plant::state`] worked out, with what it
+    /// was worked out from: the next step starts from the same state, and
+    /// its first stage is the same derivative when the command and the force
+    /// are the same too (bit for bit), so it is not worked out twice.
+    last_deriv: std::cell::Cell<Option<DerivAt>>,
+}
+
+/// A state derivative and its inputs: the state, the force on the SU (N)
+/// and the command.
+#[derive(Clone, Copy)]
+struct DerivAt {
+    x: State,
+    f_su: [f64; 3],
+    cmd: ActuatorCommand,
+    dx: State,
+}
+
+impl DerivAt {
+    /// Whether this is the derivative at `x` with `f_su` under `cmd`: every
+    /// input [`Dyn::deriv`] reads the same bit for bit (NaN fields too).
+    fn is_for(&self, x: &State, f_su: &[f64; 3], cmd: &ActuatorCommand) -> bool {
+        fn same(a: &[f64], b: &[f64]) -> bool {
+            a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits())
+        }
+        let c = &self.cmd;
+        same(&self.x, x)
+            && same(&self.f_su, f_su)
+            && same(&c.s_acc, &cmd.s_acc)
+            && same(&c.l1, &cmd.l1)
+            && same(&c.l2, &cmd.l2)
+    }
 }
 
 impl ReferencePlant {
@@ -68,6 +99,7 @@ impl ReferencePlant {
             x,
             integrator: opts.integrator,
             h_adapt: opts.step_s,
+            last_deriv: std::cell::Cell::new(None),
         }
     }
 
@@ -79,9 +111,15 @@ impl ReferencePlant {
 
 impl Plant for ReferencePlant {
     fn state(&self, cmd: &ActuatorCommand, thrust: &[f64; 6], push_n: [f64; 3]) -> PlantState {
-        let out = self
-            .dynamics
-            .output(cmd, &self.x, self.force(thrust, push_n));
+        let f_su = self.force(thrust, push_n);
+        let dx = self.dynamics.deriv(cmd, &self.x, f_su);
+        self.last_deriv.set(Some(DerivAt {
+            x: self.x,
+            f_su,
+            cmd: *cmd,
+            dx,
+        }));
+        let out = self.dynamics.output(cmd, &self.x, f_su, &dx);
         PlantState {
             su_m: out.su,
             su_vel_mps: out.su_vel,
@@ -113,6 +151,11 @@ impl Plant for ReferencePlant {
         self.x = match self.integrator {
             Integrator::Rk4 => {
                 let (c0, c_mid, c_end) = (cmds.at(t), cmds.at(t + 0.5 * dt), cmds.at(t + dt));
+                let k1 = self
+                    .last_deriv
+                    .get()
+                    .filter(|d| d.is_for(&self.x, &f_su, &c0))
+                    .map(|d| d.dx);
                 let f = |tt: f64, xx: &State| {
                     let c = if tt <= t {
                         &c0
@@ -123,7 +166,7 @@ impl Plant for ReferencePlant {
                     };
                     dynamics.deriv(c, xx, f_su)
                 };
-                rk4(&f, t, &self.x, dt)
+                rk4(&f, t, &self.x, dt, k1)
             }
             Integrator::Dopri5 => {
                 let f = |tt: f64, xx: &State| dynamics.deriv(&cmds.at(tt), xx, f_su);
