@@ -176,8 +176,9 @@ pub(super) struct ShadowMap {
     line_pipeline: wgpu::RenderPipeline,
     instances: wgpu::Buffer,
     segments: wgpu::Buffer,
-    /// What the map holds: the light's block, the casters' instances and
-    /// segments, as bytes (`None`: not drawn yet). The same again draws the
+    /// What the map holds: the light's block, the casters' instances (and
+    /// each shape's range of them) and segments, as bytes (`None`: not drawn
+    /// yet). The same again draws the
     /// same depth, so the pass is skipped (the viewer at rest, orbiting).
     drawn: Option<Vec<u8>>,
 }
@@ -315,6 +316,12 @@ impl ShadowMap {
         let mut key = bytemuck::bytes_of(&light).to_vec();
         key.extend_from_slice(bytemuck::cast_slice(&instances));
         key.extend_from_slice(bytemuck::cast_slice(&segments));
+        // Which shape each instance is drawn as.
+        for (shape, range) in &ranges {
+            for v in [*shape as u64, range.start.into(), range.end.into()] {
+                key.extend_from_slice(&v.to_le_bytes());
+            }
+        }
         if self.drawn.as_ref() == Some(&key) {
             return false;
         }
