@@ -188,6 +188,9 @@ pub fn check_path(
     let order = model.required_smoothness();
     let duration = path.duration_s();
     let solve = |seg: &Segment, t: f64| inverse::solve(model, &params, t, &seg.eval_upto(t, order));
+    // Where only the CU is read (the gait's track and points): the same values.
+    let solve_cu =
+        |seg: &Segment, t: f64| inverse::solve_cu(model, &params, &seg.eval_upto(t, order));
     // The gait, planned on the CU path every GAIT_TRACK_S.
     let dt = GAIT_TRACK_S.max(duration / GAIT_TRACK_MAX);
     let n = (duration / dt + 1e-9).floor() as usize;
@@ -200,8 +203,7 @@ pub fn check_path(
             .par_iter()
             .with_min_len(BLOCK)
             .map(|&t| {
-                let s = solve(&path.segments[path.segment_index_before(t)], t);
-                let (p, v, a) = (s.cu_m, s.cu_vel_mps, s.cu_acc_mps2);
+                let [p, v, a] = solve_cu(&path.segments[path.segment_index_before(t)], t);
                 [t, p[0], p[1], v[0], v[1], a[0], a[1]]
             })
             .collect(),
@@ -249,13 +251,16 @@ pub fn check_path(
                 let mut x = Extremes::new();
                 let mut g = follows.then(|| GaitCheck::new(scene, gait_ref));
                 for &(t, cables) in block {
-                    let s = solve(seg, t);
-                    if cables {
+                    let [p, v, a] = if cables {
+                        let s = solve(seg, t);
                         c.see(&s);
                         x.see(&s, model);
-                    }
+                        [s.cu_m, s.cu_vel_mps, s.cu_acc_mps2]
+                    } else {
+                        solve_cu(seg, t)
+                    };
                     if let Some(g) = &mut g {
-                        g.see(t, s.cu_m, s.cu_vel_mps, s.cu_acc_mps2);
+                        g.see(t, p, v, a);
                     }
                 }
                 (c, x, g)

@@ -187,7 +187,40 @@ pub fn solve(model: Model, p: &ModelParams, t_s: f64, d: &Derivs) -> Sample {
     }
 }
 
-fn solve_single(p: &ModelParams, t_s: f64, d: &Derivs) -> Sample {
+/// The CU's position, velocity and acceleration (world x and y: m, m/s,
+/// m/s²) from the SU's derivatives `d`: what [`solve`] says of the CU, the
+/// same values, without the cables.
+#[inline]
+pub fn solve_cu(model: Model, p: &ModelParams, d: &Derivs) -> [[f64; 2]; 3] {
+    let (cu_x, cu_y) = match model {
+        Model::Single => {
+            let c = single_cu(p, d);
+            (c.cu_x, c.cu_y)
+        }
+        _ => {
+            let c = cc_cu(model, p, d);
+            (c.cu_x, c.cu_y)
+        }
+    };
+    [
+        [cu_x.value(), cu_y.value()],
+        [cu_x.derivative(1), cu_y.derivative(1)],
+        [cu_x.derivative(2), cu_y.derivative(2)],
+    ]
+}
+
+/// `single` up to the CU (eq. 4), as jets of order 2.
+struct SingleCu {
+    z: Jet<3>,
+    w: Jet<3>,
+    ox: Jet<3>,
+    oy: Jet<3>,
+    cu_x: Jet<3>,
+    cu_y: Jet<3>,
+}
+
+#[inline(always)]
+fn single_cu(p: &ModelParams, d: &Derivs) -> SingleCu {
     let g = p.g_mps2;
     let [dx, dy, dz] = d;
     let z: Jet<3> = jet(dz, 0);
@@ -198,10 +231,30 @@ fn solve_single(p: &ModelParams, t_s: f64, d: &Derivs) -> Sample {
     // CU minus SU, horizontal (eq. 4).
     let ox = -(ax * z_over_w);
     let oy = -(ay * z_over_w);
-    let l = (ox * ox + oy * oy + z * z).sqrt();
-    let lambda = -p.m_su_kg * w.value() / z.value();
     let cu_x = jet::<3>(dx, 0) + ox;
     let cu_y = jet::<3>(dy, 0) + oy;
+    SingleCu {
+        z,
+        w,
+        ox,
+        oy,
+        cu_x,
+        cu_y,
+    }
+}
+
+fn solve_single(p: &ModelParams, t_s: f64, d: &Derivs) -> Sample {
+    let [dx, dy, dz] = d;
+    let SingleCu {
+        z,
+        w,
+        ox,
+        oy,
+        cu_x,
+        cu_y,
+    } = single_cu(p, d);
+    let l = (ox * ox + oy * oy + z * z).sqrt();
+    let lambda = -p.m_su_kg * w.value() / z.value();
     Sample {
         t_s,
         su_m: [dx[0], dy[0], dz[0]],
@@ -232,7 +285,28 @@ fn solve_single(p: &ModelParams, t_s: f64, d: &Derivs) -> Sample {
     }
 }
 
-fn solve_with_cc(model: Model, p: &ModelParams, t_s: f64, d: &Derivs) -> Sample {
+/// The models with a CC, up to the CU, as jets.
+struct CcCu {
+    he: f64,
+    qx: Jet<5>,
+    qy: Jet<5>,
+    cc_x: Jet<5>,
+    acc_x: Jet<3>,
+    acc_y: Jet<3>,
+    w3: Jet<3>,
+    fx: Jet<3>,
+    fy: Jet<3>,
+    fz: Jet<3>,
+    z_cc: Jet<3>,
+    ox: Jet<3>,
+    oy: Jet<3>,
+    cu_x: Jet<3>,
+    cu_y: Jet<3>,
+    cc_y: Jet<5>,
+}
+
+#[inline(always)]
+fn cc_cu(model: Model, p: &ModelParams, d: &Derivs) -> CcCu {
     let g = p.g_mps2;
     let he = p.cc_above_com_m(model);
     let [dx, dy, dz] = d;
@@ -259,6 +333,47 @@ fn solve_with_cc(model: Model, p: &ModelParams, t_s: f64, d: &Derivs) -> Sample 
     let cc_y3: Jet<3> = cc_y.truncate();
     let cu_x = cc_x3 + ox;
     let cu_y = cc_y3 + oy;
+    CcCu {
+        he,
+        qx,
+        qy,
+        cc_x,
+        acc_x,
+        acc_y,
+        w3,
+        fx,
+        fy,
+        fz,
+        z_cc,
+        ox,
+        oy,
+        cu_x,
+        cu_y,
+        cc_y,
+    }
+}
+
+fn solve_with_cc(model: Model, p: &ModelParams, t_s: f64, d: &Derivs) -> Sample {
+    let g = p.g_mps2;
+    let [dx, dy, dz] = d;
+    let CcCu {
+        he,
+        qx,
+        qy,
+        cc_x,
+        acc_x,
+        acc_y,
+        w3,
+        fx,
+        fy,
+        fz,
+        z_cc,
+        ox,
+        oy,
+        cu_x,
+        cu_y,
+        cc_y,
+    } = cc_cu(model, p, d);
     let l = (ox * ox + oy * oy + z_cc * z_cc).sqrt();
     let (fxv, fyv, fzv) = (fx.value(), fy.value(), fz.value());
     let f_mag = (fxv * fxv + fyv * fyv + fzv * fzv).sqrt();

@@ -114,8 +114,8 @@ impl GaitPhase {
         match &self.profile {
             None => [self.q1_from_rad, 0.0, 0.0],
             Some(seg) => {
-                let d = seg.eval_upto(t_s, 2);
-                [d[0][0], d[0][1], d[0][2]]
+                let d = seg.eval_axis_upto(t_s, 0, 2);
+                [d[0], d[1], d[2]]
             }
         }
     }

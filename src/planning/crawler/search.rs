@@ -105,7 +105,7 @@ pub(super) struct Search<'g> {
     /// Per edge: hold slack at every fine step (empty: too far from the path).
     hold_fine: Vec<Vec<f64>>,
     /// Per (start direction 0..4, delta index): midpoint offsets from the pivot at each fine step.
-    arcs: Vec<Vec<[f64; 2]>>,
+    arcs: std::sync::Arc<Arcs>,
 }
 
 /// The CU path every [`FINE_S`] (about): times and positions, the last sample kept.
@@ -182,19 +182,71 @@ fn worst_per_decision(slack: &[f64], n_dec: usize) -> Vec<f64> {
         .collect()
 }
 
+/// The bar's arcs per (start direction, delta), as [`arcs`] makes them.
+type Arcs = Vec<Vec<[f64; 2]>>;
+
+/// What a scene's arcs depend on: the bar's length, the four rotations'
+/// durations, the path's step (bits), and which rotations fit in the path.
+#[derive(Clone, Copy, PartialEq, Eq)]
+struct ArcsKey {
+    d: u64,
+    durations: [u64; 4],
+    step: u64,
+    fits: [bool; 16],
+}
+
+/// Arcs made lately, newest last (a session replans on one scene: its arcs
+/// are made once, not on every replan).
+static ARCS_KEPT: std::sync::Mutex<Vec<(ArcsKey, std::sync::Arc<Arcs>)>> =
+    std::sync::Mutex::new(Vec::new());
+
+/// How many scenes' arcs are kept.
+const ARCS_KEPT_MAX: usize = 4;
+
+/// [`arcs`], kept across searches with the same key (the same values, made once).
+fn kept_arcs(geo: &Geometry, step: f64, fine_steps: usize) -> std::sync::Arc<Arcs> {
+    let fits = std::array::from_fn(|i| arc_steps(geo, DELTAS[i % 4], step, fine_steps).is_some());
+    let key = ArcsKey {
+        d: geo.d.to_bits(),
+        durations: DELTAS.map(|delta| geo.rotation_s(delta).to_bits()),
+        step: step.to_bits(),
+        fits,
+    };
+    let found = {
+        let kept = ARCS_KEPT.lock().unwrap_or_else(|e| e.into_inner());
+        kept.iter().find(|(k, _)| *k == key).map(|(_, a)| a.clone())
+    };
+    if let Some(arcs) = found {
+        return arcs;
+    }
+    let made = std::sync::Arc::new(arcs(geo, step, fine_steps));
+    let mut kept = ARCS_KEPT.lock().unwrap_or_else(|e| e.into_inner());
+    if kept.len() >= ARCS_KEPT_MAX {
+        kept.remove(0);
+    }
+    kept.push((key, made.clone()));
+    made
+}
+
+/// The steps of a rotation by `delta` at `step` spacing, when fewer than
+/// `fine_steps` (else it can never be made on the path).
+fn arc_steps(geo: &Geometry, delta: f64, step: f64, fine_steps: usize) -> Option<usize> {
+    let steps = (geo.rotation_s(delta) / step).ceil();
+    crate::inputs::count_of(steps).filter(|&n| n < fine_steps)
+}
+
 /// Per (start direction, delta): the bar's midpoint relative to the pivot at
 /// every `step` of the rotation; empty for a rotation longer than the path of
 /// `fine_steps` (it can never be made, and a bar slow enough would make it
 /// any length).
-fn arcs(geo: &Geometry, step: f64, fine_steps: usize) -> Vec<Vec<[f64; 2]>> {
+fn arcs(geo: &Geometry, step: f64, fine_steps: usize) -> Arcs {
     let mut arcs = Vec::with_capacity(16);
     for dir0 in 0..4 {
         for delta in DELTAS {
             let duration = geo.rotation_s(delta);
             let theta0 = dir0 as f64 * FRAC_PI_2;
             let rot = GaitPhase::rotation(0.0, duration, (0, 0), theta0, theta0 + delta);
-            let steps = (duration / step).ceil();
-            let Some(steps) = crate::inputs::count_of(steps).filter(|&n| n < fine_steps) else {
+            let Some(steps) = arc_steps(geo, delta, step, fine_steps) else {
                 arcs.push(Vec::new());
                 continue;
             };
@@ -237,7 +289,7 @@ impl<'g> Search<'g> {
             .iter()
             .map(|slack| worst_per_decision(slack, n_dec))
             .collect();
-        let arcs = arcs(geo, step, t.len());
+        let arcs = kept_arcs(geo, step, t.len());
         Ok(Search {
             geo,
             step,
@@ -356,17 +408,37 @@ impl<'g> Search<'g> {
         nei: usize,
         ke: usize,
     ) -> (f64, f64) {
-        let mut turning = f64::INFINITY;
+        // The worst slack is the shortest or the longest arm's (the square
+        // root and the slack are monotonic, so this is exactly the least
+        // slack point by point); a point's deficit is only worked out where
+        // the square may be outside the range (else it adds zero).
+        let geo = self.geo;
+        let (inside_lo, inside_hi) = (
+            geo.arm_min * geo.arm_min * (1.0 + 1e-9),
+            geo.arm_max * geo.arm_max * (1.0 - 1e-9),
+        );
+        let (mut r2_min, mut r2_max) = (f64::INFINITY, f64::NEG_INFINITY);
         let mut deficit = 0.0;
         let mut j = 0;
         while j < arc.len() && f0 + j < self.p.len() {
             let q = self.p[f0 + j];
             let m = [x_m[0] + arc[j][0], x_m[1] + arc[j][1]];
-            let sl = self.geo.arm_slack(norm2(q[0] - m[0], q[1] - m[1]));
-            turning = turning.min(sl);
-            deficit += (-sl).max(0.0) * TURN_CHECK_EVERY as f64 * self.step;
+            let (dx, dy) = (q[0] - m[0], q[1] - m[1]);
+            let r2 = dx * dx + dy * dy;
+            r2_min = r2_min.min(r2);
+            r2_max = r2_max.max(r2);
+            if !(r2 > inside_lo && r2 < inside_hi) {
+                let sl = geo.arm_slack(r2.sqrt());
+                deficit += (-sl).max(0.0) * TURN_CHECK_EVERY as f64 * self.step;
+            }
             j += TURN_CHECK_EVERY;
         }
+        let mut turning = if r2_max >= r2_min {
+            geo.arm_slack(r2_min.sqrt())
+                .min(geo.arm_slack(r2_max.sqrt()))
+        } else {
+            f64::INFINITY // no point seen (or none but NaN)
+        };
         // At rest on the new node from the rotation's end to step ke.
         let fine = &self.hold_fine[nei];
         let (f_end, f_ke) = (

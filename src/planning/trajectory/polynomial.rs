@@ -110,12 +110,12 @@ impl PolyTable {
             pw[j] = pw[j - 1] * x;
         }
         let orders = (max_order + 1).min(NDERIV);
-        for (n, (o, row)) in out.iter_mut().zip(table.iter()).take(orders).enumerate() {
-            // Row n holds degree + 1 − n coefficients, then zeros: the chunks of
-            // zeros are left out (adding +0 would not change the sum).
-            let chunks = (self.degree + 1).saturating_sub(n).div_ceil(4);
+        for (o, row) in out.iter_mut().zip(table.iter()).take(orders) {
+            // Row n holds degree + 1 − n coefficients, then zeros (adding
+            // their products, zeros, does not change the sum): a constant
+            // trip count, so the loop is unrolled and vectorised.
             let mut acc = [0.0; 4];
-            for (r, p) in row.chunks_exact(4).zip(pw.chunks_exact(4)).take(chunks) {
+            for (r, p) in row.chunks_exact(4).zip(pw.chunks_exact(4)) {
                 for l in 0..4 {
                     acc[l] += r[l] * p[l];
                 }

@@ -199,6 +199,27 @@ impl Segment {
         d
     }
 
+    /// One axis of [`Segment::eval_upto`] (the same values, the other axes not
+    /// worked out): orders `0..=max_order` of `axis` at `t`.
+    #[inline]
+    pub fn eval_axis_upto(&self, t_s: f64, axis: usize, max_order: usize) -> [f64; NDERIV] {
+        let mut d = [0.0; NDERIV];
+        let tau = ((t_s - self.t0_s) / self.duration_s).clamp(0.0, 1.0);
+        match &self.shape {
+            Shape::Scalar { s, start, delta } => {
+                let mut sd = [0.0; NDERIV];
+                s.eval_upto(tau, max_order, &mut sd);
+                for n in 0..=max_order.min(MAX_ORDER) {
+                    d[n] = delta[axis] * sd[n];
+                }
+                d[0] += start[axis];
+            }
+            Shape::PerAxis { axes } => axes[axis].eval_upto(tau, max_order, &mut d),
+            Shape::Hold { at } => d[0] = at[axis],
+        }
+        d
+    }
+
     /// A segment cut to end at `t_end_s`: the same polynomial restated over the shorter
     /// interval. An odd-degree Hermite polynomial is rebuilt from its own derivatives at
     /// the two new ends (the same polynomial, well conditioned at both); others by
