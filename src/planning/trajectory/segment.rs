@@ -178,9 +178,12 @@ impl Segment {
             Shape::Scalar { s, start, delta } => {
                 let mut sd = [0.0; NDERIV];
                 s.eval_upto(tau, max_order, &mut sd);
+                // Every order, the ones above `max_order` kept zero: a
+                // constant trip count (unrolled, no bounds checks).
                 for axis in 0..3 {
-                    for n in 0..=max_order {
-                        d[axis][n] = delta[axis] * sd[n];
+                    for n in 0..NDERIV {
+                        let v = delta[axis] * sd[n];
+                        d[axis][n] = if n <= max_order { v } else { 0.0 };
                     }
                     d[axis][0] += start[axis];
                 }
