@@ -154,6 +154,18 @@ fn edges_near(geo: &Geometry, p: &[[f64; 2]]) -> Vec<Edge> {
 /// never comes within a grid spacing of the arm's range).
 fn hold_slack(geo: &Geometry, e: &Edge, p: &[[f64; 2]]) -> Vec<f64> {
     let m = e.midpoint(geo.d);
+    // A node whose every point is farther than the arm's reach and a grid
+    // spacing (by a margin over rounding) is known to be empty without the
+    // square roots: its slack is below −d everywhere.
+    let far2 = (geo.arm_max + geo.d) * (geo.arm_max + geo.d) * (1.0 + 1e-9);
+    if geo.arm_min - geo.d < 0.0
+        && p.iter().all(|q| {
+            let (dx, dy) = (q[0] - m[0], q[1] - m[1]);
+            dx * dx + dy * dy > far2
+        })
+    {
+        return Vec::new();
+    }
     let slack: Vec<f64> = p
         .iter()
         .map(|q| geo.arm_slack(norm2(q[0] - m[0], q[1] - m[1])))
@@ -469,6 +481,8 @@ struct Dp<'s, 'g> {
     /// looked at and its `(turning slack, deficit)`. Both gripped ends of a
     /// node make the same rotations about the same anchor: found once.
     turns: Vec<(usize, f64, f64)>,
+    /// The memory of [`Dp::ranked`]'s answer, reused step to step.
+    ranked_buf: Vec<usize>,
 }
 
 impl<'s, 'g> Dp<'s, 'g> {
@@ -485,6 +499,7 @@ impl<'s, 'g> Dp<'s, 'g> {
             next_bad: s.next_bad(),
             lead,
             turns: vec![(usize::MAX, 0.0, 0.0); 8 * s.edges.len()],
+            ranked_buf: Vec::new(),
         }
     }
 
@@ -527,9 +542,10 @@ impl<'s, 'g> Dp<'s, 'g> {
 
     /// The best (at most [`BEAM`]) states reached at step `k`, best first, in a
     /// total order close to `better_than` (without its tolerances).
-    fn ranked(&self, k: usize) -> Vec<usize> {
+    fn ranked(&self, k: usize, mut ranked: Vec<usize>) -> Vec<usize> {
         let (n, labels) = (self.n_states, &self.labels);
-        let mut ranked: Vec<usize> = (0..n).filter(|&si| labels[k * n + si].reached()).collect();
+        ranked.clear();
+        ranked.extend((0..n).filter(|&si| labels[k * n + si].reached()));
         let order = |a: &usize, b: &usize| {
             let (la, lb) = (&labels[k * n + *a], &labels[k * n + *b]);
             la.deficit
@@ -552,7 +568,8 @@ impl<'s, 'g> Dp<'s, 'g> {
     fn expand(&mut self, k: usize) {
         let s = self.s;
         let n = self.n_states;
-        let ranked = self.ranked(k);
+        let buf = std::mem::take(&mut self.ranked_buf);
+        let ranked = self.ranked(k, buf);
         let best_here = ranked.first().copied();
         for si in 0..n {
             let cur = self.labels[k * n + si];
@@ -582,6 +599,7 @@ impl<'s, 'g> Dp<'s, 'g> {
                 self.rotate(k, si, cur, pivot_end);
             }
         }
+        self.ranked_buf = ranked;
     }
 
     /// The four rotations about end `pivot_end` of state `si`'s node, from step `k`.
