@@ -29,11 +29,13 @@
 //! against the joint limits.
 //!
 //! Files: `kinematics` (the arm: forward and inverse kinematics, joint rates),
+//! `arcs` (the bar's midpoint along each rotation, kept per scene),
 //! `gait` (phases, the bar's rotation polynomials, the gait built from the
 //! search's result, continuity between gaits), `grid` (present anchors, nodes,
 //! rotation times), `search` (the dynamic programme) and `limits` (the
 //! joint-limit check of every sample).
 
+mod arcs;
 mod gait;
 mod grid;
 mod kinematics;

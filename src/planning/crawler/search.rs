@@ -14,7 +14,8 @@
 //! about to lose its margin, and from the best state. The best final state
 //! leads back to the start and the rotations on the way.
 
-use super::gait::{CuPath, GaitPhase};
+use super::arcs::{kept_arcs, Arcs};
+use super::gait::CuPath;
 use super::grid::{Edge, Geometry};
 use super::kinematics::wrap_angle;
 use crate::inputs::{Budget, BudgetError};
@@ -32,7 +33,7 @@ const TURN_CHECK_EVERY: usize = 2;
 /// Rotations are expanded only from the best this many states at each step (a beam).
 const BEAM: usize = 6;
 /// The four rotations a bar can make about one anchor.
-const DELTAS: [f64; 4] = [FRAC_PI_2, -FRAC_PI_2, PI, -PI];
+pub(super) const DELTAS: [f64; 4] = [FRAC_PI_2, -FRAC_PI_2, PI, -PI];
 
 /// A search state: at rest at `edge`, gripping end `end`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -192,87 +193,6 @@ fn worst_per_decision(slack: &[f64], n_dec: usize) -> Vec<f64> {
                 .fold(f64::INFINITY, f64::min)
         })
         .collect()
-}
-
-/// The bar's arcs per (start direction, delta), as [`arcs`] makes them.
-type Arcs = Vec<Vec<[f64; 2]>>;
-
-/// What a scene's arcs depend on: the bar's length, the four rotations'
-/// durations, the path's step (bits), and which rotations fit in the path.
-#[derive(Clone, Copy, PartialEq, Eq)]
-struct ArcsKey {
-    d: u64,
-    durations: [u64; 4],
-    step: u64,
-    fits: [bool; 16],
-}
-
-/// Arcs made lately, newest last (a session replans on one scene: its arcs
-/// are made once, not on every replan).
-static ARCS_KEPT: std::sync::Mutex<Vec<(ArcsKey, std::sync::Arc<Arcs>)>> =
-    std::sync::Mutex::new(Vec::new());
-
-/// How many scenes' arcs are kept.
-const ARCS_KEPT_MAX: usize = 4;
-
-/// [`arcs`], kept across searches with the same key (the same values, made once).
-fn kept_arcs(geo: &Geometry, step: f64, fine_steps: usize) -> std::sync::Arc<Arcs> {
-    let fits = std::array::from_fn(|i| arc_steps(geo, DELTAS[i % 4], step, fine_steps).is_some());
-    let key = ArcsKey {
-        d: geo.d.to_bits(),
-        durations: DELTAS.map(|delta| geo.rotation_s(delta).to_bits()),
-        step: step.to_bits(),
-        fits,
-    };
-    let found = {
-        let kept = ARCS_KEPT.lock().unwrap_or_else(|e| e.into_inner());
-        kept.iter().find(|(k, _)| *k == key).map(|(_, a)| a.clone())
-    };
-    if let Some(arcs) = found {
-        return arcs;
-    }
-    let made = std::sync::Arc::new(arcs(geo, step, fine_steps));
-    let mut kept = ARCS_KEPT.lock().unwrap_or_else(|e| e.into_inner());
-    if kept.len() >= ARCS_KEPT_MAX {
-        kept.remove(0);
-    }
-    kept.push((key, made.clone()));
-    made
-}
-
-/// The steps of a rotation by `delta` at `step` spacing, when fewer than
-/// `fine_steps` (else it can never be made on the path).
-fn arc_steps(geo: &Geometry, delta: f64, step: f64, fine_steps: usize) -> Option<usize> {
-    let steps = (geo.rotation_s(delta) / step).ceil();
-    crate::inputs::count_of(steps).filter(|&n| n < fine_steps)
-}
-
-/// Per (start direction, delta): the bar's midpoint relative to the pivot at
-/// every `step` of the rotation; empty for a rotation longer than the path of
-/// `fine_steps` (it can never be made, and a bar slow enough would make it
-/// any length).
-fn arcs(geo: &Geometry, step: f64, fine_steps: usize) -> Arcs {
-    let mut arcs = Vec::with_capacity(16);
-    for dir0 in 0..4 {
-        for delta in DELTAS {
-            let duration = geo.rotation_s(delta);
-            let theta0 = dir0 as f64 * FRAC_PI_2;
-            let rot = GaitPhase::rotation(0.0, duration, (0, 0), theta0, theta0 + delta);
-            let Some(steps) = arc_steps(geo, delta, step, fine_steps) else {
-                arcs.push(Vec::new());
-                continue;
-            };
-            arcs.push(
-                (0..=steps)
-                    .map(|j| {
-                        let q1 = rot.bar((j as f64 * step).min(duration))[0];
-                        [0.5 * geo.d * q1.cos(), 0.5 * geo.d * q1.sin()]
-                    })
-                    .collect(),
-            );
-        }
-    }
-    arcs
 }
 
 impl<'g> Search<'g> {
