@@ -356,45 +356,28 @@ fn cc_cu(model: Model, p: &ModelParams, d: &Derivs) -> CcCu {
 fn solve_with_cc(model: Model, p: &ModelParams, t_s: f64, d: &Derivs) -> Sample {
     let g = p.g_mps2;
     let [dx, dy, dz] = d;
-    let CcCu {
-        he,
-        qx,
-        qy,
-        cc_x,
-        acc_x,
-        acc_y,
-        w3,
-        fx,
-        fy,
-        fz,
-        z_cc,
-        ox,
-        oy,
-        cu_x,
-        cu_y,
-        cc_y,
-    } = cc_cu(model, p, d);
-    let l = (ox * ox + oy * oy + z_cc * z_cc).sqrt();
-    let (fxv, fyv, fzv) = (fx.value(), fy.value(), fz.value());
+    let c = cc_cu(model, p, d);
+    let l = (c.ox * c.ox + c.oy * c.oy + c.z_cc * c.z_cc).sqrt();
+    let (fxv, fyv, fzv) = (c.fx.value(), c.fy.value(), c.fz.value());
     let f_mag = (fxv * fxv + fyv * fyv + fzv * fzv).sqrt();
     let (ax, ay, w) = (dx[2], dy[2], dz[2] + g);
     let ag_mag = (ax * ax + ay * ay + w * w).sqrt();
     let su = [dx[0], dy[0], dz[0]];
-    let cc = [cc_x.value(), cc_y.value(), z_cc.value()];
+    let cc = [c.cc_x.value(), c.cc_y.value(), c.z_cc.value()];
 
     let mut out = Sample {
         t_s,
         su_m: su,
-        cu_m: [cu_x.value(), cu_y.value()],
-        cu_vel_mps: [cu_x.derivative(1), cu_y.derivative(1)],
-        cu_acc_mps2: [cu_x.derivative(2), cu_y.derivative(2)],
+        cu_m: [c.cu_x.value(), c.cu_y.value()],
+        cu_vel_mps: [c.cu_x.derivative(1), c.cu_y.derivative(1)],
+        cu_acc_mps2: [c.cu_x.derivative(2), c.cu_y.derivative(2)],
         mc_length_m: l.value(),
         mc_rate_mps: l.derivative(1),
         mc_acc_mps2: l.derivative(2),
         mc_tension_n: f_mag,
         mc_force_on_cu_n: [-fxv, -fyv, -fzv],
         cc_m: cc,
-        cc_acc_mps2: [acc_x.value(), acc_y.value(), dz[2]],
+        cc_acc_mps2: [c.acc_x.value(), c.acc_y.value(), dz[2]],
         su_acc_mps2: [ax, ay, dz[2]],
         tension_margin_mps2: w,
         link_length_m: f64::NAN,
@@ -409,7 +392,10 @@ fn solve_with_cc(model: Model, p: &ModelParams, t_s: f64, d: &Derivs) -> Sample 
     // CC to SU distance (the rigid link in `double`), with its rate and acceleration.
     let ax3: Jet<3> = jet(dx, 2);
     let ay3: Jet<3> = jet(dy, 2);
-    let link = (ax3 * ax3 + ay3 * ay3 + w3 * w3).sqrt().div(&w3).scale(he);
+    let link = (ax3 * ax3 + ay3 * ay3 + c.w3 * c.w3)
+        .sqrt()
+        .div(&c.w3)
+        .scale(c.he);
     out.link_length_m = link.value();
     out.link_rate_mps = link.derivative(1);
     out.link_acc_mps2 = link.derivative(2);
@@ -419,7 +405,7 @@ fn solve_with_cc(model: Model, p: &ModelParams, t_s: f64, d: &Derivs) -> Sample 
             out.link_tension_n = p.m_su_kg * ag_mag;
         }
         Model::Planar => planar_cables(&mut out, p, cc, su, load),
-        Model::Spatial => spatial_cables(&mut out, p, (cc, su, load), (qx, qy), he),
+        Model::Spatial => spatial_cables(&mut out, p, (cc, su, load), (c.qx, c.qy), c.he),
         Model::Single => unreachable!("single has no CC"),
     }
     out

@@ -24,7 +24,7 @@ struct ArcsKey {
     d: u64,
     durations: [u64; 4],
     step: u64,
-    fits: [bool; 16],
+    fits: [bool; 4],
 }
 
 /// Arcs made lately, newest last (a session replans on one scene: its arcs
@@ -37,7 +37,7 @@ const ARCS_KEPT_MAX: usize = 4;
 
 /// [`arcs`], kept across searches with the same key (the same values, made once).
 pub(super) fn kept_arcs(geo: &Geometry, step: f64, fine_steps: usize) -> std::sync::Arc<Arcs> {
-    let fits = std::array::from_fn(|i| arc_steps(geo, DELTAS[i % 4], step, fine_steps).is_some());
+    let fits = DELTAS.map(|delta| arc_steps(geo, delta, step, fine_steps).is_some());
     let key = ArcsKey {
         d: geo.d.to_bits(),
         durations: DELTAS.map(|delta| geo.rotation_s(delta).to_bits()),
