@@ -36,6 +36,7 @@
 //! joint-limit check of every sample).
 
 mod arcs;
+mod dp;
 mod gait;
 mod grid;
 mod kinematics;
