@@ -20,9 +20,55 @@ struct Dir {
     ubb: [f64; 3],
 }
 
+/// `(sin x, cos x)`: for |x| ≤ π/4 (a cable within 45° of hanging straight,
+/// the plants' usual case) from the minimax polynomials of fdlibm's kernels
+/// (`__kernel_sin`, `__kernel_cos`, as musl has them), which are under one
+/// ulp from the true values; otherwise (and for NaN) the library's.
+/// Inlined plain arithmetic, the same bits on every machine; about a third of
+/// the library call's time, and the plants make 16 a step.
+pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
+    if x.is_nan() || x.abs() > std::f64::consts::FRAC_PI_4 {
+        return x.sin_cos();
+    }
+    const S1: f64 = -0.16666666666666632;
+    const S2: f64 = 0.00833333333332249;
+    const S3: f64 = -0.0001984126982985795;
+    const S4: f64 = 2.7557313707070068e-06;
+    const S5: f64 = -2.5050760253406863e-08;
+    const S6: f64 = 1.58969099521155e-10;
+    const C1: f64 = 0.0416666666666666;
+    const C2: f64 = -0.001388888888887411;
+    const C3: f64 = 2.480158728947673e-05;
+    const C4: f64 = -2.7557314351390663e-07;
+    const C5: f64 = 2.087572321298175e-09;
+    const C6: f64 = -1.1359647557788195e-11;
+    let z = x * x;
+    let w = z * z;
+    let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    let sin = x + z * x * (S1 + z * r);
+    let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
+    let hz = 0.5 * z;
+    let one_minus = 1.0 - hz;
+    let cos = one_minus + (((1.0 - one_minus) - hz) + z * r);
+    (sin, cos)
+}
+
+/// [`dir_of`] the sines and cosines of [`sin_cos`] (the double plant's two
+/// directions: four independent calls, which the polynomial's plain
+/// arithmetic overlaps).
 fn dir(a: f64, b: f64) -> Dir {
-    let (sa, ca) = a.sin_cos();
-    let (sb, cb) = b.sin_cos();
+    dir_of(sin_cos(a), sin_cos(b))
+}
+
+/// [`dir_of`] the library's sines and cosines (the single plant's one
+/// direction: its two calls in a row measured faster than the polynomial's
+/// longer chain of dependent steps).
+fn dir_lib(a: f64, b: f64) -> Dir {
+    dir_of(a.sin_cos(), b.sin_cos())
+}
+
+/// The direction from `(sin α, cos α)` and `(sin β, cos β)`.
+fn dir_of((sa, ca): (f64, f64), (sb, cb): (f64, f64)) -> Dir {
     Dir {
         u: [sb, -sa * cb, -ca * cb],
         ua: [0.0, -ca * cb, sa * cb],
@@ -97,7 +143,7 @@ impl Dyn {
     fn deriv_single(&self, c: &ActuatorCommand, x: &State, f_su: [f64; 3]) -> State {
         let mut dx = [0.0; 8];
         let (a, b, ad, bd) = (x[0], x[1], x[2], x[3]);
-        let d = dir(a, b);
+        let d = dir_lib(a, b);
         let (ud, h) = d.rates(ad, bd);
         let [l, lr, la] = c.l1;
         let mut rhs = [0.0; 3];
@@ -192,7 +238,7 @@ impl Dyn {
 
     /// [`Dyn::output`] of the single pendulum, with `dx` its state derivative.
     fn output_single(&self, c: &ActuatorCommand, x: &State, f_su: [f64; 3], dx: &State) -> Out {
-        let d = dir(x[0], x[1]);
+        let d = dir_lib(x[0], x[1]);
         let (ud, h) = d.rates(x[2], x[3]);
         let [l, lr, la] = c.l1;
         let mut su = [0.0; 3];
@@ -295,4 +341,57 @@ fn solve_blocks(
         (b1[1] - bm[1][0] * q2dd[0] - bm[1][1] * q2dd[1]) / a[1],
     ];
     (q1dd, q2dd)
+}
+
+#[cfg(test)]
+mod sin_cos_tests {
+    use super::sin_cos;
+
+    /// How many representable doubles apart `a` and `b` are (same sign).
+    fn ulps(a: f64, b: f64) -> u64 {
+        if a == b {
+            return 0;
+        }
+        assert_eq!(a.is_sign_negative(), b.is_sign_negative(), "{a} {b}");
+        (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs()
+    }
+
+    /// Within one ulp of the library's over a million seeded angles across
+    /// ±π/4 (and the ends, tiny angles and zeros); the library's own answer
+    /// beyond, for infinities and for NaN.
+    #[test]
+    fn sin_cos_is_the_librarys_within_one_ulp() {
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let q = std::f64::consts::FRAC_PI_4;
+        let mut xs: Vec<f64> = (0..1_000_000).map(|_| (2.0 * next() - 1.0) * q).collect();
+        xs.extend([0.0, -0.0, q, -q, 1e-300, -1e-300, 1e-8, 0.1, -0.5]);
+        let (mut worst_sin, mut worst_cos) = (0, 0);
+        for &x in &xs {
+            let (s, c) = sin_cos(x);
+            let (ls, lc) = x.sin_cos();
+            worst_sin = worst_sin.max(ulps(s, ls));
+            worst_cos = worst_cos.max(ulps(c, lc));
+        }
+        assert!(
+            worst_sin <= 1 && worst_cos <= 1,
+            "sin {worst_sin} ulp, cos {worst_cos} ulp"
+        );
+        for x in [q * (1.0 + 1e-15), -1.0, 2.5, -100.0, 1e10, f64::INFINITY] {
+            let (s, c) = sin_cos(x);
+            let (ls, lc) = x.sin_cos();
+            assert_eq!(
+                (s.to_bits(), c.to_bits()),
+                (ls.to_bits(), lc.to_bits()),
+                "{x}"
+            );
+        }
+        let (s, c) = sin_cos(f64::NAN);
+        assert!(s.is_nan() && c.is_nan());
+    }
 }
