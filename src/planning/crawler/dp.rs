@@ -13,9 +13,11 @@ use std::f64::consts::PI;
 pub(super) const BYTES_PER_STATE_STEP: usize = std::mem::size_of::<Back>();
 
 /// How a label was reached, packed in 64 bits: the previous state index
-/// (bits 20 and up), how many decision steps back it was (bits 4–19), and
-/// the move (bits 0–3: 0 a start, 1 a hold, 2 + 4 · pivot end + the index
-/// into [`DELTAS`] a rotation).
+/// (bits 28 and up: 2³⁶ states, far past any budget), how many decision steps
+/// back it was (bits 4–27: 2²⁴ steps of 50 ms, 9.7 days, where the slowest
+/// bar the scene's ranges allow turns 180° in minutes), and the move (bits
+/// 0–3: 0 a start, 1 a hold, 2 + 4 · pivot end + the index into [`DELTAS`] a
+/// rotation).
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Back(u64);
 
@@ -30,14 +32,14 @@ impl Back {
     /// the rotation about `pivot_end` by [`DELTAS`]`[di]`.
     fn new(psi: usize, dk: usize, rot: Option<Rotation>) -> Back {
         let code = rot.map_or(1, |(pivot_end, di)| 2 + 4 * pivot_end + di) as u64;
-        Back((psi as u64) << 20 | ((dk as u64) & 0xffff) << 4 | code)
+        Back((psi as u64) << 28 | ((dk as u64) & 0xff_ffff) << 4 | code)
     }
 
     /// The previous state index, steps back and rotation; None for a start.
     fn unpack(self) -> Option<(usize, usize, Option<Rotation>)> {
         let code = (self.0 & 0xf) as usize;
-        let dk = ((self.0 >> 4) & 0xffff) as usize;
-        let psi = (self.0 >> 20) as usize;
+        let dk = ((self.0 >> 4) & 0xff_ffff) as usize;
+        let psi = (self.0 >> 28) as usize;
         match code {
             0 => None,
             1 => Some((psi, dk, None)),
@@ -369,8 +371,8 @@ mod tests {
         let moves =
             std::iter::once(None).chain((0..2).flat_map(|pe| (0..4).map(move |di| Some((pe, di)))));
         for rot in moves {
-            for psi in [0, 1, 2, 1023, 1 << 20, (1 << 40) - 1] {
-                for dk in [1, 2, 37, 0xffff] {
+            for psi in [0, 1, 2, 1023, 1 << 20, (1 << 36) - 1] {
+                for dk in [1, 2, 37, 0xffff, 0xff_ffff] {
                     assert_eq!(Back::new(psi, dk, rot).unpack(), Some((psi, dk, rot)));
                 }
             }
