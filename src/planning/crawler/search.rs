@@ -4,10 +4,11 @@
 //! near it the arm's slack while holding there is known at every fine step
 //! (`hold_fine`) and, at its worst, over every decision interval of 50 ms
 //! (`hold`). Each state (node, gripped end) at each decision step keeps its
-//! best label ([`super::dp`]): it minimises the time integral of the winch's distance
-//! outside the arm's range, then maximises the worst arm slack along the whole
-//! move, clipped at the scene's margin (above the margin every gait is as
-//! good), then minimises the number of rotations (2 each) and swaps (1 each).
+//! best label ([`super::dp`]): it minimises the time integral of the winch's
+//! distance outside the arm's range, then maximises the worst arm slack along
+//! the whole move, clipped at the scene's margin (above the margin every gait
+//! is as good), then minimises the number of rotations (2 each) and swaps (1
+//! each).
 //! From each state the crawler may hold one decision step or, every 100 ms,
 //! rotate the bar about either end by ±90° or 180° to a neighbouring node; a
 //! rotation is expanded only from the best few states (a beam) whose hold is
@@ -65,8 +66,8 @@ pub(super) struct Search<'g> {
     /// The actual spacing of the resampled path (about [`FINE_S`]), s.
     pub(super) step: f64,
     /// The CU path every [`FINE_S`].
-    pub(super) t: Vec<f64>,
-    pub(super) p: Vec<[f64; 2]>,
+    t: Vec<f64>,
+    p: Vec<[f64; 2]>,
     /// The nodes near the path whose two anchors are present.
     pub(super) edges: Vec<Edge>,
     /// Per edge: worst hold slack over each decision interval (empty: too far from the path).
@@ -166,7 +167,8 @@ fn worst_per_decision(slack: &[f64], n_dec: usize) -> Vec<f64> {
 impl<'g> Search<'g> {
     /// The search's data for the CU path `cu` (not empty).
     /// Its tables (per edge near the path: the hold slack at every fine step
-    /// and per decision step, the labels of both ends) must fit in `budget`.
+    /// and per decision step, and for both ends how each decision step's
+    /// label was reached) must fit in `budget`.
     pub(super) fn new(
         geo: &'g Geometry,
         cu: &(impl CuPath + ?Sized),

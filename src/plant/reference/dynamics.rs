@@ -24,9 +24,9 @@ struct Dir {
 /// the plants' usual case) from the minimax polynomials of fdlibm's kernels
 /// (`__kernel_sin`, `__kernel_cos`, as musl has them), which are under one
 /// ulp from the true values; otherwise (and for NaN) the library's.
-/// Inlined plain arithmetic, the same bits on every machine; about a third of
-/// the library call's time, and the plants make 16 a step.
-pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
+/// Inlined plain arithmetic, the same bits on every machine (the double
+/// plant makes 16 a step).
+fn sin_cos(x: f64) -> (f64, f64) {
     if x.is_nan() || x.abs() > std::f64::consts::FRAC_PI_4 {
         return x.sin_cos();
     }
