@@ -10,7 +10,7 @@
 //!   target/release/examples/instructions plan_spatial $n 2>&1 | grep Collected; done
 //! ```
 //! Cases: `plan_spatial`, `plan_spatial_auto`, `preview_auto`, `preview_1s`,
-//! `gait_rectangle`, `gait_across`, `sim_single`, `sim_double`.
+//! `gait_rectangle`, `gait_across`, `sim_single`, `sim_double`, `sim_rapier`.
 #![allow(clippy::unwrap_used)] // a probe whose set-up fails should stop with the error
 
 use acroboter::inputs::{Duration, MovePath, Scene};
@@ -63,11 +63,11 @@ fn main() {
             let p = plan(&scene, &moves, &opts(Model::Spatial, None)).unwrap();
             Box::new(move || drop(black_box(Gait::plan(&scene, &p.samples[..]).unwrap())))
         }
-        "sim_single" | "sim_double" => {
-            let (plant, model, k) = if case == "sim_single" {
-                (PlantKind::Single, Model::Single, 4)
-            } else {
-                (PlantKind::Double, Model::Double, 6)
+        "sim_single" | "sim_double" | "sim_rapier" => {
+            let (plant, model, k) = match case.as_str() {
+                "sim_single" => (PlantKind::Single, Model::Single, 4),
+                "sim_double" => (PlantKind::Double, Model::Double, 6),
+                _ => (PlantKind::Rapier, Model::Spatial, 6),
             };
             let mut o = PlanOptions::new(model);
             o.smoothness = Some(k);
@@ -77,7 +77,7 @@ fn main() {
             Box::new(move || drop(black_box(simulate(&scene, &p, &so).unwrap())))
         }
         other => {
-            eprintln!("instructions: no case {other:?} (plan_spatial, plan_spatial_auto, preview_auto, preview_1s, gait_rectangle, gait_across, sim_single, sim_double)");
+            eprintln!("instructions: no case {other:?} (plan_spatial, plan_spatial_auto, preview_auto, preview_1s, gait_rectangle, gait_across, sim_single, sim_double, sim_rapier)");
             std::process::exit(2);
         }
     };

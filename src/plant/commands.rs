@@ -15,6 +15,18 @@ use crate::plant::{dot, ActuatorCommand, CommandSource, SimOptions};
 
 /// What the plant is told to do at time `t`: the plan solved there.
 pub struct PlanCommands<'p> {
+    solver: CommandSolver<'p>,
+    /// The last two commands computed (a plant step asks for its end, and the
+    /// next step for the same instant as its start).
+    memo: std::cell::RefCell<[Option<ActuatorCommand>; 2]>,
+    /// The command at rest after the plan's end (the same at every such
+    /// instant but for its time): solved once.
+    at_rest: std::cell::OnceCell<ActuatorCommand>,
+}
+
+/// [`PlanCommands`]' solving part, which keeps nothing between instants (so
+/// another thread can work commands out ahead with it: [`super::CommandsAhead`]).
+pub(crate) struct CommandSolver<'p> {
     plan: &'p Plan,
     params: ModelParams,
     end_s: f64,
@@ -24,28 +36,29 @@ pub struct PlanCommands<'p> {
     split_h_m: Option<f64>,
     /// For a plan with a CC driving the single plant: one cable from the CU to the SU.
     join_cables: bool,
-    /// The last two commands computed (a plant step asks for its end, and the
-    /// next step for the same instant as its start).
-    memo: std::cell::RefCell<[Option<ActuatorCommand>; 2]>,
-    /// The command at rest after the plan's end (the same at every such
-    /// instant but for its time): solved once.
-    at_rest: std::cell::OnceCell<ActuatorCommand>,
 }
 
 impl<'p> PlanCommands<'p> {
     /// Commands that carry out `plan` on the plant of `opts`.
     pub fn new(scene: &Scene, plan: &'p Plan, opts: &SimOptions) -> PlanCommands<'p> {
         PlanCommands {
-            plan,
-            params: ModelParams::from_scene(scene),
-            end_s: plan.path.duration_s(),
-            bias_m: opts.cable_length_bias_m,
-            split_h_m: (opts.plant == PlantKind::Double && !plan.model.has_cc())
-                .then_some(scene.cc.elevation_m),
-            join_cables: opts.plant == PlantKind::Single && plan.model.has_cc(),
+            solver: CommandSolver {
+                plan,
+                params: ModelParams::from_scene(scene),
+                end_s: plan.path.duration_s(),
+                bias_m: opts.cable_length_bias_m,
+                split_h_m: (opts.plant == PlantKind::Double && !plan.model.has_cc())
+                    .then_some(scene.cc.elevation_m),
+                join_cables: opts.plant == PlantKind::Single && plan.model.has_cc(),
+            },
             memo: std::cell::RefCell::new([None, None]),
             at_rest: std::cell::OnceCell::new(),
         }
+    }
+
+    /// The solving part, for working commands out ahead.
+    pub(crate) fn solver(&self) -> &CommandSolver<'p> {
+        &self.solver
     }
 }
 
@@ -55,13 +68,13 @@ impl CommandSource for PlanCommands<'_> {
         if let Some(c) = memo.iter().flatten().find(|c| c.t_s == t_s) {
             return *c;
         }
-        let c = if t_s >= self.end_s {
+        let c = if t_s >= self.solver.end_s {
             ActuatorCommand {
                 t_s,
-                ..*self.at_rest.get_or_init(|| self.compute(t_s))
+                ..*self.at_rest.get_or_init(|| self.solver.compute(t_s))
             }
         } else {
-            self.compute(t_s)
+            self.solver.compute(t_s)
         };
         memo[1] = memo[0];
         memo[0] = Some(c);
@@ -69,8 +82,15 @@ impl CommandSource for PlanCommands<'_> {
     }
 }
 
-impl PlanCommands<'_> {
-    fn compute(&self, t_query: f64) -> ActuatorCommand {
+impl CommandSolver<'_> {
+    /// The plan's end, s: from there on every command is the one at rest.
+    pub(crate) fn end_s(&self) -> f64 {
+        self.end_s
+    }
+
+    /// The command at `t_query` (before the plan's end, what
+    /// [`PlanCommands::at`] answers there).
+    pub(crate) fn compute(&self, t_query: f64) -> ActuatorCommand {
         let t = t_query.clamp(0.0, self.end_s);
         let mut d = self
             .plan

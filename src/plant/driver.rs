@@ -7,9 +7,12 @@
 //! every step (state, stabiliser, sample: [`Stabiliser::sense`]), records it,
 //! and steps the plant on, over the plan and the settle window after it; the
 //! [`crate::plant::Guard`] stops a run whose plant diverged, at that step.
+//! A reference plant's RK4 run takes its commands from a second thread that
+//! solves them ahead ([`super::ahead`]: the same commands, to the bit).
 
-use crate::inputs::{PlantKind, Scene};
+use crate::inputs::{Integrator, PlantKind, Scene};
 use crate::planning::Plan;
+use crate::plant::ahead::with_commands_ahead;
 use crate::plant::{
     check_options, disturbance_at, Guard, GuardInput, Recorder, ReferencePlant, Stabiliser,
 };
@@ -53,22 +56,32 @@ pub fn simulate_with_contacts(
     );
     let mut rec = Recorder::new(scene, plan, opts);
     let guard = Guard::new(scene);
-    let mut divergence = None;
     let steps = rec.steps()?;
     let dt = opts.step_s;
-    for i in 0..=steps {
-        let t = i as f64 * dt;
-        let c = cmds.at(t);
-        let push = disturbance_at(opts, t);
-        let (st, sample) = stabiliser.sense(scene, plant.as_ref(), &c, push);
-        // A diverged plant stops the run at this step, recorded as the last sample.
-        divergence = guard.check(t, &GuardInput::of(&st));
-        rec.record(sample, st.slack, i == steps || divergence.is_some());
-        if i == steps || divergence.is_some() {
-            break;
+    // A reference plant's RK4 steps ask for commands known ahead: solved on
+    // a second thread (the rapier plant's are a few per cent of its step).
+    let ahead = opts.plant != PlantKind::Rapier && opts.integrator == Integrator::Rk4;
+    let mut run = |source: &dyn CommandSource| {
+        for i in 0..=steps {
+            let t = i as f64 * dt;
+            let c = source.at(t);
+            let push = disturbance_at(opts, t);
+            let (st, sample) = stabiliser.sense(scene, plant.as_ref(), &c, push);
+            // A diverged plant stops the run at this step, recorded as the last sample.
+            let divergence = guard.check(t, &GuardInput::of(&st));
+            rec.record(sample, st.slack, i == steps || divergence.is_some());
+            if i == steps || divergence.is_some() {
+                return divergence;
+            }
+            plant.step(source, t, dt, stabiliser.thrust(), push);
         }
-        plant.step(&cmds, t, dt, stabiliser.thrust(), push);
-    }
+        None
+    };
+    let divergence = if ahead {
+        with_commands_ahead(&cmds, dt, steps, run)
+    } else {
+        run(&cmds)
+    };
     let c_end = cmds.at(plan.path.duration_s());
     let hang = match opts.plant {
         PlantKind::Single => c_end.l1[0],

@@ -6,7 +6,8 @@
 //! the exact pendulum equations in f64, the [`rapier`] platform simulates the
 //! whole robot. [`new_plant`] builds the one the options name. [`simulate`]
 //! ([`driver`]) drives a plant along a plan with the fan [`stabiliser`] and
-//! disturbances ([`options`]) and records the run ([`record`], [`csv`]); a
+//! disturbances ([`options`]), a reference plant's RK4 commands solved ahead
+//! on a second thread ([`ahead`]), and records the run ([`record`], [`csv`]); a
 //! [`Session`] ([`session`]) does the same live, with moves switched in while
 //! others run, and records what happened as events a program can replay.
 //!
@@ -14,6 +15,7 @@
 //! the fans depend on nothing here; the plants on those; the driver on the
 //! plants; the session on the driver.
 
+mod ahead;
 mod commands;
 mod csv;
 mod driver;

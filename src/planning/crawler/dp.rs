@@ -291,7 +291,8 @@ impl<'s, 'g> Dp<'s, 'g> {
                 continue;
             }
             let f0 = k * DECIDE_EVERY;
-            let arc = &s.arcs[dir0 * 4 + di];
+            let ai = dir0 * 4 + di;
+            let arc = &s.arcs[ai];
             if arc.is_empty() {
                 continue; // longer than the path
             }
@@ -301,7 +302,7 @@ impl<'s, 'g> Dp<'s, 'g> {
             }
             let memo = &mut self.turns[(2 * ei + pivot_end) * 4 + di];
             if memo.0 != k {
-                let (turning, deficit) = s.turn_slack(x_m, arc, f0, nei, ke);
+                let (turning, deficit) = s.turn_slack(x_m, ai, f0, nei, ke);
                 *memo = (k, turning, deficit);
             }
             let (turning, deficit) = (memo.1, memo.2);

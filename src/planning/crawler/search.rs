@@ -32,6 +32,8 @@ pub(super) const DECIDE_EVERY: usize = 5;
 pub(super) const ROTATE_EVERY: usize = 2;
 /// Fine steps between checks of the winch's distance during a rotation (20 ms; the final sample check is exact).
 const TURN_CHECK_EVERY: usize = 2;
+// A rotation starts on a checked point (the checks keep the points apart).
+const _: () = assert!((DECIDE_EVERY * ROTATE_EVERY).is_multiple_of(TURN_CHECK_EVERY));
 /// Rotations are expanded only from the best this many states at each step (a beam).
 pub(super) const BEAM: usize = 6;
 /// The four rotations a bar can make about one anchor.
@@ -67,7 +69,13 @@ pub(super) struct Search<'g> {
     pub(super) step: f64,
     /// The CU path every [`FINE_S`].
     t: Vec<f64>,
-    p: Vec<[f64; 2]>,
+    /// The CU path's x and y (m) at every [`TURN_CHECK_EVERY`]-th fine step,
+    /// the points a rotation's check looks at, apart (a loop over them
+    /// vectorises).
+    checked_m: [Vec<f64>; 2],
+    /// Per arc of [`Search::arcs`]: its x and y (m) at every
+    /// [`TURN_CHECK_EVERY`]-th step, apart.
+    arcs_checked_m: Vec<[Vec<f64>; 2]>,
     /// The nodes near the path whose two anchors are present.
     pub(super) edges: Vec<Edge>,
     /// Per edge: worst hold slack over each decision interval (empty: too far from the path).
@@ -192,11 +200,20 @@ impl<'g> Search<'g> {
             .map(|slack| worst_per_decision(slack, n_dec))
             .collect();
         let arcs = kept_arcs(geo, step, t.len());
+        let apart = |pts: &[[f64; 2]]| -> [Vec<f64>; 2] {
+            std::array::from_fn(|axis| {
+                pts.iter()
+                    .step_by(TURN_CHECK_EVERY)
+                    .map(|q| q[axis])
+                    .collect()
+            })
+        };
         Ok(Search {
             geo,
             step,
             t,
-            p,
+            checked_m: apart(&p),
+            arcs_checked_m: arcs.iter().map(|arc| apart(arc)).collect(),
             edges,
             hold,
             hold_fine,
@@ -300,12 +317,13 @@ impl<'g> Search<'g> {
     }
 
     /// The arm's worst slack and its deficit (m·s) while the bar turns about
-    /// `x_m` along `arc` from fine step `f0`, and then rests on edge `nei` up to
+    /// `x_m` along arc `ai` of [`Search::arcs`] from fine step `f0` (a
+    /// multiple of [`TURN_CHECK_EVERY`]), and then rests on edge `nei` up to
     /// decision step `ke`.
     pub(super) fn turn_slack(
         &self,
         x_m: [f64; 2],
-        arc: &[[f64; 2]],
+        ai: usize,
         f0: usize,
         nei: usize,
         ke: usize,
@@ -319,22 +337,54 @@ impl<'g> Search<'g> {
             geo.arm_min * geo.arm_min * (1.0 + 1e-9),
             geo.arm_max * geo.arm_max * (1.0 - 1e-9),
         );
-        let (mut r2_min, mut r2_max) = (f64::INFINITY, f64::NEG_INFINITY);
+        // The points checked: every TURN_CHECK_EVERY-th of the arc, on the
+        // path from f0 (while both last).
+        debug_assert_eq!(f0 % TURN_CHECK_EVERY, 0);
+        let [ax, ay] = &self.arcs_checked_m[ai];
+        let [px, py] = &self.checked_m;
+        let from = (f0 / TURN_CHECK_EVERY).min(px.len());
+        let n = ax.len().min(px.len() - from);
+        let (ax, ay, px, py) = (&ax[..n], &ay[..n], &px[from..][..n], &py[from..][..n]);
+        let r2_at = |i: usize| {
+            let (dx, dy) = (px[i] - (x_m[0] + ax[i]), py[i] - (x_m[1] + ay[i]));
+            dx * dx + dy * dy
+        };
+        // A point's deficit: zero (or −0) inside the range, where the
+        // square root is at least the shortest arm and at most the longest.
+        let point_deficit =
+            |r2: f64| (-geo.arm_slack(r2.sqrt())).max(0.0) * TURN_CHECK_EVERY as f64 * self.step;
+        // Four points at a time: the least and greatest square (a NaN square
+        // changes neither, as `min` and `max` ignore it) and, where any of
+        // the four may be outside the range, their deficits added in order
+        // (the zeros of the points inside change no sum that starts at +0).
+        let (mut lo, mut hi) = ([f64::INFINITY; 4], [f64::NEG_INFINITY; 4]);
         let mut deficit = 0.0;
-        let mut j = 0;
-        while j < arc.len() && f0 + j < self.p.len() {
-            let q = self.p[f0 + j];
-            let m = [x_m[0] + arc[j][0], x_m[1] + arc[j][1]];
-            let (dx, dy) = (q[0] - m[0], q[1] - m[1]);
-            let r2 = dx * dx + dy * dy;
-            r2_min = r2_min.min(r2);
-            r2_max = r2_max.max(r2);
-            if !(r2 > inside_lo && r2 < inside_hi) {
-                let sl = geo.arm_slack(r2.sqrt());
-                deficit += (-sl).max(0.0) * TURN_CHECK_EVERY as f64 * self.step;
+        let lanes = n - n % 4;
+        for i in (0..lanes).step_by(4) {
+            let r2: [f64; 4] = std::array::from_fn(|l| r2_at(i + l));
+            let mut outside = false;
+            for l in 0..4 {
+                lo[l] = if r2[l] < lo[l] { r2[l] } else { lo[l] };
+                hi[l] = if r2[l] > hi[l] { r2[l] } else { hi[l] };
+                outside |= !(r2[l] > inside_lo && r2[l] < inside_hi);
             }
-            j += TURN_CHECK_EVERY;
+            if outside {
+                for r2 in r2 {
+                    deficit += point_deficit(r2);
+                }
+            }
         }
+        for i in lanes..n {
+            let r2 = r2_at(i);
+            lo[0] = if r2 < lo[0] { r2 } else { lo[0] };
+            hi[0] = if r2 > hi[0] { r2 } else { hi[0] };
+            if !(r2 > inside_lo && r2 < inside_hi) {
+                deficit += point_deficit(r2);
+            }
+        }
+        let r2_min = lo.iter().fold(f64::INFINITY, |a, &b| a.min(b));
+        let r2_max = hi.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b));
+        let arc_len = self.arcs[ai].len();
         let mut turning = if r2_max >= r2_min {
             geo.arm_slack(r2_min.sqrt())
                 .min(geo.arm_slack(r2_max.sqrt()))
@@ -344,7 +394,7 @@ impl<'g> Search<'g> {
         // At rest on the new node from the rotation's end to step ke.
         let fine = &self.hold_fine[nei];
         let (f_end, f_ke) = (
-            (f0 + arc.len() - 1).min(fine.len() - 1),
+            (f0 + arc_len - 1).min(fine.len() - 1),
             (ke * DECIDE_EVERY).min(fine.len() - 1),
         );
         for &sl in &fine[f_end..=f_ke] {

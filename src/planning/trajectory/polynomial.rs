@@ -96,8 +96,9 @@ impl PolyTable {
     /// `dⁿp/dtⁿ` for n in 0..=max_order at τ (higher orders are computed too when
     /// it costs nothing). The powers of the local variable are formed once and each
     /// order is a dot product with them in chunks of four (the tables are
-    /// zero-padded; chunks holding only zeros are skipped), so the inner loops
-    /// have constant trip counts and vectorise.
+    /// zero-padded, and every chunk is summed: skipping the chunks of zeros,
+    /// by a loop or a branch per row, measured more instructions), so the
+    /// inner loops have constant trip counts and vectorise.
     #[inline]
     pub(super) fn eval_upto(&self, tau: f64, max_order: usize, out: &mut [f64; NDERIV]) {
         let (table, x, flip) = if tau <= 0.5 {

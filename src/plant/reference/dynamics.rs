@@ -139,11 +139,40 @@ impl Dyn {
         }
     }
 
+    /// [`Dyn::deriv`] and [`Dyn::output`] at one state, the same values, the
+    /// cables' directions worked out once (a plant's output at a step's start
+    /// is followed by that step, whose first stage is this derivative).
+    pub(super) fn deriv_and_output(
+        &self,
+        c: &ActuatorCommand,
+        x: &State,
+        f_su: [f64; 3],
+    ) -> (State, Out) {
+        match self.kind {
+            Reference::Single => {
+                let d = dir_lib(x[0], x[1]);
+                let dx = self.deriv_single_along(c, x, f_su, &d);
+                let out = self.output_single_along(c, x, f_su, &dx, &d);
+                (dx, out)
+            }
+            Reference::Double => {
+                let (d1, d2) = (dir(x[0], x[1]), dir(x[2], x[3]));
+                let dx = self.deriv_double_along(c, x, f_su, &d1, &d2);
+                let out = self.output_double_along(c, x, f_su, &dx, &d1, &d2);
+                (dx, out)
+            }
+        }
+    }
+
     /// [`Dyn::deriv`] of the single pendulum: one cable from the winch point.
     fn deriv_single(&self, c: &ActuatorCommand, x: &State, f_su: [f64; 3]) -> State {
+        self.deriv_single_along(c, x, f_su, &dir_lib(x[0], x[1]))
+    }
+
+    /// [`Dyn::deriv_single`] with the cable's direction `d` at `x` given.
+    fn deriv_single_along(&self, c: &ActuatorCommand, x: &State, f_su: [f64; 3], d: &Dir) -> State {
         let mut dx = [0.0; 8];
-        let (a, b, ad, bd) = (x[0], x[1], x[2], x[3]);
-        let d = dir_lib(a, b);
+        let (ad, bd) = (x[2], x[3]);
         let (ud, h) = d.rates(ad, bd);
         let [l, lr, la] = c.l1;
         let mut rhs = [0.0; 3];
@@ -164,9 +193,19 @@ impl Dyn {
 
     /// [`Dyn::deriv`] of the double pendulum: the MC to the CC, the link to the SU.
     fn deriv_double(&self, c: &ActuatorCommand, x: &State, f_su: [f64; 3]) -> State {
+        self.deriv_double_along(c, x, f_su, &dir(x[0], x[1]), &dir(x[2], x[3]))
+    }
+
+    /// [`Dyn::deriv_double`] with the MC's direction `d1` and the link's `d2` at `x` given.
+    fn deriv_double_along(
+        &self,
+        c: &ActuatorCommand,
+        x: &State,
+        f_su: [f64; 3],
+        d1: &Dir,
+        d2: &Dir,
+    ) -> State {
         let mut dx = [0.0; 8];
-        let d1 = dir(x[0], x[1]);
-        let d2 = dir(x[2], x[3]);
         let (q1d, q2d) = ([x[4], x[5]], [x[6], x[7]]);
         let (u1d, h1) = d1.rates(q1d[0], q1d[1]);
         let (u2d, h2) = d2.rates(q2d[0], q2d[1]);
@@ -227,18 +266,17 @@ impl Dyn {
         dx
     }
 
-    /// Positions, velocities and cable tensions of state `x` under commands
-    /// `c`, with `dx` its state derivative ([`Dyn::deriv`] of the same).
-    pub(super) fn output(&self, c: &ActuatorCommand, x: &State, f_su: [f64; 3], dx: &State) -> Out {
-        match self.kind {
-            Reference::Single => self.output_single(c, x, f_su, dx),
-            Reference::Double => self.output_double(c, x, f_su, dx),
-        }
-    }
-
-    /// [`Dyn::output`] of the single pendulum, with `dx` its state derivative.
-    fn output_single(&self, c: &ActuatorCommand, x: &State, f_su: [f64; 3], dx: &State) -> Out {
-        let d = dir_lib(x[0], x[1]);
+    /// [`Dyn::deriv_and_output`]'s output of the single pendulum: position,
+    /// velocity and tension of state `x` under `c`, with `dx` its state
+    /// derivative and `d` its cable's direction.
+    fn output_single_along(
+        &self,
+        c: &ActuatorCommand,
+        x: &State,
+        f_su: [f64; 3],
+        dx: &State,
+        d: &Dir,
+    ) -> Out {
         let (ud, h) = d.rates(x[2], x[3]);
         let [l, lr, la] = c.l1;
         let mut su = [0.0; 3];
@@ -270,10 +308,18 @@ impl Dyn {
         }
     }
 
-    /// [`Dyn::output`] of the double pendulum, with `dx` its state derivative.
-    fn output_double(&self, c: &ActuatorCommand, x: &State, f_su: [f64; 3], dx: &State) -> Out {
-        let d1 = dir(x[0], x[1]);
-        let d2 = dir(x[2], x[3]);
+    /// [`Dyn::deriv_and_output`]'s output of the double pendulum: positions,
+    /// velocities and tensions of state `x` under `c`, with `dx` its state
+    /// derivative and `d1`, `d2` its cables' directions.
+    fn output_double_along(
+        &self,
+        c: &ActuatorCommand,
+        x: &State,
+        f_su: [f64; 3],
+        dx: &State,
+        d1: &Dir,
+        d2: &Dir,
+    ) -> Out {
         let (u1d, h1) = d1.rates(x[4], x[5]);
         let (u2d, h2) = d2.rates(x[6], x[7]);
         let [l1, l1r, l1a] = c.l1;

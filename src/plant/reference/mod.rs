@@ -42,12 +42,15 @@ pub struct ReferencePlant {
 }
 
 /// A state derivative and its inputs: the state, the force on the SU (N)
-/// and the command.
+/// and the command's fields [`Dyn::deriv`] reads (the winch point's
+/// acceleration, the cables' lengths, rates and accelerations).
 #[derive(Clone, Copy)]
 struct DerivAt {
     x: State,
     f_su: [f64; 3],
-    cmd: ActuatorCommand,
+    s_acc: [f64; 3],
+    l1: [f64; 3],
+    l2: [f64; 3],
     dx: State,
 }
 
@@ -58,12 +61,11 @@ impl DerivAt {
         fn same(a: &[f64], b: &[f64]) -> bool {
             a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits())
         }
-        let c = &self.cmd;
         same(&self.x, x)
             && same(&self.f_su, f_su)
-            && same(&c.s_acc, &cmd.s_acc)
-            && same(&c.l1, &cmd.l1)
-            && same(&c.l2, &cmd.l2)
+            && same(&self.s_acc, &cmd.s_acc)
+            && same(&self.l1, &cmd.l1)
+            && same(&self.l2, &cmd.l2)
     }
 }
 
@@ -112,14 +114,15 @@ impl ReferencePlant {
 impl Plant for ReferencePlant {
     fn state(&self, cmd: &ActuatorCommand, thrust: &[f64; 6], push_n: [f64; 3]) -> PlantState {
         let f_su = self.force(thrust, push_n);
-        let dx = self.dynamics.deriv(cmd, &self.x, f_su);
+        let (dx, out) = self.dynamics.deriv_and_output(cmd, &self.x, f_su);
         self.last_deriv.set(Some(DerivAt {
             x: self.x,
             f_su,
-            cmd: *cmd,
+            s_acc: cmd.s_acc,
+            l1: cmd.l1,
+            l2: cmd.l2,
             dx,
         }));
-        let out = self.dynamics.output(cmd, &self.x, f_su, &dx);
         PlantState {
             su_m: out.su,
             su_vel_mps: out.su_vel,
