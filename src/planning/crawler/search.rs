@@ -128,25 +128,40 @@ fn edges_near(geo: &Geometry, p: &[[f64; 2]]) -> Vec<Edge> {
     edges
 }
 
-/// The arm's slack holding at `e` at every point of `p` (empty when the path
-/// never comes within a grid spacing of the arm's range).
-fn hold_slack(geo: &Geometry, e: &Edge, p: &[[f64; 2]]) -> Vec<f64> {
+/// The arm's slack holding at `e` at every point of the path whose x and y
+/// (m) are `px` and `py` (empty when the path never comes within a grid
+/// spacing of the arm's range).
+fn hold_slack(geo: &Geometry, e: &Edge, [px, py]: &[Vec<f64>; 2]) -> Vec<f64> {
     let m = e.midpoint(geo.d);
     // A node whose every point is farther than the arm's reach and a grid
     // spacing (by a margin over rounding) is known to be empty without the
-    // square roots: its slack is below −d everywhere.
+    // square roots: its slack is below −d everywhere. Looked at eight points
+    // at a time (the loop vectorises); a NaN point is not far.
     let far2 = (geo.arm_max + geo.d) * (geo.arm_max + geo.d) * (1.0 + 1e-9);
-    if geo.arm_min - geo.d < 0.0
-        && p.iter().all(|q| {
-            let (dx, dy) = (q[0] - m[0], q[1] - m[1]);
-            dx * dx + dy * dy > far2
+    let near = |(cx, cy): (&[f64], &[f64])| {
+        cx.iter().zip(cy).fold(false, |near, (x, y)| {
+            let (dx, dy) = (x - m[0], y - m[1]);
+            let d2 = dx * dx + dy * dy;
+            near | (d2 <= far2 || d2.is_nan())
         })
-    {
+    };
+    if geo.arm_min - geo.d < 0.0 && !px.chunks(8).zip(py.chunks(8)).any(near) {
         return Vec::new();
     }
-    let slack: Vec<f64> = p
+    // `arm_slack` with the lesser of its two sides chosen by a comparison
+    // (the same value: both sides are NaN together, and neither is −0).
+    let slack: Vec<f64> = px
         .iter()
-        .map(|q| geo.arm_slack(norm2(q[0] - m[0], q[1] - m[1])))
+        .zip(py)
+        .map(|(x, y)| {
+            let r = norm2(x - m[0], y - m[1]);
+            let (above_min, below_max) = (r - geo.arm_min, geo.arm_max - r);
+            if above_min < below_max {
+                above_min
+            } else {
+                below_max
+            }
+        })
         .collect();
     if slack.iter().all(|&s| s < -geo.d) {
         Vec::new()
@@ -155,7 +170,8 @@ fn hold_slack(geo: &Geometry, e: &Edge, p: &[[f64; 2]]) -> Vec<f64> {
     }
 }
 
-/// The worst of `slack` over each of the `n_dec + 1` decision intervals.
+/// The worst of `slack` over each of the `n_dec + 1` decision intervals (a
+/// NaN ignored, as `f64::min` would: the comparison keeps the least so far).
 fn worst_per_decision(slack: &[f64], n_dec: usize) -> Vec<f64> {
     if slack.is_empty() {
         return Vec::new();
@@ -166,8 +182,7 @@ fn worst_per_decision(slack: &[f64], n_dec: usize) -> Vec<f64> {
             let b = ((k + 1) * DECIDE_EVERY).min(slack.len() - 1);
             slack[a.min(b)..=b]
                 .iter()
-                .cloned()
-                .fold(f64::INFINITY, f64::min)
+                .fold(f64::INFINITY, |least, &s| if s < least { s } else { least })
         })
         .collect()
 }
@@ -194,7 +209,8 @@ impl<'g> Search<'g> {
             per_edge_step,
             "shorten the move or lower the grid near its path",
         )?;
-        let hold_fine: Vec<Vec<f64>> = edges.iter().map(|e| hold_slack(geo, e, &p)).collect();
+        let path_m: [Vec<f64>; 2] = std::array::from_fn(|axis| p.iter().map(|q| q[axis]).collect());
+        let hold_fine: Vec<Vec<f64>> = edges.iter().map(|e| hold_slack(geo, e, &path_m)).collect();
         let hold = hold_fine
             .iter()
             .map(|slack| worst_per_decision(slack, n_dec))
@@ -212,7 +228,13 @@ impl<'g> Search<'g> {
             geo,
             step,
             t,
-            checked_m: apart(&p),
+            checked_m: std::array::from_fn(|axis| {
+                path_m[axis]
+                    .iter()
+                    .step_by(TURN_CHECK_EVERY)
+                    .copied()
+                    .collect()
+            }),
             arcs_checked_m: arcs.iter().map(|arc| apart(arc)).collect(),
             edges,
             hold,
