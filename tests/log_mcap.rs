@@ -342,6 +342,146 @@ fn truncated_and_bit_flipped_logs_are_reported_where_they_break_with_what_was_re
     assert_eq!(broke.recovered, total);
 }
 
+/// A chunk record (opcode, length, header, `content` compressed with zstd,
+/// its CRC left 0: not checked) with the header fields of the chunk at `at`
+/// in `bytes`.
+fn rechunked(bytes: &[u8], at: usize, content: &[u8]) -> Vec<u8> {
+    let h = &bytes[at + 9..];
+    let times = &h[..16];
+    let packed = zstd::bulk::compress(content, 3).expect("zstd compresses");
+    let mut body = times.to_vec();
+    body.extend((content.len() as u64).to_le_bytes());
+    body.extend(0u32.to_le_bytes());
+    body.extend(4u32.to_le_bytes());
+    body.extend(b"zstd");
+    body.extend((packed.len() as u64).to_le_bytes());
+    body.extend(&packed);
+    let mut rec = vec![0x06];
+    rec.extend((body.len() as u64).to_le_bytes());
+    rec.extend(body);
+    rec
+}
+
+/// A chunk's uncompressed content (zstd, as the writer makes it).
+fn chunk_content(bytes: &[u8], at: usize) -> Vec<u8> {
+    let h = &bytes[at + 9..];
+    let size = u64::from_le_bytes(h[16..24].try_into().expect("8 bytes")) as usize;
+    let name_len = u32::from_le_bytes(h[28..32].try_into().expect("4 bytes")) as usize;
+    assert_eq!(
+        &h[32..32 + name_len],
+        b"zstd",
+        "the writer's chunks are zstd"
+    );
+    let from = 32 + name_len;
+    let packed_len = u64::from_le_bytes(h[from..from + 8].try_into().expect("8 bytes")) as usize;
+    zstd::bulk::decompress(&h[from + 8..from + 8 + packed_len], size).expect("the chunk inflates")
+}
+
+/// Records inside a chunk whose stated lengths are corrupted, and bit flips
+/// all over a chunk's header and data, are reported at that chunk (or later,
+/// by the data section's CRC, where the chunk's own checks cannot see them),
+/// never a panic or an allocation of what a corrupted length claims: each
+/// record's length field inside the first chunk set to one more than the
+/// chunk holds, to 2³², 2⁴⁰ and 2⁶³ (the content
+/// recompressed, so only the record's framing is wrong), for the first
+/// records, the last and 16 between; one bit of three flipped at every byte
+/// of the first, second and last chunk's framing and header and at 32 places
+/// across its data.
+#[test]
+fn corrupted_records_inside_a_chunk_are_reported_at_the_chunk() {
+    let bytes = std::fs::read(demo_out().join("run.mcap")).expect("read");
+    let recs = records(&bytes);
+    let chunks: Vec<_> = recs.iter().filter(|r| r.1 == 0x06).copied().collect();
+    let (c0, _, clen) = chunks[0];
+    let data_end = recs.iter().find(|r| r.1 == 0x0F).expect("DataEnd").0;
+    let content = chunk_content(&bytes, c0);
+    let before = Log::from_bytes(Path::new("before.mcap"), &bytes[..c0]).message_count();
+    // The file with the first chunk's content replaced.
+    let with_first = |c: &[u8]| {
+        [
+            &bytes[..c0],
+            &rechunked(&bytes, c0, c),
+            &bytes[c0 + 9 + clen..],
+        ]
+        .concat()
+    };
+    // The same content recompressed reads whole.
+    let log = Log::from_bytes(Path::new("rechunked.mcap"), &with_first(&content));
+    assert_eq!(
+        log.message_count(),
+        demo_log().message_count(),
+        "{:?}",
+        log.broken()
+    );
+    let mut inner = Vec::new();
+    let mut pos = 0;
+    while pos + 9 <= content.len() {
+        inner.push(pos);
+        pos +=
+            9 + u64::from_le_bytes(content[pos + 1..pos + 9].try_into().expect("8 bytes")) as usize;
+    }
+    assert!(
+        inner.len() > 3,
+        "{} records in the first chunk",
+        inner.len()
+    );
+    // The first records (the schemas and channels), the last, and 16 between.
+    let n = inner.len();
+    let mut picked: Vec<usize> = (0..n.min(6)).chain(n.saturating_sub(2)..n).collect();
+    picked.extend((1..=16).map(|j| j * n / 17));
+    picked.sort_unstable();
+    picked.dedup();
+    for r in picked.into_iter().map(|j| inner[j]) {
+        let left = (content.len() - r - 9) as u64;
+        for claim in [left + 1, 1 << 32, 1 << 40, 1 << 63] {
+            let mut c = content.clone();
+            c[r + 1..r + 9].copy_from_slice(&claim.to_le_bytes());
+            let log = Log::from_bytes(Path::new("claims.mcap"), &with_first(&c));
+            let broke = log
+                .broken()
+                .unwrap_or_else(|| panic!("record at {r} claiming {claim} bytes goes unseen"));
+            assert_eq!(broke.offset as usize, c0, "{broke:?}");
+            assert!(
+                broke.rule.contains(&format!("claims {claim} bytes")),
+                "{broke:?}"
+            );
+            assert_eq!(broke.recovered, before, "{broke:?}");
+        }
+    }
+    let last = chunks.len() - 1;
+    for &(at, _, len) in [0, 1.min(last), last].map(|k| &chunks[k]) {
+        // Every byte of the framing and the header, 32 across the data.
+        let header = (at..at + 9 + 48).take_while(|&i| i < at + 9 + len);
+        let data = (0..32).map(|j| at + 9 + 48 + j * (len - 48) / 32);
+        for i in header.chain(data) {
+            for bit in [0x01, 0x10, 0x80] {
+                let mut b = bytes.clone();
+                b[i] ^= bit;
+                let log = Log::from_bytes(Path::new("flip.mcap"), &b);
+                let broke = log
+                    .broken()
+                    .unwrap_or_else(|| panic!("flip {bit:#x} at {i} (chunk at {at}) goes unseen"));
+                // In the framing (opcode, length) the walk goes on from where
+                // the record now seems to end; the header's two times carry
+                // no check of their own: the data section's CRC sees both,
+                // and a flip in the compressed data that leaves the content
+                // as it was (zstd's unused bits).
+                if i < at + 9 + 16 {
+                    assert!(
+                        broke.offset as usize >= at,
+                        "flip {bit:#x} at {i}: {broke:?}"
+                    );
+                } else {
+                    assert!(
+                        broke.offset as usize == at || broke.offset as usize == data_end,
+                        "flip {bit:#x} at {i}: {broke:?}"
+                    );
+                }
+            }
+        }
+    }
+}
+
 /// Equal but for the last bit: serde_json's default float parsing may be one
 /// unit in the last place off the shortest form Python prints.
 fn close(a: f64, b: f64) -> bool {

@@ -6,8 +6,11 @@
 //! How it works: the file is read whole and walked record by record from
 //! the magic (opcode, length, body: the framing the `mcap` crate's
 //! [`mcap::parse_record`] parses), so the offset of every record is known; a
-//! chunk is opened with the crate's `ChunkReader`, which checks its CRC
-//! while it decompresses. The data section's CRC (in `DataEnd`) and the
+//! chunk is uncompressed here into exactly the size its header states (at
+//! most [`MAX_CHUNK_BYTES`]), checked against its CRC, and walked the same
+//! way, every record's stated length within what is left (the crate's
+//! `ChunkReader` reserves whatever a corrupted length claims: a panic on a
+//! capacity overflow, or an allocation of that size). The data section's CRC (in `DataEnd`) and the
 //! summary's (in the footer) are checked too. [`Log::open`] refuses a file
 //! with any break; [`Log::open_recovering`] keeps what came before it (and
 //! says where it broke: [`Log::broken`]). Any MCAP with `cdr` channels reads
@@ -258,22 +261,19 @@ fn walk(buf: &[u8]) -> (Walk, Option<(u64, String)>) {
                 if header.uncompressed_size > MAX_CHUNK_BYTES {
                     return (w, Some((at, format!("a chunk claims {} bytes uncompressed, over the {MAX_CHUNK_BYTES} read", header.uncompressed_size))));
                 }
-                let reader = match mcap::read::ChunkReader::new(header, &data) {
-                    Ok(r) => r,
+                let content = match chunk_content(&header, &data) {
+                    Ok(c) => c,
                     Err(e) => return (w, Some((at, format!("chunk: {e}")))),
                 };
                 // A broken chunk is lost whole: its messages are not kept.
                 let before: Vec<usize> = w.messages.iter().map(Vec::len).collect();
                 let count = w.count;
-                for r in reader {
-                    let r = r.map_err(|e| e.to_string()).and_then(|r| w.record(r));
-                    if let Err(e) = r {
-                        for (m, n) in w.messages.iter_mut().zip(&before) {
-                            m.truncate(*n);
-                        }
-                        w.count = count;
-                        return (w, Some((at, format!("inside the chunk at byte {at}: {e}"))));
+                if let Err(e) = chunk_records(&content, |r| w.record(r)) {
+                    for (m, n) in w.messages.iter_mut().zip(&before) {
+                        m.truncate(*n);
                     }
+                    w.count = count;
+                    return (w, Some((at, format!("inside the chunk at byte {at}: {e}"))));
                 }
             }
             Record::DataEnd(d) => {
@@ -508,4 +508,69 @@ impl Log {
             })
             .collect()
     }
+}
+
+/// A chunk's records, uncompressed into exactly the size its header states
+/// (at most [`MAX_CHUNK_BYTES`], checked before) and checked against its CRC.
+/// Done here rather than by `mcap`'s chunk reader, which reserves whatever
+/// length a corrupted record inside claims before reading it.
+fn chunk_content(header: &mcap::records::ChunkHeader, data: &[u8]) -> Result<Vec<u8>, String> {
+    let size = usize::try_from(header.uncompressed_size)
+        .map_err(|_| format!("{} bytes uncompressed", header.uncompressed_size))?;
+    let content = match header.compression.as_str() {
+        "" => data.to_vec(),
+        "zstd" => zstd::bulk::decompress(data, size).map_err(|e| format!("zstd: {e}"))?,
+        other => {
+            return Err(format!(
+                "compression {other:?} is not read (\"zstd\" or none)"
+            ))
+        }
+    };
+    if content.len() != size {
+        return Err(format!(
+            "{} bytes uncompressed, the header states {size} (corrupted)",
+            content.len()
+        ));
+    }
+    if header.uncompressed_crc != 0 {
+        let crc = crc32(&content);
+        if crc != header.uncompressed_crc {
+            return Err(format!(
+                "the content's CRC is {crc:08x}, the header records {:08x} (corrupted)",
+                header.uncompressed_crc
+            ));
+        }
+    }
+    Ok(content)
+}
+
+/// Each record of a chunk's `content` in turn, to `each`: a record's stated
+/// length must fit in what is left of the chunk.
+fn chunk_records(
+    content: &[u8],
+    mut each: impl FnMut(mcap::records::Record<'_>) -> Result<(), String>,
+) -> Result<(), String> {
+    let mut pos = 0;
+    while pos < content.len() {
+        let left = content.len() - pos;
+        if left < 9 {
+            return Err(format!(
+                "a record's opcode and length cut short at {pos}: {left} of 9 bytes"
+            ));
+        }
+        let op = content[pos];
+        let len = le_u64(&content[pos + 1..pos + 9]);
+        if len > (left - 9) as u64 {
+            return Err(format!(
+                "record 0x{op:02x} at {pos} claims {len} bytes, {} remain (corrupted)",
+                left - 9
+            ));
+        }
+        let body = &content[pos + 9..pos + 9 + len as usize];
+        let rec =
+            mcap::parse_record(op, body).map_err(|e| format!("record 0x{op:02x} at {pos}: {e}"))?;
+        each(rec)?;
+        pos += 9 + len as usize;
+    }
+    Ok(())
 }
