@@ -101,7 +101,11 @@ fn ahead_on_thread<R>(
     std::thread::scope(|scope| {
         let (tx, rx) = sync_channel(1);
         let stop = &stop;
-        scope.spawn(move || solve_ahead(solver, dt_s, steps, &tx, stop));
+        // A thread the system will not start drops `tx`: the run then finds
+        // no block and solves every command itself.
+        let _solving = std::thread::Builder::new()
+            .name("commands ahead".into())
+            .spawn_scoped(scope, move || solve_ahead(solver, dt_s, steps, &tx, stop));
         let ahead = CommandsAhead {
             plan_cmds,
             rx,
