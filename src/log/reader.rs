@@ -10,8 +10,8 @@
 //! most [`MAX_CHUNK_BYTES`]), checked against its CRC, and walked the same
 //! way, every record's stated length within what is left (the crate's
 //! `ChunkReader` reserves whatever a corrupted length claims: a panic on a
-//! capacity overflow, or an allocation of that size). The data section's CRC (in `DataEnd`) and the
-//! summary's (in the footer) are checked too. [`Log::open`] refuses a file
+//! capacity overflow, or an allocation of that size). The data section's
+//! CRC (in `DataEnd`) and the summary's (in the footer) are checked too. [`Log::open`] refuses a file
 //! with any break; [`Log::open_recovering`] keeps what came before it (and
 //! says where it broke: [`Log::broken`]). Any MCAP with `cdr` channels reads
 //! (schema names are only compared when decoding asks for a type).

@@ -4,10 +4,10 @@
 //! How it works: the instants an RK4 run asks for are known before it runs:
 //! at step `i` its start `t = i·dt`, its middle `t + dt/2` and its end
 //! `t + dt` (each formed as the driver and the plant form it, so the same
-//! bits). The commands there do not depend on the plant. A scoped thread solves them
-//! in blocks (a few steps first, so the run waits little, doubling up to
-//! [`BLOCK_MAX_STEPS`]) and sends them down a channel that holds one block, so
-//! at most three blocks are alive; the run takes each instant from the block
+//! bits). The commands there do not depend on the plant. A scoped thread
+//! solves them in blocks (a few steps first, so the run waits little,
+//! doubling up to [`BLOCK_MAX_STEPS`]) and sends them down a channel that
+//! holds one block, so at most three blocks are alive; the run takes each instant from the block
 //! at hand. An instant no block holds (past the plan's end, or asked out of
 //! the pattern) is solved by the plan's own commands, as without this. Every
 //! command is [`CommandSolver::compute`] at the same instant either way, so a

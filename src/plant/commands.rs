@@ -25,7 +25,7 @@ pub struct PlanCommands<'p> {
 }
 
 /// [`PlanCommands`]' solving part, which keeps nothing between instants (so
-/// another thread can work commands out ahead with it: [`super::CommandsAhead`]).
+/// another thread can work commands out ahead with it: [`super::ahead`]).
 pub(crate) struct CommandSolver<'p> {
     plan: &'p Plan,
     params: ModelParams,

@@ -11,11 +11,17 @@
 
 use super::gait::GaitPhase;
 use super::grid::Geometry;
-use super::search::DELTAS;
+use super::search::{checked_apart, DELTAS};
 use std::f64::consts::FRAC_PI_2;
 
 /// The bar's arcs per (start direction, delta), as [`arcs`] makes them.
-pub(super) type Arcs = Vec<Vec<[f64; 2]>>;
+pub(super) struct Arcs {
+    /// Each arc's midpoint offsets from the pivot at every step, m.
+    pub(super) points: Vec<Vec<[f64; 2]>>,
+    /// Each arc's points that a rotation's check looks at, x and y apart
+    /// ([`checked_apart`]).
+    pub(super) checked_m: Vec<[Vec<f64>; 2]>,
+}
 
 /// What a scene's arcs depend on: the bar's length, the four rotations'
 /// durations, the path's step (bits), and which rotations fit in the path.
@@ -72,7 +78,7 @@ fn arc_steps(geo: &Geometry, delta: f64, step: f64, fine_steps: usize) -> Option
 /// `fine_steps` (it can never be made, and a bar slow enough would make it
 /// any length).
 fn arcs(geo: &Geometry, step: f64, fine_steps: usize) -> Arcs {
-    let mut arcs = Vec::with_capacity(16);
+    let mut arcs: Vec<Vec<[f64; 2]>> = Vec::with_capacity(16);
     for dir0 in 0..4 {
         for delta in DELTAS {
             let duration = geo.rotation_s(delta);
@@ -92,7 +98,10 @@ fn arcs(geo: &Geometry, step: f64, fine_steps: usize) -> Arcs {
             );
         }
     }
-    arcs
+    Arcs {
+        checked_m: arcs.iter().map(|arc| checked_apart(arc)).collect(),
+        points: arcs,
+    }
 }
 
 #[cfg(test)]
@@ -117,8 +126,8 @@ mod tests {
                 for (step, fine_steps) in [(0.01, 801), (0.01, 40), (0.0125, 5000)] {
                     let kept = kept_arcs(geo, step, fine_steps);
                     let fresh = arcs(geo, step, fine_steps);
-                    assert_eq!(kept.len(), 16);
-                    for (a, b) in kept.iter().zip(&fresh) {
+                    assert_eq!(kept.points.len(), 16);
+                    for (a, b) in kept.points.iter().zip(&fresh.points) {
                         let bits = |v: &Vec<[f64; 2]>| -> Vec<[u64; 2]> {
                             v.iter().map(|p| [p[0].to_bits(), p[1].to_bits()]).collect()
                         };
@@ -126,7 +135,7 @@ mod tests {
                     }
                     if fine_steps == 40 {
                         assert!(
-                            kept.iter().any(Vec::is_empty),
+                            kept.points.iter().any(Vec::is_empty),
                             "a turn longer than 0.4 s is empty"
                         );
                     }

@@ -132,6 +132,7 @@ impl<'s, 'g> Dp<'s, 'g> {
         // (rounded up); a hold at k + 1.
         let window = 2 + s
             .arcs
+            .points
             .iter()
             .map(|arc| arc.len().saturating_sub(1).div_ceil(DECIDE_EVERY))
             .max()
@@ -292,7 +293,7 @@ impl<'s, 'g> Dp<'s, 'g> {
             }
             let f0 = k * DECIDE_EVERY;
             let ai = dir0 * 4 + di;
-            let arc = &s.arcs[ai];
+            let arc = &s.arcs.points[ai];
             if arc.is_empty() {
                 continue; // longer than the path
             }

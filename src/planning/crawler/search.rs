@@ -73,16 +73,14 @@ pub(super) struct Search<'g> {
     /// the points a rotation's check looks at, apart (a loop over them
     /// vectorises).
     checked_m: [Vec<f64>; 2],
-    /// Per arc of [`Search::arcs`]: its x and y (m) at every
-    /// [`TURN_CHECK_EVERY`]-th step, apart.
-    arcs_checked_m: Vec<[Vec<f64>; 2]>,
     /// The nodes near the path whose two anchors are present.
     pub(super) edges: Vec<Edge>,
     /// Per edge: worst hold slack over each decision interval (empty: too far from the path).
     pub(super) hold: Vec<Vec<f64>>,
     /// Per edge: hold slack at every fine step (empty: too far from the path).
     pub(super) hold_fine: Vec<Vec<f64>>,
-    /// Per (start direction 0..4, delta index): midpoint offsets from the pivot at each fine step.
+    /// Per (start direction 0..4, delta index): midpoint offsets from the
+    /// pivot at each fine step, and the checked ones apart (kept per scene).
     pub(super) arcs: std::sync::Arc<Arcs>,
 }
 
@@ -98,6 +96,17 @@ fn resample(cu: &(impl CuPath + ?Sized)) -> (Vec<f64>, Vec<[f64; 2]>) {
     let t = idx.iter().map(|&i| cu.t_s(i)).collect();
     let p = idx.iter().map(|&i| cu.p(i)).collect();
     (t, p)
+}
+
+/// The x and y (m) of every [`TURN_CHECK_EVERY`]-th of `pts`, apart: the
+/// points a rotation's check looks at, for a loop that vectorises.
+pub(super) fn checked_apart(pts: &[[f64; 2]]) -> [Vec<f64>; 2] {
+    std::array::from_fn(|axis| {
+        pts.iter()
+            .step_by(TURN_CHECK_EVERY)
+            .map(|q| q[axis])
+            .collect()
+    })
 }
 
 /// The edges of present anchors whose midpoint comes within reach of the
@@ -216,26 +225,11 @@ impl<'g> Search<'g> {
             .map(|slack| worst_per_decision(slack, n_dec))
             .collect();
         let arcs = kept_arcs(geo, step, t.len());
-        let apart = |pts: &[[f64; 2]]| -> [Vec<f64>; 2] {
-            std::array::from_fn(|axis| {
-                pts.iter()
-                    .step_by(TURN_CHECK_EVERY)
-                    .map(|q| q[axis])
-                    .collect()
-            })
-        };
         Ok(Search {
             geo,
             step,
             t,
-            checked_m: std::array::from_fn(|axis| {
-                path_m[axis]
-                    .iter()
-                    .step_by(TURN_CHECK_EVERY)
-                    .copied()
-                    .collect()
-            }),
-            arcs_checked_m: arcs.iter().map(|arc| apart(arc)).collect(),
+            checked_m: checked_apart(&p),
             edges,
             hold,
             hold_fine,
@@ -362,7 +356,7 @@ impl<'g> Search<'g> {
         // The points checked: every TURN_CHECK_EVERY-th of the arc, on the
         // path from f0 (while both last).
         debug_assert_eq!(f0 % TURN_CHECK_EVERY, 0);
-        let [ax, ay] = &self.arcs_checked_m[ai];
+        let [ax, ay] = &self.arcs.checked_m[ai];
         let [px, py] = &self.checked_m;
         let from = (f0 / TURN_CHECK_EVERY).min(px.len());
         let n = ax.len().min(px.len() - from);
@@ -406,7 +400,7 @@ impl<'g> Search<'g> {
         }
         let r2_min = lo.iter().fold(f64::INFINITY, |a, &b| a.min(b));
         let r2_max = hi.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b));
-        let arc_len = self.arcs[ai].len();
+        let arc_len = self.arcs.points[ai].len();
         let mut turning = if r2_max >= r2_min {
             geo.arm_slack(r2_min.sqrt())
                 .min(geo.arm_slack(r2_max.sqrt()))
