@@ -107,17 +107,8 @@ pub(crate) fn segment_scalable_bits(
     seg: &Segment,
     stride: usize,
 ) -> u32 {
-    let order = model.required_smoothness();
-    let steps = check_steps(seg.degree(), seg.duration_s, CHECK_STEP_MAX_S);
-    // The times of `piece_times`, point by point.
-    let point = |i: usize| -> u32 {
-        let t = if i == steps {
-            seg.t0_s + seg.duration_s
-        } else {
-            seg.t0_s + seg.duration_s * (i as f64 / steps as f64)
-        };
-        checker.scalable_broken(&inverse::solve(model, params, t, &seg.eval_upto(t, order)))
-    };
+    let steps = lone_steps(seg);
+    let point = |i: usize| lone_point_bits(checker, params, model, seg, steps, i);
     let block = |b: usize| -> Option<u32> {
         let (lo, hi) = (
             b * SCALABLE_BLOCK,
@@ -138,6 +129,33 @@ pub(crate) fn segment_scalable_bits(
             .find_map_first(block)
     };
     found.unwrap_or(0)
+}
+
+/// The number of steps of a lone segment's check ([`segment_scalable_bits`]
+/// looks at its points `0..=steps`).
+pub(crate) fn lone_steps(seg: &Segment) -> usize {
+    check_steps(seg.degree(), seg.duration_s, CHECK_STEP_MAX_S)
+}
+
+/// The time-scalable rules (bits of their track indices) that point `i` of
+/// the `steps` of a lone segment's check breaks: the time of `piece_times`
+/// and the figures [`segment_scalable_bits`] sees there.
+#[inline]
+pub(crate) fn lone_point_bits(
+    checker: &Checker,
+    params: &ModelParams,
+    model: Model,
+    seg: &Segment,
+    steps: usize,
+    i: usize,
+) -> u32 {
+    let t = if i == steps {
+        seg.t0_s + seg.duration_s
+    } else {
+        seg.t0_s + seg.duration_s * (i as f64 / steps as f64)
+    };
+    let order = model.required_smoothness();
+    checker.scalable_broken(&inverse::solve(model, params, t, &seg.eval_upto(t, order)))
 }
 
 /// Blocks of [`segment_scalable_bits`] per parallel task.

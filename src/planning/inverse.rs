@@ -455,15 +455,19 @@ fn spatial_cables(
     he: f64,
 ) {
     let mut u = [[0.0; 3]; 3];
-    // CC minus centre of mass, as jets: (he·q, he).
-    let (qx3, qy3): (Jet<3>, Jet<3>) = (qx.truncate(), qy.truncate());
+    // CC minus centre of mass: (he·q, he), its rate (he·q̇, 0). A cable
+    // from the attachment point `a` along `v = he·q − a` has the rate
+    // `v·v̇ / |v|`, `v̇ = (he·q̇, 0)` (the derivative of `|v|`).
+    let (q, q_dot) = (
+        [qx.value(), qy.value()],
+        [qx.derivative(1), qy.derivative(1)],
+    );
     for k in 0..3 {
         let a = p.attach_from_com_m[k];
         (out.oc_length_m[k], u[k]) = cable_to_cc(cc, su, a);
-        let jx = qx3.scale(he).offset(-a[0]);
-        let jy = qy3.scale(he).offset(-a[1]);
-        let jz = Jet::<3>::constant(he - a[2]);
-        out.oc_rate_mps[k] = (jx * jx + jy * jy + jz * jz).sqrt().derivative(1);
+        let v = [he * q[0] - a[0], he * q[1] - a[1], he - a[2]];
+        let v_len = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        out.oc_rate_mps[k] = he * (v[0] * q_dot[0] + v[1] * q_dot[1]) / v_len;
     }
     out.oc_tension_n = solve3_columns(&u, &load);
 }

@@ -271,16 +271,19 @@ pub fn plan_from(
     let gait_start = GaitStart::of(&active.plan.gait, tau);
     let t_max = scene.planner.auto_duration_max_s;
     let (mut dur, auto) = first_duration(scene, config, from, target_m, duration)?;
-    // An automatic duration may yet be lengthened: until it stays, a plan is
-    // its verdict only, and the samples are made once at the end.
+    // An automatic duration may yet be lengthened: the first plan is made
+    // whole (its samples beside its verdict: it is most often the last), one
+    // made again is its verdict only, and its samples are made at the end.
+    let mut sampled = false;
     let mut plan = lengthen_until_feasible(
         &mut dur,
-        |&dur, _replaced| {
+        |&dur, replaced| {
             let mut path = Path::new();
             path.push(Segment::from_state(0.0, dur, &state, target_m, k)?);
             let how = (config.model, k, rate_hz);
             let (budget, start) = (&config.budget, gait_start.as_ref());
-            if auto {
+            sampled = !(auto && replaced.is_some());
+            if !sampled {
                 crate::planning::evaluate_verdict_from(scene, path, how, budget, start)
             } else {
                 crate::planning::evaluate_path_from(scene, path, how, budget, start)
@@ -296,7 +299,7 @@ pub fn plan_from(
             true
         },
     )?;
-    if auto {
+    if !sampled {
         crate::planning::add_samples(scene, &mut plan, Vec::new());
     }
     Ok(plan)
