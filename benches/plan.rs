@@ -1,6 +1,7 @@
 //! Plan latency: path + inverse model + feasibility + crawler gait of the paper's
 //! rectangle (four 2 s segments) sampled at 1 kHz, for each model; with automatic
-//! durations; the gait planner alone; and the viewer's preview of one move
+//! durations; the gait planner alone (on the 1 kHz samples, and on the 10 ms
+//! CU path a plan plans it on); and the viewer's preview of one move
 //! (what its preview thread plans: [`acroboter::plant::PlanRequest::plan`] from a session at
 //! rest, spatial at 1 kHz, automatic duration or a given one).
 //!
@@ -41,12 +42,25 @@ fn bench_plan(c: &mut Criterion) {
     c.bench_function("gait_rectangle_1khz", |b| {
         b.iter(|| black_box(Gait::plan(&scene, black_box(&p.samples[..])).unwrap()))
     });
+    // The gait on the CU path a plan plans it on (every GAIT_TRACK_S = 10 ms),
+    // checked there: the search's share of a replan.
+    let every_10ms = |p: &acroboter::planning::Plan| -> Vec<_> {
+        p.samples.iter().step_by(10).copied().collect()
+    };
+    let track = every_10ms(&p);
+    c.bench_function("gait_rectangle_10ms_track", |b| {
+        b.iter(|| black_box(Gait::plan(&scene, black_box(&track[..])).unwrap()))
+    });
     let across =
         MovePath::from_waypoint_list("0.3,0.3,-0.9;3.3,3.9,-1.2;0.3,3.9,-1.0;0.3,0.3,-0.9")
             .unwrap();
     let p = plan(&scene, &across, &opts).unwrap();
     c.bench_function("gait_across_room_4_segments_1khz", |b| {
         b.iter(|| black_box(Gait::plan(&scene, black_box(&p.samples[..])).unwrap()))
+    });
+    let track = every_10ms(&p);
+    c.bench_function("gait_across_room_10ms_track", |b| {
+        b.iter(|| black_box(Gait::plan(&scene, black_box(&track[..])).unwrap()))
     });
 }
 

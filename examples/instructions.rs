@@ -9,7 +9,7 @@
 //! for n in 0 10; do RAYON_NUM_THREADS=1 valgrind --tool=callgrind --callgrind-out-file=/dev/null \
 //!   target/release/examples/instructions plan_spatial $n 2>&1 | grep Collected; done
 //! ```
-//! Cases: `plan_spatial`, `plan_spatial_auto`, `preview_auto`, `preview_1s`,
+//! Cases: `plan_spatial`, `plan_spatial_auto`, `plan_across_auto`, `preview_auto`, `preview_1s`,
 //! `gait_rectangle`, `gait_across`, `sim_single`, `sim_double`, `sim_rapier`.
 #![allow(clippy::unwrap_used)] // a probe whose set-up fails should stop with the error
 
@@ -42,6 +42,14 @@ fn main() {
             let mut o = opts(Model::Spatial, None);
             o.durations = Some(DurationOverride::Auto);
             Box::new(move || drop(black_box(plan(&scene, &rect, &o).unwrap())))
+        }
+        "plan_across_auto" => {
+            let mut o = opts(Model::Spatial, None);
+            o.durations = Some(DurationOverride::Auto);
+            let across =
+                MovePath::from_waypoint_list("0.3,0.3,-0.9;3.3,3.9,-1.2;0.3,3.9,-1.0;0.3,0.3,-0.9")
+                    .unwrap();
+            Box::new(move || drop(black_box(plan(&scene, &across, &o).unwrap())))
         }
         "preview_auto" | "preview_1s" => {
             let mut s = Session::new(scene, [0.6, 0.6, -0.82], SessionConfig::default()).unwrap();
@@ -77,7 +85,7 @@ fn main() {
             Box::new(move || drop(black_box(simulate(&scene, &p, &so).unwrap())))
         }
         other => {
-            eprintln!("instructions: no case {other:?} (plan_spatial, plan_spatial_auto, preview_auto, preview_1s, gait_rectangle, gait_across, sim_single, sim_double, sim_rapier)");
+            eprintln!("instructions: no case {other:?} (plan_spatial, plan_spatial_auto, plan_across_auto, preview_auto, preview_1s, gait_rectangle, gait_across, sim_single, sim_double, sim_rapier)");
             std::process::exit(2);
         }
     };
