@@ -197,3 +197,89 @@ fn automatic_durations_are_those_of_a_plain_bisection() {
     }
     assert_eq!(checked, 128);
 }
+
+/// Seeded random rest-to-rest moves in the room (a 64-bit LCG, so every run
+/// draws the same ones): each model, smoothness and the paper's fit.
+/// A model, its smoothness, whether the paper's fit, and the move's ends (m).
+type RandomMove = (Model, usize, bool, [f64; 3], [f64; 3]);
+
+fn random_moves(n: usize, seed: u64) -> Vec<RandomMove> {
+    let mut state = seed;
+    let mut unit = move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let point = |unit: &mut dyn FnMut() -> f64| {
+        [0.2 + 3.3 * unit(), 0.2 + 3.7 * unit(), -1.6 + 1.0 * unit()]
+    };
+    let models = [Model::Single, Model::Double, Model::Planar, Model::Spatial];
+    let kinds = [(3, false), (4, false), (6, false), (7, false), (4, true)];
+    (0..n)
+        .map(|i| {
+            let from = point(&mut unit);
+            // Every third move short (a few centimetres), where the bracket is tight.
+            let to = if i % 3 == 0 {
+                let p = point(&mut unit);
+                [
+                    from[0] + 0.05 * (p[0] - 1.85),
+                    from[1] + 0.05 * (p[1] - 2.05),
+                    from[2],
+                ]
+            } else {
+                point(&mut unit)
+            };
+            let (k, fit) = kinds[i % kinds.len()];
+            (models[(i / kinds.len()) % models.len()], k, fit, from, to)
+        })
+        .collect()
+}
+
+/// Each move's automatic duration against the plain bisection's; returns how
+/// many differ (printed). Where they differ, the verdict is not monotonic in
+/// the duration (a CU speed broken again at longer durations, as in
+/// `double`): the two bisections then find different edges of a clean
+/// stretch, and the duration returned must still break no rule.
+fn random_moves_match_a_plain_bisection(n: usize, seed: u64) -> usize {
+    let scene = Scene::prototype();
+    let mut differ = 0;
+    for (model, k, fit, from, to) in random_moves(n, seed) {
+        let want = plain_auto_duration(&scene, model, (from, to), k, fit);
+        let got = acroboter::planning::auto_duration(&scene, model, from, to, k, fit).unwrap();
+        if got != want {
+            eprintln!(
+                "{} k = {k} fit {fit} {from:?} -> {to:?}: {got:?}, plain {want:?}",
+                model.name()
+            );
+            differ += 1;
+            let seg = if fit {
+                Segment::paper_fit(0.0, got.0, from, to)
+            } else {
+                Segment::rest_to_rest(0.0, got.0, from, to, k).unwrap()
+            };
+            let rule = plain_check(&scene, model, &seg);
+            assert!(
+                rule.is_none() || got.0 >= scene.planner.auto_duration_max_s,
+                "{got:?} breaks {rule:?}"
+            );
+        }
+    }
+    differ
+}
+
+#[test]
+fn random_moves_have_the_automatic_durations_of_a_plain_bisection() {
+    assert_eq!(random_moves_match_a_plain_bisection(400, 18), 0);
+}
+
+/// The long run: `cargo test --release --test speed_guard -- --ignored`.
+#[test]
+#[ignore = "5000 moves, about 20 s in release; CI runs the 400-move cut"]
+fn many_random_moves_have_the_automatic_durations_of_a_plain_bisection() {
+    // Two of these moves (`double`, k = 4) have a CU speed that is broken
+    // again at longer durations; the code before this search found the same
+    // two durations.
+    let differ = random_moves_match_a_plain_bisection(5000, 2026);
+    assert!(differ <= 2, "{differ} moves differ");
+}

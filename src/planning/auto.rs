@@ -33,9 +33,18 @@
 //! full. The binding rule is the full check's at the longest duration taken
 //! as broken. So it visits the same durations and returns the same duration
 //! and rule as a bisection checking every one (`tests/speed_guard.rs` compares
-//! 128 moves), with three or four full checks instead of sixteen. The full
-//! check's points are checked in parallel blocks (see
-//! [`crate::planning::dense`]).
+//! 128 moves and 400 random ones, 5000 with `--ignored`), with three or four
+//! full checks instead of sixteen. The full check's points are checked in
+//! parallel blocks (see [`crate::planning::dense`]).
+//!
+//! The verdict is not always monotonic: the CU's speed is the SU's plus the
+//! rate of its lead (a term in the SU's jerk, so in σ⁻³), and where the two
+//! partly cancel a slower move can break the speed limit that a faster one
+//! keeps (2 of the 5000 random moves, `double`: clean at 2.34–2.54 s, broken
+//! at 2.59–2.97 s, clean from 3.03 s). Any bisection then finds an edge of a
+//! clean stretch, not the shortest (this search and the plain one find
+//! different edges there, as the code before it did); the duration returned is
+//! checked in full and breaks no rule, and a plan made longer is checked again.
 
 use crate::inputs::{Model, Scene};
 use crate::planning::dense::{lone_point_bits, lone_steps, segment_scalable_bits};
