@@ -345,19 +345,14 @@ pub fn plan_reusing(
         check_plan_samples(&opts.budget, done_s + rest_s.max(0.0), rate_hz)?;
     }
     // The crawler may not keep up with the fastest move the cables allow: lengthen
-    // the automatic segments during which the gait breaks a limit. The first
-    // plan is made whole (its samples beside its verdict: it is most often
-    // the last); one made again is its verdict only (the lengthening reads
-    // nothing else) until one stays.
+    // the automatic segments during which the gait breaks a limit. Until none
+    // is, a plan is its verdict only (the lengthening reads nothing else).
     let t_max = scene.planner.auto_duration_max_s;
     let any_auto = durations.iter().any(|d| d.1);
     let mut first_buffer = Some(buffer);
-    // Whether the last plan made has its samples.
-    let mut sampled = false;
     let mut plan = lengthen_until_feasible(
         &mut durations,
         |durations, previous: Option<Plan>| {
-            let again = previous.is_some();
             let buffer = match previous {
                 Some(p) => p.samples,
                 None => first_buffer.take().unwrap_or_default(),
@@ -366,8 +361,7 @@ pub fn plan_reusing(
                 + moves.waypoints.iter().map(|w| w.dwell_s).sum::<f64>();
             check_plan_samples(&opts.budget, total, rate_hz)?;
             let (path, reports) = build_path(moves, opts, k, durations)?;
-            sampled = !(any_auto && again);
-            let mut plan = if !sampled {
+            let mut plan = if any_auto {
                 let mut p = evaluate_verdict_from(
                     scene,
                     path,
@@ -385,7 +379,7 @@ pub fn plan_reusing(
         },
         |durations, plan| lengthen_for_gait(durations, plan, t_max),
     )?;
-    if !sampled {
+    if any_auto {
         let buffer = std::mem::take(&mut plan.samples);
         add_samples(scene, &mut plan, buffer);
     }
