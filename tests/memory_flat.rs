@@ -7,6 +7,8 @@
 use acroboter::apps::rehearse::{rehearse_with, RehearseOptions};
 use acroboter::inputs::{MoveProgram, PlantKind, Scene};
 
+mod common;
+
 /// Resident memory of this process, bytes (Linux: /proc/self/statm).
 fn rss_bytes() -> f64 {
     let text = std::fs::read_to_string("/proc/self/statm").expect("/proc/self/statm");
@@ -20,13 +22,7 @@ fn rss_bytes() -> f64 {
 
 /// A seeded program of moves about the room lasting about `seconds`.
 fn program(seconds: f64) -> MoveProgram {
-    let mut s = 7u64;
-    let mut next = move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut next = common::seeded_unit(7u64);
     let mut text = String::from(
         "MoveProgram(name: \"long\", start_m: (1.2, 1.2, -0.9), model: spatial, stabilise: true, moves: [\n",
     );

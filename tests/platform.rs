@@ -131,13 +131,7 @@ fn crawler_bodies_follow_the_gait() {
 /// Four waypoints from a seeded LCG in the middle of the room, automatic
 /// durations (the `rope_sweep` example's `random` path).
 fn spatial_random(seed: u64) -> Plan {
-    let mut s = seed;
-    let mut next = move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut next = common::seeded_unit(seed);
     let pts: Vec<String> = (0..4)
         .map(|_| {
             let (x, y, z) = (0.6 + 2.4 * next(), 0.6 + 2.4 * next(), -1.5 + 0.7 * next());

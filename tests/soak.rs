@@ -11,13 +11,7 @@ use acroboter::inputs::{MoveProgram, PlantKind, Scene};
 /// A program of `moves` seeded moves within the crawler's reach, with a
 /// disturbance or a switch every other move.
 fn random_program(seed: u64, moves: usize) -> String {
-    let mut s = seed;
-    let mut next = move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut next = common::seeded_unit(seed);
     let mut text = String::from(
         "MoveProgram(name: \"soak\", start_m: (1.2, 1.2, -0.9), model: spatial, stabilise: true, moves: [\n",
     );

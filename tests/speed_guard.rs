@@ -204,13 +204,7 @@ fn automatic_durations_are_those_of_a_plain_bisection() {
 type RandomMove = (Model, usize, bool, [f64; 3], [f64; 3]);
 
 fn random_moves(n: usize, seed: u64) -> Vec<RandomMove> {
-    let mut state = seed;
-    let mut unit = move || {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut unit = common::seeded_unit(seed);
     let point = |unit: &mut dyn FnMut() -> f64| {
         [0.2 + 3.3 * unit(), 0.2 + 3.7 * unit(), -1.6 + 1.0 * unit()]
     };

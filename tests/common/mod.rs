@@ -384,3 +384,18 @@ pub fn cross3(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
         a[0] * b[1] - a[1] * b[0],
     ]
 }
+
+// ---------------------------------------------------------------- seeded draws
+
+/// Uniform draws in `[0, 1)` from a 64-bit LCG seeded with `seed` (the top 53
+/// bits of each state): the same sequence on every run and machine, so a
+/// randomised test is a seeded cut that can be rerun.
+pub fn seeded_unit(seed: u64) -> impl FnMut() -> f64 {
+    let mut s = seed;
+    move || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
