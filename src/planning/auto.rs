@@ -187,14 +187,14 @@ fn probed(
     // The bisection, every verdict taken from the bracket or the points near
     // the breaks; then the shortest duration it took as clean is checked in
     // full. Should that break (a point away from those looked at binds), the
-    // bisection is made again with every verdict in doubt checked in full.
-    let mut known_broken = broken_to;
+    // bisection is made again with every verdict in doubt checked in full,
+    // as the bisection before the probe was.
     let mut in_full = false;
     let (lo, hi) = loop {
         let (mut lo, mut hi) = (t_min, t_max);
         while hi - lo > 1e-3 {
             let mid = 0.5 * (lo + hi);
-            let broken = if mid <= known_broken {
+            let broken = if mid <= broken_to {
                 true
             } else if mid >= clean_from {
                 false
@@ -212,7 +212,6 @@ fn probed(
         if in_full || hi >= clean_from || check(hi)?.is_none() {
             break (lo, hi);
         }
-        known_broken = hi;
         in_full = true;
     };
     // Rounded up to the millisecond; lengthened by 1% steps should the check
