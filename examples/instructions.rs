@@ -19,6 +19,8 @@ use acroboter::plant::{simulate, Integrator, PlantKind, Session, SessionConfig, 
 use std::hint::black_box;
 
 const RECTANGLE: &str = include_str!("../assets/moves/paper_rectangle.ron");
+/// The benches' four-segment move across the room.
+const ACROSS: &str = "0.3,0.3,-0.9;3.3,3.9,-1.2;0.3,3.9,-1.0;0.3,0.3,-0.9";
 
 fn main() {
     let mut args = std::env::args().skip(1);
@@ -46,9 +48,7 @@ fn main() {
         "plan_across_auto" => {
             let mut o = opts(Model::Spatial, None);
             o.durations = Some(DurationOverride::Auto);
-            let across =
-                MovePath::from_waypoint_list("0.3,0.3,-0.9;3.3,3.9,-1.2;0.3,3.9,-1.0;0.3,0.3,-0.9")
-                    .unwrap();
+            let across = MovePath::from_waypoint_list(ACROSS).unwrap();
             Box::new(move || drop(black_box(plan(&scene, &across, &o).unwrap())))
         }
         "preview_auto" | "preview_1s" => {
@@ -65,8 +65,7 @@ fn main() {
             let moves = if case == "gait_rectangle" {
                 rect
             } else {
-                MovePath::from_waypoint_list("0.3,0.3,-0.9;3.3,3.9,-1.2;0.3,3.9,-1.0;0.3,0.3,-0.9")
-                    .unwrap()
+                MovePath::from_waypoint_list(ACROSS).unwrap()
             };
             let p = plan(&scene, &moves, &opts(Model::Spatial, None)).unwrap();
             Box::new(move || drop(black_box(Gait::plan(&scene, &p.samples[..]).unwrap())))

@@ -257,7 +257,7 @@ mod tests {
                     let (t, rule, in_full) =
                         probed(&scene, model, m, (k, fit), PROBE_RATIO).unwrap();
                     first_time += usize::from(!in_full);
-                    // 0.01: a probe 100 times longer than the answer, where nothing breaks.
+                    // 0.01: a probe at 100 times the bracket's broken end, where nothing breaks.
                     for ratio in [0.01, 0.9, 1.0, 3.0] {
                         let (t2, rule2, full2) = probed(&scene, model, m, (k, fit), ratio).unwrap();
                         assert_eq!(
