@@ -10,7 +10,8 @@
 //!   target/release/examples/instructions plan_spatial $n 2>&1 | grep Collected; done
 //! ```
 //! Cases: `plan_spatial`, `plan_spatial_auto`, `plan_across_auto`, `preview_auto`, `preview_1s`,
-//! `gait_rectangle`, `gait_across`, `sim_single`, `sim_double`, `sim_rapier`.
+//! `gait_rectangle`, `gait_across`, `gait_rectangle_track`, `gait_across_track` (on the 10 ms CU path),
+//! `sim_single`, `sim_double`, `sim_rapier`.
 #![allow(clippy::unwrap_used)] // a probe whose set-up fails should stop with the error
 
 use acroboter::inputs::{Duration, MovePath, Scene};
@@ -61,14 +62,17 @@ fn main() {
             let r = s.plan_request([0.9, 0.6, -0.85], d).unwrap();
             Box::new(move || drop(black_box(r.plan().unwrap())))
         }
-        "gait_rectangle" | "gait_across" => {
-            let moves = if case == "gait_rectangle" {
+        "gait_rectangle" | "gait_across" | "gait_rectangle_track" | "gait_across_track" => {
+            let moves = if case.starts_with("gait_rectangle") {
                 rect
             } else {
                 MovePath::from_waypoint_list(ACROSS).unwrap()
             };
             let p = plan(&scene, &moves, &opts(Model::Spatial, None)).unwrap();
-            Box::new(move || drop(black_box(Gait::plan(&scene, &p.samples[..]).unwrap())))
+            // The 1 kHz samples, or the 10 ms CU path a plan plans its gait on.
+            let every = if case.ends_with("_track") { 10 } else { 1 };
+            let cu: Vec<_> = p.samples.iter().step_by(every).copied().collect();
+            Box::new(move || drop(black_box(Gait::plan(&scene, &cu[..]).unwrap())))
         }
         "sim_single" | "sim_double" | "sim_rapier" => {
             let (plant, model, k) = match case.as_str() {
@@ -84,7 +88,7 @@ fn main() {
             Box::new(move || drop(black_box(simulate(&scene, &p, &so).unwrap())))
         }
         other => {
-            eprintln!("instructions: no case {other:?} (plan_spatial, plan_spatial_auto, plan_across_auto, preview_auto, preview_1s, gait_rectangle, gait_across, sim_single, sim_double, sim_rapier)");
+            eprintln!("instructions: no case {other:?} (plan_spatial, plan_spatial_auto, plan_across_auto, preview_auto, preview_1s, gait_rectangle, gait_across, gait_rectangle_track, gait_across_track, sim_single, sim_double, sim_rapier)");
             std::process::exit(2);
         }
     };
