@@ -10,9 +10,9 @@
 
 use acroboter::inputs::Scene;
 use acroboter::inputs::{Duration, MovePath};
-use acroboter::planning::Gait;
 use acroboter::planning::Model;
 use acroboter::planning::{plan, DurationOverride, PlanOptions};
+use acroboter::planning::{Gait, GAIT_TRACK_S};
 use acroboter::plant::{Session, SessionConfig};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
@@ -42,10 +42,11 @@ fn bench_plan(c: &mut Criterion) {
     c.bench_function("gait_rectangle_1khz", |b| {
         b.iter(|| black_box(Gait::plan(&scene, black_box(&p.samples[..])).unwrap()))
     });
-    // The gait on the CU path a plan plans it on (every GAIT_TRACK_S = 10 ms),
+    // The gait on the CU path a plan plans it on (every GAIT_TRACK_S),
     // checked there: the search's share of a replan.
     let every_10ms = |p: &acroboter::planning::Plan| -> Vec<_> {
-        p.samples.iter().step_by(10).copied().collect()
+        let stride = (GAIT_TRACK_S * p.rate_hz).round() as usize;
+        p.samples.iter().step_by(stride).copied().collect()
     };
     let track = every_10ms(&p);
     c.bench_function("gait_rectangle_10ms_track", |b| {

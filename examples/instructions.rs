@@ -15,7 +15,7 @@
 #![allow(clippy::unwrap_used)] // a probe whose set-up fails should stop with the error
 
 use acroboter::inputs::{Duration, MovePath, Scene};
-use acroboter::planning::{plan, DurationOverride, Gait, Model, PlanOptions};
+use acroboter::planning::{plan, DurationOverride, Gait, Model, PlanOptions, GAIT_TRACK_S};
 use acroboter::plant::{simulate, Integrator, PlantKind, Session, SessionConfig, SimOptions};
 use std::hint::black_box;
 
@@ -69,8 +69,12 @@ fn main() {
                 MovePath::from_waypoint_list(ACROSS).unwrap()
             };
             let p = plan(&scene, &moves, &opts(Model::Spatial, None)).unwrap();
-            // The 1 kHz samples, or the 10 ms CU path a plan plans its gait on.
-            let every = if case.ends_with("_track") { 10 } else { 1 };
+            // The 1 kHz samples, or the CU path a plan plans its gait on (every GAIT_TRACK_S).
+            let every = if case.ends_with("_track") {
+                (GAIT_TRACK_S * p.rate_hz).round() as usize
+            } else {
+                1
+            };
             let cu: Vec<_> = p.samples.iter().step_by(every).copied().collect();
             Box::new(move || drop(black_box(Gait::plan(&scene, &cu[..]).unwrap())))
         }

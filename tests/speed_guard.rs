@@ -198,11 +198,11 @@ fn automatic_durations_are_those_of_a_plain_bisection() {
     assert_eq!(checked, 128);
 }
 
-/// Seeded random rest-to-rest moves in the room (a 64-bit LCG, so every run
-/// draws the same ones): each model, smoothness and the paper's fit.
 /// A model, its smoothness, whether the paper's fit, and the move's ends (m).
 type RandomMove = (Model, usize, bool, [f64; 3], [f64; 3]);
 
+/// Seeded random rest-to-rest moves in the room (a 64-bit LCG, so every run
+/// draws the same ones): each model, smoothness and the paper's fit.
 fn random_moves(n: usize, seed: u64) -> Vec<RandomMove> {
     let mut unit = common::seeded_unit(seed);
     let point = |unit: &mut dyn FnMut() -> f64| {
