@@ -1,10 +1,14 @@
-//! A ROS 2 node on Zenoh: one Zenoh session (peer mode, multicast scouting
-//! off, listening and/or connecting on the given endpoints), its liveliness
-//! token, and typed publishers and subscriptions laid out as rmw_zenoh lays
-//! them out ([`crate::link::Token`], [`crate::link::topic_key`]).
+//! A ROS 2 node on Zenoh: one Zenoh session as rmw_zenoh opens it (peer
+//! mode, multicast scouting off, timestamping on, listening and/or connecting
+//! on the given endpoints), its liveliness token, and typed publishers and
+//! subscriptions laid out as rmw_zenoh lays them out
+//! ([`crate::link::Token`], [`crate::link::topic_key`]).
 //!
 //! How it works: [`Node::open`] opens the session and declares the node's
-//! token (`NN`). [`Node::publisher`] declares a Zenoh publisher on the topic's
+//! token (`NN`). rmw_zenoh's own endpoints are [`RMW_ZENOH_CONNECT`] (the
+//! router on this machine) and [`RMW_ZENOH_LISTEN`]; [`Router`] is a Zenoh
+//! router on [`ROUTER_LISTEN`], a stand-in for `rmw_zenohd`. Timestamping on
+//! means every sample carries the session's Zenoh (HLC) timestamp. [`Node::publisher`] declares a Zenoh publisher on the topic's
 //! key and an `MP` token; [`Publisher::put`] sends the message's CDR with the
 //! 33-byte attachment (sequence number from 1, the source time, the GID).
 //! [`Node::subscribe`] declares a subscriber and an `MS` token; samples are
@@ -107,6 +111,51 @@ impl LinkConfig {
 /// The default namespace of the link's topics.
 pub const DEFAULT_NAMESPACE: &str = "/acroboter";
 
+/// Where an rmw_zenoh node connects by default: the Zenoh router on this
+/// machine (`rmw_zenohd`, or `acroboter router`).
+pub const RMW_ZENOH_CONNECT: &str = "tcp/localhost:7447";
+
+/// Where an rmw_zenoh node listens by default: loopback, a port the system
+/// picks (the router tells other nodes where, so they connect directly).
+pub const RMW_ZENOH_LISTEN: &str = "tcp/localhost:0";
+
+/// Where `rmw_zenohd` listens by default, and so [`Router`].
+pub const ROUTER_LISTEN: &str = "tcp/[::]:7447";
+
+impl LinkConfig {
+    /// This configuration with rmw_zenoh's default endpoints
+    /// ([`RMW_ZENOH_LISTEN`], [`RMW_ZENOH_CONNECT`]) when it has none; any
+    /// endpoint given replaces both defaults.
+    pub fn or_rmw_zenoh_endpoints(mut self) -> LinkConfig {
+        if self.listen.is_empty() && self.connect.is_empty() {
+            self.listen = vec![RMW_ZENOH_LISTEN.into()];
+            self.connect = vec![RMW_ZENOH_CONNECT.into()];
+        }
+        self
+    }
+}
+
+/// The Zenoh configuration entries (key, JSON5 value) of every session here:
+/// rmw_zenoh's (multicast scouting off, timestamping on, keep retrying a peer
+/// or router that is not there yet or went away) in `mode`.
+fn session_entries(
+    mode: &str,
+    listen: &[String],
+    connect: &[String],
+) -> Vec<(&'static str, String)> {
+    let json = |v: &[String]| serde_json::to_string(v).unwrap_or_else(|_| "[]".into());
+    vec![
+        ("mode", format!("{mode:?}")),
+        ("scouting/multicast/enabled", "false".into()),
+        ("timestamping/enabled", "true".into()),
+        ("listen/endpoints", json(listen)),
+        ("connect/endpoints", json(connect)),
+        ("connect/timeout_ms", "-1".into()),
+        ("connect/exit_on_failure", "false".into()),
+        ("listen/exit_on_failure", "true".into()),
+    ]
+}
+
 /// `e` as `--listen` or `--connect` take it without TLS: `tcp/HOST:PORT`
 /// (see [`crate::link::check_endpoint_mode`] for secure mode).
 pub fn check_endpoint(option: &'static str, e: &str) -> Result<(), LinkError> {
@@ -141,18 +190,9 @@ impl Node {
         super::check_secure(config.secure())?;
         check_namespace(&config.namespace)?;
         let mut zc = zenoh::Config::default();
-        let json = |v: &[String]| serde_json::to_string(v).unwrap_or_else(|_| "[]".into());
-        for (key, value) in [
-            ("mode", "\"peer\"".to_string()),
-            ("scouting/multicast/enabled", "false".into()),
-            ("listen/endpoints", json(&config.listen)),
-            ("connect/endpoints", json(&config.connect)),
-            // Keep retrying a peer that is not there yet (or went away).
-            ("connect/timeout_ms", "-1".into()),
-            ("connect/exit_on_failure", "false".into()),
-        ]
-        .into_iter()
-        .chain(super::secure_entries(config.secure())?)
+        for (key, value) in session_entries("peer", &config.listen, &config.connect)
+            .into_iter()
+            .chain(super::secure_entries(config.secure())?)
         {
             zc.insert_json5(key, &value).map_err(zerr)?;
         }
@@ -256,6 +296,7 @@ impl Node {
             .session
             .declare_subscriber(key.clone())
             .callback(move |sample| {
+                let arrival = ARRIVAL.fetch_add(1, Ordering::SeqCst);
                 let payload = sample.payload().to_bytes();
                 let attachment = sample
                     .attachment()
@@ -271,6 +312,7 @@ impl Node {
                             msg,
                             attachment,
                             received_ns: unix_now_ns(),
+                            arrival,
                         });
                     }
                     Err(_) => {
@@ -340,6 +382,75 @@ impl Node {
     }
 }
 
+/// A Zenoh router, as `rmw_zenohd` runs one (see the module notes): it
+/// routes between the sessions connected to it and tells each node where the
+/// others listen, so nodes on one machine find each other with multicast
+/// scouting off. It runs until dropped or [`Router::close`]d.
+pub struct Router {
+    session: zenoh::Session,
+}
+
+impl Router {
+    /// A router listening on `listen` and connecting to the routers at
+    /// `connect` (each `tcp/HOST:PORT`); an endpoint it cannot listen on
+    /// (a port in use) is an error.
+    pub fn open(listen: &[String], connect: &[String]) -> Result<Router, LinkError> {
+        if listen.is_empty() {
+            return Err(LinkError::Option {
+                option: "--listen",
+                value: String::new(),
+                rule: "a router needs at least one endpoint to listen on".into(),
+            });
+        }
+        for e in listen {
+            check_endpoint("--listen", e)?;
+        }
+        for e in connect {
+            check_endpoint("--connect", e)?;
+        }
+        let mut zc = zenoh::Config::default();
+        for (key, value) in session_entries("router", listen, connect) {
+            zc.insert_json5(key, &value).map_err(zerr)?;
+        }
+        let session = zenoh::open(zc).wait().map_err(|e| {
+            // Zenoh's message without the source locations it appends.
+            let e = e.to_string();
+            let why = e.split(" at /").next().unwrap_or(&e).trim_end_matches('.');
+            LinkError::Option {
+                option: "--listen",
+                value: listen.join(", "),
+                rule: format!(
+                    "the router could not start (is another router, e.g. rmw_zenohd, on that port?): {why}"
+                ),
+            }
+        })?;
+        Ok(Router { session })
+    }
+
+    /// The router's Zenoh id, lower-case hex.
+    pub fn zid(&self) -> String {
+        self.session.zid().to_string()
+    }
+
+    /// The Zenoh ids of the peers and routers connected to it now.
+    pub fn connected(&self) -> Vec<String> {
+        let info = self.session.info();
+        let mut ids: Vec<String> = info
+            .peers_zid()
+            .wait()
+            .chain(info.routers_zid().wait())
+            .map(|z| z.to_string())
+            .collect();
+        ids.sort();
+        ids
+    }
+
+    /// Close every link and stop routing.
+    pub fn close(self) -> Result<(), LinkError> {
+        self.session.close().wait().map_err(zerr)
+    }
+}
+
 /// A publisher (see [`Node::publisher`]).
 pub struct Publisher {
     inner: zenoh::pubsub::Publisher<'static>,
@@ -386,7 +497,13 @@ pub struct Received<T> {
     pub attachment: Option<Attachment>,
     /// When it arrived, ns since the Unix epoch.
     pub received_ns: i64,
+    /// Its place in the order samples arrived in this process, across every
+    /// subscription (taken in the subscriber's callback from one counter).
+    pub arrival: u64,
 }
+
+/// The process-wide arrival counter of [`Received::arrival`].
+static ARRIVAL: AtomicU64 = AtomicU64::new(0);
 
 /// A subscription (see [`Node::subscribe`]).
 pub struct Subscription<T> {

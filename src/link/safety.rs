@@ -21,6 +21,12 @@
 //!   reset (the plant is not trusted again: rebuild the robot).
 //! - **Trips need a fresh press**: `Tripped` goes `Idle` on `enable(false)`
 //!   or on `reset`; `enable(true)` alone does not clear it.
+//! - **After a reset, only a fresh press arms**: a reset that clears
+//!   `Stopped` or `Tripped` leaves the robot `Idle` and awaiting a release:
+//!   `enable(true)` does not arm it (refused, counted) until enable has been
+//!   released *after the reset*, by an `enable(false)` sample or by no
+//!   `enable(true)` for a whole watchdog period. A client that keeps
+//!   streaming `true` through a stop and a reset never arms the robot.
 //! - **Trajectories are refused unless enabled**: accepted (and executed)
 //!   only in `Enabled` and `Moving`, refused with the reason otherwise, and a
 //!   refused trajectory is not kept for later (counted as rejected).
@@ -93,6 +99,10 @@ pub struct Safety {
     watchdog_trips: u64,
     rejected: u64,
     last_reason: String,
+    /// When the last reset that cleared a stop or a trip came, while the
+    /// release it needs has not (None: no release awaited).
+    awaiting_release_since_s: Option<f64>,
+    refused_presses: u64,
 }
 
 impl Safety {
@@ -111,6 +121,8 @@ impl Safety {
             watchdog_trips: 0,
             rejected: 0,
             last_reason: String::new(),
+            awaiting_release_since_s: None,
+            refused_presses: 0,
         }
     }
 
@@ -129,6 +141,16 @@ impl Safety {
     /// Trajectories refused or rejected since the start.
     pub fn rejected(&self) -> u64 {
         self.rejected
+    }
+    /// Whether the robot waits for enable to be released after a reset
+    /// before an `enable(true)` may arm it.
+    pub fn awaiting_release(&self) -> bool {
+        self.awaiting_release_since_s.is_some()
+    }
+    /// `enable(true)` samples that did not arm the robot because it awaited
+    /// a release after a reset, since the start.
+    pub fn refused_presses(&self) -> u64 {
+        self.refused_presses
     }
     /// The last refusal or rejection, in words (empty: none yet).
     pub fn last_reason(&self) -> &str {
@@ -165,11 +187,16 @@ impl Safety {
         if on {
             self.enable_true_s = Some(t_s);
             if self.state == Idle {
-                self.state = Enabled;
+                if self.awaiting_release_since_s.is_some() {
+                    self.refused_presses += 1;
+                } else {
+                    self.state = Enabled;
+                }
             }
             return Action::Nothing;
         }
         self.enable_true_s = None;
+        self.awaiting_release_since_s = None;
         match self.state {
             Enabled | Moving => {
                 self.state = Idle;
@@ -206,6 +233,7 @@ impl Safety {
             }
             RobotState::Stopped | RobotState::Tripped => {
                 self.state = RobotState::Idle;
+                self.awaiting_release_since_s = Some(t_s);
                 Ok(())
             }
             RobotState::Fault => {
@@ -237,6 +265,13 @@ impl Safety {
     /// The clock at `t_s`, with whether the trajectory is `done`: the watchdog
     /// and the end of a move.
     pub fn tick(&mut self, t_s: f64, done: bool) -> Action {
+        if let Some(since) = self.awaiting_release_since_s {
+            // Released by silence: no enable(true) for a watchdog period after the reset.
+            let quiet_from = self.enable_true_s.map_or(since, |e| e.max(since));
+            if t_s - quiet_from > self.watchdog_s {
+                self.awaiting_release_since_s = None;
+            }
+        }
         match self.state {
             RobotState::Enabled | RobotState::Moving if !self.enable_held(t_s) => {
                 self.state = RobotState::Tripped;
@@ -381,6 +416,65 @@ mod tests {
                 "{st:?} (held {held}) × {input:?}"
             );
         }
+    }
+
+    #[test]
+    fn every_input_while_awaiting_a_release_after_a_reset() {
+        use Action::{ControlledStop as CS, Nothing as N};
+        use Input::*;
+        // Idle after a reset at 1.0 s that cleared a stop:
+        // input → (state, action, accepted, still awaiting a release)
+        let table = [
+            (EnableTrue, Idle, N, true, true),
+            (EnableFalse, Idle, N, true, false),
+            (Stop, Stopped, CS, true, true),
+            (Reset, Idle, N, true, true),
+            (Trajectory, Idle, N, false, true),
+            (TickFresh, Idle, N, true, true),
+            (TickStale, Idle, N, true, false),
+            (TickDone, Idle, N, true, true),
+        ];
+        for (input, st, a, ok, awaiting) in table {
+            let mut s = Safety::new(200.0);
+            s.force(Stopped);
+            s.reset(1.0).unwrap();
+            assert!(s.awaiting_release());
+            assert_eq!(apply(&mut s, input), (st, a, ok), "awaiting × {input:?}");
+            assert_eq!(s.awaiting_release(), awaiting, "awaiting × {input:?}");
+        }
+    }
+
+    #[test]
+    fn enable_streamed_through_a_stop_and_a_reset_never_arms() {
+        let mut s = Safety::new(200.0);
+        s.enable(true, 0.0);
+        assert_eq!(s.stop(0.05), Action::ControlledStop);
+        // The client stops streaming (stale), resets, streams true again.
+        assert!(s.reset(0.3).is_ok());
+        let mut t = 0.31;
+        while t < 2.0 {
+            s.enable(true, t);
+            s.tick(t + 0.001, true);
+            assert_eq!(s.state(), Idle, "armed at {t} s with no release");
+            t += 0.02;
+        }
+        assert!(s.refused_presses() > 80);
+        // A release (false) then a press arms it.
+        s.enable(false, 2.0);
+        s.enable(true, 2.01);
+        assert_eq!(s.state(), Enabled);
+        // After a trip and a reset, a watchdog period of silence is a release too.
+        s.tick(2.3, false);
+        assert_eq!(s.state(), Tripped);
+        s.reset(2.3).unwrap();
+        s.enable(true, 2.35);
+        assert_eq!(s.state(), Idle);
+        s.tick(2.5, false);
+        assert!(s.awaiting_release(), "true at 2.35 s: not quiet yet");
+        s.tick(2.56, false);
+        assert!(!s.awaiting_release());
+        s.enable(true, 2.8);
+        assert_eq!(s.state(), Enabled);
     }
 
     #[test]
