@@ -18,8 +18,12 @@
 //!
 //! The operator side of the rules (the robot enforces its own): Stop latches
 //! here too: while latched, enable is not sent and trajectories are refused,
-//! until Reset, which needs enable released. A trajectory is refused unless
-//! the robot is on the link with fresh state and enable is held.
+//! until Reset. Reset is sent only while the operator's enable controls are
+//! released, and after a stop enable is held again only by a press that
+//! began after a release following the Reset: the client never makes an
+//! enable edge the operator did not (an IEC 60204-1 enabling device gives
+//! motion only after a fresh press). A trajectory is refused unless the robot
+//! is on the link with fresh state and enable is held.
 
 use super::recording::{Recording, RecordingStatus};
 use crate::inputs::Scene;
@@ -163,6 +167,10 @@ pub struct RobotClient {
     status: Arc<Mutex<LinkStatus>>,
     hold: Arc<AtomicBool>,
     latched: Arc<AtomicBool>,
+    /// The operator's controls ask for enable (before the rules).
+    wanted: AtomicBool,
+    /// After a stop or a reset: enable waits for a release, then a press.
+    fresh_press_needed: AtomicBool,
     requests: mpsc::Sender<Request>,
     quit: Arc<AtomicBool>,
     thread: Option<std::thread::JoinHandle<()>>,
@@ -197,6 +205,8 @@ impl RobotClient {
             status,
             hold,
             latched,
+            wanted: AtomicBool::new(false),
+            fresh_press_needed: AtomicBool::new(false),
             requests: tx,
             quit,
             thread,
@@ -208,10 +218,26 @@ impl RobotClient {
         lock(&self.status).clone()
     }
 
-    /// Hold (true) or release (false) enable. Ignored while stop is latched.
+    /// The operator's enable controls: held (true) or released (false),
+    /// called each time they are read. Enable is held only while no stop is
+    /// latched and, after a stop or a reset, only from a press that began
+    /// after a release (a control still held across Stop or Reset does not
+    /// count: the client never makes an enable edge of its own).
     pub fn set_enable(&self, held: bool) {
-        let held = held && !self.latched.load(Ordering::SeqCst);
+        self.wanted.store(held, Ordering::SeqCst);
+        if !held {
+            self.fresh_press_needed.store(false, Ordering::SeqCst);
+        }
+        let held = held
+            && !self.latched.load(Ordering::SeqCst)
+            && !self.fresh_press_needed.load(Ordering::SeqCst);
         self.hold.store(held, Ordering::SeqCst);
+    }
+
+    /// Whether the operator's controls ask for enable (held now, whatever
+    /// the rules make of it).
+    pub fn enable_wanted(&self) -> bool {
+        self.wanted.load(Ordering::SeqCst)
     }
 
     /// Whether enable is held now.
@@ -219,18 +245,23 @@ impl RobotClient {
         self.hold.load(Ordering::SeqCst)
     }
 
-    /// Stop: latched here and sent; enable is released.
+    /// Stop: latched here and sent; enable is released (and needs a fresh
+    /// press after Reset).
     pub fn stop(&self) {
         self.latched.store(true, Ordering::SeqCst);
+        self.fresh_press_needed.store(true, Ordering::SeqCst);
         self.hold.store(false, Ordering::SeqCst);
         let _ = self.requests.send(Request::Stop);
     }
 
-    /// Reset the latched stop, here and on the robot (enable must be released).
+    /// Reset the latched stop, here and on the robot. Refused (nothing is
+    /// sent) while the operator's controls hold enable; after it, enable
+    /// needs a release and a fresh press.
     pub fn reset(&self) -> Result<(), SendRefused> {
-        if self.hold.load(Ordering::SeqCst) {
+        if self.wanted.load(Ordering::SeqCst) || self.hold.load(Ordering::SeqCst) {
             return Err(SendRefused::EnableHeld);
         }
+        self.fresh_press_needed.store(true, Ordering::SeqCst);
         self.latched.store(false, Ordering::SeqCst);
         let _ = self.requests.send(Request::Reset);
         Ok(())

@@ -20,7 +20,11 @@
 //! stop is latched; and enable is held (Space, the held Enable button, or a
 //! gamepad's enable). Otherwise nothing is sent and the reason is shown.
 //! Releasing enable stops the robot (one `enable = false`; the robot's
-//! watchdog also trips if the link goes quiet). Stop latches until Reset.
+//! watchdog also trips if the link goes quiet). Stop latches until Reset;
+//! Reset is sent only while every enable control is released, and enable
+//! after it needs a fresh press (see [`RobotClient::set_enable`]). The
+//! messages that say a stop is latched go when the robot reports it is no
+//! longer stopped.
 
 use super::state::ViewerModel;
 use crate::apps::live::{
@@ -40,6 +44,14 @@ pub const LIVE_SPEED_MAX_MPS: f64 = 2.0;
 pub const SYNC_DISTANCE_M: f64 = 0.01;
 /// Samples of measured history kept for the plots (20 min at 100 Hz).
 const HISTORY_KEPT: usize = 120_000;
+
+/// The text of the operator messages that say a stop is latched.
+pub const STOP_LATCHED_TEXT: &str = "stop is latched";
+
+/// Whether `m` is one of the messages that say a stop is latched.
+fn is_latched_message(m: &str) -> bool {
+    m.contains(STOP_LATCHED_TEXT) || m.starts_with("stop sent")
+}
 
 /// How the viewer joins a robot.
 #[derive(Clone, Debug)]
@@ -166,6 +178,19 @@ impl ViewerModel {
         };
         live.client.set_enable(live.enable_wanted());
         live.status = live.client.status();
+        // The latched-stop messages stand until the stop is cleared here and
+        // the robot reports it is no longer stopped.
+        let cleared = !live.client.stop_latched()
+            && live.status.robot_state.as_deref() != Some("stopped")
+            && live.status.state != LinkState::Stopped;
+        if cleared {
+            if live.message.as_deref().is_some_and(is_latched_message) {
+                live.message = None;
+            }
+            if self.last_error.as_deref().is_some_and(is_latched_message) {
+                self.last_error = None;
+            }
+        }
         // The ghost runs in real time.
         self.speed = 1.0;
         self.paused = false;
@@ -232,7 +257,9 @@ impl ViewerModel {
             .robot_kind()
             .ok_or("no joint states from the robot yet")?;
         if live.client.stop_latched() {
-            return Err("stop is latched: press Reset (with enable released) first".into());
+            return Err(format!(
+                "{STOP_LATCHED_TEXT}: press Reset (with enable released) first"
+            ));
         }
         if !live.enable_wanted() {
             return Err("hold enable (Space, or the Enable button) to send a move".into());
@@ -332,7 +359,9 @@ impl ViewerModel {
             live.client.stop();
             live.key_held = false;
             live.button_held = false;
-            live.message = Some("stop sent: latched until Reset".into());
+            live.message = Some(format!(
+                "stop sent: {STOP_LATCHED_TEXT} until Reset (release enable, then Reset)"
+            ));
         }
     }
 
@@ -340,8 +369,8 @@ impl ViewerModel {
     pub fn live_reset(&mut self) {
         if let Some(live) = &mut self.live {
             live.message = Some(match live.client.reset() {
-                Ok(()) => "reset sent".into(),
-                Err(e) => format!("reset refused: {e}"),
+                Ok(()) => "reset sent: release enable and press it again to move".into(),
+                Err(e) => format!("reset refused: {e}; {STOP_LATCHED_TEXT}"),
             });
         }
     }

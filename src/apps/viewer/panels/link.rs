@@ -18,6 +18,18 @@ fn state_color(s: LinkState) -> Color32 {
     }
 }
 
+/// A robot event as the panel draws it: in the monospace font (Hack), which
+/// has every glyph the robot's events use (the `→` of a change of state is
+/// not in the proportional font, Ubuntu Light).
+pub(crate) fn event_text(e: &str) -> RichText {
+    RichText::new(e).font(event_font())
+}
+
+/// The font of the robot's events.
+pub(crate) fn event_font() -> egui::FontId {
+    egui::FontId::monospace(10.5)
+}
+
 fn ms(s: Option<f64>) -> String {
     s.map_or("–".into(), |s| format!("{:.1} ms", s * 1e3))
 }
@@ -110,7 +122,7 @@ impl ViewerModel {
         if !live.status.events.is_empty() {
             ui.collapsing("robot events", |ui| {
                 for e in live.status.events.iter().rev().take(8) {
-                    ui.small(e);
+                    ui.label(event_text(e));
                 }
             });
         }
@@ -146,5 +158,22 @@ impl ViewerModel {
             self.live_reset();
         }
         ui.separator();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_robot_events_are_drawn_in_a_font_that_has_their_glyphs() {
+        let ctx = egui::Context::default();
+        let mut out = ctx.run_ui(egui::RawInput::default(), |_| {});
+        out.textures_delta.clear();
+        let event = "state stopped → idle; trajectory refused: cu_x 3.900 m ≤ limit";
+        assert!(ctx.fonts_mut(|f| f.has_glyphs(&event_font(), event)));
+        // The reason for the choice: the proportional font lacks the arrow.
+        let proportional = egui::FontId::proportional(10.5);
+        assert!(!ctx.fonts_mut(|f| f.has_glyph(&proportional, '→')));
     }
 }
