@@ -331,7 +331,10 @@ fn cases() -> Vec<Case> {
             vec!["robot", "--listen", "tcp/127.0.0.1:99999"],
             vec!["--listen"],
         ),
-        (vec!["robot"], vec!["--listen"]),
+        (
+            vec!["robot", "--listen", "quic/127.0.0.1:1"],
+            vec!["--listen", "quic/127.0.0.1:1", "needs --tls-ca"],
+        ),
         (
             vec!["robot", "--listen", "tcp/127.0.0.1:1", "--start", "40,0,-1"],
             vec!["--start", "outside the room"],
@@ -346,7 +349,10 @@ fn cases() -> Vec<Case> {
             ],
             vec!["su.mass_kg"],
         ),
-        (vec!["teleop", DEMO, "--yes"], vec!["--connect"]),
+        (
+            vec!["teleop", DEMO, "--yes", "--robot", "quic/127.0.0.1:1"],
+            vec!["--connect", "quic/127.0.0.1:1", "needs --tls-ca"],
+        ),
         (
             vec!["teleop", DEMO, "--yes", "--robot", "tcp/x"],
             vec!["--connect", "tcp/HOST:PORT"],
@@ -643,13 +649,13 @@ fn cases() -> Vec<Case> {
             vec!["robot", "--listen", "tcp/127.0.0.1:1"],
             tls("ca.pem", "c.pem", "k.pem"),
             vec![],
-            vec!["--listen", "tcp/127.0.0.1:1", "must be tls/HOST:PORT"],
+            vec!["--listen", "tcp/127.0.0.1:1", "must be quic/HOST:PORT"],
         ),
         (
             vec!["teleop", DEMO, "--yes", "--robot", "tcp/127.0.0.1:1"],
             tls("ca.pem", "c.pem", "k.pem"),
             vec![],
-            vec!["--connect", "tcp/127.0.0.1:1", "must be tls/HOST:PORT"],
+            vec!["--connect", "tcp/127.0.0.1:1", "must be quic/HOST:PORT"],
         ),
         (
             vec![

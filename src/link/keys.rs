@@ -13,14 +13,15 @@
 //! - Every sample carries a 33-byte attachment: the publisher's sequence
 //!   number (i64 LE, from 1), the source timestamp (i64 LE, ns since the Unix
 //!   epoch), and the 16-byte GID after its length byte (`0x10`), as zenoh-ext
-//!   serialises rmw_zenoh's attachment. Our GIDs are the first 16 bytes of the
-//!   SHA-256 of the entity's liveliness key (rmw_zenoh uses XXH3-128 of it; a
-//!   GID need only be unique).
+//!   serialises rmw_zenoh's attachment. A GID is rmw_zenoh's: the XXH3-128
+//!   hash of the entity's whole liveliness key (as [`Token::key`] writes it),
+//!   its low 64 bits then its high 64 bits, each little-endian, so
+//!   `message_info.publisher_gid` matches the GID a ROS 2 node finds in the
+//!   graph.
 //! - The QoS chunk is rmw_zenoh's with every default left empty and the
 //!   history depth given: `::,<depth>:,:,:,,` (reliable, volatile, keep last).
 
 use super::MessageType;
-use sha2::{Digest, Sha256};
 
 /// A fully qualified topic name: `namespace` (`/acroboter`, or `/`) and `topic`
 /// (`joint_states`) joined by one `/`.
@@ -115,11 +116,13 @@ impl Token<'_> {
     }
 }
 
-/// An entity's GID: the first 16 bytes of the SHA-256 of its liveliness key.
+/// An entity's GID as rmw_zenoh computes it: XXH3-128 of its liveliness
+/// key, the low 64 bits then the high 64 bits, each little-endian.
 pub fn gid_of(liveliness_key: &str) -> [u8; 16] {
-    let d = Sha256::digest(liveliness_key.as_bytes());
+    let h = xxhash_rust::xxh3::xxh3_128(liveliness_key.as_bytes());
     let mut g = [0u8; 16];
-    g.copy_from_slice(&d[..16]);
+    g[..8].copy_from_slice(&(h as u64).to_le_bytes());
+    g[8..].copy_from_slice(&((h >> 64) as u64).to_le_bytes());
     g
 }
 
@@ -211,6 +214,21 @@ mod tests {
             publ.key(),
             format!("@ros2_lv/0/aac3178e/0/10/MP/%/%/talker/%chatter/std_msgs::msg::dds_::String_/{}/::,7:,:,:,,", crate::link::STRING.hash)
         );
+    }
+
+    #[test]
+    fn a_gid_is_xxh3_128_of_the_token_low_half_first() {
+        // XXH3-128 of the empty input (xxHash's own test vector):
+        // 0x99aa06d3014798d86001c324468d497f.
+        assert_eq!(
+            gid_of(""),
+            [
+                0x7f, 0x49, 0x8d, 0x46, 0x24, 0xc3, 0x01, 0x60, 0xd8, 0x98, 0x47, 0x01, 0xd3, 0x06,
+                0xaa, 0x99
+            ]
+        );
+        let a = gid_of("@ros2_lv/0/aac3178e/0/0/NN/%/%/listener");
+        assert_ne!(a, gid_of("@ros2_lv/0/aac3178e/0/0/NN/%/%/talker"));
     }
 
     #[test]

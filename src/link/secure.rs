@@ -1,24 +1,36 @@
-//! The link's secure mode: TLS with mutual authentication, and Zenoh's
-//! access control on who may command the robot.
+//! The link's secure mode: QUIC (or TLS) with mutual authentication, and
+//! Zenoh's access control on who may command the robot.
 //!
 //! How it works: with [`TlsFiles`] (a CA certificate, the node's own
-//! certificate and its private key, PEM) every endpoint is `tls/HOST:PORT`
-//! and the Zenoh session gets `transport/link/tls`: the CA as
-//! `root_ca_certificate`, the node's certificate and key on both sides
+//! certificate and its private key, PEM) every endpoint is `quic/HOST:PORT`,
+//! or `tls/HOST:PORT` for a peer that speaks only TLS, and the Zenoh session
+//! gets `transport/link/tls` (Zenoh's QUIC link reads the same keys): the CA
+//! as `root_ca_certificate`, the node's certificate and key on both sides
 //! (`listen_*` and `connect_*`), `enable_mtls: true` (a listener refuses a
 //! peer whose certificate the CA did not sign, a connector presents its own)
 //! and `verify_name_on_connect: true` (the robot's certificate must name the
 //! host connected to, as a DNS name or an IP address in its SAN). The files
 //! are checked here before Zenoh opens, so a wrong path is one clear line.
 //!
-//! With TLS and a list of operators (certificate common names) the node
-//! enables Zenoh's `access_control` (default deny) on its side of every
-//! link: any peer with a certificate from the CA may declare subscribers,
+//! QUIC is the secure transport: Zenoh's QUIC link keeps each stream's send
+//! and receive halves apart (quinn streams, the connection's state behind
+//! quinn's own lock), so its reader and writer tasks share nothing
+//! unsynchronised. Zenoh's TLS link reads and writes one rustls connection
+//! from two tasks through an `UnsafeCell` (eclipse-zenoh/zenoh issue 2557),
+//! which can drop the link or corrupt memory under traffic both ways:
+//! [`tls_warning`] is the line a command prints when a `tls/` endpoint is used.
+//!
+//! With operators (certificate common names; the robot in secure mode needs
+//! at least one) the node enables Zenoh's `access_control` (default deny)
+//! on its side of every link:
+//! any peer with a certificate from the CA may declare subscribers,
 //! queryables and liveliness tokens, query, reply and follow the graph, the
 //! node's own puts go out to everyone, and a peer may put on `ping`; only the
 //! operators may put (or delete) on the command topics ([`COMMAND_TOPICS`]).
-//! A put from anyone else on any other key, wildcards included, is dropped
-//! on arrival.
+//! A put from anyone else on any other key is dropped on arrival. Zenoh
+//! allows a put only where an allowed key expression includes the put's whole
+//! key expression, so a non-operator's wildcard put (`0/acroboter/**`, `**`,
+//! `0/acroboter/enable/*/*`) is dropped like any other.
 
 use super::fully_qualified;
 use serde_json::json;
@@ -51,6 +63,22 @@ pub struct Secure<'a> {
     pub tls: Option<&'a TlsFiles>,
     /// The operators' common names.
     pub operators: &'a [String],
+}
+
+/// The one-line warning printed when `endpoints` hold a `tls/` endpoint
+/// (see the module notes), or `None`.
+pub fn tls_warning<'a>(endpoints: impl IntoIterator<Item = &'a String>) -> Option<String> {
+    let tls: Vec<&str> = endpoints
+        .into_iter()
+        .filter(|e| e.starts_with("tls/"))
+        .map(String::as_str)
+        .collect();
+    (!tls.is_empty()).then(|| {
+        format!(
+            "warning: {}: zenoh's TLS link reads and writes one rustls connection from two tasks through an UnsafeCell (eclipse-zenoh/zenoh issue 2557: under traffic both ways it can drop the link or corrupt memory); use quic/HOST:PORT unless the peer speaks only TLS",
+            tls.join(", ")
+        )
+    })
 }
 
 /// The PEM files of a node in secure mode.
@@ -121,33 +149,37 @@ impl TlsFiles {
 }
 
 /// `e` as `--listen` or `--connect` take it: `tcp/HOST:PORT`, or in secure
-/// mode (`tls`) `tls/HOST:PORT`.
-pub fn check_endpoint_mode(option_name: &'static str, e: &str, tls: bool) -> Result<(), BadOption> {
+/// mode (`secure`) `quic/HOST:PORT` or `tls/HOST:PORT`.
+pub fn check_endpoint_mode(
+    option_name: &'static str,
+    e: &str,
+    secure: bool,
+) -> Result<(), BadOption> {
     let parsed = e.split_once('/').and_then(|(proto, addr)| {
         let (host, port) = addr.rsplit_once(':')?;
         (!host.is_empty() && port.parse::<u16>().is_ok()).then_some(proto)
     });
-    match (parsed, tls) {
-        (Some("tcp"), false) | (Some("tls"), true) => Ok(()),
-        (Some("tls"), false) => Err(option(
+    match (parsed, secure) {
+        (Some("tcp"), false) | (Some("quic" | "tls"), true) => Ok(()),
+        (Some(proto @ ("quic" | "tls")), false) => Err(option(
             option_name,
             e,
-            "a tls endpoint needs --tls-ca, --tls-cert and --tls-key",
+            format!("a {proto} endpoint needs --tls-ca, --tls-cert and --tls-key"),
         )),
         (Some("tcp"), true) => Err(option(
             option_name,
             e,
-            "with --tls-ca, --tls-cert and --tls-key every endpoint must be tls/HOST:PORT (a plain tcp link would bypass them)",
+            "with --tls-ca, --tls-cert and --tls-key every endpoint must be quic/HOST:PORT (or tls/HOST:PORT for a peer that speaks only TLS; a plain tcp link would bypass them)",
         )),
         (_, false) => Err(option(
             option_name,
             e,
-            "must be tcp/HOST:PORT, e.g. tcp/127.0.0.1:7447 (or tls/HOST:PORT with --tls-ca, --tls-cert and --tls-key)",
+            "must be tcp/HOST:PORT, e.g. tcp/127.0.0.1:7447 (or quic/HOST:PORT with --tls-ca, --tls-cert and --tls-key)",
         )),
         (_, true) => Err(option(
             option_name,
             e,
-            "must be tls/HOST:PORT, e.g. tls/127.0.0.1:7447",
+            "must be quic/HOST:PORT, e.g. quic/127.0.0.1:7447 (or tls/HOST:PORT for a peer that speaks only TLS)",
         )),
     }
 }
@@ -290,20 +322,42 @@ mod tests {
     fn endpoints_follow_the_mode() {
         assert!(check_endpoint_mode("--listen", "tcp/127.0.0.1:7447", false).is_ok());
         assert!(check_endpoint_mode("--listen", "tls/localhost:7447", true).is_ok());
-        let e = check_endpoint_mode("--listen", "tls/localhost:7447", false)
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.contains("--listen tls/localhost:7447") && e.contains("--tls-ca"),
-            "{e}"
-        );
+        assert!(check_endpoint_mode("--listen", "quic/localhost:7447", true).is_ok());
+        assert!(check_endpoint_mode("--listen", "tcp/[::]:7447", false).is_ok());
+        for proto in ["tls", "quic"] {
+            let e = check_endpoint_mode("--listen", &format!("{proto}/localhost:7447"), false)
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains(&format!("--listen {proto}/localhost:7447")) && e.contains("--tls-ca"),
+                "{e}"
+            );
+        }
         let e = check_endpoint_mode("--connect", "tcp/127.0.0.1:1", true)
             .unwrap_err()
             .to_string();
-        assert!(e.contains("must be tls/HOST:PORT"), "{e}");
+        assert!(e.contains("must be quic/HOST:PORT"), "{e}");
+        assert!(check_endpoint_mode("--listen", "quic/:1", true).is_err());
         assert!(check_endpoint_mode("--listen", "udp/127.0.0.1:1", false).is_err());
         assert!(check_endpoint_mode("--listen", "tls/:1", true).is_err());
         assert!(check_endpoint_mode("--listen", "tls/h:99999", true).is_err());
+    }
+
+    #[test]
+    fn a_tls_endpoint_is_named_in_one_warning_line() {
+        let eps = [
+            "quic/127.0.0.1:1".to_string(),
+            "tls/127.0.0.1:2".to_string(),
+        ];
+        let w = tls_warning(&eps).expect("a warning");
+        assert!(
+            w.contains("tls/127.0.0.1:2")
+                && !w.contains("quic/127.0.0.1:1")
+                && w.contains("eclipse-zenoh/zenoh issue 2557")
+                && !w.contains('\n'),
+            "{w}"
+        );
+        assert_eq!(tls_warning(&eps[..1]), None);
     }
 
     #[test]

@@ -1,7 +1,13 @@
 //! The flags every command on the robot link shares: where to join it and,
 //! in secure mode, the TLS files.
+//!
+//! Without `--listen` and `--connect` a command joins the link as an
+//! rmw_zenoh node does (listen on `tcp/localhost:0`, connect to the router at
+//! `tcp/localhost:7447`); any `--listen` or `--connect` replaces both
+//! defaults, so the command listens and connects only where it is told.
+//! Secure mode has no default: its endpoints are given.
 
-use crate::link::{LinkConfig, TlsFiles, DEFAULT_NAMESPACE};
+use crate::link::{tls_warning, LinkConfig, TlsFiles, DEFAULT_NAMESPACE};
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
@@ -9,13 +15,17 @@ use std::path::PathBuf;
 /// Where a command joins the link.
 #[derive(Args, Clone, Debug)]
 pub struct LinkArgs {
-    /// Listen for peers on this endpoint, `tcp/HOST:PORT` (`tls/HOST:PORT`
-    /// with the TLS files) (repeatable).
+    /// Listen for peers on this endpoint, `tcp/HOST:PORT`, or with the TLS
+    /// files `quic/HOST:PORT` (`tls/HOST:PORT` for a peer that speaks only
+    /// TLS) (repeatable). Without --listen and --connect: rmw_zenoh's
+    /// defaults, listen on tcp/localhost:0 and connect to the router at
+    /// tcp/localhost:7447; any --listen or --connect replaces both.
     #[arg(long, value_name = "ENDPOINT")]
     pub listen: Vec<String>,
-    /// Connect to a peer at this endpoint, `tcp/HOST:PORT` (`tls/HOST:PORT`
-    /// with the TLS files; HOST must be a name or address in the peer's
-    /// certificate) (repeatable).
+    /// Connect to a peer or router at this endpoint, `tcp/HOST:PORT`, or with
+    /// the TLS files `quic/HOST:PORT` (`tls/HOST:PORT` for a peer that speaks
+    /// only TLS; HOST must be a name or address in the peer's certificate)
+    /// (repeatable).
     #[arg(long, value_name = "ENDPOINT")]
     pub connect: Vec<String>,
     /// The ROS domain id.
@@ -61,18 +71,31 @@ impl LinkArgs {
         }
     }
 
-    /// The node's configuration as `node`; at least one endpoint.
+    /// The node's configuration as `node` (an app: no access control).
+    /// Every file and endpoint is checked here; a `tls/` endpoint prints
+    /// [`tls_warning`]'s line on stderr.
     pub fn config(&self, node: &str) -> Result<LinkConfig> {
-        self.config_with_operators(node, &[])
+        self.build(node, &[])
     }
 
-    /// The node's configuration as `node`, commanded only by `operators`
-    /// (certificate common names; secure mode only, empty: anyone with a
-    /// certificate from the CA). Every file and endpoint is checked here.
+    /// The robot's configuration as `node`: in secure mode only `operators`
+    /// (certificate common names, at least one) may command it; every other
+    /// certificate from the CA only reads it.
     pub fn config_with_operators(&self, node: &str, operators: &[String]) -> Result<LinkConfig> {
-        if self.listen.is_empty() && self.connect.is_empty() {
+        let config = self.build(node, operators)?;
+        if config.tls.is_some() && operators.is_empty() {
             anyhow::bail!(
-                "give --listen ENDPOINT or --connect ENDPOINT (e.g. --listen tcp/127.0.0.1:7447)"
+                "--operator: missing; secure mode needs at least one operator, the common name of a certificate that may command the robot (every other certificate from the CA only reads it)"
+            );
+        }
+        Ok(config)
+    }
+
+    fn build(&self, node: &str, operators: &[String]) -> Result<LinkConfig> {
+        let tls = self.tls()?;
+        if tls.is_some() && self.listen.is_empty() && self.connect.is_empty() {
+            anyhow::bail!(
+                "give --listen ENDPOINT or --connect ENDPOINT: secure mode has no default endpoint (e.g. --listen quic/0.0.0.0:7447)"
             );
         }
         let config = LinkConfig {
@@ -81,11 +104,15 @@ impl LinkArgs {
             domain: self.domain,
             namespace: self.namespace.clone(),
             node: node.into(),
-            tls: self.tls()?,
+            tls,
             operators: operators.to_vec(),
-        };
+        }
+        .or_rmw_zenoh_endpoints();
         crate::link::check_secure(config.secure())?;
         crate::link::check_namespace(&self.namespace)?;
+        if let Some(w) = tls_warning(config.listen.iter().chain(&config.connect)) {
+            eprintln!("{w}");
+        }
         Ok(config)
     }
 }

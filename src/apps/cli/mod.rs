@@ -25,6 +25,7 @@ mod plan;
 mod rehearse;
 mod render;
 mod robot;
+mod router;
 mod scene;
 mod simulate;
 mod teleop;
@@ -37,6 +38,7 @@ pub use plan::PlanArgs;
 pub use rehearse::RehearseArgs;
 pub use render::RenderArgs;
 pub use robot::RobotArgs;
+pub use router::RouterArgs;
 pub use scene::SceneArgs;
 pub use simulate::SimulateArgs;
 pub use teleop::TeleopArgs;
@@ -85,6 +87,8 @@ pub enum Command {
     Check(CheckArgs),
     /// The simulated robot on the ROS 2 link (Zenoh): a plant behind the robot's safety rules.
     Robot(RobotArgs),
+    /// A Zenoh router on tcp/[::]:7447 for machines without ROS 2 (a stand-in for rmw_zenohd).
+    Router(RouterArgs),
     /// Rehearse a program, then send it to a robot on the link with enable held.
     Teleop(TeleopArgs),
     /// Summarise an MCAP log (channels, counts, times, metadata, verdict); export topics to CSV.
@@ -103,6 +107,7 @@ impl Command {
             Command::Rehearse(a) => rehearse::run(a),
             Command::Check(a) => check::run(a),
             Command::Robot(a) => robot::run(a),
+            Command::Router(a) => router::run(a),
             Command::Teleop(a) => teleop::run(a),
             Command::Log(a) => log::run(a),
         }
