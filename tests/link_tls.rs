@@ -1,105 +1,30 @@
 //! The robot link's secure mode end to end: `acroboter robot` in its own
-//! process listening on `tls/127.0.0.1:PORT` with mutual authentication, and
-//! this test's nodes on the other end over loopback (multicast scouting off).
-//! The certificates are made here (rcgen): a CA, the robot's (CN `robot`,
-//! SAN `localhost` and `127.0.0.1`), an `operator`'s and an `observer`'s, and
-//! a rogue CA with an `operator` of its own.
+//! process listening on `quic/127.0.0.1:PORT` (and `tls/…` for peers that
+//! speak only TLS) with mutual authentication, and this test's nodes on the
+//! other end over loopback (multicast scouting off). The certificates are
+//! made here (tests/secure_pki).
 //!
 //! What must hold: a peer with a certificate from the CA sees the robot's
-//! liveliness and its joint states; a peer whose certificate another CA
-//! signed, and a plain TCP peer, see nothing; with `--operator operator`, the
-//! observer still reads the robot but its enable and trajectory never reach
-//! it, while the operator's move the winch.
+//! liveliness and its joint states, and an operator's commands move it; a
+//! peer whose certificate another CA signed, and a plain TCP peer, see
+//! nothing; an observer (a certificate from the CA, not an operator) still
+//! reads the robot but none of its commands reach it, on the exact keys or
+//! on wildcard keys; `tls/` still connects, with the warning naming the
+//! upstream issue; a secure robot needs an operator.
 
 // Helpers here are test code: a failed unwrap is a failed test.
 #![allow(clippy::unwrap_used)]
 
+mod secure_pki;
+
 use acroboter::link::{
-    Bool, DiagnosticArray, Duration as RosDuration, Empty, Header, JointState, JointTrajectory,
-    JointTrajectoryPoint, LinkConfig, Node, Publisher, Subscription, Time, TlsFiles, BOOL,
-    DIAGNOSTIC_ARRAY, EMPTY, JOINT_STATE, JOINT_TRAJECTORY,
+    encode, secure_entries, Bool, DiagnosticArray, JointState, LinkConfig, Node, Publisher, Secure,
+    Subscription, TlsFiles, BOOL, DIAGNOSTIC_ARRAY, JOINT_STATE, JOINT_TRAJECTORY,
 };
-use rcgen::{
-    BasicConstraints, CertificateParams, CertifiedIssuer, DnType, ExtendedKeyUsagePurpose, IsCa,
-    KeyPair, KeyUsagePurpose,
-};
-use std::path::{Path, PathBuf};
+use secure_pki::{free_port, winch_move, Pki};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
-
-fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0")
-        .and_then(|l| l.local_addr())
-        .map(|a| a.port())
-        .expect("a free port")
-}
-
-/// A CA (its certificate written as `<name>.crt`) that signs leaf certificates.
-struct Ca {
-    issuer: CertifiedIssuer<'static, KeyPair>,
-}
-
-impl Ca {
-    fn new(dir: &Path, name: &str) -> Ca {
-        let mut params = CertificateParams::new(Vec::<String>::new()).unwrap();
-        params.is_ca = IsCa::Ca(BasicConstraints::Unconstrained);
-        params
-            .distinguished_name
-            .push(DnType::CommonName, format!("{name} test CA"));
-        params.key_usages = vec![KeyUsagePurpose::KeyCertSign, KeyUsagePurpose::CrlSign];
-        let issuer = CertifiedIssuer::self_signed(params, KeyPair::generate().unwrap()).unwrap();
-        std::fs::write(dir.join(format!("{name}.crt")), issuer.pem()).unwrap();
-        Ca { issuer }
-    }
-
-    /// A certificate with common name `cn` (and `sans`), as `<file>.crt` and `<file>.key`.
-    fn sign(&self, dir: &Path, file: &str, cn: &str, sans: &[&str]) {
-        let mut params =
-            CertificateParams::new(sans.iter().map(|s| s.to_string()).collect::<Vec<_>>()).unwrap();
-        params.distinguished_name.push(DnType::CommonName, cn);
-        params.key_usages = vec![KeyUsagePurpose::DigitalSignature];
-        params.extended_key_usages = vec![
-            ExtendedKeyUsagePurpose::ServerAuth,
-            ExtendedKeyUsagePurpose::ClientAuth,
-        ];
-        let key = KeyPair::generate().unwrap();
-        let cert = params.signed_by(&key, &self.issuer).unwrap();
-        std::fs::write(dir.join(format!("{file}.crt")), cert.pem()).unwrap();
-        std::fs::write(dir.join(format!("{file}.key")), key.serialize_pem()).unwrap();
-    }
-}
-
-/// The test's certificates in a temporary folder.
-struct Pki {
-    dir: tempfile::TempDir,
-}
-
-impl Pki {
-    fn new() -> Pki {
-        let dir = tempfile::tempdir().unwrap();
-        let d = dir.path();
-        let ca = Ca::new(d, "ca");
-        ca.sign(d, "robot", "robot", &["localhost", "127.0.0.1"]);
-        ca.sign(d, "operator", "operator", &[]);
-        ca.sign(d, "observer", "observer", &[]);
-        let rogue = Ca::new(d, "rogue_ca");
-        rogue.sign(d, "rogue_operator", "operator", &[]);
-        Pki { dir }
-    }
-
-    fn path(&self, name: &str) -> PathBuf {
-        self.dir.path().join(name)
-    }
-
-    /// The files of `who`, trusting the real CA.
-    fn files(&self, who: &str) -> TlsFiles {
-        TlsFiles {
-            ca: self.path("ca.crt"),
-            cert: self.path(&format!("{who}.crt")),
-            key: self.path(&format!("{who}.key")),
-        }
-    }
-}
+use zenoh::Wait;
 
 /// The robot process; killed when dropped.
 struct Robot(Child);
@@ -111,19 +36,15 @@ impl Drop for Robot {
     }
 }
 
-/// The robot on `tls/127.0.0.1:port` with the robot's certificate.
-fn robot(pki: &Pki, port: u16, extra: &[&str]) -> Robot {
+/// The robot on `PROTO/127.0.0.1:port` with the robot's certificate; its
+/// stderr in `robot<port>.log`.
+fn robot(pki: &Pki, proto: &str, port: u16, extra: &[&str]) -> Robot {
     let log = std::fs::File::create(pki.path(&format!("robot{port}.log"))).unwrap();
     let child = Command::new(env!("CARGO_BIN_EXE_acroboter"))
         .args(["robot", "--plant", "double", "--exit-after", "60"])
         .arg("--listen")
-        .arg(format!("tls/127.0.0.1:{port}"))
-        .arg("--tls-ca")
-        .arg(pki.path("ca.crt"))
-        .arg("--tls-cert")
-        .arg(pki.path("robot.crt"))
-        .arg("--tls-key")
-        .arg(pki.path("robot.key"))
+        .arg(format!("{proto}/127.0.0.1:{port}"))
+        .args(pki.flags("robot"))
         .args(extra)
         .stdout(Stdio::null())
         .stderr(log)
@@ -137,7 +58,6 @@ struct Peer {
     node: Node,
     enable: Publisher,
     trajectory: Publisher,
-    reset: Publisher,
     joints: Subscription<JointState>,
     diagnostics: Subscription<DiagnosticArray>,
 }
@@ -155,19 +75,50 @@ fn peer(endpoint: String, tls: Option<TlsFiles>, name: &str) -> Peer {
         trajectory: node
             .publisher("joint_trajectory", JOINT_TRAJECTORY)
             .unwrap(),
-        reset: node.publisher("reset", EMPTY).unwrap(),
         joints: node.subscribe("joint_states", JOINT_STATE, 4096).unwrap(),
         diagnostics: node.subscribe("diagnostics", DIAGNOSTIC_ARRAY, 64).unwrap(),
         node,
     }
 }
 
-fn tls_peer(pki: &Pki, port: u16, who: &str) -> Peer {
+fn secure_peer(pki: &Pki, proto: &str, port: u16, who: &str) -> Peer {
     peer(
-        format!("tls/127.0.0.1:{port}"),
+        format!("{proto}/127.0.0.1:{port}"),
         Some(pki.files(who)),
         &format!("test_{who}"),
     )
+}
+
+/// A bare Zenoh session of `who` connected to `quic/127.0.0.1:port`, for
+/// puts on keys no node would use (wildcards).
+fn raw_session(pki: &Pki, port: u16, who: &str) -> zenoh::Session {
+    let files = pki.files(who);
+    let connect = vec![format!("quic/127.0.0.1:{port}")];
+    let mut zc = zenoh::Config::default();
+    let entries = secure_entries(Secure {
+        listen: &[],
+        connect: &connect,
+        domain: 0,
+        namespace: "/acroboter",
+        tls: Some(&files),
+        operators: &[],
+    })
+    .unwrap();
+    for (key, value) in [
+        ("mode", "\"peer\"".to_string()),
+        ("scouting/multicast/enabled", "false".into()),
+        ("listen/endpoints", "[]".into()),
+        (
+            "connect/endpoints",
+            serde_json::to_string(&connect).unwrap(),
+        ),
+    ]
+    .into_iter()
+    .chain(entries)
+    {
+        zc.insert_json5(key, &value).unwrap();
+    }
+    zenoh::open(zc).wait().expect("the raw session opens")
 }
 
 impl Peer {
@@ -188,6 +139,7 @@ impl Peer {
 
     /// The robot's newest diagnostics as (key, value) pairs, waiting for one.
     fn diagnostics(&self) -> Vec<(String, String)> {
+        let _ = self.diagnostics.take();
         let t = Instant::now();
         loop {
             if let Some(d) = self.diagnostics.latest() {
@@ -202,16 +154,21 @@ impl Peer {
         }
     }
 
-    /// Hold enable for `s` seconds at 50 Hz, returning the joint states seen.
-    fn hold(&self, s: f64) -> Vec<JointState> {
+    /// Call `enable` every 20 ms for `s` seconds, returning the joint states seen.
+    fn hold_with(&self, s: f64, mut enable: impl FnMut()) -> Vec<JointState> {
         let t = Instant::now();
         let mut seen = Vec::new();
         while t.elapsed().as_secs_f64() < s {
-            self.enable.put(&Bool { data: true }).unwrap();
+            enable();
             seen.extend(self.joints.take().into_iter().map(|r| r.msg));
             std::thread::sleep(Duration::from_millis(20));
         }
         seen
+    }
+
+    /// Hold enable on its own key for `s` seconds.
+    fn hold(&self, s: f64) -> Vec<JointState> {
+        self.hold_with(s, || self.enable.put(&Bool { data: true }).unwrap())
     }
 }
 
@@ -227,31 +184,37 @@ fn mc(js: &JointState) -> f64 {
     js.position[i]
 }
 
-/// The winch from `from_m` to `to_m` over 2 s, starting now.
-fn winch_move(from_m: f64, to_m: f64) -> JointTrajectory {
-    let point = |t_s: f64, q: f64| JointTrajectoryPoint {
-        positions: vec![q],
-        velocities: Vec::new(),
-        accelerations: Vec::new(),
-        effort: Vec::new(),
-        time_from_start: RosDuration::from_s(t_s),
-    };
-    JointTrajectory {
-        header: Header {
-            stamp: Time::from_s(0.0),
-            frame_id: "world".into(),
-        },
-        joint_names: vec!["mc".into()],
-        points: vec![point(0.0, from_m), point(2.0, to_m)],
+/// A target for the winch 0.3 m from `start`, inside its range.
+fn target_from(start: f64) -> f64 {
+    if start > 0.9 {
+        start - 0.3
+    } else {
+        start + 0.3
     }
 }
 
+/// The operator moves the winch from where it is to `target` (enable held
+/// on its own key) and it arrives, enabled.
+fn operator_moves(op: &Peer, target: f64) {
+    let from = mc(&op.wait_for_robot());
+    op.hold(0.2);
+    op.trajectory.put(&winch_move(from, target, 2.0)).unwrap();
+    let seen = op.hold(2.8);
+    let end = seen.last().map_or(f64::NAN, mc);
+    let d = op.diagnostics();
+    assert!(
+        (end - target).abs() < 0.01,
+        "mc {end} against {target} (from {from}): {d:?}"
+    );
+    assert!(matches!(diag(&d, "state"), "enabled" | "moving"), "{d:?}");
+}
+
 #[test]
-fn a_certificate_from_the_ca_connects_and_sees_the_robot() {
+fn quic_a_certificate_from_the_ca_connects_sees_the_robot_and_an_operator_commands_it() {
     let pki = Pki::new();
     let port = free_port();
-    let _robot = robot(&pki, port, &["--operator", "operator"]);
-    let p = tls_peer(&pki, port, "operator");
+    let _robot = robot(&pki, "quic", port, &["--operator", "operator"]);
+    let p = secure_peer(&pki, "quic", port, "operator");
     let watch = p.node.watch("robot").unwrap();
     let js = p.wait_for_robot();
     assert!(js.name.iter().any(|n| n == "mc"), "{js:?}");
@@ -274,19 +237,26 @@ fn a_certificate_from_the_ca_connects_and_sees_the_robot() {
             .any(|k| k.contains("/MP/") && k.contains("joint_states")),
         "{graph:?}"
     );
+    // The operator's commands move the winch, first time, and back.
+    let start = mc(&js);
+    operator_moves(&p, target_from(start));
+    operator_moves(&p, start);
+    // The link never went away.
+    assert_eq!(watch.changes(), 1, "the robot's token came and went");
 }
 
 #[test]
-fn a_certificate_from_another_ca_and_a_plain_tcp_peer_are_refused() {
+fn quic_a_certificate_from_another_ca_and_a_plain_tcp_peer_are_refused() {
     let pki = Pki::new();
     let port = free_port();
-    let _robot = robot(&pki, port, &[]);
+    let _robot = robot(&pki, "quic", port, &["--operator", "operator"]);
     // The robot is up: a peer with a certificate from the CA hears it.
-    let good = tls_peer(&pki, port, "observer");
+    let good = secure_peer(&pki, "quic", port, "observer");
     let _ = good.wait_for_robot();
-    // Trusting the robot's CA but holding a certificate the rogue CA signed.
+    // Trusting the robot's CA but holding a certificate the rogue CA signed
+    // (its common name is an operator's).
     let rogue = peer(
-        format!("tls/127.0.0.1:{port}"),
+        format!("quic/127.0.0.1:{port}"),
         Some(TlsFiles {
             ca: pki.path("ca.crt"),
             cert: pki.path("rogue_operator.crt"),
@@ -294,54 +264,125 @@ fn a_certificate_from_another_ca_and_a_plain_tcp_peer_are_refused() {
         }),
         "rogue",
     );
-    // No certificate at all: plain TCP to the TLS port.
+    // Trusting only the rogue CA: the robot's certificate is refused.
+    let distrust = peer(
+        format!("quic/127.0.0.1:{port}"),
+        Some(TlsFiles {
+            ca: pki.path("rogue_ca.crt"),
+            cert: pki.path("rogue_operator.crt"),
+            key: pki.path("rogue_operator.key"),
+        }),
+        "distrust",
+    );
+    // No certificate at all: plain TCP to the port.
     let plain = peer(format!("tcp/127.0.0.1:{port}"), None, "plain");
-    let watches = [
-        rogue.node.watch("robot").unwrap(),
-        plain.node.watch("robot").unwrap(),
+    let refused = [
+        ("rogue", &rogue),
+        ("distrust", &distrust),
+        ("plain", &plain),
     ];
+    let watches: Vec<_> = refused
+        .iter()
+        .map(|(_, p)| p.node.watch("robot").unwrap())
+        .collect();
+    // The rogue operator's enable and move must not reach the robot either.
+    let start = mc(&good.wait_for_robot());
     let t = Instant::now();
+    let mut sent = false;
     while t.elapsed() < Duration::from_secs(4) {
-        for (who, w) in ["rogue", "plain"].iter().zip(&watches) {
+        rogue.enable.put(&Bool { data: true }).unwrap();
+        if !sent && t.elapsed() > Duration::from_millis(300) {
+            rogue
+                .trajectory
+                .put(&winch_move(start, target_from(start), 1.0))
+                .unwrap();
+            sent = true;
+        }
+        for ((who, _), w) in refused.iter().zip(&watches) {
             assert!(!w.alive(), "the {who} peer sees the robot's token");
         }
-        std::thread::sleep(Duration::from_millis(50));
+        std::thread::sleep(Duration::from_millis(20));
     }
-    assert!(
-        rogue.joints.take().is_empty(),
-        "the rogue peer got joint_states"
-    );
-    assert!(
-        plain.joints.take().is_empty(),
-        "the plain peer got joint_states"
-    );
-    assert!(rogue
-        .node
-        .graph()
-        .unwrap()
-        .iter()
-        .all(|k| !k.ends_with("/robot")));
-    // The good peer still hears the robot all along.
-    assert!(!good.joints.take().is_empty());
+    for (who, p) in refused {
+        assert!(
+            p.joints.take().is_empty(),
+            "the {who} peer got joint_states"
+        );
+        assert!(
+            p.node
+                .graph()
+                .unwrap()
+                .iter()
+                .all(|k| !k.ends_with("/robot")),
+            "the {who} peer sees the robot in the graph"
+        );
+    }
+    // The good peer still hears the robot all along; it never moved.
+    let seen: Vec<JointState> = good.joints.take().into_iter().map(|r| r.msg).collect();
+    assert!(!seen.is_empty());
+    assert!(seen.iter().all(|js| (mc(js) - start).abs() < 1e-6));
+    let d = good.diagnostics();
+    assert_eq!(diag(&d, "state"), "idle", "{d:?}");
+    assert_eq!(diag(&d, "enable_age_s"), "inf", "{d:?}");
 }
 
 #[test]
-fn only_an_operator_commands_the_robot_and_an_observer_still_reads_it() {
+fn quic_an_observer_cannot_command_on_exact_or_wildcard_keys_and_an_operator_can() {
     let pki = Pki::new();
     let port = free_port();
-    let _robot = robot(&pki, port, &["--operator", "operator"]);
-    let observer = tls_peer(&pki, port, "observer");
+    let _robot = robot(&pki, "quic", port, &["--operator", "operator"]);
+    let observer = secure_peer(&pki, "quic", port, "observer");
     let start = mc(&observer.wait_for_robot());
-    let target = if (start - 0.5).abs() > 0.1 {
-        0.5
-    } else {
-        start + 0.3
-    };
-    // The observer's enable and move never reach the robot.
+    let target = target_from(start);
+    // The observer's own keys: enable held, a move sent.
     observer.hold(0.2);
-    observer.trajectory.put(&winch_move(start, target)).unwrap();
-    let seen = observer.hold(2.5);
-    assert!(!seen.is_empty(), "the observer reads no joint states");
+    observer
+        .trajectory
+        .put(&winch_move(start, target, 1.0))
+        .unwrap();
+    let mut seen = observer.hold(1.5);
+    // Wildcard keys that cover the command topics, from the observer's
+    // certificate: enable on each, a move on each.
+    let raw = raw_session(&pki, port, "observer");
+    let enable_cdr = encode(&Bool { data: true }).unwrap();
+    let move_cdr = encode(&winch_move(start, target, 1.0)).unwrap();
+    let enable_keys = [
+        "**",
+        "0/**",
+        "0/acroboter/**",
+        "0/acroboter/*/**",
+        "0/acroboter/enable/**",
+        "0/*/enable/*/*",
+        "0/acroboter/enable/std_msgs::msg::dds_::Bool_/*",
+    ];
+    let move_keys = [
+        "**",
+        "0/acroboter/**",
+        "0/acroboter/joint_trajectory/**",
+        "0/*/joint_trajectory/*/*",
+    ];
+    for k in &move_keys {
+        // Enable first, so a move that got through would be carried out.
+        for e in &enable_keys {
+            raw.put(*e, enable_cdr.clone()).wait().unwrap();
+        }
+        raw.put(*k, move_cdr.clone()).wait().unwrap();
+        seen.extend(observer.hold_with(0.6, || {
+            for e in &enable_keys {
+                raw.put(*e, enable_cdr.clone()).wait().unwrap();
+            }
+        }));
+    }
+    seen.extend(observer.hold_with(1.0, || {
+        for e in &enable_keys {
+            raw.put(*e, enable_cdr.clone()).wait().unwrap();
+        }
+    }));
+    assert!(
+        seen.len() > 100,
+        "the observer reads {} joint states",
+        seen.len()
+    );
     for js in &seen {
         assert!(
             (mc(js) - start).abs() < 1e-6,
@@ -354,44 +395,88 @@ fn only_an_operator_commands_the_robot_and_an_observer_still_reads_it() {
     assert_eq!(diag(&d, "enable_age_s"), "inf", "{d:?}");
     // Refused on arrival by access control, not by the robot's safety rules.
     assert_eq!(diag(&d, "rejected_trajectories"), "0", "{d:?}");
-    // The operator's do. zenoh 1.10.2's TLS link can drop under traffic both
-    // ways (eclipse-zenoh/zenoh#2557; README, Secure mode): the robot then
-    // stops safely (watchdog) and the link comes back, so a dropped attempt is
-    // reset and tried again (at most three); what is checked is who may
-    // command, not the link's stability.
-    let operator = tls_peer(&pki, port, "operator");
-    let mut attempts = Vec::new();
-    let mut watched: Vec<f64> = Vec::new();
-    let mut arrived = false;
-    for _ in 0..3 {
-        let from = mc(&operator.wait_for_robot());
-        operator.hold(0.2);
-        operator.trajectory.put(&winch_move(from, target)).unwrap();
-        let seen = operator.hold(2.8);
-        watched.extend(observer.joints.take().iter().map(|r| mc(&r.msg)));
-        let end = seen.last().map_or(f64::NAN, mc);
-        let d = operator.diagnostics();
-        let state = diag(&d, "state").to_string();
-        attempts.push(format!(
-            "mc {end} against {target} (from {from}), state {state}"
-        ));
-        arrived = (end - target).abs() < 0.01 && matches!(state.as_str(), "enabled" | "moving");
-        if arrived {
-            break;
-        }
-        operator.enable.put(&Bool { data: false }).unwrap();
-        std::thread::sleep(Duration::from_millis(100));
-        operator.reset.put(&Empty::default()).unwrap();
-        std::thread::sleep(Duration::from_millis(500));
-    }
-    assert!(
-        arrived,
-        "the operator could not move the robot: {attempts:?}"
-    );
+    drop(raw);
+    // The operator's commands arrive, on its own keys and on a wildcard
+    // within a command topic (so the wildcards above were delivered as puts,
+    // and refused for who sent them).
+    let operator = secure_peer(&pki, "quic", port, "operator");
+    let op_raw = raw_session(&pki, port, "operator");
+    let from = mc(&operator.wait_for_robot());
+    let hold = || {
+        op_raw
+            .put("0/acroboter/enable/**", enable_cdr.clone())
+            .wait()
+            .unwrap()
+    };
+    operator.hold_with(0.3, hold);
+    let d = operator.diagnostics();
+    assert_eq!(diag(&d, "state"), "enabled", "{d:?}");
+    operator
+        .trajectory
+        .put(&winch_move(from, target, 2.0))
+        .unwrap();
+    let moved = operator.hold_with(2.8, hold);
+    let end = moved.last().map_or(f64::NAN, mc);
+    assert!((end - target).abs() < 0.01, "mc {end} against {target}");
     // The observer saw it move.
+    let watched: Vec<f64> = observer.joints.take().iter().map(|r| mc(&r.msg)).collect();
     assert!(
         watched.iter().any(|q| (q - target).abs() < 0.01),
         "the observer never saw mc at {target}: last {:?}",
         watched.last()
     );
+}
+
+#[test]
+fn tls_still_connects_for_peers_that_speak_only_tls_and_the_robot_warns() {
+    let pki = Pki::new();
+    let port = free_port();
+    let _robot = robot(&pki, "tls", port, &["--operator", "operator"]);
+    let p = secure_peer(&pki, "tls", port, "observer");
+    let js = p.wait_for_robot();
+    assert!(js.name.iter().any(|n| n == "mc"), "{js:?}");
+    let log = std::fs::read_to_string(pki.path(&format!("robot{port}.log"))).unwrap();
+    let warnings: Vec<&str> = log.lines().filter(|l| l.starts_with("warning:")).collect();
+    assert_eq!(warnings.len(), 1, "{log}");
+    assert!(
+        warnings[0].contains(&format!("tls/127.0.0.1:{port}"))
+            && warnings[0].contains("eclipse-zenoh/zenoh issue 2557")
+            && warnings[0].contains("quic/"),
+        "{log}"
+    );
+}
+
+#[test]
+fn a_secure_robot_needs_an_operator_and_quic_needs_the_files() {
+    let pki = Pki::new();
+    let out = Command::new(env!("CARGO_BIN_EXE_acroboter"))
+        .args(["robot", "--exit-after", "5", "--listen", "quic/127.0.0.1:1"])
+        .args(pki.flags("robot"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.starts_with("error: --operator") && err.contains("at least one operator"),
+        "{err}"
+    );
+    let out = Command::new(env!("CARGO_BIN_EXE_acroboter"))
+        .args(["robot", "--exit-after", "5", "--listen", "quic/127.0.0.1:1"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("--listen quic/127.0.0.1:1") && err.contains("needs --tls-ca"),
+        "{err}"
+    );
+    // Secure mode has no default endpoint.
+    let out = Command::new(env!("CARGO_BIN_EXE_acroboter"))
+        .args(["robot", "--exit-after", "5", "--operator", "operator"])
+        .args(pki.flags("robot"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("secure mode has no default endpoint"), "{err}");
 }
