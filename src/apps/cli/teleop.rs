@@ -4,12 +4,57 @@
 use super::args::{kind, ranged, SceneSource};
 use super::link_args::LinkArgs;
 use super::EXIT_OUTCOME;
-use crate::apps::live::{check_for_teleop, teleop, TeleopOptions};
+use crate::apps::live::ros2_control::Ros2ControlMap;
+use crate::apps::live::{check_for_teleop, teleop, Interface, TeleopOptions};
 use crate::inputs::{MoveProgram, PlantKind, Staged};
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
+
+/// Which robot interface a command drives.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum InterfaceKind {
+    /// The acroboter robot's topics (`acroboter robot`: enable, stop, reset,
+    /// a watchdog on the robot).
+    Acroboter,
+    /// A stock ros2_control joint_trajectory_controller (Jazzy) and
+    /// joint_state_broadcaster, joints mapped by --ros2-control-map; the app
+    /// carries out enable and stop (the controller has no watchdog).
+    #[value(name = "ros2_control")]
+    Ros2Control,
+}
+
+/// The robot interface flags of `teleop` and `view --robot`.
+#[derive(Args, Clone, Debug)]
+pub struct InterfaceArgs {
+    /// The robot's interface.
+    #[arg(long, value_enum, default_value_t = InterfaceKind::Acroboter)]
+    pub interface: InterfaceKind,
+    /// With --interface ros2_control: the mapping of the plant's joints onto
+    /// the controller's (RON; e.g. assets/ros2_control/cartesian_stage.ron).
+    #[arg(long, value_name = "FILE.ron")]
+    pub ros2_control_map: Option<PathBuf>,
+}
+
+impl InterfaceArgs {
+    /// The interface the flags ask for, its mapping file read and checked.
+    pub fn interface(&self) -> Result<Interface> {
+        match (self.interface, &self.ros2_control_map) {
+            (InterfaceKind::Acroboter, None) => Ok(Interface::Acroboter),
+            (InterfaceKind::Acroboter, Some(p)) => anyhow::bail!(
+                "--ros2-control-map {}: only with --interface ros2_control",
+                p.display()
+            ),
+            (InterfaceKind::Ros2Control, None) => anyhow::bail!(
+                "--interface ros2_control: give --ros2-control-map FILE.ron (the controller, its joints and their limits; e.g. assets/ros2_control/cartesian_stage.ron)"
+            ),
+            (InterfaceKind::Ros2Control, Some(p)) => Ok(Interface::Ros2Control(Box::new(
+                Ros2ControlMap::load(p)?,
+            ))),
+        }
+    }
+}
 
 /// `acroboter teleop`'s arguments.
 #[derive(Args, Debug)]
@@ -25,6 +70,8 @@ pub struct TeleopArgs {
     robot: Option<String>,
     #[command(flatten)]
     link: LinkArgs,
+    #[command(flatten)]
+    interface: InterfaceArgs,
     /// The robot's plant kind (which joints it has).
     #[arg(long, value_parser = kind::<PlantKind>(), default_value_t = PlantKind::Double)]
     plant: PlantKind,
@@ -51,6 +98,7 @@ pub struct TeleopArgs {
 pub fn run(a: TeleopArgs) -> Result<ExitCode> {
     let scene = a.source.load()?;
     let program = MoveProgram::load_for(&a.program, Some(a.plant))?;
+    let interface = a.interface.interface()?;
     let record = a
         .mcap
         .clone()
@@ -63,6 +111,7 @@ pub fn run(a: TeleopArgs) -> Result<ExitCode> {
         tolerance_m: a.tolerance,
         speed_max_mps: a.speed_max_mps,
         record,
+        interface,
         ..TeleopOptions::default()
     };
     let mut link = a.link.clone();
@@ -108,6 +157,16 @@ pub fn run(a: TeleopArgs) -> Result<ExitCode> {
         crate::inputs::counted(report.pings as u64, "ping"),
         report.robot_state
     );
+    if let Some(s) = &report.stop {
+        sayln!(
+            "  stop trajectory ({}): sent {:.1} ms after, braking over {:.3} s; at rest {}",
+            s.why,
+            s.latency_ms,
+            s.braking_s,
+            s.time_to_rest_ms
+                .map_or("not seen".into(), |t| format!("{t:.0} ms after"))
+        );
+    }
     if let Some(rec) = &report.recording {
         match &rec.error {
             None => sayln!(

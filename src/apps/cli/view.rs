@@ -75,6 +75,8 @@ pub struct ViewArgs {
     robot: Option<String>,
     #[command(flatten)]
     link: LinkArgs,
+    #[command(flatten)]
+    interface: super::teleop::InterfaceArgs,
     /// The gamepad's mapping (deadzone, speeds, buttons; RON, see
     /// assets/gamepad.ron). Builds with the `gamepad` feature read the first
     /// pad with the defaults unless --no-gamepad.
@@ -122,12 +124,17 @@ fn default_start(scene: &Scene) -> [f64; 3] {
 /// Open the window and run until it closes.
 pub fn run(a: ViewArgs) -> Result<ExitCode> {
     let scene = a.source.load()?;
-    let live = if a.robot.is_some() || !a.link.connect.is_empty() || !a.link.listen.is_empty() {
+    let live = if a.robot.is_some()
+        || !a.link.connect.is_empty()
+        || !a.link.listen.is_empty()
+        || a.interface.interface != super::teleop::InterfaceKind::Acroboter
+    {
         let mut link = a.link.clone();
         link.connect.extend(a.robot.clone());
         Some(viewer::LiveOptions {
             config: link.config("acroboter_app")?,
             speed_max_mps: a.speed_max_mps,
+            interface: a.interface.interface()?,
         })
     } else {
         None

@@ -26,6 +26,7 @@
 //! is on the link with fresh state and enable is held.
 
 use super::recording::{Recording, RecordingStatus};
+use super::ros2_control::Ros2ControlMap;
 use crate::inputs::Scene;
 use crate::link::{
     Bool, DiagnosticArray, Empty, Header, JointState, JointTrajectory, LinkConfig, Node,
@@ -110,6 +111,40 @@ pub struct LinkStatus {
     pub events: VecDeque<String>,
     /// The session's recording (the one under way, or the last one).
     pub recording: Option<RecordingStatus>,
+    /// Driving a stock ros2_control robot: what the app did in its place.
+    pub ros2_control: Option<Ros2ControlStatus>,
+}
+
+/// What the app does for a stock ros2_control robot, which has no watchdog,
+/// enable or stop of its own (see [`super::ros2_control`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Ros2ControlStatus {
+    /// The controller's trajectory topic.
+    pub trajectory_topic: String,
+    /// Where the joint states come from.
+    pub joint_states_topic: String,
+    /// Where the operator's enable goes.
+    pub enable_topic: String,
+    /// Stop trajectories sent.
+    pub stops_sent: u64,
+    /// The last stop trajectory: why, how long after its cause it was sent
+    /// (s), its time from start (s).
+    pub last_stop: Option<(String, f64, f64)>,
+    /// The last stop's time from its cause to every joint at rest, s (None
+    /// until the robot rests).
+    pub last_time_to_rest_s: Option<f64>,
+}
+
+/// Which robot the client drives.
+#[derive(Clone, Debug, Default)]
+pub enum Interface {
+    /// A robot on the acroboter topics (`acroboter robot`).
+    #[default]
+    Acroboter,
+    /// A stock ros2_control robot (a Jazzy joint_trajectory_controller and
+    /// joint_state_broadcaster), joints mapped by the file (see
+    /// [`super::ros2_control`]).
+    Ros2Control(Box<Ros2ControlMap>),
 }
 
 /// Robot events the status keeps.
@@ -134,6 +169,7 @@ impl LinkStatus {
             error: None,
             events: VecDeque::new(),
             recording: None,
+            ros2_control: None,
         }
     }
 }
@@ -153,9 +189,13 @@ pub enum SendRefused {
     /// Reset while enable is held.
     #[error("release enable before Reset")]
     EnableHeld,
+    /// The controller would refuse the trajectory (see
+    /// [`Ros2ControlMap::validate`]).
+    #[error("the joint_trajectory_controller would refuse it: {0}")]
+    Refused(String),
 }
 
-enum Request {
+pub(super) enum Request {
     Stop,
     Reset,
     Trajectory(Box<JointTrajectory>, Option<Box<SuPath>>),
@@ -174,9 +214,10 @@ pub struct RobotClient {
     requests: mpsc::Sender<Request>,
     quit: Arc<AtomicBool>,
     thread: Option<std::thread::JoinHandle<()>>,
+    interface: Interface,
 }
 
-fn lock(s: &Mutex<LinkStatus>) -> std::sync::MutexGuard<'_, LinkStatus> {
+pub(super) fn lock(s: &Mutex<LinkStatus>) -> std::sync::MutexGuard<'_, LinkStatus> {
     s.lock().unwrap_or_else(|e| e.into_inner())
 }
 
@@ -184,6 +225,11 @@ impl RobotClient {
     /// Start the client's thread for the node `config` (its name is the
     /// app's); it looks for the node `robot`.
     pub fn start(config: LinkConfig) -> RobotClient {
+        RobotClient::start_with(config, Interface::Acroboter)
+    }
+
+    /// Start the client's thread for the node `config` driving `interface`.
+    pub fn start_with(config: LinkConfig, interface: Interface) -> RobotClient {
         let mut endpoints = config.connect.clone();
         endpoints.extend(config.listen.iter().map(|l| format!("listening on {l}")));
         let status = Arc::new(Mutex::new(LinkStatus::new(endpoints.join(", "))));
@@ -197,9 +243,15 @@ impl RobotClient {
             latched: latched.clone(),
             quit: quit.clone(),
         };
+        let i = interface.clone();
         let thread = std::thread::Builder::new()
             .name("robot-link".into())
-            .spawn(move || worker.run(config, rx))
+            .spawn(move || match i {
+                Interface::Acroboter => worker.run(config, rx),
+                Interface::Ros2Control(map) => {
+                    super::ros2_control::run_client(worker, config, &map, rx)
+                }
+            })
             .ok();
         RobotClient {
             status,
@@ -210,6 +262,7 @@ impl RobotClient {
             requests: tx,
             quit,
             thread,
+            interface,
         }
     }
 
@@ -288,6 +341,12 @@ impl RobotClient {
         if !self.hold.load(Ordering::SeqCst) {
             return Err(SendRefused::NotEnabled);
         }
+        let traj = match &self.interface {
+            Interface::Acroboter => traj,
+            Interface::Ros2Control(map) => map
+                .to_controller(&traj, crate::link::unix_now_ns())
+                .map_err(SendRefused::Refused)?,
+        };
         let _ = self
             .requests
             .send(Request::Trajectory(Box::new(traj), su_path.map(Box::new)));
@@ -314,11 +373,11 @@ impl Drop for RobotClient {
     }
 }
 
-struct Worker {
-    status: Arc<Mutex<LinkStatus>>,
-    hold: Arc<AtomicBool>,
-    latched: Arc<AtomicBool>,
-    quit: Arc<AtomicBool>,
+pub(super) struct Worker {
+    pub(super) status: Arc<Mutex<LinkStatus>>,
+    pub(super) hold: Arc<AtomicBool>,
+    pub(super) latched: Arc<AtomicBool>,
+    pub(super) quit: Arc<AtomicBool>,
 }
 
 fn robot_value<'a>(d: &'a DiagnosticArray, key: &str) -> Option<&'a str> {
@@ -509,7 +568,7 @@ impl Worker {
 }
 
 /// The metadata of a live session's log from the link's status.
-fn session_metadata(st: &LinkStatus) -> BTreeMap<String, String> {
+pub(super) fn session_metadata(st: &LinkStatus) -> BTreeMap<String, String> {
     let mut m = BTreeMap::new();
     m.insert("endpoint".into(), st.endpoint.clone());
     m.insert("link_state_at_end".into(), st.state.name().into());

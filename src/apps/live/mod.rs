@@ -18,6 +18,7 @@
 mod client;
 mod link_state;
 mod recording;
+pub mod ros2_control;
 mod teleop;
 
 pub use client::*;

@@ -49,6 +49,9 @@ pub struct TeleopOptions {
     pub connect_timeout_s: f64,
     /// Record the session into this MCAP file.
     pub record: Option<PathBuf>,
+    /// The robot's interface: the acroboter topics or a stock ros2_control
+    /// controller (see [`super::ros2_control`]).
+    pub interface: super::client::Interface,
 }
 
 impl Default for TeleopOptions {
@@ -60,6 +63,7 @@ impl Default for TeleopOptions {
             rate_hz: 100.0,
             connect_timeout_s: 10.0,
             record: None,
+            interface: super::client::Interface::Acroboter,
         }
     }
 }
@@ -88,6 +92,26 @@ pub struct TeleopReport {
     /// The session's recording, if one was asked for.
     #[serde(skip)]
     pub recording: Option<RecordingStatus>,
+    /// The robot's interface (`acroboter`, `ros2_control`).
+    pub interface: String,
+    /// With `ros2_control`: the stop trajectory the app sent at the end.
+    pub stop: Option<StopFigures>,
+}
+
+/// The stop trajectory a ros2_control run ended with, as measured.
+#[derive(Clone, Debug, Serialize)]
+pub struct StopFigures {
+    /// Its cause (`enable released`, `Ctrl+C`, `link lost`, an abort).
+    pub why: String,
+    /// From the cause to the stop trajectory's send, ms.
+    pub latency_ms: f64,
+    /// Its time from start (the braking time), s.
+    pub braking_s: f64,
+    /// The measured joints' speeds when it was made, m/s (plant order).
+    pub speeds_mps: Vec<f64>,
+    /// From the cause to every measured joint slower than 1 mm/s, ms (None:
+    /// no joint states came to show it).
+    pub time_to_rest_ms: Option<f64>,
 }
 
 /// Why a teleoperated run could not start.
@@ -139,6 +163,16 @@ pub enum TeleopError {
     /// The link failed.
     #[error(transparent)]
     Link(#[from] crate::link::LinkError),
+    /// No joint states from a ros2_control robot.
+    #[error("no joint states on {topic} within {timeout_s} s (is the joint_state_broadcaster running, and are its joints {joints}?)")]
+    NoJointStates {
+        /// The topic.
+        topic: String,
+        /// How long it waited, s.
+        timeout_s: f64,
+        /// The mapped joints it looked for.
+        joints: String,
+    },
 }
 
 /// The rehearsal's check of `program` for `opts`: the carried plans (the
@@ -191,7 +225,7 @@ pub fn su_peak_speed_mps(plan: &crate::planning::Plan) -> f64 {
         .fold(0.0, f64::max)
 }
 
-fn percentile(v: &mut [f64], p: f64) -> f64 {
+pub(super) fn percentile(v: &mut [f64], p: f64) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }
@@ -214,6 +248,9 @@ pub fn teleop(
     config: LinkConfig,
     opts: &TeleopOptions,
 ) -> Result<TeleopReport, TeleopError> {
+    if let super::client::Interface::Ros2Control(map) = &opts.interface {
+        return super::ros2_control::teleop(scene, program, plans, config, map, opts);
+    }
     let node = Node::open(config)?;
     let watch = node.watch("robot")?;
     let joint_states = node.subscribe::<JointState>("joint_states", JOINT_STATE, 512)?;
@@ -260,6 +297,13 @@ pub fn teleop(
         None => None,
     };
     if let Some(r) = &mut rec {
+        r.start_metadata(BTreeMap::from([
+            ("program".to_string(), program.name.clone()),
+            (
+                "program_sha256".to_string(),
+                crate::apps::rehearse::program_hash(program),
+            ),
+        ]));
         r.operator(
             LogLevel::Info,
             format!(
@@ -444,13 +488,15 @@ pub fn teleop(
         robot_state: state,
         aborted,
         recording,
+        interface: "acroboter".into(),
+        stop: None,
     })
 }
 
 /// The largest distance of a measured joint (by name) from `traj` at `t_s`
 /// after its start, m (positions linear between points; the lead the link
 /// adds is inside the tolerance).
-fn deviation(
+pub(super) fn deviation(
     js: &JointState,
     traj: &crate::link::JointTrajectory,
     t_s: f64,

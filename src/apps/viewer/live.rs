@@ -28,7 +28,8 @@
 
 use super::state::ViewerModel;
 use crate::apps::live::{
-    check_for_teleop, su_peak_speed_mps, LinkState, LinkStatus, RobotClient, TeleopOptions,
+    check_for_teleop, su_peak_speed_mps, Interface, LinkState, LinkStatus, RobotClient,
+    TeleopOptions,
 };
 use crate::inputs::{Duration, MoveProgram, PlantKind, ProgramMove};
 use crate::link::{trajectory_from_plan, LinkConfig};
@@ -60,6 +61,9 @@ pub struct LiveOptions {
     pub config: LinkConfig,
     /// The SU's live speed limit at start, m/s.
     pub speed_max_mps: f64,
+    /// The robot's interface (the acroboter topics, or a stock ros2_control
+    /// controller).
+    pub interface: Interface,
 }
 
 /// The viewer's live state. See the module notes.
@@ -90,7 +94,7 @@ pub struct Live {
 impl Live {
     /// Start the link.
     pub fn new(opts: LiveOptions) -> Live {
-        let client = RobotClient::start(opts.config);
+        let client = RobotClient::start_with(opts.config, opts.interface);
         let status = client.status();
         Live {
             client,
