@@ -1,10 +1,17 @@
 //! A live session recorded as a log: what the operator sent and what the
-//! robot measured, side by side, on one monotonic clock.
+//! robot measured, side by side, on one clock: ROS time.
 //!
-//! How it works: [`LiveLog`] stamps every message with [`LiveLog::now_ns`],
-//! the Unix time at the session's start plus the monotonic time since
-//! (never earlier than the message before it), so Foxglove shows the real
-//! date and the log's time never runs back when the wall clock is set. Each
+//! How it works: [`LiveLog`] gives every message the log time
+//! [`LiveLog::now_ns`], ROS time (the system clock, ns since the Unix
+//! epoch, as a ROS 2 node's `now()` without `use_sim_time`) when it is
+//! logged, never earlier than the message before it (a clock stepped back
+//! holds the log time until it catches up). The messages the log makes
+//! itself (`/tf`, `/tensions`, `/planned/*`, `/events`, `/scene`) are
+//! stamped with that time too; the robot's own messages are logged as the
+//! robot sent them, stamps included. A metadata record written at the
+//! start ([`LIVE_METADATA_NAME`]: the version, the start, what the caller
+//! adds with [`LiveLog::metadata`]) keeps what is known of the session in a
+//! log cut short; [`LiveLog::finish`] writes the final one. Each
 //! robot message is logged as it is taken off the link: `joint_states` on
 //! `/measured/joint_states` with the cable tensions on `/tensions` and the
 //! winch point on `/tf`; `su_pose` on `/measured/su_pose` and `/tf`; the
@@ -13,7 +20,7 @@
 //! message is paired with the trajectory at the same time since it was sent
 //! (`/planned/joint_states`, positions linear between points, the last held
 //! after the end) and, when the sender gave the plan's SU path, with the
-//! SU's planned position (`/planned/su_pose`), so PlotJuggler and the
+//! SU's planned position (`/planned/su_pose` and the frame `su_planned`), so PlotJuggler and the
 //! viewer's replay put measured against planned at the same instants. The
 //! operator's actions (enable held and released, stop, reset, a move sent
 //! or refused) go on `/events` with the robot's own events (name `robot`).
@@ -29,10 +36,12 @@ use crate::link::{
 use crate::planning::Path;
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
-use std::time::Instant;
 
 /// The metadata record's name in a live log.
 pub const LIVE_METADATA_NAME: &str = "acroboter_live";
+
+/// A live log's clock, in its metadata.
+pub const LIVE_CLOCK: &str = "ROS time: system clock, ns since the Unix epoch";
 
 /// A trajectory being carried out, as sent.
 struct Running {
@@ -44,10 +53,10 @@ struct Running {
 /// A live session being logged (see the module notes).
 pub struct LiveLog<W: Write + Seek> {
     out: LogWriter<W>,
-    started: Instant,
     start_unix_ns: u64,
     last_ns: u64,
     running: Option<Running>,
+    start_metadata: BTreeMap<String, String>,
     /// Measured messages logged (`joint_states` and `su_pose`).
     pub measured: u64,
     /// Trajectories logged as sent.
@@ -116,33 +125,53 @@ pub fn dated_log_name(prefix: &str, unix_s: i64) -> String {
 }
 
 impl<W: Write + Seek> LiveLog<W> {
-    /// A live log into `w`, from now; the scene's markers first, if known.
+    /// A live log into `w`, from now: the start's metadata record, then the
+    /// scene's markers, if known.
     pub fn new(w: W, scene: Option<&Scene>) -> Result<LiveLog<W>, LogError> {
+        let start_unix_ns = unix_now_ns().max(0) as u64;
+        let mut start_metadata = BTreeMap::new();
+        start_metadata.insert("version".into(), env!("CARGO_PKG_VERSION").into());
+        start_metadata.insert("kind".into(), "live".into());
+        start_metadata.insert("start_unix_ns".into(), start_unix_ns.to_string());
+        start_metadata.insert("clock".into(), LIVE_CLOCK.into());
+        start_metadata.insert(
+            "verdict".into(),
+            "unfinished (the session did not close its log)".into(),
+        );
+        if let Some(scene) = scene {
+            start_metadata.insert("scene".into(), scene.name.clone());
+            start_metadata.insert("scene_sha256".into(), super::scene_sha256(scene));
+        }
         let mut log = LiveLog {
             out: LogWriter::new(w)?,
-            started: Instant::now(),
-            start_unix_ns: unix_now_ns().max(0) as u64,
+            start_unix_ns,
             last_ns: 0,
             running: None,
+            start_metadata: start_metadata.clone(),
             measured: 0,
             sent: 0,
         };
+        log.out.metadata(LIVE_METADATA_NAME, start_metadata)?;
         if let Some(scene) = scene {
             let t = log.now_ns();
-            let mut markers = scene_markers(scene, 0.0);
-            for m in &mut markers.markers {
-                m.header.stamp = Time::from_ns(t);
-            }
-            log.out.write(&SCENE, t, &markers)?;
+            log.out.write(&SCENE, t, &scene_markers(scene, t))?;
         }
         Ok(log)
     }
 
-    /// The log's clock now, ns since the Unix epoch (see the module notes).
+    /// Write another start record [`LIVE_METADATA_NAME`]: what [`LiveLog::new`]
+    /// wrote with `values` added (the hashes of the scene and the program),
+    /// so that a log cut short keeps them; they are in the final record too.
+    pub fn metadata(&mut self, values: BTreeMap<String, String>) -> Result<(), LogError> {
+        self.start_metadata.extend(values);
+        self.out
+            .metadata(LIVE_METADATA_NAME, self.start_metadata.clone())
+    }
+
+    /// The log's clock now: ROS time, ns since the Unix epoch (see the
+    /// module notes).
     pub fn now_ns(&mut self) -> u64 {
-        let t = self
-            .start_unix_ns
-            .saturating_add(self.started.elapsed().as_nanos().min(u64::MAX as u128) as u64);
+        let t = unix_now_ns().max(0) as u64;
         self.last_ns = self.last_ns.max(t);
         self.last_ns
     }
@@ -202,7 +231,7 @@ impl<W: Write + Seek> LiveLog<W> {
         if !tensions.is_empty() {
             let (name, effort) = tensions.into_iter().unzip();
             let msg = JointState {
-                header: js.header.clone(),
+                header: Self::header(t),
                 name,
                 effort,
                 ..JointState::default()
@@ -257,6 +286,7 @@ impl<W: Write + Seek> LiveLog<W> {
                 },
             };
             self.out.write(&PLANNED_SU_POSE, t, &msg)?;
+            self.tf(t, "su_planned", at, Quaternion::default())?;
         }
         Ok(())
     }
@@ -311,11 +341,14 @@ impl<W: Write + Seek> LiveLog<W> {
         Ok(())
     }
 
-    /// Write the metadata record [`LIVE_METADATA_NAME`] of `metadata` (with
-    /// the counts and the start added) and close the log.
-    pub fn finish(mut self, mut metadata: BTreeMap<String, String>) -> Result<W, LogError> {
-        metadata.insert("version".into(), env!("CARGO_PKG_VERSION").into());
-        metadata.insert("kind".into(), "live".into());
+    /// Write the final metadata record [`LIVE_METADATA_NAME`]: the start's,
+    /// `metadata`, the counts; and close the log.
+    pub fn finish(mut self, metadata: BTreeMap<String, String>) -> Result<W, LogError> {
+        let mut metadata = std::mem::take(&mut self.start_metadata)
+            .into_iter()
+            .filter(|(k, _)| k != "verdict")
+            .chain(metadata)
+            .collect::<BTreeMap<_, _>>();
         metadata.insert("start_unix_ns".into(), self.start_unix_ns.to_string());
         metadata.insert("measured_messages".into(), self.measured.to_string());
         metadata.insert("trajectories_sent".into(), self.sent.to_string());

@@ -1,6 +1,7 @@
 //! The ROS 2 messages a log carries besides the link's: transforms
-//! (`tf2_msgs/msg/TFMessage`), events (`rcl_interfaces/msg/Log`) and the
-//! scene's markers (`visualization_msgs/msg/MarkerArray`), field for field as
+//! (`tf2_msgs/msg/TFMessage`), events (`rcl_interfaces/msg/Log`), the
+//! scene's markers (`visualization_msgs/msg/MarkerArray`) and the
+//! simulation's clock (`rosgraph_msgs/msg/Clock`), field for field as
 //! their `.msg` definitions (Jazzy) declare them, so that serde's order is the
 //! CDR order (as in [`crate::link`]'s messages, which they nest).
 
@@ -173,6 +174,8 @@ impl Marker {
     pub const LINE_LIST: i32 = 5;
     /// A sphere at each point.
     pub const SPHERE_LIST: i32 = 7;
+    /// `text` facing the camera at the pose, `scale.z` high (m).
+    pub const TEXT_VIEW_FACING: i32 = 9;
     /// Add or modify.
     pub const ADD: i32 = 0;
 }
@@ -182,4 +185,11 @@ impl Marker {
 pub struct MarkerArray {
     /// The markers.
     pub markers: Vec<Marker>,
+}
+
+/// `rosgraph_msgs/msg/Clock`: `/clock`, the simulation's time.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Clock {
+    /// The simulation's time now.
+    pub clock: Time,
 }

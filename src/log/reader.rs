@@ -436,9 +436,14 @@ impl Log {
         &self.metadata
     }
 
-    /// The metadata record `name`.
+    /// The last metadata record `name` (a log's final record, written at
+    /// its end; the one written at its start where it was cut short).
     pub fn metadata_named(&self, name: &str) -> Option<&BTreeMap<String, String>> {
-        self.metadata.iter().find(|m| m.0 == name).map(|m| &m.1)
+        self.metadata
+            .iter()
+            .rev()
+            .find(|m| m.0 == name)
+            .map(|m| &m.1)
     }
 
     /// Messages read, all channels.

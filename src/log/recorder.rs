@@ -1,32 +1,37 @@
-//! A run recorded as a log: the simulated (or measured) state against the
-//! plan at [`STATE_RATE_HZ`] of the run's clock, the frames, the tensions and
-//! thrusts, each move's plan, the events and the scene.
+//! A run recorded as a log: the simulated state against the plan at
+//! [`STATE_RATE_HZ`] of the run's clock, the frames, the tensions and
+//! thrusts, the events and the scene, all on the simulation's clock.
 //!
-//! How it works: [`RunLog::new`] writes `/scene` at the run's start;
-//! [`RunLog::sample`] takes every recorded sample and logs one each
+//! One clock: the log time of every message, every stamp and `/clock` are
+//! the simulation's time (ns from the run's start, `use_sim_time`
+//! semantics), so the file is the same bytes on every run. The plan is
+//! logged as time series, one message per logged instant
+//! (`/planned/joint_states`, `/planned/su_pose` and the frame
+//! `su_planned`), never as one message holding a whole move.
+//!
+//! How it works: [`RunLog::new`] writes a metadata record of what is known
+//! of the run at its start (so a log cut short keeps it; more of it with
+//! [`RunLog::with_metadata`]) and `/scene`; [`RunLog::sample`] takes every recorded sample and logs one each
 //! `1/STATE_RATE_HZ` s (the first at or after each multiple of the period)
-//! on seven channels; [`RunLog::plan`] logs a move's plan as a
-//! `JointTrajectory` at its start. Events ([`RunLog::event`]) wait in a small
+//! on nine channels. Events ([`RunLog::event`]) wait in a small
 //! queue and go out in time order once nothing earlier can still come
 //! ([`RunLog::flush_events_to`]), so `/events` is monotonic like every
 //! channel. [`RunLog::record_session`] pulls all of it out of a
-//! [`Session`] after each stretch of a run (new samples, plans, moves, operator
+//! [`Session`] after each stretch of a run (new samples, moves, operator
 //! events, warnings once their interval closed, a divergence), and
-//! [`RunLog::finish`] writes the metadata and closes the file. Memory stays
+//! [`RunLog::finish`] writes the final metadata and closes the file. Memory stays
 //! flat: nothing but the queue of pending events is kept.
 
 use super::messages::{
-    ColorRgba, LogEntry, LogLevel, Marker, MarkerArray, TfMessage, Transform, TransformStamped,
-    Vector3,
+    Clock, ColorRgba, LogEntry, LogLevel, Marker, MarkerArray, TfMessage, Transform,
+    TransformStamped, Vector3,
 };
 use super::topics::*;
 use super::{t_ns_of, LogError, LogWriter};
 use crate::inputs::{PlantKind, Scene};
 use crate::link::{
-    joint_names, joints_of_command, trajectory_from_plan, Header, JointState, Point, Pose,
-    PoseStamped, Quaternion, Time,
+    joint_names, joints_of_command, Header, JointState, Point, Pose, PoseStamped, Quaternion, Time,
 };
-use crate::planning::Plan;
 use crate::plant::{CommandSource, EventKind, Session, SimSample, WARNING_MERGE_S};
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
@@ -34,17 +39,27 @@ use std::io::{Seek, Write};
 /// The metadata record's name.
 pub const METADATA_NAME: &str = "acroboter";
 
+/// A simulated log's clock, in its metadata.
+pub const SIM_CLOCK: &str = "simulation time: ns from the run's start, published on /clock";
+
+/// SHA-256 of `scene`'s RON text, lowercase hex (as `rehearse` records it).
+pub fn scene_sha256(scene: &Scene) -> String {
+    use sha2::{Digest, Sha256};
+    Sha256::digest(scene.to_ron_string().as_bytes())
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
 /// A run being logged (see the module notes).
 pub struct RunLog<W: Write + Seek> {
     out: LogWriter<W>,
-    scene: Scene,
     kind: PlantKind,
     /// The next state instant to log, ns.
     next_ns: u64,
     period_ns: u64,
     /// Events not yet written: (time ns, entry).
     pending: Vec<(u64, LogEntry)>,
-    plans_seen: u64,
     moves_seen: usize,
     events_seen: usize,
     warnings_seen: usize,
@@ -53,9 +68,9 @@ pub struct RunLog<W: Write + Seek> {
     pub samples: u64,
 }
 
-fn header(t_s: f64) -> Header {
+fn header(t_ns: u64) -> Header {
     Header {
-        stamp: Time::from_s(t_s),
+        stamp: Time::from_ns(t_ns),
         frame_id: "world".into(),
     }
 }
@@ -89,11 +104,42 @@ fn names(v: &[&str]) -> Vec<String> {
     v.iter().map(|s| s.to_string()).collect()
 }
 
-/// The markers of `scene`: the room, the anchors, the obstacles.
-pub fn scene_markers(scene: &Scene, t_s: f64) -> MarkerArray {
+/// Height of an anchor's label, m.
+pub const ANCHOR_LABEL_M: f64 = 0.04;
+/// Height of an obstacle's label, m.
+pub const OBSTACLE_LABEL_M: f64 = 0.08;
+
+/// A label: `text` facing the viewer at `at`, `height_m` high.
+fn label(stamp: &Header, ns: &str, id: i32, at: [f64; 3], height_m: f64, text: String) -> Marker {
+    Marker {
+        header: stamp.clone(),
+        ns: ns.into(),
+        id,
+        r#type: Marker::TEXT_VIEW_FACING,
+        action: Marker::ADD,
+        pose: Pose {
+            position: point(at),
+            orientation: Quaternion::default(),
+        },
+        scale: v3([height_m, height_m, height_m]),
+        color: ColorRgba {
+            r: 0.95,
+            g: 0.95,
+            b: 0.95,
+            a: 1.0,
+        },
+        text,
+        ..Marker::default()
+    }
+}
+
+/// The markers of `scene` stamped `t_ns`: the room, the anchors and their
+/// grid indices, the obstacles and their names.
+pub fn scene_markers(scene: &Scene, t_ns: u64) -> MarkerArray {
+    let h = header(t_ns);
     let (lo, hi) = scene.room_bounds_m();
     let cube = |ns: &str, id: i32, lo: [f64; 3], hi: [f64; 3], color: ColorRgba| Marker {
-        header: header(t_s),
+        header: h.clone(),
         ns: ns.into(),
         id,
         r#type: Marker::CUBE,
@@ -123,15 +169,27 @@ pub fn scene_markers(scene: &Scene, t_s: f64) -> MarkerArray {
         },
     )];
     let mut anchors = Vec::new();
+    let mut labels = Vec::new();
     for i in 0..scene.grid.count_x {
         for j in 0..scene.grid.count_y {
             if scene.anchor_present(i, j) {
-                anchors.push(point(scene.anchor_m(i, j)));
+                let a = scene.anchor_m(i, j);
+                anchors.push(point(a));
+                let at = [a[0], a[1], a[2] - 1.5 * ANCHOR_LABEL_M];
+                let id = labels.len() as i32;
+                labels.push(label(
+                    &h,
+                    "anchor_names",
+                    id,
+                    at,
+                    ANCHOR_LABEL_M,
+                    format!("{i},{j}"),
+                ));
             }
         }
     }
     markers.push(Marker {
-        header: header(t_s),
+        header: h.clone(),
         ns: "anchors".into(),
         id: 0,
         r#type: Marker::SPHERE_LIST,
@@ -163,23 +221,69 @@ pub fn scene_markers(scene: &Scene, t_s: f64) -> MarkerArray {
         m.text = o.name.clone();
         markers.push(m);
     }
+    markers.extend(labels);
+    for (k, o) in scene.obstacles.iter().enumerate() {
+        let at = [
+            0.5 * (o.min_m[0] + o.max_m[0]),
+            0.5 * (o.min_m[1] + o.max_m[1]),
+            o.min_m[2].max(o.max_m[2]) + OBSTACLE_LABEL_M,
+        ];
+        markers.push(label(
+            &h,
+            "obstacle_names",
+            k as i32,
+            at,
+            OBSTACLE_LABEL_M,
+            o.name.clone(),
+        ));
+    }
     MarkerArray { markers }
 }
 
 impl<W: Write + Seek> RunLog<W> {
     /// A log of a run on `scene` with a plant of `kind` into `w`, starting at
-    /// `start_s` on the run's clock (the scene is logged then).
+    /// `start_s` on the run's clock: a start record [`METADATA_NAME`] (the
+    /// version, the scene and its hash, the plant, the clock, the verdict
+    /// `unfinished`), then the scene.
     pub fn new(w: W, scene: &Scene, kind: PlantKind, start_s: f64) -> Result<RunLog<W>, LogError> {
+        RunLog::with_metadata(w, scene, kind, start_s, BTreeMap::new())
+    }
+
+    /// [`RunLog::new`] with `metadata` added to the start record (the
+    /// writer, the hashes of its inputs, the verdict where the run is judged
+    /// before it is logged), so that a log cut short keeps it.
+    pub fn with_metadata(
+        w: W,
+        scene: &Scene,
+        kind: PlantKind,
+        start_s: f64,
+        metadata: BTreeMap<String, String>,
+    ) -> Result<RunLog<W>, LogError> {
         let mut out = LogWriter::new(w)?;
-        out.write(&SCENE, t_ns_of(start_s), &scene_markers(scene, start_s))?;
+        let mut start: BTreeMap<String, String> = [
+            ("version", env!("CARGO_PKG_VERSION").to_string()),
+            ("scene", scene.name.clone()),
+            ("scene_sha256", scene_sha256(scene)),
+            ("plant", kind.name().to_string()),
+            ("clock", SIM_CLOCK.to_string()),
+            (
+                "verdict",
+                "unfinished (the run did not close its log)".to_string(),
+            ),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect();
+        start.extend(metadata);
+        out.metadata(METADATA_NAME, start)?;
+        let t_ns = t_ns_of(start_s);
+        out.write(&SCENE, t_ns, &scene_markers(scene, t_ns))?;
         Ok(RunLog {
             out,
-            scene: scene.clone(),
             kind,
             next_ns: 0,
             period_ns: (1e9 / STATE_RATE_HZ).round() as u64,
             pending: Vec::new(),
-            plans_seen: 0,
             moves_seen: 0,
             events_seen: 0,
             warnings_seen: 0,
@@ -212,7 +316,14 @@ impl<W: Write + Seek> RunLog<W> {
         let joints = joint_names(kind);
         let c = plan.at(s.t_s - t0_s);
         let [p, v, _] = joints_of_command(kind, &c);
-        let h = header(s.t_s);
+        let h = header(t_ns);
+        self.out.write(
+            &CLOCK,
+            t_ns,
+            &Clock {
+                clock: Time::from_ns(t_ns),
+            },
+        )?;
         self.out.write(
             &PLANNED_JOINT_STATES,
             t_ns,
@@ -228,14 +339,6 @@ impl<W: Write + Seek> RunLog<W> {
         sim_p[0] = s.cu_m[0];
         sim_p[1] = s.cu_m[1];
         sim_p[2] = s.mc_length_m;
-        let effort = joints
-            .iter()
-            .map(|n| match *n {
-                "mc" => s.mc_tension_n,
-                "link" => s.link_tension_n,
-                _ => f64::NAN,
-            })
-            .collect();
         self.out.write(
             &SIM_JOINT_STATES,
             t_ns,
@@ -244,7 +347,7 @@ impl<W: Write + Seek> RunLog<W> {
                 name: names(joints),
                 position: sim_p,
                 velocity: v,
-                effort,
+                effort: Vec::new(),
             },
         )?;
         self.out.write(
@@ -284,6 +387,7 @@ impl<W: Write + Seek> RunLog<W> {
             transforms.push(tf("cc", s.cc_m, level));
         }
         transforms.push(tf("su", s.su_m, s.su_attitude_xyzw));
+        transforms.push(tf("su_planned", s.su_des_m, level));
         self.out.write(&TF, t_ns, &TfMessage { transforms })?;
         let (tn, te) = if kind == PlantKind::Double {
             (
@@ -313,14 +417,6 @@ impl<W: Write + Seek> RunLog<W> {
                 ..JointState::default()
             },
         )
-    }
-
-    /// Log `plan` (move `label`), started at `t0_s` on the run's clock, as a
-    /// joint trajectory at 100 Hz.
-    pub fn plan(&mut self, plan: &Plan, t0_s: f64) -> Result<(), LogError> {
-        let mut traj = trajectory_from_plan(&self.scene, plan, self.kind, STATE_RATE_HZ);
-        traj.header.stamp = Time::from_s(t0_s);
-        self.out.write(&PLAN, t_ns_of(t0_s), &traj)
     }
 
     /// Queue an event at `t_s` (written in time order: see the module notes).
@@ -353,27 +449,15 @@ impl<W: Write + Seek> RunLog<W> {
     }
 
     /// Log what `session` did since the last call: `samples` (what it
-    /// recorded since, their plans still in [`Session::plans`]), the plans it
-    /// carried out, its moves, operator events, closed warnings and a
-    /// divergence; `ended` at the run's end (every warning is closed then).
+    /// recorded since, their plans still in [`Session::plans`]), its moves,
+    /// operator events, closed warnings and a divergence; `ended` at the
+    /// run's end (every warning is closed then).
     pub fn record_session<'s>(
         &mut self,
         session: &Session,
         samples: impl IntoIterator<Item = &'s SimSample>,
         ended: bool,
     ) -> Result<(), LogError> {
-        let plans = session.plans();
-        let first = session.plans_carried() - plans.len() as u64;
-        while self.plans_seen < session.plans_carried() {
-            let n = self.plans_seen;
-            self.plans_seen += 1;
-            // Plan 0 holds the SU at the start; plan n is moves[n − 1]'s.
-            if n == 0 || n < first {
-                continue;
-            }
-            let a = &plans[(n - first) as usize];
-            self.plan(&a.plan, a.t0_s)?;
-        }
         let mut result = Ok(());
         session.for_each_with_commands(samples, |s, cmds, active| {
             if result.is_ok() {
@@ -485,8 +569,9 @@ impl<W: Write + Seek> RunLog<W> {
         self.flush_events_to(until)
     }
 
-    /// Write the queued events, the metadata record [`METADATA_NAME`] of
-    /// `metadata`, and close the log.
+    /// Write the queued events, the final metadata record [`METADATA_NAME`]
+    /// of `metadata` (after any [`RunLog::metadata`] of the start), and close
+    /// the log.
     pub fn finish(mut self, metadata: BTreeMap<String, String>) -> Result<W, LogError> {
         self.flush_events_to(f64::INFINITY)?;
         self.out.metadata(METADATA_NAME, metadata)?;

@@ -47,14 +47,14 @@ pub const PLANNED_JOINT_STATES: Topic = Topic {
 pub const SIM_JOINT_STATES: Topic = Topic {
     name: "/sim/joint_states",
     type_name: "sensor_msgs/msg/JointState",
-    content: "the joints as the simulated plant carried them out (m, m/s); efforts the cable tensions, N (mc, link; NaN where not measured)",
+    content: "the joints as the simulated plant carried them out (m, m/s); no efforts (the cables' tensions are on /tensions)",
     in_logs: InLogs::Simulated,
 };
 /// A robot's measured joints (written by a live session's recorder).
 pub const MEASURED_JOINT_STATES: Topic = Topic {
     name: "/measured/joint_states",
     type_name: "sensor_msgs/msg/JointState",
-    content: "the joints a robot measured (m, m/s); efforts the cable tensions, N",
+    content: "the robot's joint_states as it sent them (m, m/s; efforts as the robot sent them, N)",
     in_logs: InLogs::Live,
 };
 /// Where the plan wants the SU.
@@ -83,7 +83,7 @@ pub const MEASURED_SU_POSE: Topic = Topic {
 pub const TF: Topic = Topic {
     name: "/tf",
     type_name: "tf2_msgs/msg/TFMessage",
-    content: "world → cu (the winch point, z = 0), world → cc (the cable connector; plants that have one), world → su (the SU's centre and attitude), m",
+    content: "world → cu (the winch point, z = 0), world → cc (the cable connector; plants that have one), world → su (the SU's centre and attitude), world → su_planned (where the plan wants the SU, level), m",
     in_logs: InLogs::Both,
 };
 /// The cables' tensions.
@@ -107,18 +107,18 @@ pub const EVENTS: Topic = Topic {
     content: "moves started and ended (INFO, name move), disturbances (INFO/WARN, disturbance), warnings as intervals (WARN, warning.KIND), faults (ERROR, fault)",
     in_logs: InLogs::Both,
 };
-/// The plan of each move.
-pub const PLAN: Topic = Topic {
-    name: "/plan",
-    type_name: "trajectory_msgs/msg/JointTrajectory",
-    content: "one per move, at its start: the plan's joints at 100 Hz (stamp: the move's start on the run clock; time_from_start after it), m, m/s, m/s²",
+/// The simulation's clock.
+pub const CLOCK: Topic = Topic {
+    name: "/clock",
+    type_name: "rosgraph_msgs/msg/Clock",
+    content: "the simulation's time at each logged instant (s from the run's start; the log time and every stamp of a simulated log are on it)",
     in_logs: InLogs::Simulated,
 };
 /// Each trajectory a live session sent.
 pub const SENT_TRAJECTORY: Topic = Topic {
     name: "/sent/joint_trajectory",
     type_name: "trajectory_msgs/msg/JointTrajectory",
-    content: "live sessions: each trajectory as sent to the robot, at its send time (its joints, m, m/s, m/s²; time_from_start after it)",
+    content: "live sessions: each trajectory as sent to the robot, at its send time (its joints, m, m/s, m/s²; time_from_start after its stamp)",
     in_logs: InLogs::Live,
 };
 /// A robot's diagnostics.
@@ -132,7 +132,7 @@ pub const DIAGNOSTICS: Topic = Topic {
 pub const SCENE: Topic = Topic {
     name: "/scene",
     type_name: "visualization_msgs/msg/MarkerArray",
-    content: "once, at the start: the room (ns room, a translucent box), the anchors (ns anchors, spheres), the obstacles (ns obstacles, boxes), world frame, m",
+    content: "once, at the start: the room (ns room, a translucent box), the anchors (ns anchors, spheres; ns anchor_names, their grid indices i,j as text), the obstacles (ns obstacles, boxes; ns obstacle_names, their names as text above them), world frame, m",
     in_logs: InLogs::Both,
 };
 
@@ -148,7 +148,7 @@ pub const TOPICS: &[Topic] = &[
     TENSIONS,
     FANS,
     EVENTS,
-    PLAN,
+    CLOCK,
     SENT_TRAJECTORY,
     DIAGNOSTICS,
     SCENE,

@@ -1,9 +1,13 @@
 //! `acroboter log FILE.mcap`: a log's summary (channels with their types,
 //! counts and times, the span, the metadata, the verdict), and with `--csv
-//! DIR` one CSV per chosen topic for pandas and PlotJuggler.
+//! DIR` one CSV per chosen topic for pandas and PlotJuggler. A log cut short
+//! (a `FILE.mcap.part` left by a session that was killed) is summarised up
+//! to its break, with where it breaks; `--csv` exports only whole logs.
 
 use crate::inputs::Staged;
-use crate::log::{csv_file_name, write_topic_csv, Log, LogError, METADATA_NAME};
+use crate::log::{
+    csv_file_name, write_topic_csv, Log, LogError, LIVE_METADATA_NAME, METADATA_NAME,
+};
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
@@ -81,24 +85,41 @@ pub fn summary_text(log: &Log) -> String {
             s_of(c.last_ns)
         );
     }
+    if let Some(b) = log.broken() {
+        let _ = writeln!(
+            s,
+            "  truncated: the file breaks at byte {}: {}; {} before it read",
+            b.offset,
+            b.rule,
+            crate::inputs::counted(b.recovered as u64, "message")
+        );
+    }
     for (name, m) in log.metadata() {
         let _ = writeln!(s, "  metadata {name}:");
         for (k, v) in m {
             let _ = writeln!(s, "    {k}: {v}");
         }
     }
-    let verdict = log
-        .metadata_named(METADATA_NAME)
-        .and_then(|m| m.get("verdict"))
+    let verdict = [METADATA_NAME, LIVE_METADATA_NAME]
+        .iter()
+        .find_map(|n| log.metadata_named(n).and_then(|m| m.get("verdict")))
         .map_or("not recorded", |v| v.as_str());
     let _ = writeln!(s, "  verdict: {verdict}");
     s
 }
 
-/// Summarise the log, or export its topics; one error line for a broken file.
+/// Summarise the log (up to its break, if it has one), or export its
+/// topics; one error line for a file that is no log, or a broken one to export.
 pub fn run(a: LogArgs) -> Result<ExitCode> {
     let log = Log::open_recovering(&a.file)?;
     if let Some(b) = log.broken() {
+        // A log cut short is summarised; a file with nothing of a log before
+        // its break (empty, not MCAP) and a broken log to export are refused.
+        let nothing = log.channels().is_empty() && log.metadata().is_empty();
+        if a.csv.is_none() && !nothing {
+            say!("{}", summary_text(&log));
+            return Ok(ExitCode::SUCCESS);
+        }
         return Err(LogError::Broken {
             path: a.file.clone(),
             offset: b.offset,

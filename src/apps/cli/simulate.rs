@@ -355,14 +355,40 @@ struct SimLog<'a> {
 }
 
 impl SimLog<'_> {
-    /// The run as MCAP into `w` (see [`crate::log::RunLog`]): the plan at
-    /// t = 0, every sample (at 100 Hz), disturbances, contacts, slack and fan
+    /// The run as MCAP into `w` (see [`crate::log::RunLog`]): the metadata
+    /// with the verdict first, every sample (at 100 Hz), disturbances, contacts, slack and fan
     /// saturation as events, a divergence as a fault.
     fn write(&self, w: &mut std::io::BufWriter<std::fs::File>) -> Result<(), crate::log::LogError> {
         use crate::log::{LogLevel, RunLog};
         let kind = self.opts.plant;
-        let mut log = RunLog::new(&mut *w, self.scene, kind, 0.0)?;
-        log.plan(self.plan, 0.0)?;
+        let sha = |b: &[u8]| crate::apps::rehearse::sha256_hex(b);
+        let ok = self.plan.feasible() && self.run.divergence.is_none();
+        let meta = [
+            ("writer", "acroboter simulate".to_string()),
+            ("version", env!("CARGO_PKG_VERSION").to_string()),
+            ("scene", self.scene.name.clone()),
+            (
+                "scene_sha256",
+                crate::apps::rehearse::scene_hash(self.scene),
+            ),
+            ("move", self.moves.name.clone()),
+            (
+                "move_sha256",
+                sha(serde_json::to_string(self.moves)
+                    .unwrap_or_default()
+                    .as_bytes()),
+            ),
+            ("plant", kind.name().to_string()),
+            ("feasible", self.plan.feasible().to_string()),
+            ("outcome_ok", self.run.divergence.is_none().to_string()),
+            ("verdict", if ok { "ok" } else { "failed" }.to_string()),
+            ("max_err_m", self.run.metrics.max_err_m.to_string()),
+            ("clock", crate::log::SIM_CLOCK.to_string()),
+        ];
+        let meta: std::collections::BTreeMap<String, String> =
+            meta.into_iter().map(|(k, v)| (k.to_string(), v)).collect();
+        // The run is judged before it is logged: the verdict at the start too.
+        let mut log = RunLog::with_metadata(&mut *w, self.scene, kind, 0.0, meta.clone())?;
         let cmds = plant::PlanCommands::new(self.scene, self.plan, self.opts);
         let end = self.plan.path.duration_s();
         log.event(
@@ -430,31 +456,7 @@ impl SimLog<'_> {
         for s in &self.run.samples {
             log.sample(s, &cmds, 0.0)?;
         }
-        let sha = |b: &[u8]| crate::apps::rehearse::sha256_hex(b);
-        let ok = self.plan.feasible() && self.run.divergence.is_none();
-        let meta = [
-            ("writer", "acroboter simulate".to_string()),
-            ("version", env!("CARGO_PKG_VERSION").to_string()),
-            ("scene", self.scene.name.clone()),
-            (
-                "scene_sha256",
-                crate::apps::rehearse::scene_hash(self.scene),
-            ),
-            ("move", self.moves.name.clone()),
-            (
-                "move_sha256",
-                sha(serde_json::to_string(self.moves)
-                    .unwrap_or_default()
-                    .as_bytes()),
-            ),
-            ("plant", kind.name().to_string()),
-            ("feasible", self.plan.feasible().to_string()),
-            ("outcome_ok", self.run.divergence.is_none().to_string()),
-            ("verdict", if ok { "ok" } else { "failed" }.to_string()),
-            ("max_err_m", self.run.metrics.max_err_m.to_string()),
-            ("clock", "simulation, ns from the move's start".to_string()),
-        ];
-        log.finish(meta.into_iter().map(|(k, v)| (k.to_string(), v)).collect())?;
+        log.finish(meta)?;
         Ok(())
     }
 }

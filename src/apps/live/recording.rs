@@ -11,8 +11,11 @@
 //! (the error is kept for the operator to see, what was written stays in the
 //! file and `acroboter log` recovers it) and the session goes on, since a
 //! full disk must never stop a robot's operator. A session that dies
-//! before the end leaves `FILE.part` without its summary, which
-//! `acroboter log` reports as broken with the messages before the break.
+//! before the end leaves `FILE.part` without its summary and with what was
+//! still in memory lost (the chunk being filled, at most
+//! [`crate::log::CHUNK_BYTES`] before compression); `acroboter log` and
+//! `view --log` read it up to its break and say where it breaks, and its
+//! start record keeps the version, the clock and the hashes.
 
 use crate::inputs::Scene;
 use crate::link::{DiagnosticArray, JointState, JointTrajectory, PoseStamped};
@@ -121,6 +124,12 @@ impl Recording {
             },
             log: Some(log),
         })
+    }
+
+    /// Add `values` (the program and its hash) to the start's metadata,
+    /// written now so that a file cut short keeps them.
+    pub fn start_metadata(&mut self, values: BTreeMap<String, String>) {
+        self.with(|l| l.metadata(values));
     }
 
     /// Where it is and how far it got.

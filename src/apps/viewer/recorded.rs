@@ -5,7 +5,8 @@
 //! log's clock (0 at its first message): the actual SU (`/measured/su_pose`,
 //! else `/sim/su_pose`) with the plan's SU (`/planned/su_pose`, the nearest
 //! message in time) as its desired position, and the winch point, the main
-//! cable's length and tension from the actual joint states. What is missing is
+//! cable's length and tension from the actual joint states (the tensions
+//! from `/tensions` where the joint states carry no efforts). What is missing is
 //! named, never fatal: without the plan there is no ghost, without joint
 //! states the winch stays where the session has it, without any actual pose
 //! the plan is shown as the robot; a log with neither pose is refused. The
@@ -25,6 +26,8 @@ pub const ACTUAL_POSE_TOPICS: [&str; 2] = ["/measured/su_pose", "/sim/su_pose"];
 pub const PLANNED_POSE_TOPIC: &str = "/planned/su_pose";
 /// The actual joints.
 pub const ACTUAL_JOINT_TOPICS: [&str; 2] = ["/measured/joint_states", "/sim/joint_states"];
+/// The cables' tensions.
+pub const TENSIONS_TOPIC: &str = "/tensions";
 
 /// A log being replayed. See the module notes.
 #[derive(Clone, Debug)]
@@ -65,6 +68,15 @@ fn nearest<T>(v: &[(u64, T)], t_ns: u64) -> Option<&T> {
         (None, Some(a)) => Some(&a.1),
         (None, None) => None,
     }
+}
+
+/// The effort of joint `name` in `js` (NaN without it).
+fn effort(js: &JointState, name: &str) -> f64 {
+    js.name
+        .iter()
+        .position(|n| n == name)
+        .and_then(|i| js.effort.get(i).copied())
+        .unwrap_or(f64::NAN)
 }
 
 fn joint(js: &JointState, name: &str) -> (f64, f64) {
@@ -116,6 +128,14 @@ impl LogReplay {
                 Vec::new()
             }
         };
+        // The cables' tensions: /tensions (efforts named mc, link), where
+        // the joint states carry no efforts.
+        let tensions: Vec<(u64, JointState)> = if has(TENSIONS_TOPIC) {
+            log.read::<JointState>(TENSIONS_TOPIC)
+                .map_err(|e| e.to_string())?
+        } else {
+            Vec::new()
+        };
         let t0_ns = actual.first().map_or(0, |(t, _)| *t);
         let mut samples = VecDeque::with_capacity(actual.len());
         for (t_ns, p) in &actual {
@@ -140,6 +160,14 @@ impl LogReplay {
                 s.mc_length_m = mc;
                 s.mc_tension_n = tension;
                 s.link_tension_n = joint(js, "link").1;
+            }
+            if let Some(ts) = nearest(&tensions, *t_ns) {
+                if !s.mc_tension_n.is_finite() {
+                    s.mc_tension_n = effort(ts, "mc");
+                }
+                if !s.link_tension_n.is_finite() {
+                    s.link_tension_n = effort(ts, "link");
+                }
             }
             samples.push_back(s);
         }
