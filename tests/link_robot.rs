@@ -7,7 +7,7 @@
 use acroboter::inputs::Scene;
 use acroboter::link::{
     joint_names, trajectory_from_plan, Duration, JointTrajectory, JointTrajectoryPoint,
-    RobotOptions, RobotState, SensorNoise, SimRobot, MAX_TRAJECTORY_POINTS,
+    RefusalKind, RobotOptions, RobotState, SensorNoise, SimRobot, MAX_TRAJECTORY_POINTS,
 };
 use acroboter::planning::{Plan, PlanOptions};
 use acroboter::plant::PlantKind;
@@ -115,7 +115,7 @@ fn without_enable_nothing_moves() {
     let traj = trajectory_from_plan(&scene, &plan, PlantKind::Double, 100.0);
     let (cu0, _) = cu(&r);
     let err = r.on_trajectory(&traj, 0.0).unwrap_err();
-    assert!(err.contains("not enabled"), "{err}");
+    assert!(err.text.contains("not enabled"), "{err}");
     // Enabled once, then stale: refused as well.
     r.on_enable(true, 0.0);
     r.step(0.3);
@@ -224,7 +224,7 @@ fn stop_is_latched_until_reset_and_reset_wants_enable_released() {
     let (_, v) = cu(&r);
     assert_eq!(v, [0.0, 0.0], "at rest after the stop");
     let err = r.on_trajectory(&traj, r.time_s()).unwrap_err();
-    assert!(err.contains("stopped"), "{err}");
+    assert!(err.text.contains("stopped"), "{err}");
     let err = r.on_reset(r.time_s()).unwrap_err();
     assert!(err.contains("release enable"), "{err}");
     assert_eq!(r.state(), RobotState::Stopped);
@@ -233,6 +233,12 @@ fn stop_is_latched_until_reset_and_reset_wants_enable_released() {
     assert_eq!(r.state(), RobotState::Stopped);
     r.on_reset(r.time_s()).expect("reset with enable released");
     assert_eq!(r.state(), RobotState::Idle);
+    // The release came before the reset: a press now does not arm it; a
+    // release after the reset, then a press, does.
+    r.on_enable(true, r.time_s());
+    assert_eq!(r.state(), RobotState::Idle);
+    assert!(r.safety().awaiting_release());
+    r.on_enable(false, r.time_s());
     r.on_enable(true, r.time_s());
     assert_eq!(r.state(), RobotState::Enabled);
     let back = JointTrajectory {
@@ -385,10 +391,11 @@ fn hostile_trajectories_are_rejected_or_clamped_never_a_panic() {
         let err = r
             .on_trajectory(t, 0.0)
             .expect_err(&format!("case {k} accepted"));
-        assert!(err.contains(why), "case {k}: {err} (wanted {why})");
-        assert!(err.starts_with("trajectory rejected: "), "{err}");
+        assert!(err.text.contains(why), "case {k}: {err} (wanted {why})");
+        assert_eq!(err.kind, RefusalKind::Malformed, "{err}");
     }
     assert_eq!(r.safety().rejected(), cases.len() as u64);
+    assert_eq!(r.refused()[&RefusalKind::Malformed], cases.len() as u64);
     assert!(r.diagnostics(0.0).status[0]
         .values
         .iter()
@@ -398,20 +405,42 @@ fn hostile_trajectories_are_rejected_or_clamped_never_a_panic() {
         RobotState::Enabled,
         "a rejection changes nothing"
     );
-    // 1e308: clamped to the room, counted.
+    // 1e308: beyond the room, refused with the joint and the limits.
     let far = traj(&["cu_x", "cu_y"], vec![point(vec![1e308, -1e308], 1.0)]);
-    r.on_trajectory(&far, 0.0).expect("clamped, not rejected");
-    assert_eq!(r.executor().clamps(), 2);
-    assert!(r.diagnostics(0.0).status[0]
-        .values
-        .iter()
-        .any(|kv| kv.key == "clamps" && kv.value == "2"));
+    let err = r.on_trajectory(&far, 0.0).unwrap_err();
+    assert_eq!(err.kind, RefusalKind::PositionLimit, "{err}");
+    assert!(
+        err.text.contains("joint `cu_x`") && err.text.contains("outside its limits"),
+        "{err}"
+    );
     let mut fast = point(vec![0.7], 2.0);
     fast.velocities = vec![1e300];
     fast.accelerations = vec![-1e300];
-    r.on_trajectory(&traj(&["cu_x"], vec![fast]), 0.0)
-        .expect("clamped, not rejected");
-    assert_eq!(r.executor().clamps(), 4);
+    let err = r
+        .on_trajectory(&traj(&["cu_x"], vec![fast]), 0.0)
+        .unwrap_err();
+    assert!(
+        matches!(
+            err.kind,
+            RefusalKind::PositionLimit | RefusalKind::SpeedLimit | RefusalKind::FinalVelocity
+        ),
+        "{err}"
+    );
+    assert_eq!(r.executor().clamps(), 0);
+    let d = r.diagnostics(0.0);
+    let get = |k: &str| {
+        d.status[0]
+            .values
+            .iter()
+            .find(|kv| kv.key == k)
+            .map(|kv| kv.value.clone())
+    };
+    assert_eq!(
+        get("refused_malformed").as_deref(),
+        Some(cases.len().to_string().as_str())
+    );
+    assert_eq!(get("refused_position_limit").as_deref(), Some("1"));
+    assert_eq!(get("saturations").as_deref(), Some("0"));
     let lim = acroboter::link::joint_set(r.scene(), kind);
     run(&mut r, 0.5, f64::INFINITY, |r| {
         let p = r.joint_state(r.time_s()).position;
@@ -594,15 +623,32 @@ fn the_rapier_robot_holds_and_reports_its_six_joints() {
     );
     assert!(traj.points.iter().all(|p| p.positions.len() == 6));
     r.on_enable(true, 0.0);
-    r.on_trajectory(&traj, 0.0).expect("accepted");
-    let end = plan.path.duration_s();
+    // The planner does not bound the orienting cables' acceleration; where
+    // the plan breaks the robot's winch limit, the robot refuses it with the
+    // reason and the same path 10 % slower (times × 1.1) is carried out.
+    let mut end = plan.path.duration_s();
+    if let Err(e) = r.on_trajectory(&traj, 0.0) {
+        eprintln!("rapier: the plan as planned is refused: {e}");
+        assert_eq!(e.kind, acroboter::link::RefusalKind::AccelLimit, "{e}");
+        assert!(e.text.contains("joint `oc"), "{e}");
+        let k = 1.1;
+        let mut slow = traj.clone();
+        for p in &mut slow.points {
+            p.time_from_start = Duration::from_s(p.time_from_start.as_s() * k);
+            p.velocities.iter_mut().for_each(|v| *v /= k);
+            p.accelerations.iter_mut().for_each(|a| *a /= k * k);
+        }
+        r.on_trajectory(&slow, 0.0)
+            .expect("the slower one is accepted");
+        end *= k;
+    }
     run(&mut r, end + 0.5, f64::INFINITY, |_| {});
-    let err = dist(r.plant_state().su_m, su_at(&plan, end));
+    let err = dist(r.plant_state().su_m, su_at(&plan, plan.path.duration_s()));
     eprintln!(
         "rapier: move {end:.3} s, {} steps; SU {:?} from the plan's end {:?}: {:.3} mm",
         r.time_s() / r.step_s(),
         r.plant_state().su_m,
-        su_at(&plan, end),
+        su_at(&plan, plan.path.duration_s()),
         err * 1e3
     );
     assert_eq!(r.state(), RobotState::Enabled, "{:?}", r.diagnostics(0.0));

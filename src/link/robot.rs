@@ -8,10 +8,19 @@
 //! ([`SimRobot::step`], [`SimRobot::advance_to`]: the caller decides how that
 //! clock relates to real time). Each step first ticks the safety machine (the
 //! watchdog, a move's end; a controlled stop when it asks for one), then steps
-//! the plant along the executor's commands and reads it through the
-//! stabiliser; a state the plant [`Guard`](crate::plant::Guard) calls
-//! diverged is a fault. The handlers take the instant a message arrives on
-//! the robot's clock (never before its current time). The outputs report the
+//! the executor (its last line: saturation at the limits) and the plant along
+//! its commands and reads it through the stabiliser; a state the plant
+//! [`Guard`](crate::plant::Guard) calls diverged is a fault. The handlers take
+//! the instant a message arrives on the robot's clock (never before its
+//! current time; within a step of it, the step's own instant);
+//! [`SimRobot::on_commands`] applies one cycle's commands in their arrival
+//! order with a stop first (a reset beside a stop is refused).
+//!
+//! Clock: the robot's clock counts from its start; [`SimRobot::set_ros_origin_ns`]
+//! says what ROS time (ns since the Unix epoch) that start was. Every stamp
+//! the robot writes is ROS time (origin + its clock), and a trajectory's
+//! non-zero `header.stamp` (ROS time) is converted to the robot's clock.
+//! The outputs report the
 //! joints as realised (the stage and winches follow their commands exactly
 //! in simulation), the cable tensions as efforts, the SU's pose, and the
 //! safety state and counters; sensor noise, when asked for, is seeded and
@@ -22,14 +31,15 @@
 use crate::inputs::{PlantKind, Scene};
 use crate::link::{
     joint_names, joint_set, joints_of_command, Action, DiagnosticArray, DiagnosticStatus, Header,
-    HeaderEq, JointState, JointTrajectory, KeyValue, Point, Pose, PoseStamped, Quaternion,
-    RobotState, Safety, Time, TrajectoryExecutor, WATCHDOG_DEFAULT_MS,
+    HeaderEq, JointState, JointTrajectory, KeyValue, Point, Pose, PoseStamped, Quaternion, Refusal,
+    RefusalKind, RobotState, Safety, Time, TrajectoryExecutor, WATCHDOG_DEFAULT_MS,
 };
 use crate::planning::{evaluate_path, Path, Segment};
 use crate::plant::{
     new_plant, CommandSource, FanArray, Guard, GuardInput, PlanCommands, Plant, PlantState,
     SimOptions, Stabiliser,
 };
+use std::collections::BTreeMap;
 
 /// Seeded sensor noise (Gaussian, zero mean).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -56,6 +66,10 @@ pub struct RobotOptions {
     pub plant_scene: Option<Scene>,
     /// Noise on what is measured.
     pub noise: Option<SensorNoise>,
+    /// Accept trajectories that end moving, braking within the limits after
+    /// their last point (default: refused, as ros2_control's
+    /// joint_trajectory_controller refuses them).
+    pub allow_nonzero_final_velocity: bool,
 }
 
 impl RobotOptions {
@@ -69,6 +83,7 @@ impl RobotOptions {
             stabilise: false,
             plant_scene: None,
             noise: None,
+            allow_nonzero_final_velocity: false,
         }
     }
 }
@@ -110,6 +125,32 @@ pub struct SimRobot {
     last: PlantState,
     noise: Option<std::cell::RefCell<Noise>>,
     fault: Option<String>,
+    ros_origin_ns: i64,
+    refused: BTreeMap<RefusalKind, u64>,
+    resets_refused: u64,
+}
+
+/// A command as the robot receives it.
+#[derive(Clone, Debug)]
+pub enum Command {
+    /// A joint trajectory.
+    Trajectory(JointTrajectory),
+    /// The enable signal.
+    Enable(bool),
+    /// Stop (latched).
+    Stop,
+    /// Reset.
+    Reset,
+}
+
+/// What one command did, for the events: `key` groups reports for rate
+/// limiting (`accepted`, `refused_<kind>`, `reset_refused`, `enable_refused`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Report {
+    /// The group.
+    pub key: String,
+    /// The event's text.
+    pub text: String,
 }
 
 impl SimRobot {
@@ -137,7 +178,8 @@ impl SimRobot {
         let cmd0 = PlanCommands::new(&scene, &rest, &sim).at(0.0);
         let plant = new_plant(&physics, &rest, &sim, &cmd0).map_err(|e| e.to_string())?;
         let [p0, _, _] = joints_of_command(opts.plant, &cmd0);
-        let executor = TrajectoryExecutor::new(opts.plant, joint_set(&scene, opts.plant), &p0);
+        let mut executor = TrajectoryExecutor::new(opts.plant, joint_set(&scene, opts.plant), &p0);
+        executor.set_allow_nonzero_final_velocity(opts.allow_nonzero_final_velocity);
         let mut robot = SimRobot {
             stabiliser: Stabiliser::new(FanArray::from_scene(&scene, &[]), opts.stabilise),
             kind: opts.plant,
@@ -165,6 +207,9 @@ impl SimRobot {
                 })
             }),
             fault: None,
+            ros_origin_ns: 0,
+            refused: BTreeMap::new(),
+            resets_refused: 0,
             scene,
         };
         robot.sense();
@@ -194,6 +239,33 @@ impl SimRobot {
     /// The plant's latest state, without noise.
     pub fn plant_state(&self) -> &PlantState {
         &self.last
+    }
+    /// Say that the robot's clock started at `ns` ROS time (ns since the
+    /// Unix epoch); 0 (the default) makes ROS time the robot's clock itself.
+    pub fn set_ros_origin_ns(&mut self, ns: i64) {
+        self.ros_origin_ns = ns;
+    }
+    /// The ROS time the robot's clock started at, ns.
+    pub fn ros_origin_ns(&self) -> i64 {
+        self.ros_origin_ns
+    }
+    /// The ROS time of `t_s` on the robot's clock.
+    pub fn ros_time(&self, t_s: f64) -> Time {
+        let ns = self.ros_origin_ns as f64 + if t_s.is_finite() { t_s * 1e9 } else { 0.0 };
+        Time::from_ns(ns.round().max(0.0) as u64)
+    }
+    /// The robot-clock instant of a ROS time `stamp`, s.
+    pub fn robot_time_of(&self, stamp: Time) -> f64 {
+        let ns = stamp.sec as i64 * 1_000_000_000 + stamp.nanosec as i64;
+        (ns - self.ros_origin_ns) as f64 * 1e-9
+    }
+    /// Trajectories refused since the start, per kind.
+    pub fn refused(&self) -> &BTreeMap<RefusalKind, u64> {
+        &self.refused
+    }
+    /// Resets refused since the start (enable held, a stop beside it, a fault).
+    pub fn resets_refused(&self) -> u64 {
+        self.resets_refused
     }
     /// The scene the robot's limits come from.
     pub fn scene(&self) -> &Scene {
@@ -228,6 +300,7 @@ impl SimRobot {
         if self.safety.tick(t, self.executor.done(t)) == Action::ControlledStop {
             self.executor.controlled_stop(t);
         }
+        self.executor.step(t, self.step_s);
         if self.fault.is_none() {
             self.plant.step(
                 &self.executor,
@@ -255,28 +328,107 @@ impl SimRobot {
         }
     }
 
-    /// The instant of a message: `now_s`, never before the robot's clock.
+    /// The instant of a message: `now_s`, never before the robot's clock;
+    /// within a step after it, the robot's clock itself (commands apply at
+    /// the step they arrive in).
     fn at(&self, now_s: f64) -> f64 {
-        if now_s.is_finite() {
-            now_s.max(self.time_s())
+        let t = self.time_s();
+        if now_s.is_finite() && now_s >= t + self.step_s {
+            now_s
         } else {
-            self.time_s()
+            t
         }
     }
 
-    /// A trajectory arrived at `now_s`: carried out, or refused (not enabled,
-    /// stopped, …) or rejected (malformed) with the reason, counted either way.
-    pub fn on_trajectory(&mut self, traj: &JointTrajectory, now_s: f64) -> Result<(), String> {
+    /// A trajectory arrived at `now_s`: carried out, or refused with the
+    /// reason (not enabled, stopped, …; malformed; a motion beyond the
+    /// limits: see [`TrajectoryExecutor::accept`]), counted per kind. A
+    /// non-zero `header.stamp` is ROS time, converted to the robot's clock.
+    pub fn on_trajectory(&mut self, traj: &JointTrajectory, now_s: f64) -> Result<(), Refusal> {
         let t = self.at(now_s);
         let before = self.safety.state();
-        self.safety.trajectory(t)?;
-        if let Err(e) = self.executor.accept(traj, t) {
-            let reason = format!("trajectory rejected: {e}");
-            self.safety.count_reject(&reason);
+        if let Err(text) = self.safety.trajectory(t) {
+            let kind = match before {
+                RobotState::Stopped => RefusalKind::Stopped,
+                RobotState::Tripped => RefusalKind::Tripped,
+                RobotState::Fault => RefusalKind::Fault,
+                _ => RefusalKind::NotEnabled,
+            };
+            *self.refused.entry(kind).or_default() += 1;
+            return Err(Refusal { kind, text });
+        }
+        let stamp = traj.header.stamp;
+        let start_s = (!stamp.is_zero()).then(|| self.robot_time_of(stamp));
+        if let Err(e) = self.executor.accept(traj, t, start_s) {
+            self.safety
+                .count_reject(&format!("trajectory refused: {e}"));
             self.safety.force(before);
-            return Err(reason);
+            *self.refused.entry(e.kind).or_default() += 1;
+            return Err(e);
         }
         Ok(())
+    }
+
+    /// One cycle's commands at `now_s`, in the order they arrived, with a
+    /// stop first: a stop among them is applied before any other, and a
+    /// reset among them is refused (a stop always wins over a reset that
+    /// arrives with it). What each did, for the events.
+    pub fn on_commands(&mut self, cmds: Vec<Command>, now_s: f64) -> Vec<Report> {
+        let mut out = Vec::new();
+        let stop = cmds.iter().any(|c| matches!(c, Command::Stop));
+        if stop {
+            self.on_stop(now_s);
+        }
+        for c in cmds {
+            match c {
+                Command::Stop => {}
+                Command::Reset if stop => {
+                    self.resets_refused += 1;
+                    out.push(Report {
+                        key: "reset_refused".into(),
+                        text: "reset refused: a stop arrived in the same cycle (a stop wins)"
+                            .into(),
+                    });
+                }
+                Command::Reset => {
+                    if let Err(e) = self.on_reset(now_s) {
+                        out.push(Report {
+                            key: "reset_refused".into(),
+                            text: e,
+                        });
+                    }
+                }
+                Command::Enable(on) => {
+                    let before = self.safety.refused_presses();
+                    self.on_enable(on, now_s);
+                    if self.safety.refused_presses() > before {
+                        out.push(Report {
+                            key: "enable_refused".into(),
+                            text: format!(
+                                "enable refused: after a reset, release enable (an enable=false, or no enable for {:.0} ms) and press again",
+                                self.safety.watchdog_s() * 1e3
+                            ),
+                        });
+                    }
+                }
+                Command::Trajectory(t) => match self.on_trajectory(&t, now_s) {
+                    Ok(()) => out.push(Report {
+                        key: "accepted".into(),
+                        text: format!(
+                            "trajectory accepted: {} joint(s), {} point(s), {:.3} s",
+                            t.joint_names.len(),
+                            t.points.len(),
+                            t.points.last().map_or(0.0, |p| p.time_from_start.as_s())
+                        ),
+                    }),
+                    Err(e) => out.push(Report {
+                        key: format!("refused_{}", e.kind.name()),
+                        text: format!("trajectory refused ({}): {e}", e.kind.name()),
+                    }),
+                },
+            }
+        }
+        out
     }
 
     /// The enable signal arrived at `now_s`.
@@ -298,7 +450,11 @@ impl SimRobot {
     /// Reset arrived at `now_s`: clears a stop or a trip while enable is not held.
     pub fn on_reset(&mut self, now_s: f64) -> Result<(), String> {
         let t = self.at(now_s);
-        self.safety.reset(t)
+        let r = self.safety.reset(t);
+        if r.is_err() {
+            self.resets_refused += 1;
+        }
+        r
     }
 
     /// A fault at `now_s` (the robot found its plant diverged, or a test): a
@@ -321,7 +477,7 @@ impl SimRobot {
 
     fn header(&self, now_s: f64) -> Header {
         Header {
-            stamp: Time::from_s(now_s),
+            stamp: self.ros_time(now_s),
             frame_id: "world".into(),
         }
     }
@@ -376,8 +532,11 @@ impl SimRobot {
 
     /// The robot's diagnostics at `now_s`: its state in words (level OK while
     /// idle, enabled or moving; WARN stopped or tripped; ERROR in fault), the
-    /// last command's and the enable's age, watchdog trips, clamps, rejected
-    /// trajectories and the last reason.
+    /// last command's and the enable's age, watchdog trips, limit saturations
+    /// (`saturations`, and under `clamps`), rejected trajectories and the last
+    /// reason, whether it awaits a release after a reset, presses refused,
+    /// resets refused, and trajectories refused per kind (`refused_<kind>`);
+    /// stamped in ROS time.
     pub fn diagnostics(&self, now_s: f64) -> DiagnosticArray {
         let st = self.safety.state();
         let level = match st {
@@ -413,9 +572,21 @@ impl SimRobot {
                     kv("watchdog_ms", format!("{:.0}", s.watchdog_s() * 1e3)),
                     kv("watchdog_trips", s.watchdog_trips().to_string()),
                     kv("clamps", self.executor.clamps().to_string()),
+                    kv("saturations", self.executor.saturations().to_string()),
                     kv("rejected_trajectories", s.rejected().to_string()),
                     kv("last_reject", s.last_reason().to_string()),
-                ],
+                    kv("awaiting_release", s.awaiting_release().to_string()),
+                    kv("refused_presses", s.refused_presses().to_string()),
+                    kv("resets_refused", self.resets_refused.to_string()),
+                ]
+                .into_iter()
+                .chain(RefusalKind::ALL.iter().map(|k| {
+                    kv(
+                        &format!("refused_{}", k.name()),
+                        self.refused.get(k).copied().unwrap_or(0).to_string(),
+                    )
+                }))
+                .collect(),
             }],
         }
     }

@@ -50,6 +50,12 @@ pub struct RobotArgs {
     /// Run the fan stabiliser on the robot (damps the swing about the rest position).
     #[arg(long)]
     stabilise: bool,
+    /// Accept trajectories whose last point has a non-zero velocity: the
+    /// robot then brakes each such joint to rest within its limits after the
+    /// last point (default: refused, as ros2_control's
+    /// joint_trajectory_controller refuses them).
+    #[arg(long)]
+    allow_nonzero_final_velocity: bool,
     /// Secure mode: only a peer whose certificate has this common name may
     /// command the robot (joint_trajectory, enable, stop, reset); anyone with a
     /// certificate from the CA still reads its state (repeatable; needs the
@@ -73,6 +79,7 @@ pub fn run(a: RobotArgs) -> Result<ExitCode> {
     let mut opts = RobotOptions::new(a.plant, start_m);
     opts.watchdog_ms = a.watchdog_ms;
     opts.stabilise = a.stabilise;
+    opts.allow_nonzero_final_velocity = a.allow_nonzero_final_velocity;
     if a.noise_mm > 0.0 {
         opts.noise = Some(SensorNoise {
             position_sd_m: a.noise_mm * 1e-3,

@@ -3,16 +3,28 @@
 //! ([`teleop`]), and the app's end of the link for an operator at a window
 //! ([`RobotClient`]). The viewer's live mode and the tests use the same pieces.
 //!
-//! How the robot runs: one loop at the plant's step (1 kHz by default)
-//! against the wall clock. Each cycle it takes what arrived (a trajectory,
-//! enable, stop, reset, ping), passes it through the injected link faults
-//! (latency, jitter, loss: a delay queue and a seeded random source), hands it
-//! to the [`crate::link::SimRobot`] (whose safety rules decide), advances the
-//! plant to now, and publishes `joint_states` and `su_pose` at 100 Hz,
-//! `diagnostics` at 10 Hz, a `pong` for every `ping` (through the same
-//! faults, so the round trip shows them), and `events` (`std_msgs/String`):
-//! each change of state (with watchdog trips), each trajectory accepted or
-//! refused (with the reason) and each reset refused. Ctrl+C ends it cleanly: the last
+//! How the robot runs: one loop at the plant's step (1 kHz by default) on a
+//! fixed schedule against the wall clock (each cycle's deadline is the
+//! previous one plus the step; a cycle that falls a whole step behind skips
+//! the missed ones). Each cycle it takes every command sample that arrived
+//! (trajectory, enable, stop, reset, ping), merged across the topics in the
+//! order they arrived ([`crate::link::Received::arrival`]), passes them
+//! through the injected link faults (latency, jitter, loss: a delay queue and
+//! a seeded random source; jitter may reorder, as a real link can), advances
+//! the plant to now and hands the cycle's due commands to the
+//! [`crate::link::SimRobot`] (whose safety rules decide; a stop among them is
+//! applied first and a reset beside it refused). It publishes `joint_states`
+//! and `su_pose` at 100 Hz and `diagnostics` at 10 Hz, each on its own fixed
+//! schedule (deadline = previous deadline + period; missed slots skipped, not
+//! sent in a burst), a `pong` for every `ping` (through the same faults, so
+//! the round trip shows them), and `events` (`std_msgs/String`): each change
+//! of state (with watchdog trips), each trajectory accepted, and each refusal
+//! and undecodable sample — those at most one per kind (per topic) a second,
+//! the ones held back counted in the next. Every stamp is ROS time (the
+//! system clock at the robot's start plus its clock). The diagnostics add
+//! the loop's figures: its work and period p99 over the last second, the
+//! joint_states rate and period p99, overruns, and per command topic the
+//! undecodable and dropped samples. Ctrl+C ends it cleanly: the last
 //! diagnostics say `stopped by the operator` and the session closes.
 
 mod client;
@@ -27,11 +39,11 @@ pub use teleop::*;
 
 use crate::inputs::Scene;
 use crate::link::{
-    Bool, DiagnosticArray, Empty, Header, JointState, JointTrajectory, LinkConfig, Node,
+    Bool, Command, DiagnosticArray, Empty, Header, JointState, JointTrajectory, LinkConfig, Node,
     PoseStamped, RobotOptions, SimRobot, StringMsg, BOOL, DIAGNOSTIC_ARRAY, EMPTY, HEADER,
     JOINT_STATE, JOINT_TRAJECTORY, POSE_STAMPED, STRING,
 };
-use std::collections::VecDeque;
+use std::collections::{HashMap, VecDeque};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -65,10 +77,7 @@ impl Rng {
 
 /// A message on its way, due at `due_s` on the robot's clock.
 enum Msg {
-    Trajectory(JointTrajectory),
-    Enable(bool),
-    Stop,
-    Reset,
+    Command(Command),
     Ping(Header),
 }
 
@@ -106,6 +115,63 @@ impl Delay {
     }
 }
 
+/// Events of one kind at most once a second, those held back counted.
+#[derive(Default)]
+struct RateLimit {
+    /// Per key: when it was last sent, s; how many were held back since; the last held back.
+    keys: HashMap<String, (f64, u64, String)>,
+}
+
+impl RateLimit {
+    const EVERY_S: f64 = 1.0;
+
+    /// `text` under `key` at `now_s`: the event to send now, if any.
+    fn offer(&mut self, key: &str, text: String, now_s: f64) -> Option<String> {
+        match self.keys.get_mut(key) {
+            Some((last, held, last_text)) if now_s - *last < Self::EVERY_S => {
+                *held += 1;
+                *last_text = text;
+                None
+            }
+            Some(e) => {
+                let out = if e.1 > 0 {
+                    format!("{text} (and {} more like it held back)", e.1)
+                } else {
+                    text
+                };
+                *e = (now_s, 0, String::new());
+                Some(out)
+            }
+            None => {
+                self.keys.insert(key.to_string(), (now_s, 0, String::new()));
+                Some(text)
+            }
+        }
+    }
+
+    /// The held-back events whose second is over, as one event per key.
+    fn flush(&mut self, now_s: f64) -> Vec<String> {
+        let mut out = Vec::new();
+        for (last, held, last_text) in self.keys.values_mut() {
+            if *held > 0 && now_s - *last >= Self::EVERY_S {
+                out.push(format!("{last_text} ({held} like it in the last second)"));
+                *last = now_s;
+                *held = 0;
+            }
+        }
+        out
+    }
+}
+
+/// Percentile `q` (0 … 1) of `v`, 0 when empty.
+fn percentile(v: &VecDeque<f64>, q: f64) -> f64 {
+    let mut s: Vec<f64> = v.iter().copied().collect();
+    s.sort_by(f64::total_cmp);
+    s.get(((s.len().max(1) - 1) as f64 * q).round() as usize)
+        .copied()
+        .unwrap_or(0.0)
+}
+
 /// Run the simulated robot on the link until Ctrl+C or `exit_after_s`.
 pub fn serve_robot(
     scene: Scene,
@@ -130,6 +196,7 @@ pub fn serve_robot(
     let event = |text: String| {
         let _ = events.put(&StringMsg { data: text });
     };
+    let mut limit = RateLimit::default();
     let mut last_state = robot.state();
     let mut last_trips = robot.safety().watchdog_trips();
     let quit = Arc::new(AtomicBool::new(false));
@@ -138,14 +205,22 @@ pub fn serve_robot(
     let _ = ctrlc::set_handler(move || q.store(true, Ordering::SeqCst));
     let step_s = robot.step_s();
     let started = Instant::now();
+    // ROS time of the robot clock's zero.
+    robot.set_ros_origin_ns(crate::link::unix_now_ns());
     let mut inbound = Delay::new(faults);
     let mut outbound_pongs = Delay::new(Faults {
         seed: faults.seed.wrapping_add(1),
         ..faults
     });
-    let (mut next_state_s, mut next_diag_s) = (0.0, 0.0);
+    const STATE_PERIOD_S: f64 = 0.01;
+    const DIAG_PERIOD_S: f64 = 0.1;
+    let (mut next_state_s, mut next_diag_s, mut next_cycle_s) = (0.0, 0.0, 0.0);
     // The real-time margin: each cycle's work against the step.
     let mut margin = Margin::default();
+    // joint_states' publish instants over the last second, s.
+    let mut state_sent: VecDeque<f64> = VecDeque::new();
+    let mut state_skipped = 0u64;
+    let mut bad_seen = [0u64; 5];
     let secure = match (&node.config().tls, node.config().operators.as_slice()) {
         (None, _) => String::new(),
         (Some(_), []) => {
@@ -174,46 +249,82 @@ pub fn serve_robot(
         if exit_after_s.is_some_and(|e| now_s >= e) {
             break;
         }
-        for r in trajectories.take() {
-            inbound.push(now_s, Msg::Trajectory(r.msg));
+        // Every command sample, merged across the topics in arrival order.
+        let mut arrived: Vec<(u64, Msg)> = Vec::new();
+        arrived.extend(
+            trajectories
+                .take()
+                .into_iter()
+                .map(|r| (r.arrival, Msg::Command(Command::Trajectory(r.msg)))),
+        );
+        arrived.extend(
+            enable
+                .take()
+                .into_iter()
+                .map(|r| (r.arrival, Msg::Command(Command::Enable(r.msg.data)))),
+        );
+        arrived.extend(
+            stop.take()
+                .into_iter()
+                .map(|r| (r.arrival, Msg::Command(Command::Stop))),
+        );
+        arrived.extend(
+            reset
+                .take()
+                .into_iter()
+                .map(|r| (r.arrival, Msg::Command(Command::Reset))),
+        );
+        arrived.extend(
+            ping.take()
+                .into_iter()
+                .map(|r| (r.arrival, Msg::Ping(r.msg))),
+        );
+        arrived.sort_by_key(|(n, _)| *n);
+        for (_, m) in arrived {
+            inbound.push(now_s, m);
         }
-        for r in enable.take() {
-            inbound.push(now_s, Msg::Enable(r.msg.data));
-        }
-        for _ in stop.take() {
-            inbound.push(now_s, Msg::Stop);
-        }
-        for _ in reset.take() {
-            inbound.push(now_s, Msg::Reset);
-        }
-        for r in ping.take() {
-            inbound.push(now_s, Msg::Ping(r.msg));
+        // Undecodable samples, per topic, as events (rate-limited).
+        let bad_now = [
+            trajectories.bad_samples(),
+            enable.bad_samples(),
+            stop.bad_samples(),
+            reset.bad_samples(),
+            ping.bad_samples(),
+        ];
+        for (k, topic) in COMMAND_TOPIC_NAMES.iter().enumerate() {
+            if bad_now[k] > bad_seen[k] {
+                let text = format!(
+                    "undecodable sample on `{topic}`: {} in all ({} new), dropped",
+                    bad_now[k],
+                    bad_now[k] - bad_seen[k]
+                );
+                if let Some(t) = limit.offer(&format!("undecodable_{topic}"), text, now_s) {
+                    eprintln!("robot: {t}");
+                    event(t);
+                }
+                bad_seen[k] = bad_now[k];
+            }
         }
         robot.advance_to(now_s);
+        let mut cmds = Vec::new();
         for m in inbound.due(now_s) {
             match m {
-                Msg::Trajectory(t) => match robot.on_trajectory(&t, now_s) {
-                    Ok(()) => event(format!(
-                        "trajectory accepted: {} joint(s), {} point(s), {:.3} s",
-                        t.joint_names.len(),
-                        t.points.len(),
-                        t.points.last().map_or(0.0, |p| p.time_from_start.as_s())
-                    )),
-                    Err(e) => {
-                        eprintln!("robot: {e}");
-                        event(format!("trajectory refused: {e}"));
-                    }
-                },
-                Msg::Enable(on) => robot.on_enable(on, now_s),
-                Msg::Stop => robot.on_stop(now_s),
-                Msg::Reset => {
-                    if let Err(e) = robot.on_reset(now_s) {
-                        eprintln!("robot: reset refused: {e}");
-                        event(format!("reset refused: {e}"));
-                    }
-                }
+                Msg::Command(c) => cmds.push(c),
                 Msg::Ping(h) => outbound_pongs.push(now_s, Msg::Ping(h)),
             }
+        }
+        if !cmds.is_empty() {
+            for r in robot.on_commands(cmds, now_s) {
+                if r.key == "accepted" {
+                    event(r.text);
+                } else if let Some(t) = limit.offer(&r.key, r.text, now_s) {
+                    eprintln!("robot: {t}");
+                    event(t);
+                }
+            }
+        }
+        for t in limit.flush(now_s) {
+            event(t);
         }
         // Every change of state, and each watchdog trip, as an event.
         let (state, trips) = (robot.state(), robot.safety().watchdog_trips());
@@ -236,17 +347,63 @@ pub fn serve_robot(
             }
         }
         if now_s >= next_state_s {
-            publish_state(&robot, now_s, &joint_states, &su_pose);
-            next_state_s = now_s + 0.01;
+            publish_state(&robot, &joint_states, &su_pose);
+            state_sent.push_back(now_s);
+            while state_sent.front().is_some_and(|t| now_s - t > 1.0) {
+                state_sent.pop_front();
+            }
+            next_state_s += STATE_PERIOD_S;
+            if next_state_s <= now_s {
+                let missed = ((now_s - next_state_s) / STATE_PERIOD_S).floor() + 1.0;
+                state_skipped += missed as u64;
+                next_state_s += missed * STATE_PERIOD_S;
+            }
         }
         if now_s >= next_diag_s {
             let mut d: DiagnosticArray = robot.diagnostics(now_s);
             margin.report(&mut d, step_s);
+            let periods: VecDeque<f64> = state_sent
+                .iter()
+                .zip(state_sent.iter().skip(1))
+                .map(|(a, b)| b - a)
+                .collect();
+            let subs = [
+                (trajectories.dropped(), bad_now[0]),
+                (enable.dropped(), bad_now[1]),
+                (stop.dropped(), bad_now[2]),
+                (reset.dropped(), bad_now[3]),
+                (ping.dropped(), bad_now[4]),
+            ];
+            if let Some(st) = d.status.first_mut() {
+                let mut kv = |key: String, value: String| {
+                    st.values.push(crate::link::KeyValue { key, value })
+                };
+                kv("joint_states_hz".into(), state_sent.len().to_string());
+                kv(
+                    "joint_states_period_ms_p99".into(),
+                    format!("{:.3}", percentile(&periods, 0.99) * 1e3),
+                );
+                kv("joint_states_skipped".into(), state_skipped.to_string());
+                for (topic, (dropped, bad)) in COMMAND_TOPIC_NAMES.iter().zip(subs) {
+                    kv(format!("undecodable_{topic}"), bad.to_string());
+                    kv(format!("dropped_{topic}"), dropped.to_string());
+                }
+            }
             let _ = diagnostics.put(&d);
-            next_diag_s = now_s + 0.1;
+            next_diag_s += DIAG_PERIOD_S;
+            if next_diag_s <= now_s {
+                next_diag_s +=
+                    ((now_s - next_diag_s) / DIAG_PERIOD_S).floor() * DIAG_PERIOD_S + DIAG_PERIOD_S;
+            }
         }
-        margin.see(cycle.elapsed().as_secs_f64(), step_s);
-        let wake = started + Duration::from_secs_f64(now_s + step_s);
+        margin.see(cycle.elapsed().as_secs_f64(), now_s, step_s);
+        next_cycle_s += step_s;
+        let late_s = started.elapsed().as_secs_f64() - next_cycle_s;
+        if late_s > step_s {
+            // A whole step behind: skip the missed cycles (the plant catches up).
+            next_cycle_s += (late_s / step_s).floor() * step_s;
+        }
+        let wake = started + Duration::from_secs_f64(next_cycle_s);
         if let Some(wait) = wake.checked_duration_since(Instant::now()) {
             std::thread::sleep(wait);
         }
@@ -257,35 +414,48 @@ pub fn serve_robot(
     Ok(())
 }
 
+/// The command topics in the order the loop reads their counters.
+const COMMAND_TOPIC_NAMES: [&str; 5] = ["joint_trajectory", "enable", "stop", "reset", "ping"];
+
 /// The robot loop's work per cycle over the last second (its p99 against
 /// the step) and the cycles whose work overran the step, since the start.
 #[derive(Default)]
 struct Margin {
     recent_s: VecDeque<f64>,
+    periods_s: VecDeque<f64>,
+    last_start_s: Option<f64>,
     overruns: u64,
 }
 
 impl Margin {
-    fn see(&mut self, work_s: f64, step_s: f64) {
+    /// A cycle that began at `start_s` and worked `work_s`.
+    fn see(&mut self, work_s: f64, start_s: f64, step_s: f64) {
         if work_s > step_s {
             self.overruns += 1;
         }
+        let keep = (1.0 / step_s) as usize;
         self.recent_s.push_back(work_s);
-        if self.recent_s.len() as f64 > 1.0 / step_s {
+        if self.recent_s.len() > keep {
             self.recent_s.pop_front();
         }
+        if let Some(last) = self.last_start_s {
+            self.periods_s.push_back(start_s - last);
+            if self.periods_s.len() > keep {
+                self.periods_s.pop_front();
+            }
+        }
+        self.last_start_s = Some(start_s);
     }
 
     fn report(&self, d: &mut DiagnosticArray, step_s: f64) {
-        let mut v: Vec<f64> = self.recent_s.iter().copied().collect();
-        v.sort_by(f64::total_cmp);
-        let p99 = v
-            .get(((v.len().max(1) - 1) as f64 * 0.99).round() as usize)
-            .copied()
-            .unwrap_or(0.0);
+        let p99 = percentile(&self.recent_s, 0.99);
         if let Some(s) = d.status.first_mut() {
             for (key, value) in [
                 ("cycle_work_ms_p99", format!("{:.3}", p99 * 1e3)),
+                (
+                    "cycle_period_ms_p99",
+                    format!("{:.3}", percentile(&self.periods_s, 0.99) * 1e3),
+                ),
                 ("step_ms", format!("{:.3}", step_s * 1e3)),
                 ("overruns", self.overruns.to_string()),
             ] {
@@ -298,14 +468,15 @@ impl Margin {
     }
 }
 
+/// The robot's joints and the SU's pose, stamped with the instant of its
+/// latest step (ROS time).
 fn publish_state(
     robot: &SimRobot,
-    now_s: f64,
     joint_states: &crate::link::Publisher,
     su_pose: &crate::link::Publisher,
 ) {
-    let js: JointState = robot.joint_state(now_s);
-    let pose: PoseStamped = robot.su_pose(now_s);
+    let js: JointState = robot.joint_state(robot.time_s());
+    let pose: PoseStamped = robot.su_pose(robot.time_s());
     let _ = joint_states.put(&js);
     let _ = su_pose.put(&pose);
 }
