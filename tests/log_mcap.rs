@@ -11,7 +11,7 @@
 mod common;
 
 use acroboter::link::{encode, JointState, JointTrajectory, PoseStamped};
-use acroboter::log::{Log, LogEntry, MarkerArray, TfMessage, TOPICS};
+use acroboter::log::{Clock, Log, LogEntry, Marker, MarkerArray, TfMessage, TOPICS};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -113,24 +113,44 @@ fn the_rehearsal_log_has_every_channel_and_its_values_are_the_rehearsals() {
             .expect("cu frame");
         assert_eq!(cu.transform.translation.z, 0.0);
     }
-    // Joint states: the plant's joints, tensions as efforts, cu from sim.csv.
+    // Joint states: the plant's joints, no efforts (the tensions are on
+    // /tensions: a plotted effort is never NaN), cu from sim.csv.
     let js = log
         .read::<JointState>("/sim/joint_states")
         .expect("joint states");
+    let tensions = log.read::<JointState>("/tensions").expect("tensions");
+    assert_eq!(tensions.len(), js.len());
     let ccu = sim.col("cu_x");
-    for (t, j) in js.iter().step_by(37) {
+    for ((t, j), (_, ts)) in js.iter().zip(&tensions).step_by(37) {
         assert_eq!(&j.name[..3], ["cu_x", "cu_y", "mc"]);
         assert_eq!(j.position[0], num(rows[t], ccu));
-        assert!(j.effort[2] > 0.0, "mc tension at {} s", s(*t));
+        assert!(j.effort.is_empty(), "{j:?}");
+        assert_eq!(ts.name[0], "mc");
+        assert!(ts.effort[0] > 0.0, "mc tension at {} s", s(*t));
     }
-    // One plan per move, events for each move's start and end and the gust.
-    let report = common::read_json(&demo_out().join("report.json"));
-    let moves = report["totals"]["moves"].as_u64().expect("moves") as usize;
-    let plans = log.read::<JointTrajectory>("/plan").expect("plans");
-    assert_eq!(plans.len(), moves);
-    assert!(plans
+    // One clock: /clock at every logged instant, equal to the log time and
+    // to every stamp at that instant (simulation time).
+    let clock = log.read::<Clock>("/clock").expect("clock");
+    assert_eq!(clock.len(), poses.len());
+    for ((t, c), (tp, _)) in clock.iter().zip(&poses) {
+        assert_eq!(t, tp);
+        assert_eq!(
+            c.clock.sec as u64 * 1_000_000_000 + c.clock.nanosec as u64,
+            *t
+        );
+    }
+    // The plan as time series (no message holding a whole move): the
+    // planned joints beside every actual state.
+    assert!(log.channel("/plan").is_none());
+    let planned_js = log
+        .read::<JointState>("/planned/joint_states")
+        .expect("planned joints");
+    assert_eq!(planned_js.len(), js.len());
+    assert!(planned_js
         .iter()
-        .all(|(t, p)| p.points.len() > 10 && (p.header.stamp.as_s() - s(*t)).abs() < 1e-9));
+        .all(|(_, p)| p.position.len() == p.name.len()));
+    // Events for each move's start and end and the gust.
+    let report = common::read_json(&demo_out().join("report.json"));
     let events = log.read::<LogEntry>("/events").expect("events");
     let text: Vec<&str> = events.iter().map(|e| e.1.msg.as_str()).collect();
     for name in ["out", "corner", "over table", "home"] {
@@ -149,15 +169,29 @@ fn the_rehearsal_log_has_every_channel_and_its_values_are_the_rehearsals() {
             .any(|m| m.starts_with("gust of (5.000, -2.000, 0.000) N")),
         "{text:?}"
     );
-    // The scene once: the room, the anchors, each obstacle.
+    // The scene once: the room, the anchors, each obstacle, and as text
+    // markers each anchor's grid index and each obstacle's name.
     let scene = log.read::<MarkerArray>("/scene").expect("scene");
     assert_eq!(scene.len(), 1);
-    let ns: Vec<&str> = scene[0].1.markers.iter().map(|m| m.ns.as_str()).collect();
+    let markers = &scene[0].1.markers;
+    let ns: Vec<&str> = markers.iter().map(|m| m.ns.as_str()).collect();
     assert_eq!(&ns[..2], ["room", "anchors"]);
-    assert!(
-        ns[2..].iter().all(|n| *n == "obstacles") && ns.len() > 2,
-        "{ns:?}"
-    );
+    let of = |n: &'static str| markers.iter().filter(move |m| m.ns == n);
+    let obstacles: Vec<&Marker> = of("obstacles").collect();
+    let names: Vec<&Marker> = of("obstacle_names").collect();
+    assert!(!obstacles.is_empty());
+    assert_eq!(names.len(), obstacles.len());
+    for (o, n) in obstacles.iter().zip(&names) {
+        assert_eq!(n.r#type, Marker::TEXT_VIEW_FACING);
+        assert!(!n.text.is_empty() && n.text == o.text, "{n:?}");
+        assert!(n.pose.position.z > o.pose.position.z + 0.5 * o.scale.z);
+    }
+    let anchors = of("anchors").next().expect("anchors").points.len();
+    let labels: Vec<&Marker> = of("anchor_names").collect();
+    assert_eq!(labels.len(), anchors);
+    assert!(labels
+        .iter()
+        .all(|m| m.r#type == Marker::TEXT_VIEW_FACING && m.text.contains(',')));
     // The metadata: hashes as the export records them, the version, the verdict.
     let meta = log.metadata_named("acroboter").expect("metadata");
     let export = common::read_json(&demo_out().join("actuators.json"));
@@ -172,6 +206,11 @@ fn the_rehearsal_log_has_every_channel_and_its_values_are_the_rehearsals() {
     assert_eq!(meta["version"], env!("CARGO_PKG_VERSION"));
     let ok = report["totals"]["feasible"] == true && report["totals"]["outcome_ok"] == true;
     assert_eq!(meta["verdict"], if ok { "ok" } else { "failed" });
+    // The start record, first in the file: the scene's hash as the export's.
+    let (name, start) = &log.metadata()[0];
+    assert_eq!(name, "acroboter");
+    assert_eq!(start["scene_sha256"], meta["scene_sha256"]);
+    assert!(start["clock"].starts_with("simulation time"), "{start:?}");
 }
 
 #[test]
@@ -194,6 +233,7 @@ fn every_payload_decodes_to_what_encodes_it_again_and_times_only_grow() {
             "rcl_interfaces/msg/Log" => again::<LogEntry>(&log, &c.topic),
             "trajectory_msgs/msg/JointTrajectory" => again::<JointTrajectory>(&log, &c.topic),
             "visualization_msgs/msg/MarkerArray" => again::<MarkerArray>(&log, &c.topic),
+            "rosgraph_msgs/msg/Clock" => again::<Clock>(&log, &c.topic),
             other => panic!("{}: unexpected type {other}", c.topic),
         }
     }
@@ -232,11 +272,11 @@ fn every_payload_decodes_to_what_encodes_it_again_and_times_only_grow() {
 /// (offset, opcode, length) of each top-level record.
 fn records(b: &[u8]) -> Vec<(usize, u8, usize)> {
     let mut out = Vec::new();
-    let mut pos = 8;
-    while pos + 9 <= b.len() {
+    let mut pos: usize = 8;
+    while pos.checked_add(9).is_some_and(|end| end <= b.len()) {
         let len = u64::from_le_bytes(b[pos + 1..pos + 9].try_into().expect("8 bytes")) as usize;
         out.push((pos, b[pos], len));
-        pos += 9 + len;
+        pos = pos.saturating_add(9).saturating_add(len);
     }
     out
 }
@@ -589,7 +629,10 @@ fn acroboter_log_summarises_and_exports_topics_as_csv() {
         .arg(&run)
         .args(["--csv"])
         .arg(dir.path())
-        .args(["--topics", "/sim/su_pose,/sim/joint_states,/events"])
+        .args([
+            "--topics",
+            "/sim/su_pose,/sim/joint_states,/tensions,/events",
+        ])
         .run()
         .ok();
     let poses = common::Csv::read(&dir.path().join("sim_su_pose.csv"));
@@ -605,7 +648,9 @@ fn acroboter_log_summarises_and_exports_topics_as_csv() {
     let joints = common::Csv::read(&dir.path().join("sim_joint_states.csv"));
     assert_eq!(joints.header[0], "t_s");
     joints.col("position.cu_x");
-    joints.col("effort.mc");
+    let tensions = common::Csv::read(&dir.path().join("tensions.csv"));
+    let mc = tensions.col("effort.mc");
+    assert!(tensions.rows.iter().all(|r| num(&r[mc]) > 0.0));
     assert!(dir.path().join("events.csv").is_file());
     assert!(
         !dir.path().join("tf.csv").exists(),
@@ -634,10 +679,414 @@ fn simulate_writes_its_run_as_mcap_too() {
     assert_eq!(meta["writer"], "acroboter simulate");
     let poses = log.read::<PoseStamped>("/sim/su_pose").expect("poses");
     assert!(poses.len() > 100);
-    assert_eq!(log.read::<JointTrajectory>("/plan").expect("plan").len(), 1);
+    // The run is judged before it is logged: the file cut at its first
+    // chunk (nothing but the header and the start's metadata before it)
+    // still has the verdict and the hashes.
+    let bytes = std::fs::read(&path).expect("read");
+    let first_chunk = records(&bytes)
+        .into_iter()
+        .find(|r| r.1 == 0x06)
+        .expect("a chunk")
+        .0;
+    let cut = Log::from_bytes(Path::new("cut.mcap"), &bytes[..first_chunk]);
+    assert!(cut.broken().is_some() && cut.message_count() == 0);
+    let early = cut
+        .metadata_named("acroboter")
+        .expect("the start's metadata");
+    for key in ["verdict", "scene_sha256", "move_sha256", "writer"] {
+        assert_eq!(early[key], meta[key], "{key}");
+    }
     let tf = log.read::<TfMessage>("/tf").expect("tf");
     assert!(
         tf[0].1.transforms.iter().all(|x| x.child_frame_id != "cc"),
         "the single plant has no CC"
+    );
+}
+
+/// The robot process (`acroboter robot`, the double plant) listening on
+/// loopback; killed when dropped.
+struct Robot(std::process::Child);
+
+impl Drop for Robot {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// A robot on a free loopback port: (it, its endpoint).
+fn robot() -> (Robot, String) {
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .and_then(|l| l.local_addr())
+        .map(|a| a.port())
+        .expect("a free port");
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_acroboter"))
+        .args([
+            "robot",
+            "--plant",
+            "double",
+            "--exit-after",
+            "120",
+            "--listen",
+        ])
+        .arg(&endpoint)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("the robot starts");
+    (Robot(child), endpoint)
+}
+
+/// A program of `moves` moves of `each_s` s, out and back from where the
+/// robot hangs at its start.
+fn live_program(dir: &Path, moves: usize, each_s: f64) -> PathBuf {
+    let path = dir.join(format!("live{moves}.ron"));
+    let targets = ["(0.7, 0.65, -0.92)", "(0.6, 0.6, -0.9)"];
+    let moves: Vec<String> = (0..moves)
+        .map(|k| {
+            format!(
+                "(name: \"m{k}\", target_m: {}, duration: Seconds({each_s}))",
+                targets[k % 2]
+            )
+        })
+        .collect();
+    std::fs::write(
+        &path,
+        format!(
+            "MoveProgram(\n    name: \"live\",\n    start_m: (0.6, 0.6, -0.9),\n    model: double,\n    moves: [{}],\n    settle_s: 0.3,\n)",
+            moves.join(", ")
+        ),
+    )
+    .expect("written");
+    path
+}
+
+/// `acroboter teleop` of `program` against the robot at `endpoint`, its
+/// recording in `out` (`teleop.mcap`, `teleop.mcap.part` while it runs).
+fn teleop(endpoint: &str, out: &Path, program: &Path) -> common::Bin {
+    common::acroboter([
+        "teleop", "--plant", "double", "--yes", "--robot", endpoint, "--out",
+    ])
+    .arg(out)
+    .arg(program)
+}
+
+/// A live teleop log of a real robot process, made once for every test here.
+fn live_log() -> &'static Path {
+    static LOG: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
+    &LOG.get_or_init(|| {
+        let dir = common::temp_dir();
+        let (_robot, endpoint) = robot();
+        let program = live_program(dir.path(), 1, 1.5);
+        let out = dir.path().join("teleop");
+        teleop(&endpoint, &out, &program).run().ok();
+        (dir, out.join("teleop.mcap"))
+    })
+    .1
+}
+
+/// A simulate log, made once.
+fn simulate_log() -> &'static Path {
+    static LOG: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
+    &LOG.get_or_init(|| {
+        let dir = common::temp_dir();
+        let path = dir.path().join("sim.mcap");
+        common::acroboter([
+            "simulate",
+            "--path",
+            "assets/moves/paper_rectangle.ron",
+            "--plant",
+            "double",
+            "--quiet",
+            "--mcap",
+        ])
+        .arg(&path)
+        .run()
+        .ok();
+        (dir, path)
+    })
+    .1
+}
+
+/// tests/foxglove/check.mjs on `files`: what Foxglove's own libraries read
+/// (see the script's notes), keyed by file.
+fn foxglove(files: &[&Path]) -> serde_json::Value {
+    let dir = common::repo_path("tests/foxglove");
+    assert!(
+        dir.join("node_modules/@mcap/core").is_dir() && dir.join("node_modules/@foxglove/rosmsg").is_dir(),
+        "Foxglove's libraries are not installed: run `npm ci --prefix tests/foxglove` (.ci/run does)"
+    );
+    let out = std::process::Command::new("node")
+        .arg(dir.join("check.mjs"))
+        .args(files)
+        .output()
+        .expect("node runs (Node 20)");
+    assert!(
+        out.status.success(),
+        "check.mjs: {}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("check.mjs writes JSON")
+}
+
+fn ns_of(v: &serde_json::Value) -> u64 {
+    v.as_str()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("{v} is not a time in ns"))
+}
+
+/// What every log must be in Foxglove: each channel our reader has decodes
+/// there, with the same count in the indexed read, the streamed read and the
+/// summary's statistics, the same first and last log time; both reads give
+/// the same messages; the `/tf` tree has one root, `world`, and holds every
+/// frame any message names.
+fn check_in_foxglove(ours: &Log, theirs: &serde_json::Value) {
+    let name = ours.path().display();
+    assert_eq!(theirs["profile"], "ros2", "{name}");
+    assert_eq!(theirs["indexed_and_streamed_agree"], true, "{name}");
+    assert_eq!(
+        theirs["indexed_messages"].as_u64(),
+        Some(ours.message_count() as u64),
+        "{name}"
+    );
+    assert_eq!(
+        theirs["message_count"], theirs["indexed_messages"],
+        "{name}"
+    );
+    assert_eq!(
+        theirs["channels"].as_object().map(|c| c.len()),
+        Some(ours.channels().len()),
+        "{name}"
+    );
+    for c in ours.channels() {
+        let t = &theirs["channels"][&c.topic];
+        assert_eq!(t["type"], c.type_name.as_str(), "{name} {}", c.topic);
+        assert_eq!(t["schema_encoding"], "ros2msg");
+        assert_eq!(t["message_encoding"], "cdr");
+        for k in ["indexed_count", "streamed_count", "statistics_count"] {
+            assert_eq!(
+                t[k].as_u64(),
+                Some(c.count as u64),
+                "{name} {} {k}",
+                c.topic
+            );
+        }
+        assert_eq!(ns_of(&t["first_log_ns"]), c.first_ns, "{name} {}", c.topic);
+        assert_eq!(ns_of(&t["last_log_ns"]), c.last_ns, "{name} {}", c.topic);
+    }
+    let tf = &theirs["tf"];
+    assert_eq!(tf["roots"], serde_json::json!(["world"]), "{name}: {tf}");
+    for (child, parents) in tf["parents"].as_object().expect("parents") {
+        assert_eq!(
+            parents.as_array().map(Vec::len),
+            Some(1),
+            "{name}: {child} {parents}"
+        );
+    }
+    let frames = tf["frames"].as_array().expect("frames");
+    for f in theirs["frames_used"].as_array().expect("frames used") {
+        assert!(
+            frames.contains(f),
+            "{name}: frame {f} is not in the /tf tree {frames:?}"
+        );
+    }
+}
+
+/// Every channel of a rehearsal log, a simulate log and a live teleop log
+/// (a real robot process) decodes with Foxglove's own libraries
+/// (`@mcap/core` 2.2.2, `@mcap/support`, `@foxglove/rosmsg` 5.0.5 with
+/// `{ros2: true}`, `@foxglove/rosmsg2-serialization` 3.1.0) to what our
+/// reader has; each file is on one clock (simulation time with /clock, or
+/// ROS time), and the scene's names are text markers there.
+#[test]
+fn foxglove_reads_every_channel_of_every_kind_of_log_on_one_clock() {
+    let demo = demo_out().join("run.mcap");
+    let files = [demo.as_path(), simulate_log(), live_log()];
+    let theirs = foxglove(&files);
+    for f in files {
+        let ours = Log::open(f).expect("whole");
+        let t = &theirs[f.to_str().expect("a UTF-8 path")];
+        check_in_foxglove(&ours, t);
+        let live = f == live_log();
+        let want: Vec<&str> = TOPICS
+            .iter()
+            .filter(|t| {
+                if live {
+                    t.in_logs.live()
+                } else {
+                    t.in_logs.simulated()
+                }
+            })
+            .map(|t| t.name)
+            .collect();
+        for topic in &want {
+            assert!(
+                ours.channel(topic).is_some_and(|c| c.count > 0),
+                "{f:?}: no {topic}"
+            );
+        }
+        // The values: the first SU pose as Foxglove decodes it is ours.
+        let pose_topic = if live {
+            "/measured/su_pose"
+        } else {
+            "/sim/su_pose"
+        };
+        let p = ours.read::<PoseStamped>(pose_topic).expect("poses")[0]
+            .1
+            .pose
+            .position;
+        let q = &t["channels"][pose_topic]["first"]["pose"]["position"];
+        for (k, want) in [("x", p.x), ("y", p.y), ("z", p.z)] {
+            let got = q[k].as_f64().expect("a number");
+            assert!(
+                close(got, want),
+                "{f:?} {pose_topic} {k}: {got} against {want}"
+            );
+        }
+        for (topic, c) in t["channels"].as_object().expect("channels") {
+            if c["first_stamp_ns"].is_null() {
+                continue;
+            }
+            let gap = ns_of(&c["max_stamp_gap_ns"]);
+            // A trajectory stamped 0 starts when it arrives (no time to agree with).
+            if topic == "/sent/joint_trajectory" && ns_of(&c["first_stamp_ns"]) == 0 {
+                continue;
+            }
+            if live {
+                // ROS time: stamps (the robot's and the log's own) within
+                // 1 s of the log time, and after 2020.
+                assert!(
+                    ns_of(&c["first_log_ns"]) > 1_577_836_800_000_000_000,
+                    "{f:?} {topic}"
+                );
+                assert!(
+                    gap < 1_000_000_000,
+                    "{f:?} {topic}: a stamp {gap} ns from its log time"
+                );
+            } else {
+                // Simulation time: every stamp is its log time.
+                assert_eq!(gap, 0, "{f:?} {topic}: a stamp {gap} ns from its log time");
+            }
+        }
+        if live {
+            assert!(
+                t["channels"]["/clock"].is_null(),
+                "a live log is on ROS time"
+            );
+        } else {
+            let clock = &t["channels"]["/clock"];
+            assert_eq!(clock["first_log_ns"], clock["first_stamp_ns"]);
+            assert_eq!(
+                clock["indexed_count"],
+                t["channels"]["/sim/su_pose"]["indexed_count"]
+            );
+        }
+        // The names, as Foxglove decodes them: text markers.
+        let markers = t["channels"]["/scene"]["first"]["markers"]
+            .as_array()
+            .expect("markers");
+        let texts: Vec<&str> = markers
+            .iter()
+            .filter(|m| m["ns"] == "obstacle_names")
+            .map(|m| {
+                assert_eq!(m["type"].as_i64(), Some(Marker::TEXT_VIEW_FACING as i64));
+                m["text"].as_str().expect("text")
+            })
+            .collect();
+        assert_eq!(texts, ["table"], "{f:?}");
+    }
+}
+
+/// A live session killed mid-way (SIGKILL, no chance to close its file)
+/// leaves `teleop.mcap.part`: `acroboter log` summarises it up to its break
+/// and says it is truncated, its start record keeps the version, the clock
+/// and the hashes (the verdict: unfinished), every message before the break
+/// decodes; the same file cut at a byte inside its last record reads the same
+/// way, and the messages of a whole chunk are all kept.
+#[test]
+fn a_killed_session_leaves_a_part_file_read_up_to_its_break() {
+    let dir = common::temp_dir();
+    let (_robot, endpoint) = robot();
+    let program = live_program(dir.path(), 4, 2.5);
+    let out = dir.path().join("killed");
+    let part = out.join("teleop.mcap.part");
+    let mut run = teleop(&endpoint, &out, &program).spawn();
+    // Until a chunk of measured poses is on disk (a chunk is 256 KiB of
+    // messages before compression, a few seconds of a live session).
+    let started = std::time::Instant::now();
+    let measured = |b: &[u8]| {
+        Log::from_bytes(Path::new("part"), b)
+            .channel("/measured/su_pose")
+            .map_or(0, |c| c.count)
+    };
+    loop {
+        let bytes = std::fs::read(&part).unwrap_or_default();
+        if measured(&bytes) >= 100 {
+            break;
+        }
+        assert!(
+            started.elapsed() < std::time::Duration::from_secs(60),
+            "{} bytes in {part:?} after 60 s",
+            bytes.len()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    let _ = run.child.kill();
+    let _ = run.child.wait();
+    assert!(
+        !out.join("teleop.mcap").exists(),
+        "a killed session has no whole file"
+    );
+    let log = Log::open_recovering(&part).expect("readable");
+    let broke = log
+        .broken()
+        .expect("a killed session's file is cut short")
+        .clone();
+    assert!(log.message_count() > 0 && broke.recovered == log.message_count());
+    let start = log
+        .metadata_named("acroboter_live")
+        .expect("the start's record");
+    assert!(start["verdict"].starts_with("unfinished"), "{start:?}");
+    assert_eq!(start["program"], "live");
+    assert_eq!(start["program_sha256"].len(), 64);
+    assert_eq!(start["scene_sha256"].len(), 64);
+    assert!(start["clock"].starts_with("ROS time"), "{start:?}");
+    let poses = log
+        .read::<PoseStamped>("/measured/su_pose")
+        .expect("decodes");
+    assert!(!poses.is_empty());
+    let text = common::acroboter(["log"]).arg(&part).run().ok().stdout;
+    assert!(
+        text.contains("truncated") && text.contains(&format!("byte {}", broke.offset)),
+        "{text}"
+    );
+    assert!(text.contains("verdict: unfinished"), "{text}");
+    assert!(text.contains("/measured/su_pose"), "{text}");
+    // Cut inside its last record: the same messages, broken at that record.
+    let bytes = std::fs::read(&part).expect("read");
+    let recs = records(&bytes);
+    let whole: Vec<_> = recs
+        .iter()
+        .filter(|r| {
+            (r.0 + 9)
+                .checked_add(r.2)
+                .is_some_and(|end| end <= bytes.len())
+        })
+        .collect();
+    let last = whole.last().expect("a whole record");
+    let cut = dir.path().join("cut.mcap.part");
+    std::fs::write(&cut, &bytes[..last.0 + 9 + last.2 / 2]).expect("written");
+    let again = Log::open_recovering(&cut).expect("readable");
+    let b = again.broken().expect("cut");
+    assert_eq!(b.offset as usize, last.0);
+    assert!(b.rule.contains("truncated"), "{b:?}");
+    let before = Log::from_bytes(Path::new("before"), &bytes[..last.0]).message_count();
+    assert_eq!(again.message_count(), before);
+    let text = common::acroboter(["log"]).arg(&cut).run().ok().stdout;
+    assert!(
+        text.contains("truncated") && text.contains("program_sha256"),
+        "{text}"
     );
 }

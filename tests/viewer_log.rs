@@ -83,7 +83,7 @@ fn the_viewer_replays_a_rehearsal_log_where_the_rehearsal_was_and_a_broken_log_d
 
     // The first half of the file: what comes before the break is shown.
     let bytes = std::fs::read(&run).unwrap();
-    let half = dir.path().join("half.mcap");
+    let half = dir.path().join("half.mcap.part");
     std::fs::write(&half, &bytes[..bytes.len() / 2]).unwrap();
     let d2 = dir.path().join("half");
     std::fs::create_dir_all(&d2).unwrap();
@@ -163,8 +163,9 @@ fn recording_without_a_robot_writes_the_simulated_session_whole_when_the_window_
     assert!(poses.len() > 300, "{} poses in 12 s", poses.len());
     assert!(poses.windows(2).all(|w| w[0].0 < w[1].0));
     assert!(
-        log.channel("/plan").is_some_and(|c| c.count >= 1),
-        "no plan logged"
+        log.channel("/planned/su_pose")
+            .is_some_and(|c| c.count == poses.len()),
+        "the plan is not logged beside every pose"
     );
     assert_eq!(
         log.metadata_named("acroboter").unwrap()["kind"],

@@ -50,7 +50,10 @@ function frameIds(v, out) {
   for (const [k, x] of Object.entries(v)) {
     // A marker's texture is an image, not a place: its header names no frame.
     if (k === "texture") continue;
-    if ((k === "frame_id" || k === "child_frame_id") && typeof x === "string") out.add(x);
+    // An empty frame_id (a JointState's, a DiagnosticArray's) names no frame.
+    if ((k === "frame_id" || k === "child_frame_id") && typeof x === "string") {
+      if (x !== "") out.add(x);
+    }
     else frameIds(x, out);
   }
 }

@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """An independent reader of acroboter's MCAP logs: the `mcap` package reads
 the file (chunks, indexes, summary) and `mcap-ros2-support` decodes every
-message's CDR with the `ros2msg` schemas the log carries, nothing of ours.
+message's CDR with the `ros2msg` schemas the log carries, nothing of ours;
+rosbags parses each schema too (`get_types_from_msg`, the headings taken as
+written) and decodes every message again, to the same SU poses.
 
 Usage: read_mcap.py FILE.mcap OUT.json
 
@@ -20,6 +22,7 @@ import sys
 
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 
 def clean(x):
@@ -36,6 +39,17 @@ def clean(x):
 def main() -> int:
     path, out = sys.argv[1], sys.argv[2]
     topics = {}
+    stores = {}
+
+    def rosbags_decode(schema, data):
+        """The message decoded by rosbags from the schema's own text."""
+        store = stores.get(schema.id)
+        if store is None:
+            store = get_typestore(Stores.EMPTY)
+            store.register(get_types_from_msg(schema.data.decode(), schema.name))
+            stores[schema.id] = store
+        return store.deserialize_cdr(data, schema.name)
+
     with open(path, "rb") as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
         summary = reader.get_summary()
@@ -48,8 +62,12 @@ def main() -> int:
             t["count"] += 1
             t["times"].append(message.log_time)
             name = schema.name
+            again = rosbags_decode(schema, message.data)
             if name == "geometry_msgs/msg/PoseStamped":
                 p = msg.pose.position
+                q = again.pose.position
+                if (p.x, p.y, p.z) != (q.x, q.y, q.z):
+                    raise ValueError(f"{channel.topic}: rosbags decodes ({q.x}, {q.y}, {q.z}), mcap-ros2-support ({p.x}, {p.y}, {p.z})")
                 t["values"].append([msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9, p.x, p.y, p.z])
             elif name == "sensor_msgs/msg/JointState":
                 t["values"].append({"name": list(msg.name), "position": list(msg.position), "effort": list(msg.effort)})
