@@ -63,9 +63,11 @@ pub const DEFAULT_STALE_AFTER_S: f64 = 0.05;
 /// The shortest time from start of a stop trajectory, s (two 100 Hz
 /// control cycles: a point at 0 s would ask for a jump).
 pub const STOP_MIN_S: f64 = 0.02;
-/// The stop trajectory's deceleration against the limit (a margin for the
-/// state the controller holds when it arrives), 0 … 1.
-pub const STOP_DECEL_SHARE: f64 = 0.9;
+/// How far off the stop trajectory may be about when the controller takes
+/// it, s: the controller joins the point from the state it holds on
+/// arrival, and a point off by `v·δ` adds `6·v·δ/T²` to the deceleration
+/// (the cubic's ends), so `T` is made long enough for that too.
+pub const STOP_TIMING_ALLOWANCE_S: f64 = 0.01;
 /// A joint slower than this is at rest, m/s.
 pub const REST_SPEED_MPS: f64 = 1e-3;
 
@@ -462,13 +464,15 @@ impl Ros2ControlMap {
     }
 
     /// The stop trajectory (controller names) from the plant's joints at
-    /// `p` (m) moving at `v` (m/s), measured `lead_s` before it is sent: one
-    /// point, zero velocity, stamp zero; its time from start `T` is the
-    /// longest of [`STOP_MIN_S`] and every joint's speed over
-    /// [`STOP_DECEL_SHARE`] of its acceleration limit; each joint's point is
-    /// where it is when the stop arrives (`p + v·lead_s`) plus its braking
-    /// distance `v·T/2`, within its position limits. Returns the trajectory
-    /// and `T`.
+    /// `p` (m) moving at `v` (m/s), `lead_s` before the controller takes it:
+    /// one point, zero velocity, stamp zero. Each joint's point is where it
+    /// is when the stop arrives (`p + v·lead_s`) plus its braking distance
+    /// `v·T/2`, within its position limits: from there the controller's
+    /// cubic is a constant deceleration `v/T`. Its time from start `T` is the
+    /// longest of [`STOP_MIN_S`] and, per joint, the shortest `T` with
+    /// `|v|/T + 6·|v|·δ/T² ≤ a_max` (δ = [`STOP_TIMING_ALLOWANCE_S`]): the
+    /// deceleration stays within the limit though the arrival is off by δ.
+    /// Returns the trajectory and `T`.
     pub fn stop_trajectory(&self, p: &[f64], v: &[f64], lead_s: f64) -> (JointTrajectory, f64) {
         let names = crate::link::joint_names(self.plant);
         let lead_s = if lead_s.is_finite() {
@@ -480,7 +484,9 @@ impl Ros2ControlMap {
         for (k, n) in names.iter().enumerate() {
             if let (Some(j), Some(vk)) = (self.by_joint(n), v.get(k)) {
                 if vk.is_finite() {
-                    t = t.max(vk.abs() / (STOP_DECEL_SHARE * j.accel_max_mps2));
+                    let (v, a) = (vk.abs(), j.accel_max_mps2);
+                    let d = STOP_TIMING_ALLOWANCE_S;
+                    t = t.max((v + (v * v + 24.0 * a * v * d).sqrt()) / (2.0 * a));
                 }
             }
         }
@@ -591,13 +597,49 @@ impl Ros2Link {
     }
 }
 
-/// The newest measured joints: when taken, positions, velocities.
+/// The newest measured joints: when received, the stamp, the time from
+/// the stamp to the receipt (where the stamp is on this clock), positions,
+/// velocities.
 #[derive(Clone)]
 struct Joints {
     at: Instant,
     stamp: Time,
+    one_way_s: f64,
     p: Vec<f64>,
     v: Vec<f64>,
+}
+
+impl Joints {
+    /// How long before a stop sent now reaches the controller these
+    /// joints were measured, s: their age here and the way back (as long as
+    /// the way here).
+    fn lead_s(&self) -> f64 {
+        self.at.elapsed().as_secs_f64() + 2.0 * self.one_way_s
+    }
+}
+
+/// The joints of a received joint state (see [`joints_of`]).
+fn received(
+    map: &Ros2ControlMap,
+    r: &crate::link::Received<JointState>,
+    prev: Option<&Joints>,
+) -> Option<Joints> {
+    let now = Instant::now();
+    let ago_ns = (crate::link::unix_now_ns() - r.received_ns).max(0) as u64;
+    let at = now
+        .checked_sub(std::time::Duration::from_nanos(ago_ns))
+        .unwrap_or(now);
+    let stamp_ns =
+        r.msg.header.stamp.sec as i64 * 1_000_000_000 + r.msg.header.stamp.nanosec as i64;
+    let one_way_s = (r.received_ns - stamp_ns) as f64 * 1e-9;
+    let mut j = joints_of(map, &r.msg, at, prev)?;
+    // A stamp on another clock (or none) says nothing of the way.
+    j.one_way_s = if (0.0..0.05).contains(&one_way_s) {
+        one_way_s
+    } else {
+        0.0
+    };
+    Some(j)
 }
 
 /// Joints of `js` with velocities (differenced from `prev` where the
@@ -617,6 +659,7 @@ fn joints_of(
     Some(Joints {
         at,
         stamp: js.header.stamp,
+        one_way_s: 0.0,
         p,
         v,
     })
@@ -663,12 +706,7 @@ pub(super) fn run_client(
         let leaving = w.quit.load(Ordering::SeqCst) || interrupted();
         let now = Instant::now();
         for r in link.joint_states.take() {
-            let at = now
-                .checked_sub(std::time::Duration::from_nanos(
-                    (crate::link::unix_now_ns() - r.received_ns).max(0) as u64,
-                ))
-                .unwrap_or(now);
-            if let Some(j) = joints_of(map, &r.msg, at, last.as_ref()) {
+            if let Some(j) = received(map, &r, last.as_ref()) {
                 if let Some(rc) = &mut rec {
                     rc.joint_states(&map.plant_joint_state(j.stamp, &j.p, &j.v));
                 }
@@ -766,8 +804,7 @@ pub(super) fn run_client(
         if let Some(why) = stop_why {
             match &last {
                 Some(j) => {
-                    let lead_s = j.at.elapsed().as_secs_f64();
-                    let (t, dur) = map.stop_trajectory(&j.p, &j.v, lead_s);
+                    let (t, dur) = map.stop_trajectory(&j.p, &j.v, j.lead_s());
                     let ok = link.trajectory.put(&t).is_ok();
                     let after_s = now.elapsed().as_secs_f64();
                     rs.stops_sent += u64::from(ok);
@@ -885,13 +922,7 @@ pub fn teleop(
     let mut last: Option<Joints> = None;
     let take = |last: &mut Option<Joints>, rec: &mut Option<Recording>| {
         for r in link.joint_states.take() {
-            let now = Instant::now();
-            let at = now
-                .checked_sub(std::time::Duration::from_nanos(
-                    (crate::link::unix_now_ns() - r.received_ns).max(0) as u64,
-                ))
-                .unwrap_or(now);
-            if let Some(j) = joints_of(map, &r.msg, at, last.as_ref()) {
+            if let Some(j) = received(map, &r, last.as_ref()) {
                 if let Some(rc) = rec {
                     rc.joint_states(&map.plant_joint_state(j.stamp, &j.p, &j.v));
                 }
@@ -1036,7 +1067,7 @@ pub fn teleop(
             joints: String::new(),
         });
     };
-    let (stop, braking_s) = map.stop_trajectory(&j.p, &j.v, j.at.elapsed().as_secs_f64());
+    let (stop, braking_s) = map.stop_trajectory(&j.p, &j.v, j.lead_s());
     link.trajectory.put(&stop)?;
     let latency_ms = cause.1.elapsed().as_secs_f64() * 1e3;
     if let Some(r) = &mut rec {
@@ -1243,11 +1274,21 @@ mod tests {
         assert!((pt.time_from_start.as_s() - dur).abs() < 1e-9);
         for (k, n) in crate::link::joint_names(m.plant).iter().enumerate() {
             let j = m.by_joint(n).unwrap();
-            // Constant deceleration v/T over T, ending at p + v·lead + v·T/2.
-            assert!(v[k].abs() / dur <= j.accel_max_mps2 + 1e-9, "{n}");
+            // Constant deceleration v/T over T, ending at p + v·lead + v·T/2,
+            // within the limit though the arrival is off by the allowance.
+            let d = STOP_TIMING_ALLOWANCE_S;
+            let worst = v[k].abs() / dur + 6.0 * v[k].abs() * d / (dur * dur);
+            assert!(worst <= j.accel_max_mps2 + 1e-9, "{n}: {worst}");
             let want = p[k] + v[k] * (0.01 + dur / 2.0);
             assert!((pt.positions[k] - want).abs() < 1e-9, "{n}");
         }
+        // From every joint's top speed, at rest well within 0.5 s.
+        let top: Vec<f64> = crate::link::joint_names(m.plant)
+            .iter()
+            .map(|n| m.by_joint(n).unwrap().speed_max_mps)
+            .collect();
+        let (_, dur) = m.stop_trajectory(&p, &top, 0.0);
+        assert!(dur < 0.4, "{dur}");
         let (rest, dur) = m.stop_trajectory(&p, &[0.0; 3], 0.0);
         assert_eq!(dur, STOP_MIN_S);
         assert_eq!(rest.points[0].positions, p.to_vec());
