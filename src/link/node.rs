@@ -296,7 +296,6 @@ impl Node {
             .session
             .declare_subscriber(key.clone())
             .callback(move |sample| {
-                let arrival = ARRIVAL.fetch_add(1, Ordering::SeqCst);
                 let payload = sample.payload().to_bytes();
                 let attachment = sample
                     .attachment()
@@ -304,6 +303,9 @@ impl Node {
                 match decode::<T>(&payload) {
                     Ok(msg) => {
                         let mut q = s.queue.lock().unwrap_or_else(|e| e.into_inner());
+                        // Numbered under the queue's lock: a sample numbered
+                        // below `arrivals()` is in its queue.
+                        let arrival = ARRIVAL.fetch_add(1, Ordering::SeqCst);
                         if q.len() >= depth {
                             q.pop_front();
                             s.dropped.fetch_add(1, Ordering::Relaxed);
@@ -505,6 +507,14 @@ pub struct Received<T> {
 /// The process-wide arrival counter of [`Received::arrival`].
 static ARRIVAL: AtomicU64 = AtomicU64::new(0);
 
+/// How many samples this process has numbered so far: every sample with an
+/// [`Received::arrival`] below it is already in its subscription's queue
+/// (a reader that takes its queues after reading this and keeps back the
+/// samples numbered from it on applies samples in arrival order).
+pub fn arrivals() -> u64 {
+    ARRIVAL.load(Ordering::SeqCst)
+}
+
 /// A subscription (see [`Node::subscribe`]).
 pub struct Subscription<T> {
     _inner: zenoh::pubsub::Subscriber<()>,
@@ -557,5 +567,76 @@ impl Watch {
     /// How many times it appeared or went away.
     pub fn changes(&self) -> u64 {
         self.changes.load(Ordering::SeqCst)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rmw_zenoh_endpoints_are_the_default_and_any_endpoint_replaces_both() {
+        let d = LinkConfig::default().or_rmw_zenoh_endpoints();
+        assert_eq!(d.listen, vec![RMW_ZENOH_LISTEN.to_string()]);
+        assert_eq!(d.connect, vec![RMW_ZENOH_CONNECT.to_string()]);
+        let listen = LinkConfig {
+            listen: vec!["tcp/127.0.0.1:7450".into()],
+            ..LinkConfig::default()
+        }
+        .or_rmw_zenoh_endpoints();
+        assert_eq!(listen.listen, vec!["tcp/127.0.0.1:7450".to_string()]);
+        assert!(listen.connect.is_empty());
+        let connect = LinkConfig {
+            connect: vec!["tcp/10.0.0.2:7447".into()],
+            ..LinkConfig::default()
+        }
+        .or_rmw_zenoh_endpoints();
+        assert!(connect.listen.is_empty());
+    }
+
+    #[test]
+    fn every_session_is_rmw_zenohs_and_zenoh_takes_it() {
+        let e = session_entries(
+            "peer",
+            &[RMW_ZENOH_LISTEN.into()],
+            &[RMW_ZENOH_CONNECT.into()],
+        );
+        let get = |k: &str| {
+            e.iter()
+                .find(|(key, _)| *key == k)
+                .map(|(_, v)| v.as_str())
+                .unwrap_or_else(|| panic!("no {k}"))
+        };
+        assert_eq!(get("mode"), "\"peer\"");
+        assert_eq!(get("scouting/multicast/enabled"), "false");
+        assert_eq!(get("timestamping/enabled"), "true");
+        assert_eq!(get("connect/endpoints"), "[\"tcp/localhost:7447\"]");
+        assert_eq!(get("listen/endpoints"), "[\"tcp/localhost:0\"]");
+        for mode in ["peer", "router"] {
+            let mut zc = zenoh::Config::default();
+            for (k, v) in session_entries(mode, &[ROUTER_LISTEN.into()], &[]) {
+                zc.insert_json5(k, &v)
+                    .unwrap_or_else(|err| panic!("{k} = {v}: {err}"));
+            }
+        }
+    }
+
+    #[test]
+    fn a_router_needs_an_endpoint_of_its_kind() {
+        let e = Router::open(&[], &[]).err().expect("refused").to_string();
+        assert!(
+            e.starts_with("--listen") && e.contains("at least one"),
+            "{e}"
+        );
+        let e = Router::open(&["udp/127.0.0.1:1".into()], &[])
+            .err()
+            .expect("refused")
+            .to_string();
+        assert!(e.contains("--listen udp/127.0.0.1:1"), "{e}");
+        let e = Router::open(&[ROUTER_LISTEN.into()], &["quic/127.0.0.1:1".into()])
+            .err()
+            .expect("refused")
+            .to_string();
+        assert!(e.contains("--connect quic/127.0.0.1:1"), "{e}");
     }
 }
