@@ -444,6 +444,52 @@ mod tests {
     }
 
     #[test]
+    fn the_live_log_is_on_ros_time_and_its_start_record_comes_first() {
+        let before = unix_now_ns() as u64;
+        let mut log = LiveLog::new(std::io::Cursor::new(Vec::new()), None).unwrap();
+        log.metadata(BTreeMap::from([("program".into(), "p".into())]))
+            .unwrap();
+        let js = JointState {
+            name: vec!["cu_x".into(), "cu_y".into(), "mc".into()],
+            position: vec![0.5, 0.6, 1.0],
+            effort: vec![0.0, 0.0, 27.0],
+            ..JointState::default()
+        };
+        log.joint_states(&js).unwrap();
+        let after = unix_now_ns() as u64;
+        let bytes = log
+            .finish(BTreeMap::from([("verdict".into(), "passed".into())]))
+            .unwrap()
+            .into_inner();
+        // The start records first, the final one last.
+        let read = crate::log::Log::from_bytes(std::path::Path::new("mem.mcap"), &bytes);
+        let first = &read.metadata()[0];
+        assert_eq!(first.0, LIVE_METADATA_NAME);
+        assert!(first.1["verdict"].starts_with("unfinished"));
+        assert_eq!(first.1["clock"], LIVE_CLOCK);
+        assert_eq!(read.metadata()[1].1["program"], "p");
+        let last = read.metadata_named(LIVE_METADATA_NAME).unwrap();
+        assert_eq!(last["verdict"], "passed");
+        assert_eq!(last["program"], "p");
+        // The log's own messages are stamped with their log time, ROS time.
+        for topic in [TENSIONS.name, TF.name] {
+            let raw = read.raw(topic).unwrap();
+            assert_eq!(raw.len(), 1, "{topic}");
+            let t = raw[0].0;
+            assert!(
+                before <= t && t <= after,
+                "{topic}: {t} not in {before}…{after}"
+            );
+        }
+        let tensions = read.read::<JointState>(TENSIONS.name).unwrap();
+        let stamp = tensions[0].1.header.stamp;
+        assert_eq!(
+            stamp.sec as u64 * 1_000_000_000 + stamp.nanosec as u64,
+            tensions[0].0
+        );
+    }
+
+    #[test]
     fn robot_events_are_levelled_by_their_words() {
         assert_eq!(robot_event_level("state fault: diverged"), LogLevel::Error);
         assert_eq!(robot_event_level("trajectory refused: NaN"), LogLevel::Warn);
