@@ -359,3 +359,132 @@ fn replay_recorded(display: &Display, path: &std::path::Path, dir: &std::path::P
     let _ = v.child.kill();
     let _ = v.child.wait();
 }
+
+/// The dumps over `secs`, each checked by `ok` (the window's view of the
+/// link while nothing should change).
+fn hold_for(
+    d: &std::path::Path,
+    v: &mut Spawned,
+    secs: f64,
+    what: &str,
+    ok: impl Fn(&Value) -> bool,
+) -> Value {
+    let end = std::time::Instant::now() + Duration::from_secs_f64(secs);
+    let mut last = wait_for(d, v, 5, "a state", |_| true);
+    while std::time::Instant::now() < end {
+        let s = wait_for(d, v, 5, "a later state", |s| {
+            f(s, "wall_s") > f(&last, "wall_s")
+        });
+        assert!(ok(&s), "{what}: {s:#?}");
+        last = s;
+    }
+    last
+}
+
+#[test]
+fn reset_with_enable_still_held_gives_no_motion_until_a_release_and_a_fresh_press() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let port = free_port();
+    let _r = robot(port);
+    let display = Display::start();
+    let dir = temp_dir();
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let mut v = viewer(
+        &display,
+        dir.path(),
+        &["--robot", &endpoint, "--exit-after", "180", "--no-record"],
+    );
+    let d = dir.path();
+    let s0 = wait_for(d, &mut v, 120, "the robot connected and measured", |s| {
+        text(s, "state") == "connected"
+            && link(s)["su_measured_m"].is_array()
+            && f(s, "frames_3d") >= 3.0
+            && s["target_window_px"].is_array()
+            && link(s)["stop_button_px"].is_array()
+    });
+    let s0 = wait_for(d, &mut v, 30, "the ghost at the robot", |s| {
+        distance(&s["su_m"], &link(s)["su_measured_m"]) < 0.012
+    });
+    let id = display.xdotool(&["search", "--sync", "--name", "acroboter"]);
+    let id = id.lines().next().unwrap_or_default().to_string();
+    display.xdotool(&["windowfocus", "--sync", &id]);
+    let p = px(&s0["target_window_px"]);
+    display.xdotool(&["mousemove", &p[0], &p[1]]);
+
+    // Space held: enabled. STOP with Space still down: latched, stopped.
+    display.xdotool(&["keydown", "space"]);
+    wait_for(d, &mut v, 20, "enabled with Space held", |s| {
+        link(s)["enable_held"] == true && text(s, "robot_state") == "enabled"
+    });
+    click(&display, &link(&s0)["stop_button_px"]);
+    let s1 = wait_for(d, &mut v, 20, "stop latched here and on the robot", |s| {
+        link(s)["stop_latched"] == true && text(s, "robot_state") == "stopped"
+    });
+    // Reset with Space still down: refused, nothing enabled, no motion (a
+    // move dragged meanwhile is not sent).
+    click(&display, &link(&s1)["reset_button_px"]);
+    let s2 = wait_for(d, &mut v, 20, "the reset refused", |s| {
+        text(s, "message").contains("reset refused")
+    });
+    drag_target(&display, &s2, 70.0, 30.0);
+    let not_enabled = |s: &Value| {
+        link(s)["enable_held"] == false
+            && text(s, "state") != "enabled"
+            && text(s, "robot_state") != "enabled"
+            && text(s, "robot_state") != "moving"
+            && link(s)["moves_sent"].as_u64() == Some(0)
+            && distance(&link(s)["su_measured_m"], &link(&s0)["su_measured_m"]) < 0.005
+    };
+    let s3 = hold_for(
+        d,
+        &mut v,
+        2.5,
+        "enable or motion with Space held across Reset",
+        not_enabled,
+    );
+    assert!(
+        link(&s3)["error"]
+            .as_str()
+            .is_some_and(|e| e.contains("stop is latched")),
+        "the refused move does not say the stop is latched: {s3:#?}"
+    );
+
+    // Released, then Reset: the robot idle, the latched-stop messages gone;
+    // still nothing enabled until Space is pressed again.
+    display.xdotool(&["keyup", "space"]);
+    std::thread::sleep(Duration::from_millis(400));
+    click(&display, &link(&s3)["reset_button_px"]);
+    let s4 = wait_for(
+        d,
+        &mut v,
+        20,
+        "reset: connected, idle, messages cleared",
+        |s| {
+            link(s)["stop_latched"] == false
+                && text(s, "state") == "connected"
+                && text(s, "robot_state") == "idle"
+                && link(s)["error"].is_null()
+                && !text(s, "message").contains("latched")
+        },
+    );
+    assert!(not_enabled(&s4), "{s4:#?}");
+    hold_for(
+        d,
+        &mut v,
+        1.5,
+        "enable after Reset without a press",
+        not_enabled,
+    );
+    // A fresh press enables.
+    let p = px(&s4["target_window_px"]);
+    display.xdotool(&["mousemove", &p[0], &p[1]]);
+    display.xdotool(&["keydown", "space"]);
+    wait_for(d, &mut v, 20, "enabled by the fresh press", |s| {
+        link(s)["enable_held"] == true
+            && text(s, "state") == "enabled"
+            && text(s, "robot_state") == "enabled"
+    });
+    display.xdotool(&["keyup", "space"]);
+    let _ = v.child.kill();
+    let _ = v.child.wait();
+}

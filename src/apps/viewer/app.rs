@@ -149,6 +149,8 @@ impl App {
                     }),
                     syncs: l.syncs,
                     message: l.message.clone(),
+                    error: m.last_error.clone(),
+                    ros2_control_stops: st.ros2_control.as_ref().map(|r| r.stops_sent),
                     stop_button_px: centre(m.stop_button_rect),
                     enable_button_px: centre(m.enable_button_rect),
                     reset_button_px: centre(m.reset_button_rect),

@@ -268,6 +268,10 @@ pub struct LinkDump {
     pub syncs: usize,
     /// The last message to the operator.
     pub message: Option<String>,
+    /// The error the controls panel shows in red, if any.
+    pub error: Option<String>,
+    /// With a stock ros2_control robot: stop trajectories sent.
+    pub ros2_control_stops: Option<u64>,
     /// The Stop button's centre in window pixels.
     pub stop_button_px: Option<[f32; 2]>,
     /// The Enable button's centre in window pixels.

@@ -1,7 +1,9 @@
 //! The link panel (live mode): the endpoint, the link's state, the round
 //! trip and loss, watchdog trips, the measured SU and its distance from the
-//! plan, the held Enable button, the live speed limit; and the Stop and
-//! Reset buttons the toolbar always shows in live mode.
+//! plan, the held Enable button, the live speed limit; with a stock
+//! ros2_control robot, that its controller has no watchdog of its own and the
+//! stop trajectories the app sent; and the Stop and Reset buttons the
+//! toolbar always shows in live mode.
 
 use super::{ERROR_RED, OK_GREEN};
 use crate::apps::live::LinkState;
@@ -51,6 +53,40 @@ impl ViewerModel {
         );
         if let Some(r) = &st.robot_state {
             ui.label(format!("robot: {r}"));
+        }
+        if let Some(rc) = &st.ros2_control {
+            // A stock controller: the app is the only one that stops it.
+            ui.colored_label(
+                Color32::from_rgb(220, 150, 30),
+                format!(
+                    "stock joint_trajectory_controller ({}): no watchdog of its own",
+                    rc.trajectory_topic
+                ),
+            );
+            ui.small(format!(
+                "This app sends a stop trajectory on release, STOP, Ctrl+C and joint states \
+                 lost; if the app dies or the link is cut both ways, the last trajectory \
+                 runs to its end. Enable goes on {} for a robot-side watchdog.",
+                rc.enable_topic
+            ));
+            let last = rc
+                .last_stop
+                .as_ref()
+                .map_or("none yet".into(), |(why, after_s, dur_s)| {
+                    format!(
+                        "{why}: sent {:.1} ms after, braking {:.0} ms{}",
+                        after_s * 1e3,
+                        dur_s * 1e3,
+                        rc.last_time_to_rest_s.map_or(String::new(), |t| format!(
+                            ", at rest {:.0} ms after",
+                            t * 1e3
+                        ))
+                    )
+                });
+            ui.small(format!(
+                "stop trajectories sent: {} (last: {last})",
+                rc.stops_sent
+            ));
         }
         if let Some(e) = &st.error {
             ui.colored_label(ERROR_RED, e);
