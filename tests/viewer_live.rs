@@ -395,7 +395,7 @@ fn reset_with_enable_still_held_gives_no_motion_until_a_release_and_a_fresh_pres
         &["--robot", &endpoint, "--exit-after", "180", "--no-record"],
     );
     let d = dir.path();
-    let s0 = wait_for(d, &mut v, 120, "the robot connected and measured", |s| {
+    wait_for(d, &mut v, 120, "the robot connected and measured", |s| {
         text(s, "state") == "connected"
             && link(s)["su_measured_m"].is_array()
             && f(s, "frames_3d") >= 3.0

@@ -957,7 +957,7 @@ pub fn teleop(
             .map(|k| (at[k] - program.start_m[k]).powi(2))
             .sum::<f64>()
             .sqrt();
-        if !(d <= 0.03) {
+        if d.is_nan() || d > 0.03 {
             return Err(TeleopError::NotAtStart {
                 at_m: at,
                 distance_m: d,
