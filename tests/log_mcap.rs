@@ -329,6 +329,11 @@ fn truncated_and_bit_flipped_logs_are_reported_where_they_break_with_what_was_re
                 "a cut inside the first chunk breaks at it"
             );
             assert!(b.rule.contains("truncated"), "{}", b.rule);
+            // The first half of the chunk's compressed data inflates to
+            // whole records: those messages are kept.
+            if cut == c0 + clen / 2 {
+                assert!(b.recovered > 0, "{b:?}");
+            }
         }
         if cut >= data_end {
             assert_eq!(
@@ -1062,10 +1067,32 @@ fn a_killed_session_leaves_a_part_file_read_up_to_its_break() {
         text.contains("truncated") && text.contains(&format!("byte {}", broke.offset)),
         "{text}"
     );
+    // Foxglove's streamed reader (the indexed one needs the summary) reads
+    // the messages of the whole chunks before the break, each decoded; ours
+    // reads those and the whole records of the chunk cut short.
+    let theirs = &foxglove(&[&part])[part.to_str().expect("a UTF-8 path")];
+    assert!(theirs["indexed_error"].is_string(), "{theirs}");
+    assert_eq!(theirs["streamed_done"], false);
+    let bytes = std::fs::read(&part).expect("read");
+    let whole = Log::from_bytes(Path::new("whole"), &bytes[..broke.offset as usize]);
+    assert!(log.message_count() >= whole.message_count());
+    assert_eq!(
+        theirs["streamed_messages"].as_u64(),
+        Some(whole.message_count() as u64),
+        "{theirs}"
+    );
+    for c in whole.channels() {
+        assert_eq!(
+            theirs["streamed_counts"][&c.topic].as_u64().unwrap_or(0),
+            c.count as u64,
+            "{}",
+            c.topic
+        );
+    }
     assert!(text.contains("verdict: unfinished"), "{text}");
     assert!(text.contains("/measured/su_pose"), "{text}");
-    // Cut inside its last record: the same messages, broken at that record.
-    let bytes = std::fs::read(&part).expect("read");
+    // Cut inside its last whole record: broken at that record, with the
+    // messages before it (and those of its first half, if it is a chunk).
     let recs = records(&bytes);
     let whole: Vec<_> = recs
         .iter()
@@ -1083,7 +1110,7 @@ fn a_killed_session_leaves_a_part_file_read_up_to_its_break() {
     assert_eq!(b.offset as usize, last.0);
     assert!(b.rule.contains("truncated"), "{b:?}");
     let before = Log::from_bytes(Path::new("before"), &bytes[..last.0]).message_count();
-    assert_eq!(again.message_count(), before);
+    assert!(again.message_count() >= before && again.message_count() <= log.message_count());
     let text = common::acroboter(["log"]).arg(&cut).run().ok().stdout;
     assert!(
         text.contains("truncated") && text.contains("program_sha256"),

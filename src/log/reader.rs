@@ -10,7 +10,10 @@
 //! most [`MAX_CHUNK_BYTES`]), checked against its CRC, and walked the same
 //! way, every record's stated length within what is left (the crate's
 //! `ChunkReader` reserves whatever a corrupted length claims: a panic on a
-//! capacity overflow, or an allocation of that size). The data section's
+//! capacity overflow, or an allocation of that size). A chunk cut short (a
+//! writer stopped while filling it: its length is still the placeholder, or
+//! claims more than the file holds) is read as far as its compressed data
+//! inflates, each whole record kept. The data section's
 //! CRC (in `DataEnd`) and the summary's (in the footer) are checked too. [`Log::open`] refuses a file
 //! with any break; [`Log::open_recovering`] keeps what came before it (and
 //! says where it broke: [`Log::broken`]). Any MCAP with `cdr` channels reads
@@ -238,6 +241,22 @@ fn walk(buf: &[u8]) -> (Walk, Option<(u64, String)>) {
         }
         let op = buf[pos];
         let len = le_u64(&buf[pos + 1..pos + 9]);
+        if len > (left - 9) as u64 && op == CHUNK_OPCODE {
+            // A chunk cut short: its whole records are kept.
+            let (n, why) = partial_chunk(&buf[pos + 9..], &mut w);
+            let what = if len == u64::MAX {
+                "a chunk still being written when the file ended (its length not yet filled in: the writer stopped)".to_string()
+            } else {
+                format!("a chunk claims {len} bytes, {} remain", left - 9)
+            };
+            return (
+                w,
+                Some((
+                    at,
+                    format!("{what}; its first {n} whole records read ({why}) (truncated)"),
+                )),
+            );
+        }
         if len > (left - 9) as u64 {
             return (
                 w,
@@ -323,6 +342,68 @@ fn walk(buf: &[u8]) -> (Walk, Option<(u64, String)>) {
         }
         pos += 9 + len as usize;
     }
+}
+
+/// The opcode of a chunk record.
+const CHUNK_OPCODE: u8 = 0x06;
+
+/// What can be read of a chunk cut short (`body`: from its header to the
+/// end of the file) into `w`: the header, then its records as far as the
+/// compressed data that is there inflates (zstd's stream, up to where it
+/// breaks off) and each record is whole. No CRC covers a part of a chunk:
+/// each record is parsed and its lengths checked as in a whole one. The
+/// records read and why the reading stopped.
+fn partial_chunk(body: &[u8], w: &mut Walk) -> (usize, String) {
+    use std::io::Read;
+    // message_start_time, message_end_time, uncompressed_size, uncompressed_crc.
+    let fixed = 8 + 8 + 8 + 4;
+    if body.len() < fixed + 4 {
+        return (0, "its header cut short".into());
+    }
+    let size = le_u64(&body[16..24]).min(MAX_CHUNK_BYTES);
+    let name_len = u32::from_le_bytes([body[28], body[29], body[30], body[31]]) as usize;
+    let data_at = fixed + 4 + name_len + 8;
+    if body.len() < data_at {
+        return (0, "its header cut short".into());
+    }
+    let compression = String::from_utf8_lossy(&body[fixed + 4..fixed + 4 + name_len]).into_owned();
+    let data = &body[data_at..];
+    let content = match compression.as_str() {
+        "" => data[..data.len().min(size as usize)].to_vec(),
+        "zstd" => {
+            let mut out = Vec::new();
+            let Ok(d) = zstd::stream::read::Decoder::with_buffer(data) else {
+                return (0, "zstd could not start".into());
+            };
+            // Up to the stated size; an error is the end of what is there.
+            let _ = d.take(size).read_to_end(&mut out);
+            out
+        }
+        other => return (0, format!("compression {other:?} is not read")),
+    };
+    let mut n = 0;
+    let mut pos = 0;
+    let why = loop {
+        let left = content.len() - pos;
+        if left < 9 {
+            break "the data ends there".to_string();
+        }
+        let op = content[pos];
+        let len = le_u64(&content[pos + 1..pos + 9]);
+        if len > (left - 9) as u64 {
+            break "the data ends inside the next".to_string();
+        }
+        let rec = match mcap::parse_record(op, &content[pos + 9..pos + 9 + len as usize]) {
+            Ok(r) => r,
+            Err(e) => break format!("record 0x{op:02x}: {e}"),
+        };
+        if let Err(e) = w.record(rec) {
+            break e;
+        }
+        n += 1;
+        pos += 9 + len as usize;
+    };
+    (n, why)
 }
 
 /// CRC-32 (IEEE, as MCAP's CRCs) of `b`.

@@ -6,7 +6,9 @@
 //
 // Usage: node tests/foxglove/check.mjs FILE.mcap... > OUT.json
 //
-// For each file it writes (as one JSON object keyed by the file's path):
+// For each file it writes (as one JSON object keyed by the file's path;
+// for a file the indexed reader refuses, what the streamed reader read of
+// it, see streamedOnly):
 // each channel's type, schema encoding, message encoding, the message count
 // of the indexed read, of the streamed read and of the summary's statistics,
 // the first and last log time and header stamp (ns, as strings), the first
@@ -79,7 +81,7 @@ async function check(file) {
   try {
     indexed = await McapIndexedReader.Initialize({ readable, decompressHandlers });
   } catch (e) {
-    fail(file, `McapIndexedReader: ${e.message}`);
+    return streamedOnly(file, buf, e.message);
   }
   const readers = new Map();
   const reader = (channel) => {
@@ -193,6 +195,48 @@ async function check(file) {
     },
     frames_used: [...framesUsed].sort(),
     metadata,
+  };
+}
+
+/**
+ * A file the indexed reader refuses (one cut short: no summary, no footer):
+ * what the streamed reader, as Foxglove reads a file it cannot index, gets
+ * of it up to its break, every message decoded with its channel's schema.
+ */
+function streamedOnly(file, buf, why) {
+  const stream = new McapStreamReader({ decompressHandlers, validateCrcs: true });
+  stream.append(buf);
+  const schemas = new Map();
+  const channels = new Map();
+  const readers = new Map();
+  const counts = {};
+  let messages = 0;
+  let broke = null;
+  try {
+    for (let rec; (rec = stream.nextRecord()); ) {
+      if (rec.type === "Schema") schemas.set(rec.id, rec);
+      if (rec.type === "Channel") channels.set(rec.id, rec);
+      if (rec.type !== "Message") continue;
+      const c = channels.get(rec.channelId);
+      let r = readers.get(c.id);
+      if (!r) {
+        const schema = schemas.get(c.schemaId);
+        r = new MessageReader(parse(textDecoder.decode(schema.data), { ros2: true }));
+        readers.set(c.id, r);
+      }
+      r.readMessage(rec.data);
+      counts[c.topic] = (counts[c.topic] ?? 0) + 1;
+      messages += 1;
+    }
+  } catch (e) {
+    broke = e.message;
+  }
+  return {
+    indexed_error: why,
+    streamed_done: stream.done(),
+    streamed_error: broke,
+    streamed_messages: messages,
+    streamed_counts: counts,
   };
 }
 
