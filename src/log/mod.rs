@@ -4,18 +4,20 @@
 //! How it works: [`LogWriter`] puts messages on channels (`cdr`, the same
 //! CDR as [`crate::link`] puts on the wire, with `ros2msg` schemas from
 //! [`ros2msg_schema`]) in zstd-compressed, indexed chunks through the `mcap`
-//! crate. [`RunLog`] records a run on it: the simulated (or measured) state
-//! against the plan at [`STATE_RATE_HZ`] of the run's clock, the frames
-//! `world → cu, cc, su`, tensions, fan thrusts, each move's plan, events, and
-//! the scene's markers once ([`TOPICS`] lists the channels); the log time of
-//! every message is the run's clock in nanoseconds. [`Log`] reads a file
+//! crate. [`RunLog`] records a run on it: the simulated state against the
+//! plan at [`STATE_RATE_HZ`] of the run's clock, the frames
+//! `world → cu, cc, su, su_planned`, tensions, fan thrusts, events, `/clock`
+//! and the scene's markers once ([`TOPICS`] lists the channels); the log
+//! time and every stamp are the simulation's time in nanoseconds. [`Log`] reads a file
 //! back record by record, each channel in time order and decoded to this
 //! crate's structs, and says where a broken file breaks and what came before
 //! it; [`write_topic_csv`] flattens a channel for pandas and PlotJuggler.
 //! [`LiveLog`] records a live session the same way: what the operator sent
-//! and what the robot measured, on a monotonic clock of Unix time.
+//! and what the robot measured, on ROS time (the system clock). Both write
+//! a metadata record at the start, so a log cut short keeps it.
 //! The messages the link lacks (transforms, `rcl_interfaces/msg/Log`,
-//! markers) are in [`messages`](TfMessage).
+//! markers, the clock) are in [`messages`](TfMessage). docs/logs.md is the
+//! user's reference.
 //!
 //! Dependencies inside the layer run one way: messages, schemas, topics and
 //! the reader (which holds [`LogError`]), then the writer, then the

@@ -13,7 +13,7 @@
 //! of the run at its start (so a log cut short keeps it; more of it with
 //! [`RunLog::with_metadata`]) and `/scene`; [`RunLog::sample`] takes every recorded sample and logs one each
 //! `1/STATE_RATE_HZ` s (the first at or after each multiple of the period)
-//! on nine channels. Events ([`RunLog::event`]) wait in a small
+//! on eight channels. Events ([`RunLog::event`]) wait in a small
 //! queue and go out in time order once nothing earlier can still come
 //! ([`RunLog::flush_events_to`]), so `/events` is monotonic like every
 //! channel. [`RunLog::record_session`] pulls all of it out of a
