@@ -68,7 +68,7 @@ struct StandIn {
 }
 
 impl StandIn {
-    fn start(port: u16, samples: &std::path::Path, start: [f64; 3]) -> StandIn {
+    fn start(port: u16, samples: &std::path::Path, start: [f64; 3], extra: &[&str]) -> StandIn {
         let mut child = Command::new("python3")
             .arg(repo_path("tests/interop/jtc_standin.py"))
             .args(["--router-port", &port.to_string()])
@@ -77,6 +77,7 @@ impl StandIn {
             .arg(start.map(|x| x.to_string()).join(","))
             .args(["--seconds", "90", "--samples"])
             .arg(samples)
+            .args(extra)
             .stdout(Stdio::piped())
             .stderr(Stdio::inherit())
             .spawn()
@@ -130,6 +131,80 @@ fn samples(path: &std::path::Path) -> Vec<(f64, Vec<f64>, Vec<f64>)> {
         .collect()
 }
 
+/// From `from_s` (Unix time) on the stand-in's states: the time to rest
+/// (every joint under 1 mm/s), checked under 0.5 s; the largest
+/// acceleration on the way (100 Hz differences), checked within the
+/// mapping's limit; the rest at the point of `stop` (the stand-in's
+/// `accepted` event of the stop trajectory).
+fn braking(samples_path: &std::path::Path, from_s: f64, stop: &Value) -> (f64, f64) {
+    std::thread::sleep(Duration::from_millis(700));
+    let s = samples(samples_path);
+    let rest = s
+        .iter()
+        .find(|(t, _, v)| *t > from_s && v.iter().all(|x| x.abs() < 1e-3))
+        .unwrap_or_else(|| panic!("never at rest after {from_s}"));
+    let time_to_rest_s = rest.0 - from_s;
+    assert!(
+        time_to_rest_s < 0.5,
+        "at rest {time_to_rest_s} s after the cause"
+    );
+    let window: Vec<_> = s
+        .iter()
+        .filter(|(t, _, _)| *t > from_s - 0.05 && *t <= rest.0 + 0.05)
+        .collect();
+    let mut accel_max = 0.0f64;
+    for w in window.windows(2) {
+        let dt = w[1].0 - w[0].0;
+        for k in 0..3 {
+            accel_max = accel_max.max((w[1].2[k] - w[0].2[k]).abs() / dt);
+        }
+    }
+    assert!(
+        accel_max <= ACCEL_MAX_MPS2 * 1.05,
+        "braking at {accel_max} m/s² against {ACCEL_MAX_MPS2}; the stop {stop:#?}; from the cause: {:#?}",
+        window
+            .iter()
+            .map(|(t, _, v)| (t - from_s, v.clone()))
+            .collect::<Vec<_>>()
+    );
+    let final_p = stop["final_positions"].as_array().unwrap();
+    for k in 0..3 {
+        let at = rest.1[k];
+        assert!(
+            (at - final_p[k].as_f64().unwrap()).abs() < 1e-6,
+            "joint {} rests at {at}, not at the stop's point {final_p:?}",
+            JOINTS[k]
+        );
+    }
+    (time_to_rest_s, accel_max)
+}
+
+/// The test's program: one move across the room at up to 0.4 m/s, from
+/// the SU 0.9 m under the winch point at (1.2, 1.2).
+fn program(dir: &std::path::Path) -> std::path::PathBuf {
+    let program = dir.join("stage.ron");
+    std::fs::write(
+        &program,
+        "MoveProgram(name: \"stage\", start_m: (1.2, 1.2, -0.9), model: single, \
+         moves: [(name: \"across\", target_m: (2.4, 1.6, -1.0), duration: Seconds(10.0))], \
+         settle_s: 0.5)",
+    )
+    .unwrap();
+    program
+}
+
+/// `teleop --interface ros2_control` of [`program`] through `endpoint`.
+fn teleop(dir: &std::path::Path, endpoint: &str) -> Spawned {
+    acroboter(["teleop"])
+        .arg(program(dir))
+        .args(["--plant", "single", "--yes", "--speed-max-mps", "0.4"])
+        .args(["--interface", "ros2_control", "--ros2-control-map"])
+        .arg(repo_path("assets/ros2_control/cartesian_stage.ron"))
+        .args(["--connect", endpoint, "--out"])
+        .arg(dir.join("out"))
+        .spawn()
+}
+
 fn point(t_s: f64, p: [f64; 3], v: [f64; 3]) -> JointTrajectoryPoint {
     JointTrajectoryPoint {
         positions: p.to_vec(),
@@ -151,7 +226,7 @@ fn teleop_drives_a_stock_controller_by_the_mapping_and_its_stop_brings_the_stage
     // the winch point at (1.2, 1.2).
     let start = [1.2, 1.2, 0.9];
     let samples_path = dir.path().join("samples.jsonl");
-    let mut standin = StandIn::start(port, &samples_path, start);
+    let mut standin = StandIn::start(port, &samples_path, start, &[]);
     standin.wait(60.0, "ready", |e| e["event"] == "ready");
 
     // What Jazzy refuses, straight from a node of the test: the stand-in
@@ -207,24 +282,8 @@ fn teleop_drives_a_stock_controller_by_the_mapping_and_its_stop_brings_the_stage
     drop(publisher);
     drop(node);
 
-    // The program: one move across the room at up to 0.4 m/s.
-    let program = dir.path().join("stage.ron");
-    std::fs::write(
-        &program,
-        "MoveProgram(name: \"stage\", start_m: (1.2, 1.2, -0.9), model: single, \
-         moves: [(name: \"across\", target_m: (2.4, 1.6, -1.0), duration: Seconds(10.0))], \
-         settle_s: 0.5)",
-    )
-    .unwrap();
     let out = dir.path().join("out");
-    let mut teleop = acroboter(["teleop"])
-        .arg(&program)
-        .args(["--plant", "single", "--yes", "--speed-max-mps", "0.4"])
-        .args(["--interface", "ros2_control", "--ros2-control-map"])
-        .arg(repo_path("assets/ros2_control/cartesian_stage.ron"))
-        .args(["--connect", &endpoint, "--out"])
-        .arg(&out)
-        .spawn();
+    let mut teleop = teleop(dir.path(), &endpoint);
     let enabled = standin.wait(30.0, "the operator's enable", |e| {
         e["event"] == "enable" && e["data"] == true
     });
@@ -294,45 +353,7 @@ fn teleop_drives_a_stock_controller_by_the_mapping_and_its_stop_brings_the_stage
 
     // At rest within 0.5 s on the stand-in's own states, braking within the
     // limits, where the stop trajectory put it.
-    std::thread::sleep(Duration::from_millis(700));
-    let s = samples(&samples_path);
-    let rest = s
-        .iter()
-        .find(|(t, _, v)| *t > interrupted_s && v.iter().all(|x| x.abs() < 1e-3))
-        .unwrap_or_else(|| panic!("never at rest after Ctrl+C"));
-    let time_to_rest_s = rest.0 - interrupted_s;
-    assert!(
-        time_to_rest_s < 0.5,
-        "at rest {time_to_rest_s} s after Ctrl+C"
-    );
-    let window: Vec<_> = s
-        .iter()
-        .filter(|(t, _, _)| *t > interrupted_s - 0.05 && *t <= rest.0 + 0.05)
-        .collect();
-    let mut accel_max = 0.0f64;
-    for w in window.windows(2) {
-        let dt = w[1].0 - w[0].0;
-        for k in 0..3 {
-            accel_max = accel_max.max((w[1].2[k] - w[0].2[k]).abs() / dt);
-        }
-    }
-    assert!(
-        accel_max <= ACCEL_MAX_MPS2 * 1.05,
-        "braking at {accel_max} m/s² against {ACCEL_MAX_MPS2}; the stop {stop:#?}; from Ctrl+C: {:#?}",
-        window
-            .iter()
-            .map(|(t, _, v)| (t - interrupted_s, v.clone()))
-            .collect::<Vec<_>>()
-    );
-    let final_p = stop["final_positions"].as_array().unwrap();
-    for k in 0..3 {
-        let at = rest.1[k];
-        assert!(
-            (at - final_p[k].as_f64().unwrap()).abs() < 1e-6,
-            "joint {} rests at {at}, not at the stop's point {final_p:?}",
-            JOINTS[k]
-        );
-    }
+    let (time_to_rest_s, accel_max) = braking(&samples_path, interrupted_s, &stop);
     println!(
         "ros2_control stop: from {speed:.3} m/s, the stop trajectory {:.1} ms after Ctrl+C \
          (the app's own figure {:.2} ms), at rest {:.0} ms after (the app saw {:.0} ms), \
@@ -342,5 +363,52 @@ fn teleop_drives_a_stock_controller_by_the_mapping_and_its_stop_brings_the_stage
         time_to_rest_s * 1e3,
         r["time_to_rest_ms"].as_f64().unwrap(),
         r["braking_s"].as_f64().unwrap(),
+    );
+}
+
+#[test]
+fn joint_states_lost_mid_move_give_a_stop_trajectory_within_100_ms() {
+    let dir = temp_dir();
+    let port = free_port();
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let _router =
+        Router(acroboter(["router", "--listen", &endpoint, "--exit-after", "120"]).spawn());
+    let samples_path = dir.path().join("samples.jsonl");
+    // The stand-in's joint states stop at 0.2 m/s; the controller runs on.
+    let mut standin = StandIn::start(
+        port,
+        &samples_path,
+        [1.2, 1.2, 0.9],
+        &["--mute-at-speed", "0.2"],
+    );
+    standin.wait(60.0, "ready", |e| e["event"] == "ready");
+    let teleop = teleop(dir.path(), &endpoint);
+    let moved = standin.wait(40.0, "the move accepted", |e| e["event"] == "accepted");
+    assert_eq!(moved["joints"], serde_json::json!(JOINTS));
+    let muted = standin.wait(20.0, "the joint states muted", |e| e["event"] == "muted");
+    let muted_s = muted["t"].as_f64().unwrap();
+    let stop = standin.wait(5.0, "the stop trajectory", |e| e["event"] == "accepted");
+    let latency_s = stop["t"].as_f64().unwrap() - muted_s;
+    assert!(
+        latency_s < 0.1,
+        "the stop arrived {latency_s} s after the last joint state"
+    );
+    assert_eq!(stop["points"], 1, "{stop:#?}");
+    assert_eq!(stop["final_velocities"], serde_json::json!([0.0, 0.0, 0.0]));
+    let done = teleop.wait();
+    assert_eq!(done.code(), Some(4), "teleop's exit on a lost link");
+    let report = read_json(&dir.path().join("out").join("teleop.json"));
+    assert_eq!(report["stop"]["why"], "link lost", "{report:#?}");
+    assert!(report["aborted"]
+        .as_str()
+        .unwrap_or("")
+        .contains("link is lost"));
+    let (time_to_rest_s, accel_max) = braking(&samples_path, muted_s, &stop);
+    println!(
+        "ros2_control link lost: the stop trajectory {:.1} ms after the last joint state, \
+         at rest {:.0} ms after it, braking {:.3} s at up to {accel_max:.2} m/s²",
+        latency_s * 1e3,
+        time_to_rest_s * 1e3,
+        report["stop"]["braking_s"].as_f64().unwrap_or(f64::NAN),
     );
 }

@@ -30,8 +30,9 @@ trajectory_end false) on mock hardware that follows the command exactly:
 
 Every event goes to stdout as one JSON line (`ready`, `accepted`,
 `rejected`, `enable`, `summary`), times in seconds since the Unix epoch;
-with --samples FILE each published state is written there as a JSON line
-[t, positions, velocities].
+with --samples FILE each sampled state (published or, muted, not) is
+written there as a JSON line [t, positions, velocities]; --mute-at-speed
+stops the joint states (a link lost one way) while the controller runs on.
 
   jtc_standin.py --router-port P --controller NAME --joints a,b,c --start 1,2,3 [--seconds S]
 """
@@ -216,6 +217,9 @@ def main():
     ap.add_argument("--start", required=True, help="their positions at start, comma-separated")
     ap.add_argument("--seconds", type=float, default=60.0, help="run this long, s")
     ap.add_argument("--samples", help="write every published state here (JSON lines)")
+    ap.add_argument("--mute-at-speed", type=float,
+                    help="stop publishing /joint_states (a lost link, one way) once a joint "
+                         "moves faster than this, m/s; the controller runs on and listens")
     args = ap.parse_args()
     joints = args.joints.split(",")
     start = [float(x) for x in args.start.split(",")]
@@ -273,15 +277,20 @@ def main():
     t_end = time.time() + args.seconds
     next_t = time.time()
     published = 0
+    muted = False
     while not stop.is_set() and time.time() < t_end:
         now = time.time()
         p, v, _ = ctl.sample(now)
         ns = time.time_ns()
-        pub.publish(header=Header(stamp=Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000),
-                                  frame_id=""),
-                    name=joints, position=np.array(p, dtype=np.float64),
-                    velocity=np.array(v, dtype=np.float64), effort=np.array([], dtype=np.float64))
-        published += 1
+        if not muted and args.mute_at_speed is not None and max(abs(x) for x in v) > args.mute_at_speed:
+            muted = True
+            say(event="muted", t=now, velocities=v)
+        if not muted:
+            stamp = Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+            pub.publish(header=Header(stamp=stamp, frame_id=""),
+                        name=joints, position=np.array(p, dtype=np.float64),
+                        velocity=np.array(v, dtype=np.float64), effort=np.array([], dtype=np.float64))
+            published += 1
         if samples:
             samples.write(json.dumps([now, p, v]) + "\n")
         next_t += 0.01
