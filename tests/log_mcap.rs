@@ -1,12 +1,17 @@
-//! The MCAP log of a run (issue 15): `rehearse assets/programs/demo.ron`
-//! writes `run.mcap`, which reads back with our reader and with the `mcap`
-//! crate's own message stream; every payload decodes and encodes again to
-//! the same bytes; the SU poses are the rehearsal's `sim.csv` at the same
-//! times; every channel's times only grow; an independent Python reader
-//! (`mcap` + `mcap-ros2-support`, tests/interop/read_mcap.py) decodes it with
-//! the `ros2msg` schemas it carries; truncated and bit-flipped copies are
-//! reported with the offset where they break and the messages recovered;
-//! `acroboter log` summarises it and exports CSV; `simulate --mcap` logs too.
+//! The MCAP logs: `rehearse assets/programs/demo.ron` writes `run.mcap`,
+//! which reads back with our reader and with the `mcap` crate's own message
+//! stream; every payload decodes and encodes again to the same bytes; the SU
+//! poses are the rehearsal's `sim.csv` at the same times; every channel's
+//! times only grow and stamps, log times and `/clock` are one clock; the
+//! scene's names are text markers; independent Python readers (`mcap` +
+//! `mcap-ros2-support`, and rosbags, tests/interop/read_mcap.py) decode it
+//! with the `ros2msg` schemas it carries; Foxglove's own libraries
+//! (tests/foxglove/check.mjs, Node) read every channel of a rehearsal, a
+//! simulate and a live teleop log of a real robot process; truncated and
+//! bit-flipped copies are reported with the offset where they break and the
+//! messages recovered; a teleop killed mid-way leaves a `.part` read up to its
+//! break with its start record; `acroboter log` summarises and exports CSV;
+//! `simulate --mcap` logs too, its verdict before its first message.
 
 mod common;
 
