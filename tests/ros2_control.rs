@@ -412,3 +412,151 @@ fn joint_states_lost_mid_move_give_a_stop_trajectory_within_100_ms() {
         report["stop"]["braking_s"].as_f64().unwrap_or(f64::NAN),
     );
 }
+
+/// The dump's link part.
+fn link(s: &Value) -> &Value {
+    &s["link"]
+}
+
+fn text<'a>(s: &'a Value, k: &str) -> &'a str {
+    link(s)[k].as_str().unwrap_or("")
+}
+
+#[test]
+fn the_viewer_drives_a_stock_controller_with_enable_held_and_stops_it_on_release() {
+    use common::window::{f, wait_for, Display, ONE_AT_A_TIME};
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = temp_dir();
+    let d = dir.path();
+    let port = free_port();
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let _router =
+        Router(acroboter(["router", "--listen", &endpoint, "--exit-after", "200"]).spawn());
+    let samples_path = d.join("samples.jsonl");
+    let mut standin = StandIn::start(port, &samples_path, [1.2, 1.2, 0.9], &[]);
+    standin.wait(60.0, "ready", |e| e["event"] == "ready");
+    let display = Display::start();
+    let mut v = acroboter(["view", "--plant", "single", "--plan-model", "single"])
+        .arg("--dump-state")
+        .arg(d.join("state.json"))
+        .args(["--interface", "ros2_control", "--ros2-control-map"])
+        .arg(repo_path("assets/ros2_control/cartesian_stage.ron"))
+        .args(["--connect", &endpoint, "--exit-after", "180", "--no-record"])
+        .env("DISPLAY", &display.name)
+        .runtime_dir_in(d)
+        .env_remove("WAYLAND_DISPLAY")
+        .spawn();
+    // Found through its joint states, the SU under the winch point, the
+    // ghost moved there; no stop sent yet.
+    let s0 = wait_for(d, &mut v, 120, "the stage connected and measured", |s| {
+        text(s, "state") == "connected"
+            && link(s)["su_measured_m"].is_array()
+            && f(s, "frames_3d") >= 3.0
+            && s["target_window_px"].is_array()
+    });
+    let su = link(&s0)["su_measured_m"].clone();
+    for (k, want) in [1.2, 1.2, -0.9].iter().enumerate() {
+        assert!((su[k].as_f64().unwrap() - want).abs() < 1e-6, "{su}");
+    }
+    assert_eq!(link(&s0)["ros2_control_stops"], 0, "{s0:#?}");
+    let s0 = wait_for(d, &mut v, 30, "the ghost at the stage", |s| {
+        let (a, b) = (&s["su_m"], &link(s)["su_measured_m"]);
+        (0..3)
+            .map(|k| {
+                (a[k].as_f64().unwrap_or(f64::NAN) - b[k].as_f64().unwrap_or(f64::NAN)).powi(2)
+            })
+            .sum::<f64>()
+            .sqrt()
+            < 0.012
+    });
+
+    // Space held: the enable reaches the robot's side; a dragged target is
+    // sent with the controller's joint names.
+    let id = display.xdotool(&["search", "--sync", "--name", "acroboter"]);
+    let id = id.lines().next().unwrap_or_default().to_string();
+    display.xdotool(&["windowfocus", "--sync", &id]);
+    let p = &s0["target_window_px"];
+    let (x, y) = (p[0].as_f64().unwrap(), p[1].as_f64().unwrap());
+    let at = |x: f64, y: f64| [x, y].map(|v| format!("{}", v.round() as i64));
+    let q = at(x, y);
+    display.xdotool(&["mousemove", &q[0], &q[1]]);
+    display.xdotool(&["keydown", "space"]);
+    wait_for(d, &mut v, 20, "enable held", |s| {
+        link(s)["enable_held"] == true && text(s, "state") == "enabled"
+    });
+    standin.wait(10.0, "the operator's enable", |e| {
+        e["event"] == "enable" && e["data"] == true
+    });
+    std::thread::sleep(Duration::from_millis(400));
+    display.xdotool(&["mousedown", "1"]);
+    std::thread::sleep(Duration::from_millis(300));
+    for k in 1..=10 {
+        let q = at(x + 14.0 * k as f64, y);
+        display.xdotool(&["mousemove", &q[0], &q[1]]);
+        std::thread::sleep(Duration::from_millis(120));
+    }
+    std::thread::sleep(Duration::from_millis(300));
+    display.xdotool(&["mouseup", "1"]);
+    let sent = wait_for(d, &mut v, 30, "the move sent", |s| {
+        link(s)["moves_sent"].as_u64() == Some(1)
+    });
+    let moved = standin.wait(10.0, "the move accepted", |e| e["event"] == "accepted");
+    assert_eq!(moved["joints"], serde_json::json!(JOINTS), "{moved:#?}");
+    assert!(
+        moved["points"].as_u64().unwrap_or(0) > 10,
+        "{moved:#?} {sent:#?}"
+    );
+
+    // Released mid-move: enable's `false` and the stop trajectory.
+    let deadline = Instant::now() + Duration::from_secs(15);
+    loop {
+        let s = samples(&samples_path);
+        let speed = s
+            .last()
+            .map_or(0.0, |(_, _, v)| v.iter().map(|x| x * x).sum::<f64>().sqrt());
+        if speed > 0.05 {
+            break;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "the stage never reached 0.05 m/s"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let released_s = unix_s();
+    display.xdotool(&["keyup", "space"]);
+    let stop = standin.wait(5.0, "the stop trajectory", |e| e["event"] == "accepted");
+    assert_eq!(stop["points"], 1, "{stop:#?}");
+    assert_eq!(stop["final_velocities"], serde_json::json!([0.0, 0.0, 0.0]));
+    let window_s = stop["t"].as_f64().unwrap() - released_s;
+    let s1 = wait_for(d, &mut v, 10, "the stop in the dump", |s| {
+        link(s)["ros2_control_stops"].as_u64() >= Some(1)
+    });
+    let (why, after_ms) = (
+        link(&s1)["ros2_control_last_stop"][0]
+            .as_str()
+            .unwrap_or("")
+            .to_string(),
+        link(&s1)["ros2_control_last_stop"][1]
+            .as_f64()
+            .unwrap_or(f64::NAN),
+    );
+    assert_eq!(why, "enable released", "{s1:#?}");
+    assert!(after_ms < 100.0, "sent {after_ms} ms after the release");
+    // The key's release reaches the app at the window's next frame (a
+    // software renderer here), so the whole way is allowed one slow frame.
+    assert!(
+        window_s < 0.4,
+        "the stop arrived {window_s} s after the key's release"
+    );
+    let (time_to_rest_s, accel_max) = braking(&samples_path, released_s, &stop);
+    println!(
+        "ros2_control viewer: release to the stop at the controller {:.1} ms (the app sent it \
+         {after_ms:.2} ms after it saw the release), at rest {:.0} ms after the release, \
+         braking at up to {accel_max:.2} m/s²",
+        window_s * 1e3,
+        time_to_rest_s * 1e3
+    );
+    let _ = v.child.kill();
+    let _ = v.child.wait();
+}

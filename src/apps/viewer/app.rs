@@ -151,6 +151,11 @@ impl App {
                     message: l.message.clone(),
                     error: m.last_error.clone(),
                     ros2_control_stops: st.ros2_control.as_ref().map(|r| r.stops_sent),
+                    ros2_control_last_stop: st
+                        .ros2_control
+                        .as_ref()
+                        .and_then(|r| r.last_stop.as_ref())
+                        .map(|(why, after_s, _)| (why.clone(), after_s * 1e3)),
                     stop_button_px: centre(m.stop_button_rect),
                     enable_button_px: centre(m.enable_button_rect),
                     reset_button_px: centre(m.reset_button_rect),

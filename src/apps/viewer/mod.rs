@@ -272,6 +272,9 @@ pub struct LinkDump {
     pub error: Option<String>,
     /// With a stock ros2_control robot: stop trajectories sent.
     pub ros2_control_stops: Option<u64>,
+    /// With a stock ros2_control robot: the last stop trajectory's cause and
+    /// the time from it to the send, ms.
+    pub ros2_control_last_stop: Option<(String, f64)>,
     /// The Stop button's centre in window pixels.
     pub stop_button_px: Option<[f32; 2]>,
     /// The Enable button's centre in window pixels.
