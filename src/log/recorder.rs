@@ -387,7 +387,9 @@ impl<W: Write + Seek> RunLog<W> {
             transforms.push(tf("cc", s.cc_m, level));
         }
         transforms.push(tf("su", s.su_m, s.su_attitude_xyzw));
-        transforms.push(tf("su_planned", s.su_des_m, level));
+        if s.su_des_m.iter().all(|x| x.is_finite()) {
+            transforms.push(tf("su_planned", s.su_des_m, level));
+        }
         self.out.write(&TF, t_ns, &TfMessage { transforms })?;
         let (tn, te) = if kind == PlantKind::Double {
             (
