@@ -669,6 +669,9 @@ fn the_operators_client_holds_enable_sends_stops_latched_resets_and_survives_the
     client.set_enable(true);
     assert!(!client.enable_held(), "enable while latched");
     assert_eq!(client.send(a_move(), None), Err(SendRefused::Latched));
+    // Reset is sent only with the operator's enable released.
+    assert_eq!(client.reset(), Err(SendRefused::EnableHeld));
+    client.set_enable(false);
     client.reset().unwrap();
     until(&client, 3.0, "reset", |s| {
         s.state == LinkState::Connected && s.robot_state.as_deref() == Some("idle")

@@ -658,3 +658,37 @@ fn the_rapier_robot_holds_and_reports_its_six_joints() {
     assert!(js.effort[2] > 0.0, "MC tension {:?}", js.effort);
     assert!(err < 0.05, "{err} m");
 }
+
+#[test]
+fn stamps_are_ros_time_to_the_nanosecond_and_convert_back() {
+    let mut r = SimRobot::new(
+        Scene::prototype(),
+        RobotOptions::new(PlantKind::Double, [0.6, 0.6, -0.9]),
+    )
+    .unwrap();
+    let origin = 1_798_000_000_123_456_789_i64;
+    r.set_ros_origin_ns(origin);
+    let ns = |t: acroboter::link::Time| t.sec as i64 * 1_000_000_000 + t.nanosec as i64;
+    assert_eq!(ns(r.ros_time(0.0)), origin);
+    assert_eq!(ns(r.ros_time(0.01)) - ns(r.ros_time(0.0)), 10_000_000);
+    assert_eq!(ns(r.joint_state(2.5).header.stamp), origin + 2_500_000_000);
+    assert!((r.robot_time_of(r.ros_time(12.345)) - 12.345).abs() < 1e-9);
+    // A trajectory stamped 1 s ahead in ROS time starts 1 s later on the robot.
+    r.on_enable(true, 0.0);
+    let mut t = JointTrajectory {
+        joint_names: vec!["mc".into()],
+        points: vec![point(vec![0.45], 1.0)],
+        ..Default::default()
+    };
+    t.header.stamp = r.ros_time(1.0);
+    let mc0 = r.joint_state(0.0).position[2];
+    r.on_trajectory(&t, 0.0).unwrap();
+    run(&mut r, 0.99, f64::INFINITY, |_| {});
+    assert_eq!(
+        r.joint_state(r.time_s()).position[2],
+        mc0,
+        "holds until its start"
+    );
+    run(&mut r, 2.0, f64::INFINITY, |_| {});
+    assert!((r.joint_state(r.time_s()).position[2] - 0.45).abs() < 1e-12);
+}

@@ -236,6 +236,10 @@ impl SimRobot {
     pub fn executor(&self) -> &TrajectoryExecutor {
         &self.executor
     }
+    /// Why the robot is in fault (None: it is not).
+    pub fn fault(&self) -> Option<&str> {
+        self.fault.as_deref()
+    }
     /// The plant's latest state, without noise.
     pub fn plant_state(&self) -> &PlantState {
         &self.last
@@ -251,8 +255,13 @@ impl SimRobot {
     }
     /// The ROS time of `t_s` on the robot's clock.
     pub fn ros_time(&self, t_s: f64) -> Time {
-        let ns = self.ros_origin_ns as f64 + if t_s.is_finite() { t_s * 1e9 } else { 0.0 };
-        Time::from_ns(ns.round().max(0.0) as u64)
+        // In integers: an f64 of ~1.8e18 ns keeps only 256 ns.
+        let offset_ns = if t_s.is_finite() {
+            (t_s * 1e9).round() as i64
+        } else {
+            0
+        };
+        Time::from_ns(self.ros_origin_ns.saturating_add(offset_ns).max(0) as u64)
     }
     /// The robot-clock instant of a ROS time `stamp`, s.
     pub fn robot_time_of(&self, stamp: Time) -> f64 {
@@ -355,6 +364,7 @@ impl SimRobot {
                 _ => RefusalKind::NotEnabled,
             };
             *self.refused.entry(kind).or_default() += 1;
+            let text = text.trim_start_matches("trajectory refused: ").to_string();
             return Err(Refusal { kind, text });
         }
         let stamp = traj.header.stamp;

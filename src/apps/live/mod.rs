@@ -221,6 +221,8 @@ pub fn serve_robot(
     let mut state_sent: VecDeque<f64> = VecDeque::new();
     let mut state_skipped = 0u64;
     let mut bad_seen = [0u64; 5];
+    // Samples taken in a cycle but numbered after its cutoff.
+    let mut later: Vec<(u64, Msg)> = Vec::new();
     let secure = match (&node.config().tls, node.config().operators.as_slice()) {
         (None, _) => String::new(),
         (Some(_), []) => {
@@ -249,8 +251,11 @@ pub fn serve_robot(
         if exit_after_s.is_some_and(|e| now_s >= e) {
             break;
         }
-        // Every command sample, merged across the topics in arrival order.
-        let mut arrived: Vec<(u64, Msg)> = Vec::new();
+        // Every command sample, merged across the topics in arrival order:
+        // those numbered before `cutoff` are all in their queues; the later
+        // ones taken with them wait for the next cycle.
+        let cutoff = crate::link::arrivals();
+        let mut arrived: Vec<(u64, Msg)> = std::mem::take(&mut later);
         arrived.extend(
             trajectories
                 .take()
@@ -280,6 +285,8 @@ pub fn serve_robot(
                 .map(|r| (r.arrival, Msg::Ping(r.msg))),
         );
         arrived.sort_by_key(|(n, _)| *n);
+        let keep = arrived.partition_point(|(n, _)| *n < cutoff);
+        later = arrived.split_off(keep);
         for (_, m) in arrived {
             inbound.push(now_s, m);
         }
@@ -329,10 +336,13 @@ pub fn serve_robot(
         // Every change of state, and each watchdog trip, as an event.
         let (state, trips) = (robot.state(), robot.safety().watchdog_trips());
         if state != last_state || trips != last_trips {
-            let why = if trips != last_trips {
-                format!(" (watchdog trip {trips})")
-            } else {
-                String::new()
+            let why = match robot.fault() {
+                _ if trips != last_trips => format!(" (watchdog trip {trips})"),
+                Some(f) if state == crate::link::RobotState::Fault => {
+                    eprintln!("robot: fault: {f}");
+                    format!(": {f}")
+                }
+                _ => String::new(),
             };
             event(format!(
                 "state {} → {}{why}",
