@@ -6,7 +6,10 @@
 //! app's trajectory with the mapped joint names, and the stop trajectory the
 //! app sends when the operator lets go (Ctrl+C mid-move) reaches it within
 //! 100 ms and brings the stage to rest within 0.5 s, decelerating within the
-//! joints' limits, as the stand-in's own 100 Hz joint states show.
+//! joints' limits, as the stand-in's own 100 Hz joint states show; joint
+//! states lost mid-move give the stop within 100 ms of the last one; and the
+//! real viewer window (Xvfb) drives the stand-in with Space held, stops it
+//! on the key's release, and on Ctrl+C sends one more stop and exits 130.
 
 // Helpers here are test code: a failed unwrap is a failed test.
 #![allow(clippy::unwrap_used)]
@@ -557,6 +560,32 @@ fn the_viewer_drives_a_stock_controller_with_enable_held_and_stops_it_on_release
         window_s * 1e3,
         time_to_rest_s * 1e3
     );
-    let _ = v.child.kill();
-    let _ = v.child.wait();
+    // Ctrl+C in the viewer's terminal: one more stop trajectory, then exit 130.
+    let interrupted_s = unix_s();
+    let pid = v.child.id().to_string();
+    assert!(Command::new("kill")
+        .args(["-INT", &pid])
+        .status()
+        .unwrap()
+        .success());
+    let last = standin.wait(5.0, "the stop trajectory on Ctrl+C", |e| {
+        e["event"] == "accepted"
+    });
+    assert_eq!(last["points"], 1, "{last:#?}");
+    assert!(
+        last["t"].as_f64().unwrap() - interrupted_s < 0.1,
+        "{last:#?}"
+    );
+    let deadline = Instant::now() + Duration::from_secs(10);
+    let status = loop {
+        if let Some(status) = v.child.try_wait().unwrap() {
+            break status;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "the viewer did not end on Ctrl+C"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    assert_eq!(status.code(), Some(130), "the viewer's exit on Ctrl+C");
 }

@@ -725,11 +725,7 @@ pub(super) fn run_client(
         }
         if was_held && !held {
             let _ = link.enable.put(&Bool { data: false });
-            stop_why = Some(if leaving {
-                "the app is closing"
-            } else {
-                "enable released"
-            });
+            stop_why = Some("enable released");
             if let Some(r) = &mut rec {
                 r.operator(LogLevel::Info, "enable released".into());
             }
@@ -798,8 +794,14 @@ pub(super) fn run_client(
         if age_s <= map.stale_after_s {
             loss_stopped = false;
         }
-        if leaving && commanded {
-            stop_why.get_or_insert("the app is closing");
+        // Leaving (the window closed, Ctrl+C): a stop trajectory whatever
+        // was sent, as the last word to the controller.
+        if leaving {
+            stop_why = Some(if interrupted() {
+                "Ctrl+C"
+            } else {
+                "the app is closing"
+            });
         }
         if let Some(why) = stop_why {
             match &last {
