@@ -59,7 +59,7 @@ pub struct RobotArgs {
     /// Secure mode: only a peer whose certificate has this common name may
     /// command the robot (joint_trajectory, enable, stop, reset); anyone with a
     /// certificate from the CA still reads its state (repeatable; needs the
-    /// TLS files; none: any certificate from the CA may command).
+    /// TLS files, and secure mode needs at least one).
     #[arg(long, value_name = "CN")]
     operator: Vec<String>,
     /// Stop after this long, s (default: until Ctrl+C).
