@@ -494,7 +494,7 @@ fn the_viewer_drives_a_stock_controller_with_enable_held_and_stops_it_on_release
     display.xdotool(&["mousedown", "1"]);
     std::thread::sleep(Duration::from_millis(300));
     for k in 1..=10 {
-        let q = at(x + 14.0 * k as f64, y);
+        let q = at(x + 20.0 * k as f64, y);
         display.xdotool(&["mousemove", &q[0], &q[1]]);
         std::thread::sleep(Duration::from_millis(120));
     }
@@ -510,22 +510,10 @@ fn the_viewer_drives_a_stock_controller_with_enable_held_and_stops_it_on_release
         "{moved:#?} {sent:#?}"
     );
 
-    // Released mid-move: enable's `false` and the stop trajectory.
-    let deadline = Instant::now() + Duration::from_secs(15);
-    loop {
-        let s = samples(&samples_path);
-        let speed = s
-            .last()
-            .map_or(0.0, |(_, _, v)| v.iter().map(|x| x * x).sum::<f64>().sqrt());
-        if speed > 0.05 {
-            break;
-        }
-        assert!(
-            Instant::now() < deadline,
-            "the stage never reached 0.05 m/s"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    // Released mid-move (half way through the move's time): enable's
+    // `false` and the stop trajectory.
+    let mid_s = moved["t"].as_f64().unwrap() + 0.5 * moved["duration_s"].as_f64().unwrap();
+    std::thread::sleep(Duration::from_secs_f64((mid_s - unix_s()).max(0.0)));
     let released_s = unix_s();
     display.xdotool(&["keyup", "space"]);
     let stop = standin.wait(5.0, "the stop trajectory", |e| e["event"] == "accepted");
@@ -553,10 +541,19 @@ fn the_viewer_drives_a_stock_controller_with_enable_held_and_stops_it_on_release
         "the stop arrived {window_s} s after the key's release"
     );
     let (time_to_rest_s, accel_max) = braking(&samples_path, released_s, &stop);
+    let speed_at_release = samples(&samples_path)
+        .iter()
+        .filter(|(t, _, _)| *t <= released_s)
+        .last()
+        .map_or(0.0, |(_, _, v)| v.iter().map(|x| x * x).sum::<f64>().sqrt());
+    assert!(
+        speed_at_release > 0.01,
+        "the stage was not moving at the release ({speed_at_release} m/s): {moved:#?}"
+    );
     println!(
-        "ros2_control viewer: release to the stop at the controller {:.1} ms (the app sent it \
-         {after_ms:.2} ms after it saw the release), at rest {:.0} ms after the release, \
-         braking at up to {accel_max:.2} m/s²",
+        "ros2_control viewer: from {speed_at_release:.3} m/s, release to the stop at the \
+         controller {:.1} ms (the app sent it {after_ms:.2} ms after it saw the release), at \
+         rest {:.0} ms after the release, braking at up to {accel_max:.2} m/s²",
         window_s * 1e3,
         time_to_rest_s * 1e3
     );

@@ -225,7 +225,7 @@ pub fn su_peak_speed_mps(plan: &crate::planning::Plan) -> f64 {
         .fold(0.0, f64::max)
 }
 
-pub(super) fn percentile(v: &mut [f64], p: f64) -> f64 {
+fn percentile(v: &mut [f64], p: f64) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }
