@@ -230,16 +230,18 @@ struct Extremes {
 }
 
 /// The extremes of the Hermite piece from knot `a` to knot `b`: sampled at
-/// 32 intervals, then each largest value refined by a golden-section search
-/// over the two intervals about its sample.
-fn extremes(a: [f64; 4], b: [f64; 4], quintic: bool) -> Extremes {
+/// 32 intervals, then each largest value that comes above its entry in
+/// `refine_above` (largest position, negated smallest position, |speed|,
+/// |acceleration|: the values near a limit) refined by a golden-section
+/// search over the two intervals about its sample.
+fn extremes(a: [f64; 4], b: [f64; 4], quintic: bool, refine_above: [f64; 4]) -> Extremes {
     const N: usize = 32;
     let h = b[0] - a[0];
     let at = |s: f64| hermite(a, b, a[0] + s * h, quintic);
     let samples: Vec<[f64; 3]> = (0..=N).map(|k| at(k as f64 / N as f64)).collect();
     // The sample index maximising `f`, refined about it: (value, s).
-    let best = |f: &dyn Fn(&[f64; 3]) -> f64| -> (f64, f64) {
-        let (k, _) = samples
+    let best = |f: &dyn Fn(&[f64; 3]) -> f64, above: f64| -> (f64, f64) {
+        let (k, top) = samples
             .iter()
             .enumerate()
             .fold((0, f64::NEG_INFINITY), |acc, (k, x)| {
@@ -249,6 +251,9 @@ fn extremes(a: [f64; 4], b: [f64; 4], quintic: bool) -> Extremes {
                     acc
                 }
             });
+        if top <= above {
+            return (top, a[0] + k as f64 / N as f64 * h);
+        }
         let (mut lo, mut hi) = (
             k.saturating_sub(1) as f64 / N as f64,
             ((k + 1).min(N)) as f64 / N as f64,
@@ -280,14 +285,84 @@ fn extremes(a: [f64; 4], b: [f64; 4], quintic: bool) -> Extremes {
             );
         (v, a[0] + s * h)
     };
-    let p_max = best(&|x| x[0]);
-    let p_min = best(&|x| -x[0]);
+    let p_max = best(&|x| x[0], refine_above[0]);
+    let p_min = best(&|x| -x[0], refine_above[1]);
     Extremes {
         p_min: (-p_min.0, p_min.1),
         p_max,
-        v_abs: best(&|x| x[1].abs()),
-        a_abs: best(&|x| x[2].abs()),
+        v_abs: best(&|x| x[1].abs(), refine_above[2]),
+        a_abs: best(&|x| x[2].abs(), refine_above[3]),
     }
+}
+
+/// The Hermite piece from knot `a` to knot `b` as a polynomial in s = (t -
+/// t_a) / h, power basis (degree 5; a cubic's top two are zero).
+fn poly(a: [f64; 4], b: [f64; 4], quintic: bool) -> [f64; 6] {
+    let h = b[0] - a[0];
+    let (p0, v0, p1, v1) = (a[1], a[2] * h, b[1], b[2] * h);
+    let d = p1 - p0;
+    if quintic {
+        let (a0, a1) = (a[3] * h * h, b[3] * h * h);
+        [
+            p0,
+            v0,
+            0.5 * a0,
+            10.0 * d - 6.0 * v0 - 4.0 * v1 - 1.5 * a0 + 0.5 * a1,
+            -15.0 * d + 8.0 * v0 + 7.0 * v1 + 1.5 * a0 - a1,
+            6.0 * d - 3.0 * (v0 + v1) - 0.5 * a0 + 0.5 * a1,
+        ]
+    } else {
+        [
+            p0,
+            v0,
+            3.0 * d - 2.0 * v0 - v1,
+            -2.0 * d + v0 + v1,
+            0.0,
+            0.0,
+        ]
+    }
+}
+
+/// The range of the polynomial `c` (power basis, degree `c.len() - 1`) over
+/// s in 0 … 1, bounded by its Bernstein coefficients (a polynomial lies in
+/// their hull): (lowest, highest), never narrower than the true range.
+fn hull<const N: usize>(c: [f64; N]) -> (f64, f64) {
+    // Binomial coefficients C(n, k) for n ≤ 5.
+    const BINOM: [[f64; 6]; 6] = [
+        [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0, 0.0, 0.0, 0.0],
+        [1.0, 2.0, 1.0, 0.0, 0.0, 0.0],
+        [1.0, 3.0, 3.0, 1.0, 0.0, 0.0],
+        [1.0, 4.0, 6.0, 4.0, 1.0, 0.0],
+        [1.0, 5.0, 10.0, 10.0, 5.0, 1.0],
+    ];
+    let n = N - 1;
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for k in 0..=n {
+        let mut b = 0.0;
+        for i in 0..=k {
+            b += BINOM[k][i] / BINOM[n][i] * c[i];
+        }
+        lo = lo.min(b);
+        hi = hi.max(b);
+    }
+    (lo, hi)
+}
+
+/// Whether the piece from knot `a` to `b` keeps joint `j`'s limits by its
+/// Bernstein hulls alone (a cheap, sufficient test).
+fn piece_surely_within(j: &JointSpec, a: [f64; 4], b: [f64; 4], quintic: bool) -> bool {
+    let h = b[0] - a[0];
+    let c = poly(a, b, quintic);
+    let dv = [c[1], 2.0 * c[2], 3.0 * c[3], 4.0 * c[4], 5.0 * c[5]];
+    let da = [2.0 * c[2], 6.0 * c[3], 12.0 * c[4], 20.0 * c[5]];
+    let (p_lo, p_hi) = hull(c);
+    let (v_lo, v_hi) = hull(dv);
+    let (a_lo, a_hi) = hull(da);
+    p_lo >= j.min_m
+        && p_hi <= j.max_m
+        && v_lo.abs().max(v_hi.abs()) / h <= j.speed_max_mps.abs()
+        && a_lo.abs().max(a_hi.abs()) / (h * h) <= j.accel_max_mps2.abs()
 }
 
 /// The first limit the piece from knot `a` to `b` breaks on joint `j`, with
@@ -298,9 +373,25 @@ fn piece_within(
     b: [f64; 4],
     quintic: bool,
     start_s: f64,
-    what: &str,
+    what: &dyn Fn() -> String,
 ) -> Result<(), Refusal> {
-    let e = extremes(a, b, quintic);
+    if piece_surely_within(j, a, b, quintic) {
+        return Ok(());
+    }
+    // Refined only near a limit: within 1 cm of the position range, above
+    // half the speed or acceleration limit.
+    let what = what();
+    let e = extremes(
+        a,
+        b,
+        quintic,
+        [
+            j.max_m - 0.01,
+            -(j.min_m + 0.01),
+            0.5 * j.speed_max_mps.abs(),
+            0.5 * j.accel_max_mps2.abs(),
+        ],
+    );
     let slack = |lim: f64| lim.abs() * (1.0 + LIMIT_SLACK) + 1e-12;
     let name = j.name;
     let (lo, hi) = (
@@ -667,7 +758,8 @@ impl TrajectoryExecutor {
                         0.0,
                         0.0,
                     ];
-                    tried = piece_within(j, last, knot, has_acc, start_s, "braking").map(|()| knot);
+                    tried = piece_within(j, last, knot, has_acc, start_s, &|| "braking".into())
+                        .map(|()| knot);
                     if tried.is_ok() {
                         break;
                     }
@@ -686,7 +778,7 @@ impl TrajectoryExecutor {
                 ));
             }
             for w in 1..knots.len() {
-                let what = match (point_of[w - 1], point_of[w]) {
+                let what = || match (point_of[w - 1], point_of[w]) {
                     (_, 0) => "braking after the last point".to_string(),
                     (0, b) => format!("from the current state to point {b}"),
                     (a, b) => format!("from point {a} to point {b}"),
@@ -853,11 +945,12 @@ mod tests {
     fn the_extremes_of_a_piece_are_found_between_its_knots() {
         // A cubic from rest to rest over 2 s, 0.3 m: peak speed 1.5 d / T at
         // the middle, acceleration 6 d / T² at the ends.
-        let e = extremes([0.0, 0.0, 0.0, 0.0], [2.0, 0.3, 0.0, 0.0], false);
+        let all = [f64::NEG_INFINITY; 4];
+        let e = extremes([0.0, 0.0, 0.0, 0.0], [2.0, 0.3, 0.0, 0.0], false, all);
         assert!((e.v_abs.0 - 0.225).abs() < 1e-12 && (e.v_abs.1 - 1.0).abs() < 1e-6);
         assert!((e.a_abs.0 - 0.45).abs() < 1e-12);
         // A quintic overshooting its end: the position's maximum lies inside.
-        let q = extremes([0.0, 0.0, 1.0, 0.0], [1.0, 0.0, 0.0, 0.0], true);
+        let q = extremes([0.0, 0.0, 1.0, 0.0], [1.0, 0.0, 0.0, 0.0], true, all);
         let dense = (0..=100_000)
             .map(|k| {
                 hermite(
@@ -874,6 +967,57 @@ mod tests {
             q.p_max.0
         );
         assert!(q.p_max.1 > 0.0 && q.p_max.1 < 1.0);
+    }
+
+    #[test]
+    fn the_largest_trajectory_is_checked_in_a_fraction_of_the_watchdog() {
+        let mut e = exec();
+        let n = MAX_TRAJECTORY_POINTS;
+        // A slow wave on every joint, 65 536 points at 100 Hz, near no limit,
+        // ending at rest.
+        // Four periods over the whole trajectory.
+        let omega = 8.0 * std::f64::consts::PI / (n as f64 * 0.01);
+        let mut points: Vec<JointTrajectoryPoint> = (1..=n)
+            .map(|k| {
+                let t = k as f64 * 0.01;
+                let w = 0.2 * (1.0 - (omega * t).cos());
+                let v = 0.2 * omega * (omega * t).sin();
+                point(vec![w, w, 0.9 + 0.5 * w], vec![v, v, 0.5 * v], t)
+            })
+            .collect();
+        if let Some(last) = points.last_mut() {
+            last.velocities = vec![0.0; 3];
+        }
+        let t0 = std::time::Instant::now();
+        e.accept(&traj(&["cu_x", "cu_y", "mc"], points), 0.0, None)
+            .unwrap();
+        let took = t0.elapsed().as_secs_f64();
+        eprintln!("{n} points x 3 joints checked in {:.1} ms", took * 1e3);
+        // Well inside the watchdog: the robot's loop waits for it.
+        assert!(took < 0.15, "{took} s");
+    }
+
+    #[test]
+    fn the_bernstein_hull_holds_the_polynomial() {
+        for (a, b, q) in [
+            ([0.0, 0.0, 1.0, 0.0], [1.0, 0.0, 0.0, 0.0], true),
+            ([0.0, 0.2, -0.5, 3.0], [0.3, -0.1, 0.2, -2.0], true),
+            ([1.0, 0.0, 0.4, 0.0], [3.0, 0.5, 0.0, 0.0], false),
+        ] {
+            let c = poly(a, b, q);
+            let (lo, hi) = hull(c);
+            for k in 0..=1000 {
+                let t = a[0] + (b[0] - a[0]) * k as f64 / 1000.0;
+                let p = hermite(a, b, t, q)[0];
+                let s = k as f64 / 1000.0;
+                let pc = c.iter().rev().fold(0.0, |acc, x| acc * s + x);
+                assert!((p - pc).abs() < 1e-12, "{p} {pc}");
+                assert!(
+                    p >= lo - 1e-12 && p <= hi + 1e-12,
+                    "{p} outside {lo} … {hi}"
+                );
+            }
+        }
     }
 
     #[test]
