@@ -18,6 +18,11 @@
 #![allow(clippy::unwrap_used)]
 
 use std::process::{Child, Command, Stdio};
+use std::sync::Mutex;
+
+/// One robot and one peer at a time: the rates and latencies measured are
+/// the robot's, not those of six others sharing the cores.
+static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
 
 fn free_port() -> u16 {
     std::net::TcpListener::bind("127.0.0.1:0")
@@ -77,6 +82,7 @@ const WINCH: (f64, f64) = (0.5, 3.0);
 
 #[test]
 fn a_stop_right_after_a_reset_is_never_lost() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let r = robot(&[]);
     for gap in ["0.1", "0"] {
         let v = peer(&r, "order", &["--trials", "200", "--gap-ms", gap]);
@@ -141,6 +147,7 @@ fn motion(r: &Robot, case: &str, reason: &[&str]) -> serde_json::Value {
 
 #[test]
 fn motions_beyond_the_limits_are_refused_with_the_reason_or_kept_within_them() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let r = robot(&[]);
     let far0 = motion(
         &r,
@@ -175,6 +182,7 @@ fn motions_beyond_the_limits_are_refused_with_the_reason_or_kept_within_them() {
 
 #[test]
 fn with_the_flag_a_final_velocity_is_braked_within_the_limits() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let r = robot(&["--allow-nonzero-final-velocity"]);
     let v = motion(&r, "finalvel", &[]);
     assert_eq!(v["refused"].as_array().unwrap().len(), 0, "{v}");
@@ -186,6 +194,7 @@ fn with_the_flag_a_final_velocity_is_braked_within_the_limits() {
 
 #[test]
 fn stamps_are_ros_time_and_a_trajectory_stamped_now_moves_the_winch() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let r = robot(&[]);
     let v = peer(&r, "stamped", &[]);
     eprintln!("{v}");
@@ -206,6 +215,7 @@ fn stamps_are_ros_time_and_a_trajectory_stamped_now_moves_the_winch() {
 
 #[test]
 fn joint_states_come_at_100_hz() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let r = robot(&[]);
     let v = peer(&r, "rate", &["--seconds", "3"]);
     eprintln!("{v}");
@@ -232,6 +242,7 @@ fn joint_states_come_at_100_hz() {
 #[test]
 #[ignore = "10 s"]
 fn joint_states_come_at_100_hz_over_10_s() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let r = robot(&[]);
     let v = peer(&r, "rate", &["--seconds", "10"]);
     eprintln!("{v}");
@@ -240,6 +251,7 @@ fn joint_states_come_at_100_hz_over_10_s() {
 
 #[test]
 fn after_a_stop_and_a_reset_with_enable_streamed_nothing_moves_until_a_release_and_a_press() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let r = robot(&[]);
     let v = peer(&r, "release", &[]);
     eprintln!("{v}");
@@ -273,6 +285,7 @@ fn after_a_stop_and_a_reset_with_enable_streamed_nothing_moves_until_a_release_a
 
 #[test]
 fn undecodable_samples_are_counted_per_topic_and_reported() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let r = robot(&[]);
     let v = peer(&r, "malformed", &[]);
     eprintln!("{v}");

@@ -33,8 +33,9 @@
 //! 5. **Limits on the motion**: every polynomial of every track as it will
 //!    be executed (the join from the current state included) is checked
 //!    against the joint's position range, speed and acceleration limits:
-//!    sampled at 32 points and refined about its largest values, so its
-//!    extremes are found, not its knots only. The first excess is refused
+//!    bounded by its Bernstein coefficients, and where that bound reaches a
+//!    limit sampled at 32 points and refined about its largest values, so
+//!    its extremes are found, not its knots only. The first excess is refused
 //!    with the joint, the time (from the trajectory's start), the value and
 //!    the limit. Trajectories are never scaled in time: what is accepted is
 //!    carried out as sent.
