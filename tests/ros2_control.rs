@@ -543,8 +543,7 @@ fn the_viewer_drives_a_stock_controller_with_enable_held_and_stops_it_on_release
     let (time_to_rest_s, accel_max) = braking(&samples_path, released_s, &stop);
     let speed_at_release = samples(&samples_path)
         .iter()
-        .filter(|(t, _, _)| *t <= released_s)
-        .last()
+        .rfind(|(t, _, _)| *t <= released_s)
         .map_or(0.0, |(_, _, v)| v.iter().map(|x| x * x).sum::<f64>().sqrt());
     assert!(
         speed_at_release > 0.01,

@@ -23,6 +23,7 @@
 //! the reader (which holds [`LogError`]), then the writer, then the
 //! recorders (the live one uses the run's scene markers); the CSV export reads through the reader.
 
+mod chunk;
 mod csv;
 mod live_log;
 mod messages;

@@ -19,6 +19,7 @@
 //! says where it broke: [`Log::broken`]). Any MCAP with `cdr` channels reads
 //! (schema names are only compared when decoding asks for a type).
 
+use super::chunk::{chunk_content, chunk_records, crc32, le_u64};
 use serde::de::DeserializeOwned;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -184,12 +185,6 @@ impl Walk {
         }
         Ok(())
     }
-}
-
-fn le_u64(b: &[u8]) -> u64 {
-    let mut a = [0u8; 8];
-    a.copy_from_slice(&b[..8]);
-    u64::from_le_bytes(a)
 }
 
 /// Walk `buf` (see the module notes): what was read, and where it broke.
@@ -406,31 +401,6 @@ fn partial_chunk(body: &[u8], w: &mut Walk) -> (usize, String) {
     (n, why)
 }
 
-/// CRC-32 (IEEE, as MCAP's CRCs) of `b`.
-fn crc32(b: &[u8]) -> u32 {
-    static TABLE: std::sync::OnceLock<[u32; 256]> = std::sync::OnceLock::new();
-    let t = TABLE.get_or_init(|| {
-        let mut t = [0u32; 256];
-        for (i, e) in t.iter_mut().enumerate() {
-            let mut c = i as u32;
-            for _ in 0..8 {
-                c = if c & 1 != 0 {
-                    0xEDB8_8320 ^ (c >> 1)
-                } else {
-                    c >> 1
-                };
-            }
-            *e = c;
-        }
-        t
-    });
-    let mut c = !0u32;
-    for &x in b {
-        c = t[((c ^ x as u32) & 0xff) as usize] ^ (c >> 8);
-    }
-    !c
-}
-
 impl Log {
     /// The log at `path`, whole: any break is an error
     /// ([`LogError::Broken`], with what would have been recovered).
@@ -594,69 +564,4 @@ impl Log {
             })
             .collect()
     }
-}
-
-/// A chunk's records, uncompressed into exactly the size its header states
-/// (at most [`MAX_CHUNK_BYTES`], checked before) and checked against its CRC.
-/// Done here rather than by `mcap`'s chunk reader, which reserves whatever
-/// length a corrupted record inside claims before reading it.
-fn chunk_content(header: &mcap::records::ChunkHeader, data: &[u8]) -> Result<Vec<u8>, String> {
-    let size = usize::try_from(header.uncompressed_size)
-        .map_err(|_| format!("{} bytes uncompressed", header.uncompressed_size))?;
-    let content = match header.compression.as_str() {
-        "" => data.to_vec(),
-        "zstd" => zstd::bulk::decompress(data, size).map_err(|e| format!("zstd: {e}"))?,
-        other => {
-            return Err(format!(
-                "compression {other:?} is not read (\"zstd\" or none)"
-            ))
-        }
-    };
-    if content.len() != size {
-        return Err(format!(
-            "{} bytes uncompressed, the header states {size} (corrupted)",
-            content.len()
-        ));
-    }
-    if header.uncompressed_crc != 0 {
-        let crc = crc32(&content);
-        if crc != header.uncompressed_crc {
-            return Err(format!(
-                "the content's CRC is {crc:08x}, the header records {:08x} (corrupted)",
-                header.uncompressed_crc
-            ));
-        }
-    }
-    Ok(content)
-}
-
-/// Each record of a chunk's `content` in turn, to `each`: a record's stated
-/// length must fit in what is left of the chunk.
-fn chunk_records(
-    content: &[u8],
-    mut each: impl FnMut(mcap::records::Record<'_>) -> Result<(), String>,
-) -> Result<(), String> {
-    let mut pos = 0;
-    while pos < content.len() {
-        let left = content.len() - pos;
-        if left < 9 {
-            return Err(format!(
-                "a record's opcode and length cut short at {pos}: {left} of 9 bytes"
-            ));
-        }
-        let op = content[pos];
-        let len = le_u64(&content[pos + 1..pos + 9]);
-        if len > (left - 9) as u64 {
-            return Err(format!(
-                "record 0x{op:02x} at {pos} claims {len} bytes, {} remain (corrupted)",
-                left - 9
-            ));
-        }
-        let body = &content[pos + 9..pos + 9 + len as usize];
-        let rec =
-            mcap::parse_record(op, body).map_err(|e| format!("record 0x{op:02x} at {pos}: {e}"))?;
-        each(rec)?;
-        pos += 9 + len as usize;
-    }
-    Ok(())
 }

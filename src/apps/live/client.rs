@@ -435,6 +435,9 @@ impl Worker {
                     }
                     Request::Reset => {
                         let _ = link.reset.put(&Empty::default());
+                        // Reset goes only while enable is released: say so
+                        // after it, so the robot's next press is a fresh one.
+                        let _ = link.enable.put(&Bool { data: false });
                         if let Some(r) = &mut rec {
                             r.operator(LogLevel::Info, "reset sent".into());
                         }
