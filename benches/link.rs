@@ -10,10 +10,19 @@
 //! margin from its `diagnostics` (`cycle_work_ms_p99` against `step_ms`,
 //! `overruns`) while it ran.
 //!
+//! And the robot's check of the largest trajectory it takes (65 536 points
+//! on three joints, every interpolated piece bounded against the limits)
+//! before it is spliced in, work the robot's loop waits on.
+//!
 //! Run: `cargo bench --bench link`.
 #![allow(missing_docs, clippy::unwrap_used)] // criterion_group! makes an undocumented pub fn; a failed setup should stop the bench
 
-use acroboter::link::{DiagnosticArray, Header, LinkConfig, Node, Time, DIAGNOSTIC_ARRAY, HEADER};
+use acroboter::inputs::{PlantKind, Scene};
+use acroboter::link::{
+    joint_set, DiagnosticArray, Duration as RosDuration, Header, JointTrajectory,
+    JointTrajectoryPoint, LinkConfig, Node, Time, TrajectoryExecutor, DIAGNOSTIC_ARRAY, HEADER,
+    MAX_TRAJECTORY_POINTS,
+};
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -183,5 +192,54 @@ fn bench_robot_process(_c: &mut Criterion) {
     );
 }
 
-criterion_group!(benches, bench_link, bench_robot_process);
+/// Four periods of a slow wave over `MAX_TRAJECTORY_POINTS` points at 100 Hz
+/// on `cu_x`, `cu_y` and `mc`, near no limit, ending at rest.
+fn largest_wave() -> JointTrajectory {
+    let n = MAX_TRAJECTORY_POINTS;
+    let omega = 8.0 * std::f64::consts::PI / (n as f64 * 0.01);
+    let mut points: Vec<JointTrajectoryPoint> = (1..=n)
+        .map(|k| {
+            let t = k as f64 * 0.01;
+            let w = 0.2 * (1.0 - (omega * t).cos());
+            let v = 0.2 * omega * (omega * t).sin();
+            JointTrajectoryPoint {
+                positions: vec![w, w, 0.9 + 0.5 * w],
+                velocities: vec![v, v, 0.5 * v],
+                time_from_start: RosDuration::from_s(t),
+                ..Default::default()
+            }
+        })
+        .collect();
+    if let Some(last) = points.last_mut() {
+        last.velocities = vec![0.0; 3];
+    }
+    JointTrajectory {
+        joint_names: ["cu_x", "cu_y", "mc"].map(String::from).to_vec(),
+        points,
+        ..Default::default()
+    }
+}
+
+fn bench_executor_check(c: &mut Criterion) {
+    let scene = Scene::prototype();
+    let joints = joint_set(&scene, PlantKind::Single);
+    let traj = largest_wave();
+    let mut group = c.benchmark_group("executor_check");
+    group.sample_size(10);
+    group.bench_function("largest_trajectory_65536_points_3_joints", |b| {
+        b.iter(|| {
+            let mut e =
+                TrajectoryExecutor::new(PlantKind::Single, joints.clone(), &[0.0, 0.0, 0.9]);
+            e.accept(&traj, 0.0, None).unwrap();
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    bench_link,
+    bench_robot_process,
+    bench_executor_check
+);
 criterion_main!(benches);

@@ -72,7 +72,7 @@ pub struct LinkConfig {
     /// The node's name (`robot`, `acroboter_app`).
     pub node: String,
     /// Secure mode: TLS with mutual authentication (see [`crate::link::TlsFiles`]);
-    /// then every endpoint is `tls/HOST:PORT`.
+    /// then every endpoint is `quic/HOST:PORT` (or `tls/HOST:PORT`).
     pub tls: Option<super::TlsFiles>,
     /// With TLS, the certificate common names allowed to command this node
     /// (put on [`crate::link::COMMAND_TOPICS`]); empty: any certificate from the CA.

@@ -65,7 +65,8 @@ pub struct TeleopArgs {
     #[command(flatten)]
     source: SceneSource,
     /// The robot's endpoint, `tcp/HOST:PORT` or with the TLS files
-    /// `tls/HOST:PORT` (a shorthand for --connect).
+    /// `quic/HOST:PORT` (`tls/HOST:PORT` for a peer that speaks only TLS);
+    /// a shorthand for --connect.
     #[arg(long, value_name = "ENDPOINT")]
     robot: Option<String>,
     #[command(flatten)]

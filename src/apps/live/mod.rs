@@ -223,14 +223,12 @@ pub fn serve_robot(
     let mut bad_seen = [0u64; 5];
     // Samples taken in a cycle but numbered after its cutoff.
     let mut later: Vec<(u64, Msg)> = Vec::new();
-    let secure = match (&node.config().tls, node.config().operators.as_slice()) {
-        (None, _) => String::new(),
-        (Some(_), []) => {
-            "; TLS with mutual authentication, any certificate from the CA may command".into()
-        }
-        (Some(_), ops) => format!(
-            "; TLS with mutual authentication, commanded only by {}",
-            ops.join(", ")
+    // A secure robot has at least one operator (its arguments say so).
+    let secure = match &node.config().tls {
+        None => String::new(),
+        Some(_) => format!(
+            "; mutual TLS over QUIC, commanded only by {}",
+            node.config().operators.join(", ")
         ),
     };
     eprintln!(

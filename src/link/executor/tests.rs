@@ -102,12 +102,22 @@ fn the_extremes_of_a_piece_are_found_between_its_knots() {
 }
 
 #[test]
-fn the_largest_trajectory_is_checked_in_a_fraction_of_the_watchdog() {
+fn the_largest_trajectory_is_accepted_when_it_is_near_no_limit() {
     let mut e = exec();
-    let n = MAX_TRAJECTORY_POINTS;
     // A slow wave on every joint, 65 536 points at 100 Hz, near no limit,
-    // ending at rest.
-    // Four periods over the whole trajectory.
+    // ending at rest. How long the check takes is measured by
+    // `cargo bench --bench link -- executor_check`.
+    e.accept(&largest_wave(), 0.0, None).unwrap();
+    let end_s = MAX_TRAJECTORY_POINTS as f64 * 0.01;
+    let (worst_v, worst_a) = run_checked(&mut e, 0.0, 2.0);
+    assert!(worst_v <= 1.0 && worst_a <= 1.0, "{worst_v} {worst_a}");
+    assert!(e.state_at(end_s + 1.0)[1].iter().all(|v| v.abs() < 1e-9));
+}
+
+/// Four periods of a slow wave over `MAX_TRAJECTORY_POINTS` points at 100 Hz
+/// on `cu_x`, `cu_y` and `mc`, ending at rest.
+fn largest_wave() -> JointTrajectory {
+    let n = MAX_TRAJECTORY_POINTS;
     let omega = 8.0 * std::f64::consts::PI / (n as f64 * 0.01);
     let mut points: Vec<JointTrajectoryPoint> = (1..=n)
         .map(|k| {
@@ -120,13 +130,7 @@ fn the_largest_trajectory_is_checked_in_a_fraction_of_the_watchdog() {
     if let Some(last) = points.last_mut() {
         last.velocities = vec![0.0; 3];
     }
-    let t0 = std::time::Instant::now();
-    e.accept(&traj(&["cu_x", "cu_y", "mc"], points), 0.0, None)
-        .unwrap();
-    let took = t0.elapsed().as_secs_f64();
-    eprintln!("{n} points x 3 joints checked in {:.1} ms", took * 1e3);
-    // Well inside the watchdog: the robot's loop waits for it.
-    assert!(took < 0.15, "{took} s");
+    traj(&["cu_x", "cu_y", "mc"], points)
 }
 
 #[test]
