@@ -24,7 +24,7 @@ fn rectangle(scene: &Scene) -> Plan {
 }
 
 /// Four waypoints from a seeded LCG in the middle of the room, automatic
-/// durations (the same path as `tests/platform.rs`).
+/// durations (the same path as `tests/plant/platform.rs`).
 fn random(scene: &Scene, seed: u64) -> Plan {
     let mut s = seed;
     let mut next = move || {

@@ -2,8 +2,8 @@
 //! (shortest round-trip floats), split into its text (names, enums, `NaN`,
 //! counts) and its numbers, and compared with a fixture captured from the code
 //! before the speed work: the text exactly, the numbers to [`TOL`] (absolute
-//! and relative). Used by `tests/speed_guard.rs` and
-//! `tests/speed_guard_plant.rs`.
+//! and relative). Used by `tests/planning/speed_guard.rs` and
+//! `tests/plant/speed_guard_plant.rs`.
 
 use acroboter::planning::{Path, Plan};
 use std::collections::BTreeMap;

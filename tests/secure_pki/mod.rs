@@ -1,8 +1,8 @@
 //! The certificates of the secure-mode tests, made here with rcgen in a
 //! temporary folder: a CA, the robot's (CN `robot`, SAN `localhost` and
 //! `127.0.0.1`), an `operator`'s and an `observer`'s, and a rogue CA with an
-//! `operator` of its own. Shared by tests/link_tls.rs and
-//! tests/link_quic_soak.rs (`mod secure_pki;`).
+//! `operator` of its own. Shared by tests/link/link_tls.rs and
+//! tests/link_quic_soak.rs.
 
 // Test code: a failed unwrap is a failed test.
 #![allow(clippy::unwrap_used, dead_code)]

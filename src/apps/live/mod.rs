@@ -33,9 +33,15 @@ mod recording;
 pub mod ros2_control;
 mod teleop;
 
-pub use client::*;
-pub use recording::*;
-pub use teleop::*;
+pub use client::{
+    derive_state, Interface, LinkState, LinkStatus, Measured, RobotClient, Ros2ControlStatus,
+    SendRefused, EVENTS_KEPT, STALE_AFTER_S,
+};
+pub use recording::{commit_part, free_log_path, open_part, Recording, RecordingStatus};
+pub use teleop::{
+    check_for_teleop, su_peak_speed_mps, teleop, StopFigures, TeleopError, TeleopOptions,
+    TeleopReport,
+};
 
 use crate::inputs::Scene;
 use crate::link::{

@@ -34,17 +34,26 @@ pub mod plots;
 mod report;
 mod stream;
 
-pub use actuators::*;
-pub use check::*;
-pub use export::*;
-pub use frames::*;
-pub use mcap_out::*;
-pub use report::*;
-pub use stream::*;
+pub use actuators::{
+    actuator_rows, is_fan_column, write_actuators_csv, ActuatorRow, ACTUATOR_COLUMNS,
+};
+pub use check::{check_export, check_export_files, meta_path, CheckError, CheckReport};
+pub use export::{
+    export_meta, hex, program_hash, scene_hash, sha256_hex, Column, ExportLimits, ExportMeta,
+    ExportVerdict, HashingWriter, StartState, EXPORT_FORMAT, EXPORT_FORMAT_VERSION,
+};
+pub use frames::{render_rehearsal_frames, sample_at, write_frames, FrameOptions, FramesInfo};
+pub use mcap_out::LogSpool;
+pub use report::{
+    report_markdown, summary_text, CrawlerJump, MoveReport, OutcomeViolation, Report, Tolerances,
+    Totals, ViolationReport, WarningReport,
+};
+pub use stream::{run_streamed, run_streamed_logged, Spool, StreamError, Streamed, STRETCH_S};
 
 use crate::inputs::{
     Budget, BudgetError, MoveProgram, PlantKind, ProgramError, Scene, Staged, WriteError,
 };
+use crate::plant::ProgramSchedule;
 use crate::plant::{Schedule, ScheduleError, Session, SessionError};
 use crate::render::{FramesError, RenderError};
 use std::io::Write;

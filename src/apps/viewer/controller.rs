@@ -9,6 +9,7 @@
 use super::state::{Drag, Replay, ViewerModel, PULL_FORCE_MAX_N, PULL_STIFFNESS_N_PER_M};
 use crate::draw::{Camera, CameraPreset};
 use crate::inputs::{Duration, MoveProgram};
+use crate::plant::ProgramSchedule;
 use crate::plant::Session;
 use std::time::Instant;
 

@@ -8,6 +8,7 @@
 use crate::apps::viewer::state::ProgramChecks;
 use crate::apps::viewer::ViewerModel;
 use crate::inputs::{counted, Duration, Model, MoveProgram, ProgramDisturbance, ProgramMove};
+use crate::plant::ProgramSchedule;
 
 use super::{ERROR_RED, OK_GREEN};
 
