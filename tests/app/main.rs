@@ -3,6 +3,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod docs;
 mod gamepad;
 mod hostile;
 mod layers;
