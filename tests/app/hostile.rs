@@ -4,7 +4,7 @@
 //! exit 0; and a failing run must leave the files that were there as they
 //! were, with no temporary behind.
 //!
-//! The table covers the classes of issue 13: values outside their range from
+//! The table covers the classes of hostile input: values outside their range from
 //! `--set` on every command, flags out of range or not numbers at all,
 //! waypoints and targets outside the room, program files with hostile
 //! values, input files that are no files or endless ones, outputs that cannot

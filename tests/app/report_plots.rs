@@ -1,4 +1,4 @@
-//! The rehearsal's plots (issue 17, part 5): after a real `acroboter
+//! The rehearsal's plots: after a real `acroboter
 //! rehearse`, every plot `report.md` links exists; each SVG parses as XML and
 //! holds its panels, curves, labelled axes and ticks at 1, 2 or 5 × 10ᵏ; its
 //! simulated curves are `sim.csv`'s values (read back through the SVG's own

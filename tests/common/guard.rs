@@ -1,7 +1,6 @@
-//! The speed guard's prints (issue 18): a result printed with `{:?}`
+//! The speed guard's prints: a result printed with `{:?}`
 //! (shortest round-trip floats), split into its text (names, enums, `NaN`,
-//! counts) and its numbers, and compared with a fixture captured from the code
-//! before the speed work: the text exactly, the numbers to [`TOL`] (absolute
+//! counts) and its numbers, and compared with a fixture: the text exactly, the numbers to [`TOL`] (absolute
 //! and relative). Used by `tests/planning/speed_guard.rs` and
 //! `tests/plant/speed_guard_plant.rs`.
 

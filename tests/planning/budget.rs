@@ -1,4 +1,4 @@
-//! Hostile inputs against the run budget (issue 13): values that would make
+//! Hostile inputs against the run budget: values that would make
 //! a command allocate or loop without bound — sample counts from the rate,
 //! the duration or a tiny bar speed, long moves, many waypoints and moves,
 //! long simulations and renders — must each end, within seconds, with exit

@@ -11,7 +11,7 @@ use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 use std::collections::BTreeSet;
 
-/// The example of issue 13: 0.3 s for a 0.67 m move.
+/// A rushed move: 0.3 s for a 0.67 m move.
 const RUSHED: &str = "0.6,0.6,-0.9;1.2,0.9,-1.0";
 
 /// `w` planned with `model`, segments `dur` s (None: automatic), at `rate_hz`.

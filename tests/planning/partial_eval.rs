@@ -2,8 +2,8 @@
 //! `solve_cu` is `solve`'s CU (position, velocity, acceleration) in every
 //! model, and `Segment::eval_axis_upto` is one axis of `Segment::eval_upto`
 //! for every kind of segment, every order asked and every time (the ends and
-//! outside the segment too). The speed work (issue 18) uses them where only
-//! that part is read, so plans stay bit-identical.
+//! outside the segment too). The planner uses them where only that part is
+//! read, so plans are bit-identical to full evaluations.
 #![allow(clippy::unwrap_used)]
 
 use acroboter::inputs::Scene;

@@ -1,6 +1,6 @@
-//! The speed work (issue #18) changes how plans are computed, not what they
-//! say: this pins the outputs of the planner, the automatic durations and the
-//! gait against a fixture captured from the code before it
+//! How plans are computed may change, what they say may not: this pins the
+//! outputs of the planner, the automatic durations and the gait against a
+//! fixture
 //! (`tests/fixtures/speed_guard.json`), to 1e-12 (absolute and relative), and
 //! checks the automatic durations against a plain bisection.
 //!

@@ -3,7 +3,6 @@
 #[path = "../common/mod.rs"]
 mod common;
 
-mod memory_flat;
 mod platform;
 mod session;
 mod sim;

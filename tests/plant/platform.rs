@@ -170,9 +170,7 @@ fn mc_tension_error(scene: &Scene, p: &Plan, run: &acroboter::plant::SimRun) -> 
 /// Open loop, the SU stays within 0.2 mm of the plan, no cable is reported
 /// slack (the plans' cables never drop below 7.5 N) and the MC tension is within
 /// 0.5 N of the plan's, for every solver iteration count from 4 to 32 and a step
-/// of 1 ms or 0.5 ms, on the rectangle and a random path. (The rope-and-motor
-/// winches this replaced were 0.81 mm off at 4 iterations, 1.28 and 6.96 mm at 8
-/// and 16, falsely slack at 8 and more, and their tension ±5 N off.) Measured
+/// of 1 ms or 0.5 ms, on the rectangle and a random path. Measured
 /// (`cargo run --example rope_sweep`): at most 0.06 mm and 0.41 N.
 #[test]
 fn rapier_platform_converges_for_every_solver_setting() {
@@ -230,8 +228,8 @@ fn yaw_of(s: &acroboter::plant::SimSample) -> f64 {
 
 /// Equal fan thrusts turn the plate at the moment's rate, and once they stop
 /// the plate turns on at a constant rate (rapier keeps a body's user torque
-/// until it is cleared: the fans' moments used to pile up step after step,
-/// which made any proportional yaw gain unstable).
+/// until it is cleared: the fans' moments would pile up step after step and
+/// make any proportional yaw gain unstable).
 #[test]
 fn fan_moments_act_only_while_the_fans_blow() {
     use acroboter::plant::{CommandSource, PlanCommands, Plant};

@@ -1,7 +1,6 @@
 //! A long random program on the rapier platform never loses the SU: seeded
 //! moves about the room with gusts, fan failures and the stabiliser switched
-//! off and on (the soak, which used to end with the SU above the
-//! ceiling at 14 kN). Measured: 300 moves, 704.7 s simulated, 450 events,
+//! off and on. Measured: 300 moves, 704.7 s simulated, 450 events,
 //! worst SU error 230 mm, no divergence, the SU always in the room.
 
 use crate::common;

@@ -1,7 +1,7 @@
-//! The plant's side of the speed guard (issue #18): the viewer's preview
+//! The plant's side of the speed guard: the viewer's preview
 //! (a session's plans to a target, at rest and mid-move, automatic and given
-//! durations) and the reference plants' runs, pinned against a fixture from
-//! the code before the speed work (`tests/fixtures/speed_guard_plant.json`),
+//! durations) and the reference plants' runs, pinned against a fixture
+//! (`tests/fixtures/speed_guard_plant.json`),
 //! to 1e-12 (absolute and relative), printed as `tests/common/guard.rs` prints them.
 #![allow(clippy::unwrap_used)]
 

@@ -1,4 +1,4 @@
-//! The fan stabiliser with failed fans (issue #12): whatever fans are left, it
+//! The fan stabiliser with failed fans: whatever fans are left, it
 //! damps what it still can and never does worse than no stabiliser at all.
 //! For every one of the 63 subsets of failed fans short of all six, on two
 //! moves with the SU pushed off its path, the stabilised run's largest SU

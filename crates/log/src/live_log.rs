@@ -364,7 +364,7 @@ mod tests {
     #[test]
     fn dated_names_are_the_utc_date_and_time() {
         assert_eq!(dated_log_name("live", 0), "live-19700101-000000Z.mcap");
-        // 2026-12-19 01:48:21 UTC.
+        // 1 797 644 901 s after the epoch is 01:48:21 UTC on 19 December 2026.
         assert_eq!(
             dated_log_name("live", 1_797_644_901),
             "live-20261219-014821Z.mcap"

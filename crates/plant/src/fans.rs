@@ -144,7 +144,7 @@ impl FanArray {
     /// as force and moment together (one fan; along the sum of two
     /// neighbours' directions) is never used: it would put in a moment with
     /// the force or a force with the moment, and even its yaw-damping pulses
-    /// set the rapier plate spinning (issue #12).
+    /// set the rapier plate spinning.
     pub fn allocate_staged(&self, forces: &[[f64; 2]], moment_nm: f64) -> ([f64; 6], bool) {
         let mut thrust = [0.0; 6];
         let mut saturated = false;
@@ -312,8 +312,8 @@ mod tests {
 
     #[test]
     fn two_opposite_fans_keep_the_force_s_sign_and_balance() {
-        // Issue #12: fans 2 and 5 left (1-based); the old pseudo-inverse of a
-        // singular A Aᵀ pushed against the wanted force.
+        // Fans 2 and 5 left (1-based): a pseudo-inverse of the singular A Aᵀ
+        // would push against the wanted force.
         let scene = Scene::prototype();
         let fans = FanArray::from_scene(&scene, &[0, 2, 3, 5]);
         let d = fans.dirs[1];

@@ -9,7 +9,7 @@
 //! effects ([`FanArray::allocate_staged`]). So with fans failed the
 //! stabiliser degrades to damping what it still can: the force it gives is
 //! never against the law's, never more of it, and never comes with a moment
-//! the law did not ask for (issue #12). A [`Stabiliser`] is what a driver
+//! the law did not ask for. A [`Stabiliser`] is what a driver
 //! holds: the fans, whether it runs, and the thrusts it commands now;
 //! [`Stabiliser::sense`] is the one reading of a plant a step, for the
 //! `simulate` loop and a session alike.

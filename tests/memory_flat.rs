@@ -1,13 +1,13 @@
-//! A long rehearsal holds its memory flat (issue 13): the run is streamed out
+//! A long rehearsal holds its memory flat: the run is streamed out
 //! as it goes, the session keeps only the plans and samples not yet handed
 //! over, so the resident memory after a 900 s rehearsal is within 20% of its
-//! value after a 60 s one (it used to grow by 0.4 MB per simulated second).
+//! value after a 60 s one.
 //! Alone in its file, so that nothing else runs in this process.
 
 use acroboter::apps::rehearse::{rehearse_with, RehearseOptions};
 use acroboter::inputs::{MoveProgram, PlantKind, Scene};
 
-use crate::common;
+mod common;
 
 /// Resident memory of this process, bytes (Linux: /proc/self/statm).
 fn rss_bytes() -> f64 {
