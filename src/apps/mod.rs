@@ -1,4 +1,4 @@
-//! Layer 6, apps: what a user runs. Only this layer sees every other one.
+//! The apps layer (the last of eight): what a user runs. Only this layer sees every other one.
 //!
 //! - [`cli`]: one function per command of the `acroboter` binary.
 //! - [`gamepad`]: a pad's state mapped to a jog and the safety edges; with the

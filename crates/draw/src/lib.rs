@@ -1,4 +1,6 @@
-//! Layer 4, draw: what a frame shows, as plain data (no GPU types).
+#![doc = include_str!("../README.md")]
+//!
+//! The draw layer (the sixth of eight): what a frame shows, as plain data (no GPU types).
 //!
 //! How it works: [`DrawScene::build`] turns a scene, a plan, its gait and the
 //! plant's state into mesh instances and thick line segments in the world

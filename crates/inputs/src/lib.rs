@@ -1,4 +1,6 @@
-//! Layer 1, inputs: the files a user writes and the vocabulary they share.
+#![doc = include_str!("../README.md")]
+//!
+//! The inputs layer (the first of eight): the files a user writes and the vocabulary they share.
 //!
 //! How it works: a scene (`assets/scenes/*.ron`), a move (`assets/moves/*.ron`
 //! or `--waypoints`), a move program (`assets/programs/*.ron`) and a gamepad

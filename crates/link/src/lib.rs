@@ -1,4 +1,6 @@
-//! Layer 4, link: what goes between the app and a robot, and a simulated robot
+#![doc = include_str!("../README.md")]
+//!
+//! The link layer (the fourth of eight): what goes between the app and a robot, and a simulated robot
 //! that speaks it.
 //!
 //! How it works: [`messages`] holds the ROS 2 messages the link carries

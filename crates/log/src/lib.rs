@@ -1,4 +1,6 @@
-//! Layer 5, log: runs written as MCAP files of ROS 2 messages, the files
+#![doc = include_str!("../README.md")]
+//!
+//! The log layer (the fifth of eight): runs written as MCAP files of ROS 2 messages, the files
 //! Foxglove, PlotJuggler, rosbag tools and `mcap` readers open, and read back.
 //!
 //! How it works: [`LogWriter`] puts messages on channels (`cdr`, the same

@@ -1,4 +1,6 @@
-//! Layer 2, planning: from a scene and a move to a plan the robot can follow.
+#![doc = include_str!("../README.md")]
+//!
+//! The planning layer (the second of eight): from a scene and a move to a plan the robot can follow.
 //!
 //! How it works: [`trajectory`] builds a smooth SU path (rest-to-rest
 //! polynomials of degree 2k+1); [`inverse`] solves one of the four closed-form

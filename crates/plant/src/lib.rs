@@ -1,4 +1,6 @@
-//! Layer 3, plant: the robot's state over time.
+#![doc = include_str!("../README.md")]
+//!
+//! The plant layer (the third of eight): the robot's state over time.
 //!
 //! How it works: a [`Plant`] ([`interface`]) is told the actuators' commands
 //! (CU point, winch lengths, fan thrusts: [`PlanCommands`] solves them from a

@@ -1,7 +1,7 @@
 //! The whole platform in rapier3d: the plant the plan will meet in practice.
 //!
 //! Bodies: the CU winch point as a kinematic body following the commanded path
-//! (the crawler's joints put it there, see [`crate::crawler`]); the CC as a
+//! (the crawler's joints put it there, see [`acroboter_planning::Gait`]); the CC as a
 //! small dynamic sphere of mass `m_CC`; the SU as a dynamic plate (a cylinder of
 //! the plate's radius and thickness, mass `m_SU`, a disc's inertia). The fans
 //! push the SU at their positions along their tangents. The floor, the walls and

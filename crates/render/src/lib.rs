@@ -1,4 +1,6 @@
-//! Layer 5, render: the wgpu renderer, headless frames and their files.
+#![doc = include_str!("../README.md")]
+//!
+//! The render layer (the seventh of eight): the wgpu renderer, headless frames and their files.
 //!
 //! How it works: a long-lived [`Renderer`] owns the pipelines and the
 //! procedural meshes (`meshes.rs`) and draws a [`acroboter_draw::DrawScene`] per

@@ -3,7 +3,7 @@
 //! a world-frame jog velocity for the target and the safety edges (enable held,
 //! enable released, stop pressed). With the `gamepad` feature, `GilrsPad`
 //! reads a real pad through gilrs; the mapping itself needs no device and is
-//! tested on `PadState`s. A caller (the viewer, in time) calls `GilrsPad::poll`
+//! tested on `PadState`s. The viewer calls `GilrsPad::poll`
 //! and [`PadMapper::update`] once a frame and feeds the command to its jog and
 //! to the robot link.
 //!
