@@ -17,41 +17,18 @@
 // Helpers here are test code: a failed unwrap is a failed test.
 #![allow(clippy::unwrap_used)]
 
-use std::process::{Child, Command, Stdio};
+use std::process::Command;
 use std::sync::Mutex;
 
 /// One robot and one peer at a time: the rates and latencies measured are
 /// the robot's, not those of six others sharing the cores.
 static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
 
-fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0")
-        .and_then(|l| l.local_addr())
-        .map(|a| a.port())
-        .expect("a free port")
-}
-
-/// The robot process; killed when dropped.
-struct Robot(Child, String);
-
-impl Drop for Robot {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
+mod common;
+use common::robot::RobotProcess as Robot;
 
 fn robot(extra: &[&str]) -> Robot {
-    let port = free_port();
-    let child = Command::new(env!("CARGO_BIN_EXE_acroboter"))
-        .args(["robot", "--exit-after", "120", "--listen"])
-        .arg(format!("tcp/127.0.0.1:{port}"))
-        .args(extra)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("the robot starts");
-    Robot(child, format!("tcp/127.0.0.1:{port}"))
+    Robot::start(extra)
 }
 
 /// Run the peer's `mode` against `r` with `args`: its JSON report.
@@ -61,7 +38,7 @@ fn peer(r: &Robot, mode: &str, args: &[&str]) -> serde_json::Value {
             env!("CARGO_MANIFEST_DIR"),
             "/tests/interop/hostile_peer.py"
         ))
-        .args([mode, "--connect", &r.1])
+        .args([mode, "--connect", &r.endpoint])
         .args(args)
         .output()
         .expect("python3");

@@ -13,6 +13,7 @@
 #![allow(dead_code)]
 
 pub mod guard;
+pub mod robot;
 pub mod window;
 
 use acroboter::inputs::{MovePath, MoveProgram, Scene};

@@ -20,43 +20,14 @@ use acroboter::link::{
     Node, Publisher, Subscription, BOOL, DIAGNOSTIC_ARRAY, EMPTY, JOINT_STATE, JOINT_TRAJECTORY,
 };
 use acroboter::planning::{self, PlanOptions};
-use std::process::{Child, Command, Stdio};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
-fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0")
-        .and_then(|l| l.local_addr())
-        .map(|a| a.port())
-        .expect("a free port")
-}
+use crate::common::robot::{free_port, RobotProcess};
 
-/// The robot process; killed when dropped.
-struct Robot(Child);
-
-impl Drop for Robot {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-fn robot(port: u16, extra: &[&str]) -> Robot {
-    let child = Command::new(env!("CARGO_BIN_EXE_acroboter"))
-        .args([
-            "robot",
-            "--plant",
-            "double",
-            "--exit-after",
-            "120",
-            "--listen",
-        ])
-        .arg(format!("tcp/127.0.0.1:{port}"))
-        .args(extra)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("the robot starts");
-    Robot(child)
+/// The robot on `port`, on the double plant.
+fn robot(port: u16, extra: &[&str]) -> RobotProcess {
+    RobotProcess::start_on(port, &[&["--plant", "double"], extra].concat())
 }
 
 /// This test's side of the link.

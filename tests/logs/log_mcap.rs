@@ -713,39 +713,11 @@ fn simulate_writes_its_run_as_mcap_too() {
     );
 }
 
-/// The robot process (`acroboter robot`, the double plant) listening on
-/// loopback; killed when dropped.
-struct Robot(std::process::Child);
-
-impl Drop for Robot {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-/// A robot on a free loopback port: (it, its endpoint).
-fn robot() -> (Robot, String) {
-    let port = std::net::TcpListener::bind("127.0.0.1:0")
-        .and_then(|l| l.local_addr())
-        .map(|a| a.port())
-        .expect("a free port");
-    let endpoint = format!("tcp/127.0.0.1:{port}");
-    let child = std::process::Command::new(env!("CARGO_BIN_EXE_acroboter"))
-        .args([
-            "robot",
-            "--plant",
-            "double",
-            "--exit-after",
-            "120",
-            "--listen",
-        ])
-        .arg(&endpoint)
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .expect("the robot starts");
-    (Robot(child), endpoint)
+/// A robot on the double plant on a free loopback port: (it, its endpoint).
+fn robot() -> (crate::common::robot::RobotProcess, String) {
+    let r = crate::common::robot::RobotProcess::start(&["--plant", "double"]);
+    let endpoint = r.endpoint.clone();
+    (r, endpoint)
 }
 
 /// A program of `moves` moves of `each_s` s, out and back from where the
