@@ -6,7 +6,7 @@ use crate::common;
 use acroboter::inputs::Scene;
 use acroboter::planning::Model;
 use acroboter::planning::{forward_kinematics, Gait};
-use acroboter::planning::{DurationOverride, Plan, PlanOptions};
+use acroboter::planning::{DurationOverride, Plan, PlanOptions, Subject};
 use common::{acroboter, read_json, temp_dir, waypoint_plan, Csv};
 
 /// A spatial plan of `w` in `scene`, each segment `seconds` long (`None`: automatic).
@@ -248,7 +248,7 @@ fn a_hole_too_wide_is_reported_with_time_and_place() {
     // The crawler gets stuck at the gap's near edge: reported from when the winch
     // leaves its reach there (the path is at x ≈ 1.4 m then) to the end.
     assert!(
-        v.subject == "CU" && v.first_t_s > 2.0 && v.first_t_s < 12.0,
+        v.subject == Subject::Cu && v.first_t_s > 2.0 && v.first_t_s < 12.0,
         "{v}"
     );
     assert!(v.su_at_worst_m[0] > 1.4, "{v}");

@@ -5,7 +5,7 @@
 use crate::common;
 use acroboter::inputs::Scene;
 use acroboter::planning::Model;
-use acroboter::planning::{auto_duration, DurationOverride, PlanOptions};
+use acroboter::planning::{auto_duration, DurationOverride, PlanOptions, Subject};
 use common::*;
 use proptest::prelude::*;
 
@@ -97,7 +97,11 @@ fn automatic_duration_is_the_shortest_that_holds() {
             Some(DurationOverride::Seconds(t)),
         );
         // The cables' limits hold (the crawler may need longer: see below).
-        let cable_rules: Vec<_> = p.violations.iter().filter(|v| v.subject == "SU").collect();
+        let cable_rules: Vec<_> = p
+            .violations
+            .iter()
+            .filter(|v| v.subject == Subject::Su)
+            .collect();
         assert!(
             cable_rules.is_empty(),
             "{model} at the automatic {t} s: {cable_rules:?}"
@@ -246,7 +250,7 @@ proptest! {
                 .iter()
                 .find(|s| v.first_t_s >= s.t0_s - 1e-9 && v.first_t_s <= s.t0_s + s.duration_s + 1e-9);
             prop_assert!(
-                v.subject == "CU"
+                v.subject == Subject::Cu
                     && seg.is_some_and(|s| {
                         s.duration_s >= t_max - 1e-9
                             || s.limited_by.as_deref() == Some("crawler gait")

@@ -4,7 +4,7 @@ use acroboter::inputs::Duration;
 use acroboter::inputs::Scene;
 use acroboter::planning::Model;
 use acroboter::plant::PlantKind;
-use acroboter::plant::{Session, SessionConfig};
+use acroboter::plant::{Session, SessionConfig, WarningKind};
 
 use crate::common;
 
@@ -139,7 +139,9 @@ fn an_unreachable_target_is_a_plan_with_violations_not_a_panic() {
         "a target out of reach was called feasible"
     );
     assert!(
-        s.warnings().iter().any(|w| w.kind == "feasibility"),
+        s.warnings()
+            .iter()
+            .any(|w| w.kind == WarningKind::Feasibility),
         "warnings: {:?}",
         s.warnings()
     );
@@ -234,7 +236,7 @@ fn replanning_while_the_bar_turns_finishes_the_turn_without_a_jump() {
         let warned = s
             .warnings()
             .iter()
-            .any(|w| w.kind == "crawler" && (w.t_s - t).abs() < 1e-9);
+            .any(|w| w.kind == WarningKind::Crawler && (w.t_s - t).abs() < 1e-9);
         let same_bar_swap = p.anchor != phase.anchor && {
             let d = s.scene().grid.spacing_m;
             let mid = |a: (u32, u32), q: f64| {

@@ -20,7 +20,6 @@ mod inverse;
 mod jet;
 mod lengthen;
 mod plan;
-mod plan_types;
 mod trajectory;
 
 pub use auto::{auto_duration, BRACKET_RATIO, CLEAN_MARGIN, COARSE_STRIDE, PROBE_RATIO};
@@ -33,18 +32,16 @@ pub use dense::{
     CHECK_STEPS_PER_DEGREE, CHECK_STEP_MAX_S, GAIT_TRACK_MAX, GAIT_TRACK_S, SCALABLE_BLOCK,
 };
 pub use export::{csv_columns, summary_json, write_csv};
-pub(crate) use feasibility::Track;
-pub use feasibility::{Checker, Violation};
+pub use feasibility::{Bound, Checker, Subject, Violation};
+pub(crate) use feasibility::{Track, TrackKey, Tracks};
 pub use inverse::{norm2, solve, solve3_columns, solve_cu, ModelParams, Sample};
 pub use jet::{Jet, FACTORIAL, INV_FACTORIAL};
 pub use lengthen::{lengthen_until_feasible, lengthened_s, LENGTHEN_FACTOR, LENGTHEN_MAX_STEPS};
 pub use plan::{
     add_samples, check_grid, check_plan_samples, effective_smoothness, evaluate_path,
     evaluate_path_from, evaluate_path_reusing, evaluate_verdict_from, plan, plan_reusing,
-    GRID_BYTES_PER_CELL, PLAN_BYTES_PER_SAMPLE,
-};
-pub use plan_types::{
     DurationOverride, JoinReport, Plan, PlanError, PlanOptions, PlanStats, SegmentReport,
+    GRID_BYTES_PER_CELL, PLAN_BYTES_PER_SAMPLE,
 };
 pub use trajectory::{
     paper_fit_coefficients, rest_to_rest_coefficients, Derivs, Path, Segment, SegmentKind,

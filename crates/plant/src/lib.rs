@@ -48,7 +48,7 @@ pub use reference::{point_mass_energy_j, ReferencePlant};
 pub use session::{
     plan_from, sim_options, Active, DisturbancesAt, EventKind, MoveCheck, MoveRecord, PlanRequest,
     ProgramSchedule, Schedule, ScheduleError, Session, SessionConfig, SessionError, SessionEvent,
-    Warning, HISTORY_CAP, PLANS_CAP, WARNING_MERGE_S,
+    Warning, WarningKind, HISTORY_CAP, PLANS_CAP, WARNING_MERGE_S,
 };
 pub use stabiliser::Stabiliser;
 

@@ -4,7 +4,8 @@
 
 use super::Rehearsal;
 use crate::inputs::{Model, PlantKind};
-use crate::planning::Violation;
+use crate::planning::{Bound, Violation};
+use crate::plant::WarningKind;
 use serde::Serialize;
 
 /// A violation of a move's plan, on the session clock: the plan's
@@ -26,7 +27,7 @@ impl ViolationReport {
         violation.last_t_s += t0_s;
         violation.worst_t_s += t0_s;
         let v = &violation;
-        let max = v.bound == "max";
+        let max = v.bound == Bound::Max;
         let message = format!(
             "{move_name}: {} {} {:.6} {} against the {} {} {} from t = {:.3} s to {:.3} s (worst at {:.3} s)",
             v.what,
@@ -58,10 +59,10 @@ impl Serialize for ViolationReport {
         st.serialize_field("worst_t_s", &v.worst_t_s)?;
         st.serialize_field("worst_value", &v.worst_value)?;
         st.serialize_field("limit", &v.limit)?;
-        st.serialize_field("bound", v.bound)?;
+        st.serialize_field("bound", &v.bound)?;
         st.serialize_field("unit", v.unit)?;
         st.serialize_field("at_worst_m", &v.su_at_worst_m)?;
-        st.serialize_field("subject", v.subject)?;
+        st.serialize_field("subject", &v.subject)?;
         st.serialize_field("message", &self.message)?;
         st.end()
     }
@@ -323,12 +324,12 @@ impl Rehearsal {
             warnings: s
                 .warnings()
                 .iter()
-                .filter(|w| w.kind != "feasibility")
+                .filter(|w| w.kind != WarningKind::Feasibility)
                 .map(|w| WarningReport {
                     t_end_s: w.t_end_s,
                     count: w.count,
                     t_s: w.t_s,
-                    kind: w.kind.into(),
+                    kind: w.kind.to_string(),
                     text: w.text.clone(),
                 })
                 .collect(),
@@ -380,9 +381,9 @@ fn judge_outcomes(moves: &mut [MoveReport], s: &crate::plant::Session, tols: &[T
         }
         for w in s.warnings() {
             let rule = match w.kind {
-                "contact" => "contact",
-                "slack" => "slack",
-                "divergence" => "divergence",
+                WarningKind::Contact | WarningKind::Slack | WarningKind::Divergence => {
+                    w.kind.as_str()
+                }
                 _ => continue,
             };
             if w.t_s >= m.start_s && w.t_s < until {

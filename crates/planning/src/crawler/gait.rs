@@ -13,7 +13,7 @@
 use super::grid::Geometry;
 use super::kinematics::{arm_state, wrap_angle, Anchor, JointState};
 use super::search::{Search, State, Step};
-use crate::{Sample, Segment, Track, Violation};
+use crate::{Bound, Sample, Segment, Subject, Track, Violation};
 use acroboter_inputs::{Budget, BudgetError, Scene};
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -349,11 +349,11 @@ impl Gait {
             "gait",
             "no pair of present anchors near the CU path (distance to the grid)",
             0.0,
-            true,
+            Bound::Max,
             "m",
             false,
-        );
-        v.subject = "CU";
+        )
+        .of(Subject::Cu);
         v.see(0.0, f64::INFINITY, [p0[0], p0[1], 0.0]);
         self.violations.extend(v.violation());
         self.phases.push(GaitPhase::hold(0.0, t_end, (0, 0), 0.0));

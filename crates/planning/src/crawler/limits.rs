@@ -4,7 +4,7 @@
 //! How it works: a pass over the CU in time order advances the phase with the
 //! times (a hold's sine and cosine computed once), takes the joints from the
 //! bar's state and the winch's ([`arm_state`]) and feeds each limit's
-//! [`Track`]: the arm's length range, then the speed and acceleration of the
+//! [`JointRule`]'s [`Track`] (a table keyed by the rule): the arm's length range, then the speed and acceleration of the
 //! bar, the arm's turn and its extension. The bar's limits get a relative
 //! tolerance of 1e-9: its rotations are timed to meet them exactly. Checks of
 //! consecutive stretches of time merge ([`GaitCheck::merge_later`]), so the
@@ -12,7 +12,7 @@
 
 use super::gait::{CuPath, Gait};
 use super::kinematics::arm_state;
-use crate::{Track, Violation};
+use crate::{Bound, Subject, Track, TrackKey, Tracks, Violation};
 use acroboter_inputs::{Crawler, Scene};
 use rayon::prelude::*;
 
@@ -20,7 +20,7 @@ use rayon::prelude::*;
 #[derive(Clone, Debug)]
 pub struct GaitCheck<'g> {
     gait: &'g Gait,
-    tracks: [Track; 8],
+    tracks: JointTracks,
     /// Index of the phase the last time fell in.
     k: usize,
     /// A hold's sine and cosine of the bar angle (phase `k`).
@@ -32,7 +32,7 @@ impl<'g> GaitCheck<'g> {
     pub fn new(scene: &Scene, gait: &'g Gait) -> GaitCheck<'g> {
         GaitCheck {
             gait,
-            tracks: joint_tracks(&scene.crawler),
+            tracks: JointTracks::new(|rule| rule.track(&scene.crawler)),
             k: 0,
             hold_sc: None,
         }
@@ -67,26 +67,24 @@ impl<'g> GaitCheck<'g> {
         let j = arm_state(self.gait.spacing_m, phase.anchor, bar, sc, p, v, a).state;
         let at = [p[0], p[1], 0.0];
         let tr = &mut self.tracks;
-        tr[0].see(t, j.q[2], at);
-        tr[1].see(t, j.q[2], at);
-        tr[2].see(t, j.qd[0].abs(), at);
-        tr[3].see(t, j.qdd[0].abs(), at);
-        tr[4].see(t, j.qd[1].abs(), at);
-        tr[5].see(t, j.qdd[1].abs(), at);
-        tr[6].see(t, j.qd[2].abs(), at);
-        tr[7].see(t, j.qdd[2].abs(), at);
+        tr[JointRule::ArmLengthMin].see(t, j.q[2], at);
+        tr[JointRule::ArmLengthMax].see(t, j.q[2], at);
+        tr[JointRule::BarSpeed].see(t, j.qd[0].abs(), at);
+        tr[JointRule::BarAccel].see(t, j.qdd[0].abs(), at);
+        tr[JointRule::ArmTurnSpeed].see(t, j.qd[1].abs(), at);
+        tr[JointRule::ArmTurnAccel].see(t, j.qdd[1].abs(), at);
+        tr[JointRule::ArmExtensionSpeed].see(t, j.qd[2].abs(), at);
+        tr[JointRule::ArmExtensionAccel].see(t, j.qdd[2].abs(), at);
     }
 
     /// Fold in the findings of a check that saw the times right after this one's.
     pub fn merge_later(&mut self, later: GaitCheck<'_>) {
-        for (mine, theirs) in self.tracks.iter_mut().zip(later.tracks) {
-            mine.merge_later(theirs);
-        }
+        self.tracks.merge_later(later.tracks);
     }
 
     /// The joint limits broken so far, in rule order.
     pub fn violations(&self) -> Vec<Violation> {
-        self.tracks.iter().filter_map(|t| t.violation()).collect()
+        self.tracks.violations().collect()
     }
 }
 
@@ -115,75 +113,120 @@ impl Gait {
         self.violations.extend(found);
     }
 }
-fn joint_tracks(c: &Crawler) -> [Track; 8] {
-    let mut tracks = [
-        Track::new(
-            "arm_length_min",
-            "telescopic arm length (q3): no gait keeps the winch on the CU path",
-            c.arm_min_m,
-            false,
-            "m",
-            false,
-        ),
-        Track::new(
-            "arm_length_max",
-            "telescopic arm length (q3): no gait keeps the winch on the CU path",
-            c.arm_max_m,
-            true,
-            "m",
-            false,
-        ),
-        Track::new(
-            "bar_speed",
-            "bar angular speed (q1)",
-            c.bar_speed_max_radps * (1.0 + 1e-9),
-            true,
-            "rad/s",
-            true,
-        ),
-        Track::new(
-            "bar_accel",
-            "bar angular acceleration (q1)",
-            c.bar_accel_max_radps2 * (1.0 + 1e-9),
-            true,
-            "rad/s²",
-            true,
-        ),
-        Track::new(
-            "arm_turn_speed",
-            "arm angular speed (q2)",
-            c.arm_turn_speed_max_radps,
-            true,
-            "rad/s",
-            true,
-        ),
-        Track::new(
-            "arm_turn_accel",
-            "arm angular acceleration (q2)",
-            c.arm_turn_accel_max_radps2,
-            true,
-            "rad/s²",
-            true,
-        ),
-        Track::new(
-            "arm_extension_speed",
-            "telescopic arm speed (q3)",
-            c.arm_extension_speed_max_mps,
-            true,
-            "m/s",
-            true,
-        ),
-        Track::new(
-            "arm_extension_accel",
-            "telescopic arm acceleration (q3)",
-            c.arm_extension_accel_max_mps2,
-            true,
-            "m/s²",
-            true,
-        ),
+/// A joint limit of the crawler; its track is at its position in a
+/// [`GaitCheck`]'s table, and violations are reported in this order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum JointRule {
+    /// The telescopic arm's shortest length (q3).
+    ArmLengthMin,
+    /// The telescopic arm's longest length (q3).
+    ArmLengthMax,
+    /// The bar's angular speed (q1).
+    BarSpeed,
+    /// The bar's angular acceleration (q1).
+    BarAccel,
+    /// The arm's angular speed (q2).
+    ArmTurnSpeed,
+    /// The arm's angular acceleration (q2).
+    ArmTurnAccel,
+    /// The telescopic arm's speed (q3).
+    ArmExtensionSpeed,
+    /// The telescopic arm's acceleration (q3).
+    ArmExtensionAccel,
+}
+
+/// A gait check's table: one track per [`JointRule`].
+type JointTracks = Tracks<JointRule, { JointRule::ALL.len() }>;
+
+impl JointRule {
+    /// Every joint rule, in order.
+    const ALL: [JointRule; 8] = [
+        JointRule::ArmLengthMin,
+        JointRule::ArmLengthMax,
+        JointRule::BarSpeed,
+        JointRule::BarAccel,
+        JointRule::ArmTurnSpeed,
+        JointRule::ArmTurnAccel,
+        JointRule::ArmExtensionSpeed,
+        JointRule::ArmExtensionAccel,
     ];
-    for t in tracks.iter_mut() {
-        t.subject = "CU";
+
+    /// The rule's track under the crawler's limits `c`, nothing seen yet (the
+    /// CU's positions recorded).
+    fn track(self, c: &Crawler) -> Track {
+        use Bound::{Max, Min};
+        const ARM_LENGTH: &str =
+            "telescopic arm length (q3): no gait keeps the winch on the CU path";
+        let (id, what, limit, bound, unit, ts) = match self {
+            JointRule::ArmLengthMin => ("arm_length_min", ARM_LENGTH, c.arm_min_m, Min, "m", false),
+            JointRule::ArmLengthMax => ("arm_length_max", ARM_LENGTH, c.arm_max_m, Max, "m", false),
+            JointRule::BarSpeed => (
+                "bar_speed",
+                "bar angular speed (q1)",
+                c.bar_speed_max_radps * (1.0 + 1e-9),
+                Max,
+                "rad/s",
+                true,
+            ),
+            JointRule::BarAccel => (
+                "bar_accel",
+                "bar angular acceleration (q1)",
+                c.bar_accel_max_radps2 * (1.0 + 1e-9),
+                Max,
+                "rad/s²",
+                true,
+            ),
+            JointRule::ArmTurnSpeed => (
+                "arm_turn_speed",
+                "arm angular speed (q2)",
+                c.arm_turn_speed_max_radps,
+                Max,
+                "rad/s",
+                true,
+            ),
+            JointRule::ArmTurnAccel => (
+                "arm_turn_accel",
+                "arm angular acceleration (q2)",
+                c.arm_turn_accel_max_radps2,
+                Max,
+                "rad/s²",
+                true,
+            ),
+            JointRule::ArmExtensionSpeed => (
+                "arm_extension_speed",
+                "telescopic arm speed (q3)",
+                c.arm_extension_speed_max_mps,
+                Max,
+                "m/s",
+                true,
+            ),
+            JointRule::ArmExtensionAccel => (
+                "arm_extension_accel",
+                "telescopic arm acceleration (q3)",
+                c.arm_extension_accel_max_mps2,
+                Max,
+                "m/s²",
+                true,
+            ),
+        };
+        Track::new(id, what, limit, bound, unit, ts).of(Subject::Cu)
     }
-    tracks
+}
+
+// `ALL` lists every joint rule at its own position.
+const _: () = {
+    let mut i = 0;
+    while i < JointRule::ALL.len() {
+        assert!(JointRule::ALL[i] as usize == i);
+        i += 1;
+    }
+    assert!(JointRule::ArmExtensionAccel as usize + 1 == JointRule::ALL.len());
+};
+
+impl TrackKey for JointRule {
+    const ALL: &'static [JointRule] = &JointRule::ALL;
+    #[inline(always)]
+    fn index(self) -> usize {
+        self as usize
+    }
 }

@@ -23,12 +23,69 @@
 //! its output samples).
 
 mod geometry;
+mod rules;
+mod track;
 
 pub(crate) use geometry::{cylinder_box_distance_m, Reach};
+pub(crate) use track::{Track, TrackKey, Tracks};
 
 use crate::{norm2, Model, Sample};
 use acroboter_inputs::Scene;
+use rules::{Rule, RuleTracks};
 use serde::Serialize;
+
+/// Which way a rule bounds its value; written `max` or `min`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Bound {
+    /// The value must not exceed the limit (`max`).
+    Max,
+    /// The value must not fall under the limit (`min`).
+    Min,
+}
+
+impl Bound {
+    /// The name in reports and files: `max` or `min`.
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Bound::Max => "max",
+            Bound::Min => "min",
+        }
+    }
+}
+
+impl std::fmt::Display for Bound {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.pad(self.as_str())
+    }
+}
+
+/// Whose position a violation records; written `SU` or `CU`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+pub enum Subject {
+    /// The swinging unit's centre of mass (`SU`).
+    #[serde(rename = "SU")]
+    Su,
+    /// The climbing unit's point, the winch (`CU`): the crawler's rules.
+    #[serde(rename = "CU")]
+    Cu,
+}
+
+impl Subject {
+    /// The name in reports and files: `SU` or `CU`.
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Subject::Su => "SU",
+            Subject::Cu => "CU",
+        }
+    }
+}
+
+impl std::fmt::Display for Subject {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.pad(self.as_str())
+    }
+}
 
 /// One broken rule over a plan.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -47,8 +104,8 @@ pub struct Violation {
     pub worst_value: f64,
     /// The limit, in `unit`.
     pub limit: f64,
-    /// "max" (value must not exceed the limit) or "min" (must not fall under it).
-    pub bound: &'static str,
+    /// Whether the value must not exceed the limit or not fall under it.
+    pub bound: Bound,
     /// Unit of `worst_value` and `limit` ("m/s", "N", …).
     pub unit: &'static str,
     /// Check points at which it is broken (the dense check's, not the output samples).
@@ -57,8 +114,8 @@ pub struct Violation {
     pub time_scalable: bool,
     /// Where the SU (or, for crawler rules, the CU point) was at the worst instant, m.
     pub su_at_worst_m: [f64; 3],
-    /// Whose position `su_at_worst_m` is: "SU" or "CU".
-    pub subject: &'static str,
+    /// Whose position `su_at_worst_m` is.
+    pub subject: Subject,
     /// Whether the worst value was not a finite number (overflow, or no valid
     /// answer of the model); `worst_value` is then ±`f64::MAX` on the breaking side.
     pub non_finite: bool,
@@ -66,10 +123,9 @@ pub struct Violation {
 
 impl std::fmt::Display for Violation {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let rel = if self.bound == "max" {
-            "above the maximum"
-        } else {
-            "below the minimum"
+        let rel = match self.bound {
+            Bound::Max => "above the maximum",
+            Bound::Min => "below the minimum",
         };
         // Angles as a person reads them: degrees, with the radians after.
         let amount = |v: f64, decimals: usize| {
@@ -104,184 +160,61 @@ impl std::fmt::Display for Violation {
     }
 }
 
-/// One rule tracked over a time series: `see` each value in time order, then
-/// `violation()` says whether, when and how badly it was broken.
-#[derive(Clone, Debug)]
-pub(crate) struct Track {
-    rule: String,
-    what: String,
-    limit: f64,
-    is_max: bool,
-    unit: &'static str,
-    time_scalable: bool,
-    hit: Option<Violation>,
-    /// Whose position is recorded with the worst value ("SU" or "CU").
-    pub(crate) subject: &'static str,
-}
-
-impl Track {
-    /// `is_max`: the value must not exceed `limit` (else: must not fall under it).
-    /// `ts`: whether slowing the move down can cure it.
-    pub(crate) fn new(
-        rule: &str,
-        what: &str,
-        limit: f64,
-        is_max: bool,
-        unit: &'static str,
-        ts: bool,
-    ) -> Track {
-        Track {
-            rule: rule.into(),
-            what: what.into(),
-            limit,
-            is_max,
-            unit,
-            time_scalable: ts,
-            hit: None,
-            subject: "SU",
-        }
-    }
-
-    /// Record `value` at `t`; a value that is not finite counts as broken (NaN:
-    /// the model has no valid answer there; ±∞: an overflow).
-    #[inline(always)]
-    pub(crate) fn see(&mut self, t: f64, value: f64, su: [f64; 3]) {
-        if self.breaks(value) {
-            self.broken(t, value, su);
-        }
-    }
-
-    /// Whether `value` breaks the rule (what [`Track::see`] records).
-    #[inline(always)]
-    fn breaks(&self, value: f64) -> bool {
-        !(if self.is_max {
-            value <= self.limit
-        } else {
-            value >= self.limit
-        } && value.is_finite())
-    }
-
-    /// The violation, if the rule was broken (figures finite: see the module notes).
-    pub(crate) fn violation(&self) -> Option<Violation> {
-        let mut v = self.hit.clone()?;
-        if !v.worst_value.is_finite() {
-            v.non_finite = true;
-            v.worst_value = if self.is_max { f64::MAX } else { -f64::MAX };
-        }
-        Some(v)
-    }
-
-    /// Whether `value` is worse than the worst so far, `worst` (a non-finite
-    /// one is the worst of all, and stays).
-    #[inline]
-    fn worse(&self, value: f64, worst: f64) -> bool {
-        worse_than(self.is_max, value, worst)
-    }
-
-    /// Fold in the findings of the same rule's track over the times right after this one's.
-    pub(crate) fn merge_later(&mut self, later: Track) {
-        let Some(b) = later.hit else { return };
-        let worse = self
-            .hit
-            .as_ref()
-            .is_some_and(|a| self.worse(b.worst_value, a.worst_value));
-        match &mut self.hit {
-            None => self.hit = Some(b),
-            Some(a) => {
-                a.last_t_s = b.last_t_s;
-                a.samples += b.samples;
-                if worse {
-                    a.worst_value = b.worst_value;
-                    a.worst_t_s = b.worst_t_s;
-                    a.su_at_worst_m = b.su_at_worst_m;
-                }
-            }
-        }
-    }
-
-    #[cold]
-    #[inline(never)]
-    fn broken(&mut self, t: f64, value: f64, su: [f64; 3]) {
-        match &mut self.hit {
-            None => {
-                self.hit = Some(Violation {
-                    rule: self.rule.clone(),
-                    what: self.what.clone(),
-                    first_t_s: t,
-                    last_t_s: t,
-                    worst_t_s: t,
-                    worst_value: value,
-                    limit: self.limit,
-                    bound: if self.is_max { "max" } else { "min" },
-                    unit: self.unit,
-                    samples: 1,
-                    time_scalable: self.time_scalable,
-                    su_at_worst_m: su,
-                    subject: self.subject,
-                    non_finite: false,
-                })
-            }
-            Some(v) => {
-                v.last_t_s = t;
-                v.samples += 1;
-                let worse = worse_than(self.is_max, value, v.worst_value);
-                if worse {
-                    v.worst_value = value;
-                    v.worst_t_s = t;
-                    v.su_at_worst_m = su;
-                }
-            }
-        }
-    }
-}
-
 /// Checks samples against a scene's limits for one model.
 #[derive(Clone, Debug)]
 pub struct Checker {
     model: Model,
-    tracks: Vec<Track>,
-    // indices into tracks
+    /// One track per [`Rule`].
+    tracks: RuleTracks,
+    /// The clearance to each obstacle: its box and its track, in scene order.
+    obstacles: Vec<Obstacle>,
+    /// How many orienting cables the model has.
     n_oc: usize,
     room_min: [f64; 3],
     room_max: [f64; 3],
     plate_r: f64,
     plate_half_t: f64,
-    obstacles: Vec<([f64; 3], [f64; 3])>,
     reach: Reach,
     tan_swing_max: f64,
 }
 
-// Fixed track order.
-const T_MARGIN: usize = 0;
-const T_MC_TENSION: usize = 1;
-const T_SWING: usize = 2;
-const T_MC_SWING: usize = 3;
-const T_CU_SPEED: usize = 4;
-const T_CU_ACCEL: usize = 5;
-const T_WINCH: usize = 6;
-const T_MC_MIN: usize = 7;
-const T_MC_MAX: usize = 8;
-const T_REACH: usize = 9;
-const T_ROOM: usize = 10;
-const T_LINK: usize = 11;
-const T_PLANAR: usize = 12;
-const T_OC: usize = 13; // 3 of them
-const T_OBST: usize = 16;
+/// An obstacle's box and the track of the SU's clearance to it.
+#[derive(Clone, Debug)]
+struct Obstacle {
+    min_m: [f64; 3],
+    max_m: [f64; 3],
+    track: Track,
+}
 
 impl Checker {
     /// Every limit of `scene` that applies to `model`, nothing seen yet.
     pub fn new(scene: &Scene, model: Model) -> Checker {
-        let tracks = limit_tracks(scene);
+        let l = &scene.limits;
         let (room_min, room_max) = scene.room_bounds_m();
         Checker {
             model,
-            tracks,
+            tracks: RuleTracks::new(|rule| rule.track(l)),
+            obstacles: scene
+                .obstacles
+                .iter()
+                .map(|o| Obstacle {
+                    min_m: o.min_m,
+                    max_m: o.max_m,
+                    track: Track::new(
+                        &format!("obstacle:{}", o.name),
+                        &format!("SU clearance to obstacle `{}`", o.name),
+                        l.clearance_min_m,
+                        Bound::Min,
+                        "m",
+                        false,
+                    ),
+                })
+                .collect(),
             n_oc: model.orienting_cables(),
             room_min,
             room_max,
             plate_r: scene.su.plate_radius_m,
             plate_half_t: 0.5 * scene.su.plate_thickness_m,
-            obstacles: scene.obstacles.iter().map(|o| (o.min_m, o.max_m)).collect(),
             reach: Reach::from_scene(scene),
             tan_swing_max: scene.limits.swing_max_rad.tan(),
         }
@@ -293,26 +226,26 @@ impl Checker {
         let t = s.t_s;
         let su = s.su_m;
         let tr = &mut self.tracks;
-        tr[T_MARGIN].see(t, s.tension_margin_mps2, su);
-        tr[T_MC_TENSION].see(t, s.mc_tension_n, su);
+        tr[Rule::TensionMargin].see(t, s.tension_margin_mps2, su);
+        tr[Rule::McTension].see(t, s.mc_tension_n, su);
         // Swing: compare tangents (no atan2 unless broken; NaN counts as broken).
         let a = s.su_acc_mps2;
         if !at_most(
             norm2(a[0], a[1]),
             s.tension_margin_mps2 * self.tan_swing_max,
         ) {
-            tr[T_SWING].see(t, s.swing_rad(), su);
+            tr[Rule::Swing].see(t, s.swing_rad(), su);
         }
         let f = s.mc_force_on_cu_n;
         if !at_most(norm2(f[0], f[1]), -f[2] * self.tan_swing_max) {
-            tr[T_MC_SWING].see(t, s.mc_swing_rad(), su);
+            tr[Rule::McSwing].see(t, s.mc_swing_rad(), su);
         }
-        tr[T_CU_SPEED].see(t, norm2(s.cu_vel_mps[0], s.cu_vel_mps[1]), su);
-        tr[T_CU_ACCEL].see(t, norm2(s.cu_acc_mps2[0], s.cu_acc_mps2[1]), su);
-        tr[T_WINCH].see(t, s.mc_rate_mps.abs(), su);
-        tr[T_MC_MIN].see(t, s.mc_length_m, su);
-        tr[T_MC_MAX].see(t, s.mc_length_m, su);
-        tr[T_REACH].see(t, self.reach.deficit_m(s.cu_m[0], s.cu_m[1]), su);
+        tr[Rule::CuSpeed].see(t, norm2(s.cu_vel_mps[0], s.cu_vel_mps[1]), su);
+        tr[Rule::CuAccel].see(t, norm2(s.cu_acc_mps2[0], s.cu_acc_mps2[1]), su);
+        tr[Rule::WinchSpeed].see(t, s.mc_rate_mps.abs(), su);
+        tr[Rule::McLengthMin].see(t, s.mc_length_m, su);
+        tr[Rule::McLengthMax].see(t, s.mc_length_m, su);
+        tr[Rule::CuReach].see(t, self.reach.deficit_m(s.cu_m[0], s.cu_m[1]), su);
         // Room: the SU cylinder inside the box.
         let r = self.plate_r;
         let ht = self.plate_half_t;
@@ -322,232 +255,112 @@ impl Checker {
             .min(self.room_max[1] - su[1] - r)
             .min(su[2] - ht - self.room_min[2])
             .min(self.room_max[2] - su[2] - ht);
-        tr[T_ROOM].see(t, room, su);
+        tr[Rule::RoomClearance].see(t, room, su);
         match self.model {
-            Model::Double => tr[T_LINK].see(t, s.link_tension_n, su),
-            Model::Planar => tr[T_PLANAR].see(t, s.planar_residual_n.abs(), su),
+            Model::Double => tr[Rule::LinkTension].see(t, s.link_tension_n, su),
+            Model::Planar => tr[Rule::PlanarOutOfPlane].see(t, s.planar_residual_n.abs(), su),
             _ => {}
         }
-        for k in 0..self.n_oc {
-            tr[T_OC + k].see(t, s.oc_tension_n[k], su);
+        for (k, &rule) in Rule::OC_TENSION.iter().take(self.n_oc).enumerate() {
+            tr[rule].see(t, s.oc_tension_n[k], su);
         }
-        for (k, (lo, hi)) in self.obstacles.iter().enumerate() {
-            let c = cylinder_box_distance_m(su, r, ht, lo, hi);
-            tr[T_OBST + k].see(t, c, su);
+        for o in &mut self.obstacles {
+            let c = cylinder_box_distance_m(su, r, ht, &o.min_m, &o.max_m);
+            o.track.see(t, c, su);
         }
     }
 
-    /// The time-scalable rules `s` breaks, as bits of their track indices (the
-    /// same tests as [`Checker::see`]; nothing is recorded).
+    /// The time-scalable rules `s` breaks, as bits ([`Rule::bit`]; the same
+    /// tests as [`Checker::see`]; nothing is recorded).
     #[inline]
     pub(crate) fn scalable_broken(&self, s: &Sample) -> u32 {
         let tr = &self.tracks;
         let mut bits = 0u32;
-        let mut flag = |i: usize, broken: bool| bits |= u32::from(broken) << i;
-        flag(T_MARGIN, tr[T_MARGIN].breaks(s.tension_margin_mps2));
-        flag(T_MC_TENSION, tr[T_MC_TENSION].breaks(s.mc_tension_n));
+        let mut flag = |rule: Rule, broken: bool| bits |= u32::from(broken) * rule.bit();
+        flag(
+            Rule::TensionMargin,
+            tr[Rule::TensionMargin].breaks(s.tension_margin_mps2),
+        );
+        flag(Rule::McTension, tr[Rule::McTension].breaks(s.mc_tension_n));
         let a = s.su_acc_mps2;
         flag(
-            T_SWING,
+            Rule::Swing,
             !at_most(
                 norm2(a[0], a[1]),
                 s.tension_margin_mps2 * self.tan_swing_max,
-            ) && tr[T_SWING].breaks(s.swing_rad()),
+            ) && tr[Rule::Swing].breaks(s.swing_rad()),
         );
         let f = s.mc_force_on_cu_n;
         flag(
-            T_MC_SWING,
+            Rule::McSwing,
             !at_most(norm2(f[0], f[1]), -f[2] * self.tan_swing_max)
-                && tr[T_MC_SWING].breaks(s.mc_swing_rad()),
+                && tr[Rule::McSwing].breaks(s.mc_swing_rad()),
         );
         flag(
-            T_CU_SPEED,
-            tr[T_CU_SPEED].breaks(norm2(s.cu_vel_mps[0], s.cu_vel_mps[1])),
+            Rule::CuSpeed,
+            tr[Rule::CuSpeed].breaks(norm2(s.cu_vel_mps[0], s.cu_vel_mps[1])),
         );
         flag(
-            T_CU_ACCEL,
-            tr[T_CU_ACCEL].breaks(norm2(s.cu_acc_mps2[0], s.cu_acc_mps2[1])),
+            Rule::CuAccel,
+            tr[Rule::CuAccel].breaks(norm2(s.cu_acc_mps2[0], s.cu_acc_mps2[1])),
         );
-        flag(T_WINCH, tr[T_WINCH].breaks(s.mc_rate_mps.abs()));
+        flag(
+            Rule::WinchSpeed,
+            tr[Rule::WinchSpeed].breaks(s.mc_rate_mps.abs()),
+        );
         match self.model {
-            Model::Double => flag(T_LINK, tr[T_LINK].breaks(s.link_tension_n)),
-            Model::Planar => flag(T_PLANAR, tr[T_PLANAR].breaks(s.planar_residual_n.abs())),
+            Model::Double => flag(
+                Rule::LinkTension,
+                tr[Rule::LinkTension].breaks(s.link_tension_n),
+            ),
+            Model::Planar => flag(
+                Rule::PlanarOutOfPlane,
+                tr[Rule::PlanarOutOfPlane].breaks(s.planar_residual_n.abs()),
+            ),
             _ => {}
         }
-        for k in 0..self.n_oc {
-            flag(T_OC + k, tr[T_OC + k].breaks(s.oc_tension_n[k]));
+        for (k, &rule) in Rule::OC_TENSION.iter().take(self.n_oc).enumerate() {
+            flag(rule, tr[rule].breaks(s.oc_tension_n[k]));
         }
         bits
     }
 
-    /// The rule of the lowest track index among `bits` (see [`Checker::scalable_broken`]).
+    /// The id of the first rule, in rule order, among `bits` (see
+    /// [`Checker::scalable_broken`]).
     pub(crate) fn rule_of(&self, bits: u32) -> Option<String> {
-        (bits != 0).then(|| self.tracks[bits.trailing_zeros() as usize].rule.clone())
+        RuleTracks::first(bits).map(|rule| self.tracks[rule].rule().to_string())
     }
 
     /// Fold in the findings of a checker that saw the samples right after this one's.
     pub fn merge_later(&mut self, later: Checker) {
-        for (mine, theirs) in self.tracks.iter_mut().zip(later.tracks) {
-            mine.merge_later(theirs);
+        self.tracks.merge_later(later.tracks);
+        for (mine, theirs) in self.obstacles.iter_mut().zip(later.obstacles) {
+            mine.track.merge_later(theirs.track);
         }
+    }
+
+    /// Every track: the rules' in rule order, then the obstacles'.
+    fn all_tracks(&self) -> impl Iterator<Item = &Track> {
+        self.tracks
+            .iter()
+            .chain(self.obstacles.iter().map(|o| &o.track))
     }
 
     /// The violations found so far, in rule order.
     pub fn violations(&self) -> Vec<Violation> {
-        self.tracks.iter().filter_map(|t| t.violation()).collect()
+        self.all_tracks().filter_map(Track::violation).collect()
     }
 
     /// Whether any rule is broken.
     pub fn any(&self) -> bool {
-        self.tracks.iter().any(|t| t.hit.is_some())
+        self.all_tracks().any(Track::is_broken)
     }
 
     /// Whether any time-scalable rule is broken.
     pub fn any_time_scalable(&self) -> bool {
-        self.tracks
-            .iter()
-            .any(|t| t.time_scalable && t.hit.is_some())
+        self.all_tracks()
+            .any(|t| t.time_scalable() && t.is_broken())
     }
-}
-
-/// Every limit of `scene` as a track, in the fixed order of the `T_…` indices
-/// (then one per orienting cable and one per obstacle).
-fn limit_tracks(scene: &Scene) -> Vec<Track> {
-    let l = &scene.limits;
-    let mut tracks = vec![
-        Track::new(
-            "tension_margin",
-            "SU z̈ + g (MC tension margin)",
-            l.tension_margin_min_mps2,
-            false,
-            "m/s²",
-            true,
-        ),
-        Track::new(
-            "mc_tension",
-            "MC tension",
-            l.cable_tension_min_n,
-            false,
-            "N",
-            true,
-        ),
-        Track::new(
-            "swing",
-            "swing angle of the SU's load line",
-            l.swing_max_rad,
-            true,
-            "rad",
-            true,
-        ),
-        Track::new(
-            "mc_swing",
-            "swing angle of the MC",
-            l.swing_max_rad,
-            true,
-            "rad",
-            true,
-        ),
-        Track::new(
-            "cu_speed",
-            "CU speed",
-            l.cu_speed_max_mps,
-            true,
-            "m/s",
-            true,
-        ),
-        Track::new(
-            "cu_accel",
-            "CU acceleration",
-            l.cu_accel_max_mps2,
-            true,
-            "m/s²",
-            true,
-        ),
-        Track::new(
-            "winch_speed",
-            "winch speed |dl/dt|",
-            l.winch_speed_max_mps,
-            true,
-            "m/s",
-            true,
-        ),
-        Track::new(
-            "mc_length_min",
-            "MC length",
-            l.mc_length_min_m,
-            false,
-            "m",
-            false,
-        ),
-        Track::new(
-            "mc_length_max",
-            "MC length",
-            l.mc_length_max_m,
-            true,
-            "m",
-            false,
-        ),
-        Track::new(
-            "cu_reach",
-            "distance of the CU point outside the crawler's reach over the grid",
-            0.0,
-            true,
-            "m",
-            false,
-        ),
-        Track::new(
-            "room_clearance",
-            "SU clearance to the walls, floor and ceiling",
-            l.clearance_min_m,
-            false,
-            "m",
-            false,
-        ),
-        Track::new(
-            "link_tension",
-            "CC–SU link tension",
-            l.cable_tension_min_n,
-            false,
-            "N",
-            true,
-        ),
-        Track::new(
-            "planar_out_of_plane",
-            "out-of-plane load the planar rod cannot carry (|residual|)",
-            1e-6,
-            true,
-            "N",
-            true,
-        ),
-    ];
-    for k in 0..3 {
-        tracks.push(Track::new(
-            &format!("oc{}_tension", k + 1),
-            &format!("orienting cable {} tension", k + 1),
-            l.cable_tension_min_n,
-            false,
-            "N",
-            true,
-        ));
-    }
-    for o in &scene.obstacles {
-        tracks.push(Track::new(
-            &format!("obstacle:{}", o.name),
-            &format!("SU clearance to obstacle `{}`", o.name),
-            l.clearance_min_m,
-            false,
-            "m",
-            false,
-        ));
-    }
-    tracks
-}
-
-/// Whether `value` is worse than `worst` for a rule bounding from above
-/// (`is_max`) or below: a non-finite value is the worst of all, and stays.
-#[inline]
-fn worse_than(is_max: bool, value: f64, worst: f64) -> bool {
-    worst.is_finite() && (!value.is_finite() || if is_max { value > worst } else { value < worst })
 }
 
 /// `v ≤ limit`, false for NaN.

@@ -53,10 +53,49 @@ pub struct Warning {
     pub t_end_s: f64,
     /// How many separate times it began within the interval.
     pub count: usize,
-    /// `feasibility`, `crawler`, `slack`, `fan_saturation`, `contact`, `divergence`.
-    pub kind: &'static str,
+    /// What kind of condition it is.
+    pub kind: WarningKind,
     /// What happened, for the operator (without the times: see [`Warning::summary`]).
     pub text: String,
+}
+
+/// What kind of condition a [`Warning`] is; written `feasibility`,
+/// `crawler`, `slack`, `fan_saturation`, `contact` or `divergence`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WarningKind {
+    /// A plan carried out breaks a limit (`feasibility`).
+    Feasibility,
+    /// The crawler cannot carry on from where it is (`crawler`).
+    Crawler,
+    /// A cable went slack (`slack`).
+    Slack,
+    /// The fans saturated (`fan_saturation`).
+    FanSaturation,
+    /// The SU touched something (`contact`).
+    Contact,
+    /// The run stopped (`divergence`).
+    Divergence,
+}
+
+impl WarningKind {
+    /// The name in reports and files (`fan_saturation`, …).
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            WarningKind::Feasibility => "feasibility",
+            WarningKind::Crawler => "crawler",
+            WarningKind::Slack => "slack",
+            WarningKind::FanSaturation => "fan_saturation",
+            WarningKind::Contact => "contact",
+            WarningKind::Divergence => "divergence",
+        }
+    }
+}
+
+impl std::fmt::Display for WarningKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.pad(self.as_str())
+    }
 }
 
 /// Repeats of one warning closer than this are merged into one interval, s.
@@ -336,7 +375,7 @@ impl Session {
     /// Raise `text` of `kind` at `t`: a condition that still holds (it held
     /// a step ago) extends its interval; one that begins again within
     /// [`WARNING_MERGE_S`] of its last end counts once more; else a new warning.
-    pub(super) fn warn(&mut self, t: f64, kind: &'static str, text: String) {
+    pub(super) fn warn(&mut self, t: f64, kind: WarningKind, text: String) {
         let step = self.opts.step_s;
         let last = self
             .warnings

@@ -11,8 +11,8 @@
 //! logs the move, warns of broken limits and of a crawler that must regrip,
 //! and switches the plant's commands and gait to the new plan.
 
-use super::PLANS_CAP;
 use super::{finite3, Active, EventKind, Session, SessionConfig, SessionError, SessionEvent};
+use super::{WarningKind, PLANS_CAP};
 use acroboter_inputs::{Duration, Model, Scene};
 use acroboter_planning::{lengthen_until_feasible, lengthened_s, GaitStart, Violation};
 use acroboter_planning::{Derivs, Path, Plan, PlanError, Segment};
@@ -217,7 +217,7 @@ impl Session {
                 "{}: {} {:.4} {} against the limit {:.4} ({})",
                 label, v.what, v.worst_value, v.unit, v.limit, v.bound
             );
-            self.warn(t + v.first_t_s, "feasibility", text);
+            self.warn(t + v.first_t_s, WarningKind::Feasibility, text);
             if let Some(w) = self.warnings.last_mut() {
                 w.t_end_s = w.t_end_s.max(t + v.last_t_s);
             }
@@ -233,7 +233,7 @@ impl Session {
             if !from.continued_by(&plan.gait, tau, old_gait) {
                 self.warn(
                     t,
-                    "crawler",
+                    WarningKind::Crawler,
                     format!(
                         "{}: the crawler cannot carry on from anchor {:?} (the winch would leave the arm's reach); the new gait starts from anchor {:?}, a regrip the robot must make",
                         label,

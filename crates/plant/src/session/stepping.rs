@@ -11,7 +11,7 @@
 //! [`crate::Guard`] calls diverged raises a `divergence` warning and
 //! stops the plant there.
 
-use super::Session;
+use super::{Session, WarningKind};
 use crate::{ActuatorCommand, CommandSource, PlanCommands};
 
 /// Commands of a plan whose time 0 is at `t0_s` on the session clock.
@@ -99,12 +99,16 @@ impl Session {
             .sense(&self.scene, self.plant.as_ref(), &c, push);
         self.last = sample;
         if st.slack {
-            self.warn(t, "slack", "a cable went slack".into());
+            self.warn(t, WarningKind::Slack, "a cable went slack".into());
         }
         self.slack_now = st.slack;
         self.observe(first);
         if let Some(d) = self.guard.check(t, &crate::GuardInput::of(&st)) {
-            self.warn(t, "divergence", format!("the run stopped: {}", d.message));
+            self.warn(
+                t,
+                WarningKind::Divergence,
+                format!("the run stopped: {}", d.message),
+            );
             self.diverged = Some(d);
         }
     }
@@ -136,7 +140,11 @@ impl Session {
             }
         }
         if s.fans_saturated {
-            self.warn(s.t_s, "fan_saturation", "the fans saturated".into());
+            self.warn(
+                s.t_s,
+                WarningKind::FanSaturation,
+                "the fans saturated".into(),
+            );
         }
         self.note_new_contacts();
     }
@@ -149,7 +157,7 @@ impl Session {
             for c in &contacts[self.contacts_seen..] {
                 self.warn(
                     c.interval.t0_s,
-                    "contact",
+                    WarningKind::Contact,
                     format!("the SU touched {}", c.with),
                 );
             }

@@ -3,6 +3,7 @@
 
 use super::{ERROR_RED, OK_GREEN};
 use crate::apps::viewer::ViewerModel;
+use crate::plant::WarningKind;
 use egui::Color32;
 
 impl ViewerModel {
@@ -49,7 +50,9 @@ impl ViewerModel {
             .show(ui, |ui| {
                 for x in w.iter().rev() {
                     let color = match x.kind {
-                        "feasibility" | "contact" | "divergence" => ERROR_RED,
+                        WarningKind::Feasibility
+                        | WarningKind::Contact
+                        | WarningKind::Divergence => ERROR_RED,
                         _ => Color32::from_rgb(220, 160, 30),
                     };
                     ui.colored_label(color, format!("[{}] {}", x.kind, x.summary()));
