@@ -26,11 +26,43 @@
 //! lone segment at the same points as the plan does, so the two verdicts agree.
 
 use crate::inverse::{self, norm2, ModelParams, Sample};
-use crate::{
-    Checker, CuPath, Gait, GaitCheck, GaitStart, Model, Path, PlanStats, Segment, Violation,
-};
+use crate::{Checker, CuPath, Gait, GaitCheck, GaitStart, Model, Path, Segment, Violation};
 use acroboter_inputs::{Budget, BudgetError, Scene};
 use rayon::prelude::*;
+use serde::Serialize;
+
+/// Extremes over a plan.
+#[derive(Clone, Debug, PartialEq, Serialize, Default)]
+pub struct PlanStats {
+    /// The plan's duration, s.
+    pub duration_s: f64,
+    /// Number of samples.
+    pub samples: usize,
+    /// Largest swing of the SU's load line from the vertical, rad.
+    pub max_swing_rad: f64,
+    /// Largest swing of the main cable from the vertical, rad.
+    pub max_mc_swing_rad: f64,
+    /// Largest CU speed, m/s.
+    pub max_cu_speed_mps: f64,
+    /// Largest CU acceleration, m/s².
+    pub max_cu_accel_mps2: f64,
+    /// Largest winch rate (magnitude), m/s.
+    pub max_winch_speed_mps: f64,
+    /// Largest horizontal distance between the CU and the SU, m.
+    pub max_cu_lead_m: f64,
+    /// Shortest main cable, m.
+    pub mc_length_min_m: f64,
+    /// Longest main cable, m.
+    pub mc_length_max_m: f64,
+    /// Smallest main cable tension, N.
+    pub mc_tension_min_n: f64,
+    /// Largest main cable tension, N.
+    pub mc_tension_max_n: f64,
+    /// Smallest orienting-cable (or, in `double`, link) tension, N (`None` in `single`).
+    pub cable_tension_min_n: Option<f64>,
+    /// Smallest `z̈ + g` of the SU, m/s².
+    pub min_tension_margin_mps2: f64,
+}
 
 /// Check steps per degree of a segment's polynomial (see the module notes).
 pub const CHECK_STEPS_PER_DEGREE: usize = 64;

@@ -14,6 +14,7 @@
 mod auto;
 mod crawler;
 mod dense;
+mod error;
 mod export;
 mod feasibility;
 mod inverse;
@@ -28,9 +29,11 @@ pub use crawler::{
     GaitStart, JointState, SwapEvent,
 };
 pub use dense::{
-    check_path, check_step_s, check_steps, segment_scalable_violation, Verdict, CHECK_POINTS_MAX,
-    CHECK_STEPS_PER_DEGREE, CHECK_STEP_MAX_S, GAIT_TRACK_MAX, GAIT_TRACK_S, SCALABLE_BLOCK,
+    check_path, check_step_s, check_steps, segment_scalable_violation, PlanStats, Verdict,
+    CHECK_POINTS_MAX, CHECK_STEPS_PER_DEGREE, CHECK_STEP_MAX_S, GAIT_TRACK_MAX, GAIT_TRACK_S,
+    SCALABLE_BLOCK,
 };
+pub use error::PlanError;
 pub use export::{csv_columns, summary_json, write_csv};
 pub use feasibility::{Bound, Checker, Subject, Violation};
 pub(crate) use feasibility::{Track, TrackKey, Tracks};
@@ -40,8 +43,8 @@ pub use lengthen::{lengthen_until_feasible, lengthened_s, LENGTHEN_FACTOR, LENGT
 pub use plan::{
     add_samples, check_grid, check_plan_samples, effective_smoothness, evaluate_path,
     evaluate_path_from, evaluate_path_reusing, evaluate_verdict_from, plan, plan_reusing,
-    DurationOverride, JoinReport, Plan, PlanError, PlanOptions, PlanStats, SegmentReport,
-    GRID_BYTES_PER_CELL, PLAN_BYTES_PER_SAMPLE,
+    DurationOverride, JoinReport, Plan, PlanOptions, SegmentReport, GRID_BYTES_PER_CELL,
+    PLAN_BYTES_PER_SAMPLE,
 };
 pub use trajectory::{
     paper_fit_coefficients, rest_to_rest_coefficients, Derivs, Path, Segment, SegmentKind,

@@ -15,51 +15,20 @@
 //! samples and the verdict are independent, so they are made side by side.
 //!
 //! What a plan is lives here too: the request ([`PlanOptions`],
-//! [`DurationOverride`]), its errors ([`PlanError`]) and the result ([`Plan`]
-//! with its samples, per-segment and per-join reports, figures and violations).
+//! [`DurationOverride`]) and the result ([`Plan`] with its samples,
+//! per-segment and per-join reports, figures and violations); its errors are
+//! [`PlanError`] (`error.rs`), its figures [`PlanStats`] (from the dense check).
 
 use crate::auto::make_segment;
 use crate::inverse::{self, norm2, ModelParams, Sample};
 use crate::{auto_duration, check_path, Verdict};
 use crate::{lengthen_until_feasible, lengthened_s};
-use crate::{Gait, Path, Segment, SegmentKind, TrajectoryError, Violation, MAX_SMOOTHNESS};
+use crate::{Gait, Path, PlanError, PlanStats, Segment, SegmentKind, Violation, MAX_SMOOTHNESS};
 use acroboter_inputs::Scene;
-use acroboter_inputs::{Budget, BudgetError, Model};
+use acroboter_inputs::{Budget, Model};
 use acroboter_inputs::{Duration, MovePath};
 use rayon::prelude::*;
 use serde::Serialize;
-
-/// Errors making a plan (bad requests; infeasible moves are not errors, they are reported).
-#[derive(Debug, thiserror::Error, PartialEq)]
-pub enum PlanError {
-    /// A smoothness order outside 1 … [`MAX_SMOOTHNESS`].
-    #[error("--smoothness {k}: must be between 1 and {MAX_SMOOTHNESS}")]
-    Smoothness {
-        /// The order asked for.
-        k: usize,
-    },
-    /// A sample rate outside the range of `planner.rate_hz`.
-    #[error("--rate {}: must be a finite number of hertz within the range of planner.rate_hz (acroboter scene --ranges)", acroboter_inputs::fmt_num(*rate_hz))]
-    Rate {
-        /// The rate asked for, Hz.
-        rate_hz: f64,
-    },
-    /// More than the run's budget would be held (samples, gait tables, grid cells).
-    #[error(transparent)]
-    Budget(#[from] BudgetError),
-    /// A fixed segment duration outside the range of `move.duration_s`.
-    #[error("--segment-duration {}: must be a finite number of seconds within the range of move.duration_s (acroboter scene --ranges)", acroboter_inputs::fmt_num(*duration_s))]
-    SegmentDuration {
-        /// The duration asked for, s.
-        duration_s: f64,
-    },
-    /// A move that does not fit the scene (a waypoint outside the room).
-    #[error("{0}")]
-    Input(String),
-    /// A segment that cannot be built.
-    #[error(transparent)]
-    Trajectory(#[from] TrajectoryError),
-}
 
 /// How segment durations are chosen, overriding the move file.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -139,39 +108,6 @@ pub struct JoinReport {
     pub cu_velocity_jump_mps: f64,
     /// Jump of the CU's acceleration, m/s².
     pub cu_accel_jump_mps2: f64,
-}
-
-/// Extremes over a plan.
-#[derive(Clone, Debug, PartialEq, Serialize, Default)]
-pub struct PlanStats {
-    /// The plan's duration, s.
-    pub duration_s: f64,
-    /// Number of samples.
-    pub samples: usize,
-    /// Largest swing of the SU's load line from the vertical, rad.
-    pub max_swing_rad: f64,
-    /// Largest swing of the main cable from the vertical, rad.
-    pub max_mc_swing_rad: f64,
-    /// Largest CU speed, m/s.
-    pub max_cu_speed_mps: f64,
-    /// Largest CU acceleration, m/s².
-    pub max_cu_accel_mps2: f64,
-    /// Largest winch rate (magnitude), m/s.
-    pub max_winch_speed_mps: f64,
-    /// Largest horizontal distance between the CU and the SU, m.
-    pub max_cu_lead_m: f64,
-    /// Shortest main cable, m.
-    pub mc_length_min_m: f64,
-    /// Longest main cable, m.
-    pub mc_length_max_m: f64,
-    /// Smallest main cable tension, N.
-    pub mc_tension_min_n: f64,
-    /// Largest main cable tension, N.
-    pub mc_tension_max_n: f64,
-    /// Smallest orienting-cable (or, in `double`, link) tension, N (`None` in `single`).
-    pub cable_tension_min_n: Option<f64>,
-    /// Smallest `z̈ + g` of the SU, m/s².
-    pub min_tension_margin_mps2: f64,
 }
 
 /// A complete plan.
