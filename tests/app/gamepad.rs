@@ -8,7 +8,7 @@ use acroboter::apps::gamepad::{
     PadButton, PadButtons, PadCommand, PadMapper, PadState, MAX_STEP_S,
 };
 use acroboter::draw::Camera;
-use acroboter::inputs::{GamepadConfig, GamepadConfigError, Origin};
+use acroboter::inputs::{FileKind, GamepadConfig, LoadError, Origin};
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use crate::common;
@@ -444,7 +444,7 @@ fn an_unknown_field_is_refused_at_its_line_and_column() {
     let text = "(\n    deadzone: 0.2,\n    jog_speed: 0.3,\n)\n";
     let e = GamepadConfig::from_ron_str(text, "pad.ron").expect_err("unknown field");
     match &e {
-        GamepadConfigError::Syntax {
+        LoadError::Syntax {
             file, line, col, ..
         } => {
             assert_eq!(file, "pad.ron");
@@ -467,12 +467,14 @@ fn out_of_range_values_name_field_value_and_rule() {
     let e = GamepadConfig::from_ron_str(text, "pad.ron").expect_err("deadzone 0.95");
     let msg = e.to_string();
     match &e {
-        GamepadConfigError::Invalid {
+        LoadError::Invalid {
+            kind,
             origin,
             field,
             value,
             rule,
         } => {
+            assert_eq!(*kind, FileKind::Gamepad, "{msg}");
             assert_eq!(
                 *origin,
                 Origin::Place {
@@ -520,7 +522,7 @@ fn files_on_disk_missing_and_present() {
     let dir = common::temp_dir();
     let p = dir.path().join("pad.ron");
     let e = GamepadConfig::load(&p).expect_err("missing");
-    assert!(matches!(e, GamepadConfigError::Io { .. }), "{e}");
+    assert!(matches!(e, LoadError::Io { .. }), "{e}");
     assert!(e.to_string().contains("pad.ron: cannot read"), "{e}");
     std::fs::write(&p, "(deadzone: 2.0)").expect("write");
     let e = GamepadConfig::load(&p).expect_err("range");

@@ -4,7 +4,7 @@
 use acroboter::apps::rehearse::{rehearse, ACTUATOR_COLUMNS};
 use acroboter::inputs::Duration;
 use acroboter::inputs::Scene;
-use acroboter::inputs::{MoveProgram, ProgramDisturbance, ProgramError, ProgramMove};
+use acroboter::inputs::{LoadError, MoveProgram, ProgramDisturbance, ProgramMove};
 use acroboter::planning::forward_kinematics;
 use acroboter::planning::Model;
 use acroboter::plant::PlantKind;
@@ -404,7 +404,7 @@ fn a_malformed_program_names_file_line_column_and_field() {
     // a misspelt field: RON's position and the field read
     let typo = SHORT.replace("dwell_s: 0.2", "dwel_s: 0.2");
     match MoveProgram::from_ron_str(&typo, "typo.ron").unwrap_err() {
-        ProgramError::Syntax {
+        LoadError::Syntax {
             line,
             col,
             field,

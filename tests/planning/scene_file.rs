@@ -1,7 +1,7 @@
 //! Scene files: the prototype's defaults, syntax errors with line and column,
 //! bad values with field, value and rule, and `--set` overrides.
 
-use acroboter::inputs::{Scene, SceneError, PROTOTYPE_RON};
+use acroboter::inputs::{LoadError, Scene, PROTOTYPE_RON};
 
 #[test]
 fn prototype_carries_the_design_defaults() {
@@ -51,7 +51,7 @@ fn syntax_error_names_file_line_and_column() {
         + 1;
     let err = Scene::from_ron_str(&text, "bad.ron").unwrap_err();
     match &err {
-        SceneError::Syntax {
+        LoadError::Syntax {
             file, line: l, col, ..
         } => {
             assert_eq!(file, "bad.ron");
@@ -77,7 +77,7 @@ fn invalid(replace: (&str, &str)) -> String {
     let text = PROTOTYPE_RON.replacen(replace.0, replace.1, 1);
     assert_ne!(text, PROTOTYPE_RON, "replacement {replace:?} did not apply");
     match Scene::from_ron_str(&text, "s.ron") {
-        Err(e @ SceneError::Invalid { .. }) => e.to_string(),
+        Err(e @ LoadError::Invalid { .. }) => e.to_string(),
         other => panic!("expected a validation error for {replace:?}, got {other:?}"),
     }
 }

@@ -10,7 +10,7 @@
 //! numbers do to a pad's sticks and triggers is the apps layer's business
 //! (`apps::gamepad::PadMapper`); only the file and its rules live here.
 
-use super::loader::{parse, read_text, Origin, ReadError};
+use super::loader::{parse, read_text, FileKind, LoadError, Origin};
 use super::ranges::within;
 use super::rules::{bad, Bad};
 use serde::{Deserialize, Serialize};
@@ -69,56 +69,6 @@ impl PadButton {
     ];
 }
 
-/// Errors reading a gamepad configuration.
-#[derive(Debug, thiserror::Error)]
-pub enum GamepadConfigError {
-    /// RON that does not parse into a configuration (an unknown field, a
-    /// wrong type), with the field being read.
-    #[error("{file}:{line}:{col}: in `{field}`: {message}")]
-    Syntax {
-        /// The file's name.
-        file: String,
-        /// Line of the error, from 1.
-        line: usize,
-        /// Column of the error, from 1, in bytes.
-        col: usize,
-        /// Path of the field being read, or `GamepadConfig`.
-        field: String,
-        /// What RON says.
-        message: String,
-    },
-    /// A configuration file that cannot be read.
-    #[error("{file}: cannot read: {source}")]
-    Io {
-        /// The file's name.
-        file: String,
-        /// Why not.
-        #[source]
-        source: std::io::Error,
-    },
-    /// A value that parses but breaks a rule.
-    #[error("{origin}: `{field}` = {value}: {rule}")]
-    Invalid {
-        /// The file and the place in it.
-        origin: Origin,
-        /// The field (`deadzone`).
-        field: String,
-        /// The value as messages show it.
-        value: String,
-        /// The rule it breaks.
-        rule: String,
-    },
-}
-
-impl From<ReadError> for GamepadConfigError {
-    fn from(e: ReadError) -> GamepadConfigError {
-        GamepadConfigError::Io {
-            file: e.file,
-            source: e.source,
-        }
-    }
-}
-
 /// How a gamepad drives the target: the file `assets/gamepad.ron`, every
 /// field optional.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -159,31 +109,24 @@ impl Default for GamepadConfig {
 
 impl GamepadConfig {
     /// Parse and check a configuration's text (`file` names it in errors).
-    pub fn from_ron_str(text: &str, file: &str) -> Result<GamepadConfig, GamepadConfigError> {
-        let c: GamepadConfig =
-            parse(text, "GamepadConfig").map_err(|e| GamepadConfigError::Syntax {
-                file: file.to_string(),
-                line: e.line,
-                col: e.col,
-                field: e.field,
-                message: e.message,
-            })?;
+    pub fn from_ron_str(text: &str, file: &str) -> Result<GamepadConfig, LoadError> {
+        let c: GamepadConfig = parse(text, "GamepadConfig").map_err(|e| e.in_file(file))?;
         c.check()
-            .map_err(|b| GamepadConfigError::invalid(Origin::place(file, text, &b.field), b))?;
+            .map_err(|b| invalid(Origin::place(file, text, &b.field), b))?;
         Ok(c)
     }
 
     /// Read a configuration file.
-    pub fn load(path: &std::path::Path) -> Result<GamepadConfig, GamepadConfigError> {
+    pub fn load(path: &std::path::Path) -> Result<GamepadConfig, LoadError> {
         let (file, text) = read_text(path)?;
         GamepadConfig::from_ron_str(&text, &file)
     }
 
     /// Every number within its range, and the enable and the stop on two
     /// different buttons; `file` names the source in errors.
-    pub fn validate(&self, file: &str) -> Result<(), GamepadConfigError> {
+    pub fn validate(&self, file: &str) -> Result<(), LoadError> {
         self.check()
-            .map_err(|b| GamepadConfigError::invalid(Origin::File(file.to_string()), b))
+            .map_err(|b| invalid(Origin::File(file.to_string()), b))
     }
 
     fn check(&self) -> Result<(), Bad> {
@@ -201,13 +144,7 @@ impl GamepadConfig {
     }
 }
 
-impl GamepadConfigError {
-    fn invalid(origin: Origin, b: Bad) -> GamepadConfigError {
-        GamepadConfigError::Invalid {
-            origin,
-            field: b.field,
-            value: b.value,
-            rule: b.rule,
-        }
-    }
+/// The broken rule `b` of a gamepad configuration, its value given at `origin`.
+fn invalid(origin: Origin, b: Bad) -> LoadError {
+    LoadError::invalid(FileKind::Gamepad, origin, b)
 }

@@ -8,7 +8,8 @@
 //! checked for physical and formal sense; every error names the file, line and
 //! column, the field, its value and the rule. One RON
 //! loader (`loader`, with the `locator` that finds each field's place in the
-//! text) serves them all; the rules they share live in `rules`. Nothing here
+//! text) serves them all, and one error type ([`LoadError`]) reports for them
+//! all; the rules they share live in `rules`. Nothing here
 //! plans, simulates or draws: later layers read these types.
 
 mod atomic;
@@ -31,18 +32,18 @@ pub use budget::{
     count_of, show_bytes, Budget, BudgetError, DEFAULT_BUDGET_MB, DEFAULT_MAX_FRAMES,
     DEFAULT_MAX_STEPS,
 };
-pub use gamepad::{GamepadConfig, GamepadConfigError, PadButton};
+pub use gamepad::{GamepadConfig, PadButton};
 pub use kinds::{Integrator, Kind, KindError, Model, PlantKind};
-pub use loader::Origin;
-pub use moves::{Duration, MoveError, MovePath, Waypoint, MAX_SMOOTHNESS};
+pub use loader::{FileKind, LoadError, Origin};
+pub use moves::{Duration, MovePath, Waypoint, MAX_SMOOTHNESS};
 pub use program::{
-    MoveProgram, OutcomeTolerances, ProgramDisturbance, ProgramError, ProgramMove, DEFAULT_SETTLE_S,
+    MoveProgram, OutcomeTolerances, ProgramDisturbance, ProgramMove, DEFAULT_SETTLE_S,
 };
 pub(crate) use ranges::{count_within, within};
 pub use ranges::{range_of, ranges_table, Range, RANGES};
 pub use scene::{
     CableConnector, Crawler, Fans, Grid, Limits, Obstacle, PlannerDefaults, Room, Scene,
-    SceneError, SimDefaults, SwingingUnit, DEFAULT_OUTCOME_MAX_ERR_M,
-    DEFAULT_OUTCOME_RESIDUAL_SWING_M, PROTOTYPE_RON, SET_ALIASES,
+    SimDefaults, SwingingUnit, DEFAULT_OUTCOME_MAX_ERR_M, DEFAULT_OUTCOME_RESIDUAL_SWING_M,
+    PROTOTYPE_RON, SET_ALIASES,
 };
 pub use words::{counted, counted_as};

@@ -1,4 +1,5 @@
-//! One loader for the three RON formats (scenes, moves, programs).
+//! One loader for the RON formats (scenes, moves, programs, the gamepad
+//! configuration) and the one error type they all report.
 //!
 //! How it works: [`read_text`] reads a file (an io error keeps the file's
 //! name); [`parse`] deserialises RON into a type whose structs deny unknown
@@ -6,10 +7,11 @@
 //! the field being read there (from the [`Locator`]). Rules checked after
 //! parsing report a broken rule by its field's path; [`Locator::find`] turns
 //! the path into a line and column, so an error from a file always names
-//! file:line:col. Each format wraps these in its own error type, which keeps
-//! its messages.
+//! file:line:col. Every format reports these as a [`LoadError`]; the
+//! [`FileKind`] in a broken rule's error says which format it is.
 
 use super::locator::Locator;
+use super::rules::Bad;
 use serde::de::DeserializeOwned;
 use std::fmt;
 
@@ -19,14 +21,15 @@ pub enum Origin {
     /// A file (or a text named like one), the place in it unknown.
     File(String),
     /// A place in a file: the value starts there (lines and columns from 1,
-    /// columns in bytes).
+    /// columns in bytes; a file is at most [`MAX_INPUT_BYTES`], so `u32`
+    /// holds either, and every error of the inputs stays small to return).
     Place {
         /// The file's name as given.
         file: String,
         /// Line of the value.
-        line: usize,
+        line: u32,
         /// Column of the value.
-        col: usize,
+        col: u32,
     },
     /// One scene field set over a loaded scene by an override, as given:
     /// `key=value`, or the key alone when the key or the value's type is what
@@ -41,10 +44,11 @@ impl Origin {
     /// `path`'s value in the RON `text` of `file`: where it starts.
     pub(crate) fn place(file: &str, text: &str, path: &str) -> Origin {
         let (line, col) = locate(text, path);
+        let small = |n: usize| u32::try_from(n).unwrap_or(u32::MAX);
         Origin::Place {
             file: file.to_string(),
-            line,
-            col,
+            line: small(line),
+            col: small(col),
         }
     }
 }
@@ -60,20 +64,135 @@ impl fmt::Display for Origin {
     }
 }
 
-/// A file that could not be read.
-pub(crate) struct ReadError {
-    /// The file's name (its path as given).
-    pub(crate) file: String,
-    pub(crate) source: std::io::Error,
+/// Which input format a file is, as errors name it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FileKind {
+    /// A scene (`assets/scenes/*.ron`, `--set`).
+    Scene,
+    /// A move (`assets/moves/*.ron`, `--waypoints`).
+    Move,
+    /// A move program (`assets/programs/*.ron`).
+    Program,
+    /// A gamepad configuration (`assets/gamepad.ron`).
+    Gamepad,
+}
+
+impl FileKind {
+    /// What a broken rule's message puts before the field: `scene field ` for
+    /// scenes, nothing for the others.
+    fn field_prefix(self) -> &'static str {
+        match self {
+            FileKind::Scene => "scene field ",
+            FileKind::Move | FileKind::Program | FileKind::Gamepad => "",
+        }
+    }
+}
+
+/// Errors reading, parsing, overriding, checking or writing any of the
+/// inputs' files (scenes, moves, programs, gamepad configurations).
+#[derive(Debug, thiserror::Error)]
+pub enum LoadError {
+    /// RON that does not parse into the file's type (with the field being read).
+    #[error("{file}:{line}:{col}: in `{field}`: {message}")]
+    Syntax {
+        /// The file's name.
+        file: String,
+        /// Line of the error, from 1.
+        line: usize,
+        /// Column of the error, from 1, in bytes.
+        col: usize,
+        /// Path of the field being read (`moves[1].dwell_s`; dotted for scenes,
+        /// `su.mass_kg`), or the top value's type (`Scene`, `MovePath`,
+        /// `MoveProgram`, `GamepadConfig`).
+        field: String,
+        /// What RON says.
+        message: String,
+    },
+    /// A file that cannot be read.
+    #[error("{file}: cannot read: {cause}")]
+    Io {
+        /// The file's name.
+        file: String,
+        /// Why not (its text is in the message, so it is no `source`).
+        cause: std::io::Error,
+    },
+    /// A file that cannot be written.
+    #[error("{file}: cannot write: {cause}")]
+    Write {
+        /// The file's name.
+        file: String,
+        /// Why not (its text is in the message, so it is no `source`).
+        cause: std::io::Error,
+    },
+    /// A value that parses but breaks a rule.
+    #[error("{origin}: {}`{field}` = {value}: {rule}", .kind.field_prefix())]
+    Invalid {
+        /// The format whose rule it breaks.
+        kind: FileKind,
+        /// The file (and the place of the value in it), the override or the
+        /// waypoint list.
+        origin: Origin,
+        /// Path of the field (`waypoints[1].dwell_s`, `point 2 y`; dotted
+        /// for scenes, `su.mass_kg`).
+        field: String,
+        /// The value as written.
+        value: String,
+        /// The rule it breaks.
+        rule: String,
+    },
+    /// A rule broken by a value with no file (a program built in code), or
+    /// found only when a program is scheduled on a session.
+    #[error("`{field}` = {value}: {rule}")]
+    Rule {
+        /// Path of the field (`moves[1].at_s`).
+        field: String,
+        /// The value.
+        value: String,
+        /// The rule it breaks.
+        rule: String,
+    },
+    /// A scene override whose key names no field or whose value is not of the
+    /// field's type.
+    #[error("{origin}: {message}")]
+    Override {
+        /// The override ([`Origin::Set`] with the key alone).
+        origin: Origin,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+impl LoadError {
+    /// The broken rule `b` of a `kind` file, its value given at `origin`.
+    pub(crate) fn invalid(kind: FileKind, origin: Origin, b: Bad) -> LoadError {
+        LoadError::Invalid {
+            kind,
+            origin,
+            field: b.field,
+            value: b.value,
+            rule: b.rule,
+        }
+    }
+}
+
+impl From<Bad> for LoadError {
+    /// A broken rule with no place to name ([`LoadError::Rule`]).
+    fn from(b: Bad) -> LoadError {
+        LoadError::Rule {
+            field: b.field,
+            value: b.value,
+            rule: b.rule,
+        }
+    }
 }
 
 /// A file's name for messages and its text.
-pub(crate) fn read_text(path: &std::path::Path) -> Result<(String, String), ReadError> {
+pub(crate) fn read_text(path: &std::path::Path) -> Result<(String, String), LoadError> {
     use std::io::Read;
     let file = path.display().to_string();
-    let err = |source| ReadError {
+    let err = |cause| LoadError::Io {
         file: file.clone(),
-        source,
+        cause,
     };
     let f = std::fs::File::open(path).map_err(err)?;
     if f.metadata().map_err(err)?.is_dir() {
@@ -105,6 +224,19 @@ pub(crate) struct SyntaxError {
     /// RON stopped outside every field.
     pub(crate) field: String,
     pub(crate) message: String,
+}
+
+impl SyntaxError {
+    /// The error as `file` names it.
+    pub(crate) fn in_file(self, file: &str) -> LoadError {
+        LoadError::Syntax {
+            file: file.to_string(),
+            line: self.line,
+            col: self.col,
+            field: self.field,
+            message: self.message,
+        }
+    }
 }
 
 /// Parse `text` as a `T`; `top` names the file's top value in errors outside every field.

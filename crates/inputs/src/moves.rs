@@ -10,7 +10,7 @@
 //! which the loader places at its line and column. A waypoint list has no file:
 //! its errors name the point (`point 2 y`).
 
-use super::loader::{parse, read_text, Origin, ReadError};
+use super::loader::{parse, read_text, FileKind, LoadError, Origin};
 use super::ranges::count_within;
 use super::rules::{bad, check_duration, check_position, check_rest, Bad};
 use serde::{Deserialize, Serialize};
@@ -21,66 +21,6 @@ pub const MAX_SMOOTHNESS: usize = 7;
 
 /// The name of a move given as a `--waypoints` list.
 const WAYPOINT_LIST_NAME: &str = "waypoints";
-
-/// Errors reading moves.
-#[derive(Debug, thiserror::Error)]
-pub enum MoveError {
-    /// RON that does not parse into a move (with the field being read).
-    #[error("{file}:{line}:{col}: in `{field}`: {message}")]
-    Syntax {
-        /// The file's name.
-        file: String,
-        /// Line of the error, from 1.
-        line: usize,
-        /// Column of the error, from 1, in bytes.
-        col: usize,
-        /// Path of the field being read (`waypoints[0].duration`), or `MovePath`.
-        field: String,
-        /// What RON says.
-        message: String,
-    },
-    /// A move file that cannot be read.
-    #[error("{file}: cannot read: {source}")]
-    Io {
-        /// The file's name.
-        file: String,
-        /// Why not.
-        #[source]
-        source: std::io::Error,
-    },
-    /// A value that parses but breaks a rule.
-    #[error("{origin}: `{field}` = {value}: {rule}")]
-    Invalid {
-        /// The file (and the place in it), or the waypoint list.
-        origin: Origin,
-        /// Path of the field (`waypoints[1].dwell_s`, `point 2 y`).
-        field: String,
-        /// The value as written.
-        value: String,
-        /// The rule it breaks.
-        rule: String,
-    },
-}
-
-impl From<ReadError> for MoveError {
-    fn from(e: ReadError) -> MoveError {
-        MoveError::Io {
-            file: e.file,
-            source: e.source,
-        }
-    }
-}
-
-impl MoveError {
-    fn invalid(origin: Origin, b: Bad) -> MoveError {
-        MoveError::Invalid {
-            origin,
-            field: b.field,
-            value: b.value,
-            rule: b.rule,
-        }
-    }
-}
 
 /// How long a segment takes.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -143,29 +83,22 @@ pub struct MovePath {
 
 impl MovePath {
     /// Parse and check a move file's text (`file` names it in errors).
-    pub fn from_ron_str(text: &str, file: &str) -> Result<MovePath, MoveError> {
-        let m: MovePath = parse(text, "MovePath").map_err(|e| MoveError::Syntax {
-            file: file.to_string(),
-            line: e.line,
-            col: e.col,
-            field: e.field,
-            message: e.message,
-        })?;
+    pub fn from_ron_str(text: &str, file: &str) -> Result<MovePath, LoadError> {
+        let m: MovePath = parse(text, "MovePath").map_err(|e| e.in_file(file))?;
         m.check()
-            .map_err(|b| MoveError::invalid(Origin::place(file, text, &b.field), b))?;
+            .map_err(|b| invalid(Origin::place(file, text, &b.field), b))?;
         Ok(m)
     }
 
     /// Read a move file.
-    pub fn load(path: &std::path::Path) -> Result<MovePath, MoveError> {
+    pub fn load(path: &std::path::Path) -> Result<MovePath, LoadError> {
         let (file, text) = read_text(path)?;
         MovePath::from_ron_str(&text, &file)
     }
 
     /// From `"x,y,z;x,y,z;…"`: the first point is the start.
-    pub fn from_waypoint_list(text: &str) -> Result<MovePath, MoveError> {
-        let points =
-            waypoint_list(text).map_err(|b| MoveError::invalid(Origin::WaypointList, b))?;
+    pub fn from_waypoint_list(text: &str) -> Result<MovePath, LoadError> {
+        let points = waypoint_list(text).map_err(|b| invalid(Origin::WaypointList, b))?;
         let m = MovePath {
             name: WAYPOINT_LIST_NAME.into(),
             notes: String::new(),
@@ -184,21 +117,21 @@ impl MovePath {
         };
         m.check().map_err(|mut b| {
             b.field = list_field(&b.field);
-            MoveError::invalid(Origin::WaypointList, b)
+            invalid(Origin::WaypointList, b)
         })?;
         Ok(m)
     }
 
     /// Finite numbers, positive durations, non-negative dwells, at least one
     /// waypoint; `file` names the source in errors.
-    pub fn validate(&self, file: &str) -> Result<(), MoveError> {
+    pub fn validate(&self, file: &str) -> Result<(), LoadError> {
         self.check()
-            .map_err(|b| MoveError::invalid(Origin::File(file.to_string()), b))
+            .map_err(|b| invalid(Origin::File(file.to_string()), b))
     }
 
     /// Whether the start and every waypoint lie inside `scene`'s room (the
     /// first one outside is named by its index).
-    pub fn check_in_scene(&self, scene: &crate::Scene) -> Result<(), MoveError> {
+    pub fn check_in_scene(&self, scene: &crate::Scene) -> Result<(), LoadError> {
         // A `--waypoints` list names its points from 1 (the start is point 1).
         let listed = self.name == WAYPOINT_LIST_NAME;
         let origin = if listed {
@@ -209,7 +142,7 @@ impl MovePath {
         let start = if listed { "point 1" } else { "start" };
         scene
             .check_in_room(start, self.start)
-            .map_err(|b| MoveError::invalid(origin.clone(), b))?;
+            .map_err(|b| invalid(origin.clone(), b))?;
         for (i, w) in self.waypoints.iter().enumerate() {
             let field = if listed {
                 format!("point {}", i + 2)
@@ -218,7 +151,7 @@ impl MovePath {
             };
             scene
                 .check_in_room(&field, w.position_m)
-                .map_err(|b| MoveError::invalid(origin.clone(), b))?;
+                .map_err(|b| invalid(origin.clone(), b))?;
         }
         Ok(())
     }
@@ -305,4 +238,9 @@ fn waypoint_list(text: &str) -> Result<Vec<[f64; 3]>, Bad> {
         ));
     }
     Ok(points)
+}
+
+/// The broken rule `b` of a move, its value given at `origin`.
+fn invalid(origin: Origin, b: Bad) -> LoadError {
+    LoadError::invalid(FileKind::Move, origin, b)
 }

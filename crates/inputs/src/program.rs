@@ -15,83 +15,12 @@
 //! value and the rule: the file goes through the inputs' RON loader, which
 //! places RON's own errors and the rules checked after parsing alike.
 
-use super::loader::{locate, parse, read_text, ReadError};
+use super::loader::{parse, read_text, FileKind, LoadError, Origin};
 use super::ranges::{count_within, within};
 use super::rules::{bad, check_duration, check_force, check_position, check_rest, check_time, Bad};
 use crate::{Duration, Model};
 use crate::{PlantKind, MAX_SMOOTHNESS};
 use serde::{Deserialize, Serialize};
-
-/// Errors reading, checking or scheduling a program.
-#[derive(Debug, thiserror::Error)]
-pub enum ProgramError {
-    /// A program file that cannot be read.
-    #[error("{file}: cannot read: {cause}")]
-    Io {
-        /// The file's name.
-        file: String,
-        /// Why not.
-        cause: std::io::Error,
-    },
-    /// A program that cannot be written.
-    #[error("{file}: cannot write: {cause}")]
-    Write {
-        /// The file's name.
-        file: String,
-        /// Why not.
-        cause: std::io::Error,
-    },
-    /// RON that does not parse into a program (with the field being read).
-    #[error("{file}:{line}:{col}: in `{field}`: {message}")]
-    Syntax {
-        /// The file's name.
-        file: String,
-        /// Line of the error, from 1.
-        line: usize,
-        /// Column of the error, from 1, in bytes.
-        col: usize,
-        /// Path of the field being read (`moves[1].dwell_s`), or `MoveProgram`.
-        field: String,
-        /// What RON says.
-        message: String,
-    },
-    /// A value that parses but breaks a rule.
-    #[error("{file}:{line}:{col}: `{field}` = {value}: {rule}")]
-    Invalid {
-        /// The file's name.
-        file: String,
-        /// Line where the value starts, from 1.
-        line: usize,
-        /// Column where the value starts, from 1, in bytes.
-        col: usize,
-        /// Path of the field (`moves[1].dwell_s`).
-        field: String,
-        /// The value as written.
-        value: String,
-        /// The rule it breaks.
-        rule: String,
-    },
-    /// A rule broken by a program that has no file (built in code), or found
-    /// only when it is scheduled on a session.
-    #[error("`{field}` = {value}: {rule}")]
-    Rule {
-        /// Path of the field (`moves[1].at_s`).
-        field: String,
-        /// The value.
-        value: String,
-        /// The rule it breaks.
-        rule: String,
-    },
-}
-
-impl From<ReadError> for ProgramError {
-    fn from(e: ReadError) -> ProgramError {
-        ProgramError::Io {
-            file: e.file,
-            cause: e.source,
-        }
-    }
-}
 
 /// A timed disturbance or operator action, on the session clock.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -335,16 +264,6 @@ fn settle_default() -> f64 {
     DEFAULT_SETTLE_S
 }
 
-impl From<Bad> for ProgramError {
-    fn from(b: Bad) -> ProgramError {
-        ProgramError::Rule {
-            field: b.field,
-            value: b.value,
-            rule: b.rule,
-        }
-    }
-}
-
 /// What a plan model other than `spatial` on the rapier plant breaks.
 const NEEDS_SPATIAL: &str = "the rapier plant needs the spatial plan model (three orienting cables): use `spatial` or another plant";
 
@@ -379,7 +298,7 @@ impl MoveProgram {
     }
 
     /// Parse and check a program's text (`file` names it in errors).
-    pub fn from_ron_str(text: &str, file: &str) -> Result<MoveProgram, ProgramError> {
+    pub fn from_ron_str(text: &str, file: &str) -> Result<MoveProgram, LoadError> {
         MoveProgram::from_ron_str_for(text, file, None)
     }
 
@@ -389,30 +308,17 @@ impl MoveProgram {
         text: &str,
         file: &str,
         plant: Option<PlantKind>,
-    ) -> Result<MoveProgram, ProgramError> {
-        let p: MoveProgram = parse(text, "MoveProgram").map_err(|e| ProgramError::Syntax {
-            file: file.to_string(),
-            line: e.line,
-            col: e.col,
-            field: e.field,
-            message: e.message,
-        })?;
+    ) -> Result<MoveProgram, LoadError> {
+        let p: MoveProgram = parse(text, "MoveProgram").map_err(|e| e.in_file(file))?;
         p.check(plant).map_err(|b| {
-            let (line, col) = locate(text, &b.field);
-            ProgramError::Invalid {
-                file: file.to_string(),
-                line,
-                col,
-                field: b.field,
-                value: b.value,
-                rule: b.rule,
-            }
+            let origin = Origin::place(file, text, &b.field);
+            LoadError::invalid(FileKind::Program, origin, b)
         })?;
         Ok(p)
     }
 
     /// Read a program file.
-    pub fn load(path: &std::path::Path) -> Result<MoveProgram, ProgramError> {
+    pub fn load(path: &std::path::Path) -> Result<MoveProgram, LoadError> {
         MoveProgram::load_for(path, None)
     }
 
@@ -420,7 +326,7 @@ impl MoveProgram {
     pub fn load_for(
         path: &std::path::Path,
         plant: Option<PlantKind>,
-    ) -> Result<MoveProgram, ProgramError> {
+    ) -> Result<MoveProgram, LoadError> {
         let (file, text) = read_text(path)?;
         MoveProgram::from_ron_str_for(&text, &file, plant)
     }
@@ -438,21 +344,19 @@ impl MoveProgram {
     }
 
     /// Write the program as pretty RON (through a temporary file, renamed).
-    pub fn save(&self, path: &std::path::Path) -> Result<(), ProgramError> {
+    pub fn save(&self, path: &std::path::Path) -> Result<(), LoadError> {
         use std::io::Write;
         let text = self.to_ron_string();
-        crate::write_atomic(path, |f| f.write_all(text.as_bytes())).map_err(|e| {
-            ProgramError::Write {
-                file: path.display().to_string(),
-                cause: e.cause,
-            }
+        crate::write_atomic(path, |f| f.write_all(text.as_bytes())).map_err(|e| LoadError::Write {
+            file: path.display().to_string(),
+            cause: e.cause,
         })
     }
 
     /// Check every rule that needs no scene, for a run on `plant` (`None`: the
     /// program's own).
-    pub fn validate(&self, plant: Option<PlantKind>) -> Result<(), ProgramError> {
-        self.check(plant).map_err(ProgramError::from)
+    pub fn validate(&self, plant: Option<PlantKind>) -> Result<(), LoadError> {
+        self.check(plant).map_err(LoadError::from)
     }
 
     fn check(&self, plant: Option<PlantKind>) -> Result<(), Bad> {
@@ -465,7 +369,7 @@ impl MoveProgram {
 
     /// Whether the start and every move's target lie inside `scene`'s room
     /// (the first one outside is named by its index).
-    pub fn check_in_scene(&self, scene: &crate::Scene) -> Result<(), ProgramError> {
+    pub fn check_in_scene(&self, scene: &crate::Scene) -> Result<(), LoadError> {
         scene.check_in_room("start_m", self.start_m)?;
         for (i, m) in self.moves.iter().enumerate() {
             scene.check_in_room(&format!("moves[{i}].target_m"), m.target_m)?;

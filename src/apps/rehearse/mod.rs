@@ -51,7 +51,7 @@ pub use report::{
 pub use stream::{run_streamed, run_streamed_logged, Spool, StreamError, Streamed, STRETCH_S};
 
 use crate::inputs::{
-    Budget, BudgetError, MoveProgram, PlantKind, ProgramError, Scene, Staged, WriteError,
+    Budget, BudgetError, LoadError, MoveProgram, PlantKind, Scene, Staged, WriteError,
 };
 use crate::plant::ProgramSchedule;
 use crate::plant::{Schedule, ScheduleError, Session, SessionError};
@@ -64,7 +64,7 @@ use std::path::Path;
 pub enum RehearseError {
     /// The program file or one of its rules.
     #[error(transparent)]
-    Program(#[from] ProgramError),
+    Program(#[from] LoadError),
     /// The session refused the program's configuration or a move.
     #[error(transparent)]
     Session(#[from] SessionError),

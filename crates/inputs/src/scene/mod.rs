@@ -31,78 +31,15 @@ pub use types::{
     SimDefaults, SwingingUnit, DEFAULT_OUTCOME_MAX_ERR_M, DEFAULT_OUTCOME_RESIDUAL_SWING_M,
 };
 
-use super::loader::{parse, read_text, Origin, ReadError};
+use super::loader::{parse, read_text, FileKind, LoadError, Origin};
 use super::rules::Bad;
 
 /// The default scene, embedded so the tool runs with no files at hand.
 pub const PROTOTYPE_RON: &str = include_str!("../../../../assets/scenes/prototype.ron");
 
-/// Errors from loading, overriding or validating a scene.
-#[derive(Debug, thiserror::Error)]
-pub enum SceneError {
-    /// RON that does not parse into a scene (with the field being read).
-    #[error("{file}:{line}:{col}: in `{field}`: {message}")]
-    Syntax {
-        /// The file's name.
-        file: String,
-        /// Line of the error, from 1.
-        line: usize,
-        /// Column of the error, from 1, in bytes.
-        col: usize,
-        /// Dotted path of the field being read (`su.mass_kg`), or `Scene`.
-        field: String,
-        /// What RON says.
-        message: String,
-    },
-    /// A scene file that cannot be read.
-    #[error("{file}: cannot read: {source}")]
-    Io {
-        /// The file's name.
-        file: String,
-        /// Why not.
-        #[source]
-        source: std::io::Error,
-    },
-    /// A value that makes no physical sense.
-    #[error("{origin}: scene field `{field}` = {value}: {rule}")]
-    Invalid {
-        /// The file (and the place of the value in it), or the override.
-        origin: Origin,
-        /// Dotted path of the field (`su.mass_kg`).
-        field: String,
-        /// The value.
-        value: String,
-        /// The rule it breaks.
-        rule: String,
-    },
-    /// An override whose key names no field or whose value is not of the field's type.
-    #[error("{origin}: {message}")]
-    Override {
-        /// The override ([`Origin::Set`] with the key alone).
-        origin: Origin,
-        /// What is wrong.
-        message: String,
-    },
-}
-
-impl From<ReadError> for SceneError {
-    fn from(e: ReadError) -> SceneError {
-        SceneError::Io {
-            file: e.file,
-            source: e.source,
-        }
-    }
-}
-
-impl SceneError {
-    fn invalid(origin: Origin, b: Bad) -> SceneError {
-        SceneError::Invalid {
-            origin,
-            field: b.field,
-            value: b.value,
-            rule: b.rule,
-        }
-    }
+/// The broken rule `b` of a scene, its value given at `origin`.
+fn invalid(origin: Origin, b: Bad) -> LoadError {
+    LoadError::invalid(FileKind::Scene, origin, b)
 }
 
 impl Scene {
@@ -113,23 +50,20 @@ impl Scene {
     }
 
     /// Parse and validate; `file` names the source in errors.
-    pub fn from_ron_str(text: &str, file: &str) -> Result<Scene, SceneError> {
-        let scene: Scene = parse(text, "Scene").map_err(|e| SceneError::Syntax {
-            file: file.to_string(),
-            line: e.line,
-            col: e.col,
-            field: dotted_path(&e.field),
-            message: e.message,
+    pub fn from_ron_str(text: &str, file: &str) -> Result<Scene, LoadError> {
+        let scene: Scene = parse(text, "Scene").map_err(|mut e| {
+            e.field = dotted_path(&e.field);
+            e.in_file(file)
         })?;
         scene.check().map_err(|b| {
             let origin = Origin::place(file, text, &locator_path(&b.field));
-            SceneError::invalid(origin, b)
+            invalid(origin, b)
         })?;
         Ok(scene)
     }
 
     /// Read, parse and validate a scene file.
-    pub fn load(path: &std::path::Path) -> Result<Scene, SceneError> {
+    pub fn load(path: &std::path::Path) -> Result<Scene, LoadError> {
         let (file, text) = read_text(path)?;
         Scene::from_ron_str(&text, &file)
     }
@@ -141,9 +75,9 @@ impl Scene {
     }
 
     /// Check every value for physical sense. `file` names the source in errors.
-    pub fn validate(&self, file: &str) -> Result<(), SceneError> {
+    pub fn validate(&self, file: &str) -> Result<(), LoadError> {
         self.check()
-            .map_err(|b| SceneError::invalid(Origin::File(file.to_string()), b))
+            .map_err(|b| invalid(Origin::File(file.to_string()), b))
     }
 }
 

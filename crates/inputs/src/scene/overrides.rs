@@ -7,7 +7,7 @@
 //! JSON type, and the tree comes back as a scene that must validate. The scene
 //! changes only when all of that succeeds.
 
-use super::{Scene, SceneError};
+use super::{invalid, LoadError, Scene};
 use crate::Origin;
 
 /// Short names that `--set` accepts besides the dotted field paths.
@@ -24,13 +24,13 @@ impl Scene {
     /// Override one field by its dotted path (or an alias in [`SET_ALIASES`]);
     /// the value is a number, `true`/`false`, or a RON/JSON literal. Validates
     /// after; on any error the scene is left as it was.
-    pub fn set(&mut self, key: &str, value: &str) -> Result<(), SceneError> {
+    pub fn set(&mut self, key: &str, value: &str) -> Result<(), LoadError> {
         let path = SET_ALIASES
             .iter()
             .find(|(a, _)| *a == key)
             .map(|(_, p)| *p)
             .unwrap_or(key);
-        let err = |message: String| SceneError::Override {
+        let err = |message: String| LoadError::Override {
             origin: Origin::Set(key.to_string()),
             message,
         };
@@ -49,7 +49,7 @@ impl Scene {
             serde_json::from_value(tree).map_err(|e| err(format!("`{value}`: {e}")))?;
         scene
             .check()
-            .map_err(|b| SceneError::invalid(Origin::Set(format!("{key}={value}")), b))?;
+            .map_err(|b| invalid(Origin::Set(format!("{key}={value}")), b))?;
         *self = scene;
         Ok(())
     }

@@ -254,7 +254,7 @@ impl Session {
     /// Plan and stabilise with `scene` from now on (the plant keeps the physical
     /// parameters it was built with: a changed mass is then a model error the
     /// stabiliser meets, as on the real robot). The scene must be valid.
-    pub fn set_scene(&mut self, scene: Scene) -> Result<(), acroboter_inputs::SceneError> {
+    pub fn set_scene(&mut self, scene: Scene) -> Result<(), acroboter_inputs::LoadError> {
         scene.validate("scene")?;
         self.stabiliser
             .set_fans(FanArray::from_scene(&scene, &self.failed_fans()));

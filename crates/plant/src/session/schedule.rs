@@ -14,7 +14,7 @@
 
 use super::{plan_from, Active, EventKind, Session, SessionConfig, SessionError, SessionEvent};
 use acroboter_inputs::{
-    bad, MoveProgram, PlantKind, ProgramDisturbance, ProgramError, ProgramMove, DEFAULT_SETTLE_S,
+    bad, LoadError, MoveProgram, PlantKind, ProgramDisturbance, ProgramMove, DEFAULT_SETTLE_S,
 };
 use std::sync::Arc;
 
@@ -29,7 +29,7 @@ fn rule(
     value: impl std::fmt::Display,
     rule: impl Into<String>,
 ) -> ScheduleError {
-    ScheduleError::Program(ProgramError::from(bad(field, value, rule)))
+    ScheduleError::Program(LoadError::from(bad(field, value, rule)))
 }
 
 /// A run of `session` to `end_s` (so far, `moves` moves in) fits in the
@@ -52,7 +52,7 @@ fn check_run_steps(session: &Session, end_s: f64, moves: usize) -> Result<(), Sc
 pub enum ScheduleError {
     /// The program breaks a rule (checked on the file, or found only here).
     #[error(transparent)]
-    Program(#[from] ProgramError),
+    Program(#[from] LoadError),
     /// The session refused a move or its configuration.
     #[error(transparent)]
     Session(#[from] SessionError),
