@@ -10,31 +10,6 @@ pub(super) fn le_u64(b: &[u8]) -> u64 {
     u64::from_le_bytes(a)
 }
 
-/// CRC-32 (IEEE, as MCAP's CRCs) of `b`.
-pub(super) fn crc32(b: &[u8]) -> u32 {
-    static TABLE: std::sync::OnceLock<[u32; 256]> = std::sync::OnceLock::new();
-    let t = TABLE.get_or_init(|| {
-        let mut t = [0u32; 256];
-        for (i, e) in t.iter_mut().enumerate() {
-            let mut c = i as u32;
-            for _ in 0..8 {
-                c = if c & 1 != 0 {
-                    0xEDB8_8320 ^ (c >> 1)
-                } else {
-                    c >> 1
-                };
-            }
-            *e = c;
-        }
-        t
-    });
-    let mut c = !0u32;
-    for &x in b {
-        c = t[((c ^ x as u32) & 0xff) as usize] ^ (c >> 8);
-    }
-    !c
-}
-
 /// A chunk's records, uncompressed into exactly the size its header states
 /// (at most [`MAX_CHUNK_BYTES`](super::MAX_CHUNK_BYTES), checked before) and checked against its CRC.
 /// Done here rather than by `mcap`'s chunk reader, which reserves whatever
@@ -61,7 +36,7 @@ pub(super) fn chunk_content(
         ));
     }
     if header.uncompressed_crc != 0 {
-        let crc = crc32(&content);
+        let crc = crc32fast::hash(&content);
         if crc != header.uncompressed_crc {
             return Err(format!(
                 "the content's CRC is {crc:08x}, the header records {:08x} (corrupted)",

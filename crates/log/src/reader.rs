@@ -19,7 +19,7 @@
 //! says where it broke: [`Log::broken`]). Any MCAP with `cdr` channels reads
 //! (schema names are only compared when decoding asks for a type).
 
-use super::chunk::{chunk_content, chunk_records, crc32, le_u64};
+use super::chunk::{chunk_content, chunk_records, le_u64};
 use serde::de::DeserializeOwned;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -292,7 +292,7 @@ fn walk(buf: &[u8]) -> (Walk, Option<(u64, String)>) {
             }
             Record::DataEnd(d) => {
                 if d.data_section_crc != 0 {
-                    let crc = crc32(&buf[..pos]);
+                    let crc = crc32fast::hash(&buf[..pos]);
                     if crc != d.data_section_crc {
                         return (w, Some((at, format!("the data section's CRC is {crc:08x}, DataEnd records {:08x} (corrupted)", d.data_section_crc))));
                     }
@@ -313,7 +313,7 @@ fn walk(buf: &[u8]) -> (Walk, Option<(u64, String)>) {
                             )),
                         );
                     }
-                    let crc = crc32(&buf[from..to]);
+                    let crc = crc32fast::hash(&buf[from..to]);
                     if crc != f.summary_crc {
                         return (w, Some((at, format!("the summary's CRC is {crc:08x}, the footer records {:08x} (corrupted)", f.summary_crc))));
                     }
