@@ -30,7 +30,7 @@ mod csv;
 mod live_log;
 mod messages;
 mod reader;
-mod recorder;
+mod run_log;
 mod schema;
 mod topics;
 mod writer;
@@ -45,7 +45,7 @@ pub use messages::{
     TfMessage, Transform, TransformStamped, UvCoordinate, Vector3,
 };
 pub use reader::{Broken, ChannelInfo, Log, LogError, MAX_CHUNK_BYTES};
-pub use recorder::{
+pub use run_log::{
     scene_markers, scene_sha256, RunLog, ANCHOR_LABEL_M, METADATA_NAME, OBSTACLE_LABEL_M, SIM_CLOCK,
 };
 pub use schema::{

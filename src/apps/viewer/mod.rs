@@ -24,22 +24,22 @@ mod app;
 mod controller;
 mod input;
 mod live;
+mod log_replay;
 mod offscreen;
 mod orbit;
 mod pad;
 mod panels;
 mod plots;
 mod preview;
-mod record;
-mod recorded;
+mod recorder;
 mod state;
 mod view3d;
 
 pub use live::{Live, LiveOptions, LIVE_SPEED_DEFAULT_MPS, LIVE_SPEED_MAX_MPS, SYNC_DISTANCE_M};
+pub use log_replay::{LogReplay, ACTUAL_JOINT_TOPICS, ACTUAL_POSE_TOPICS, PLANNED_POSE_TOPIC};
 pub use offscreen::{render_rehearsal_ui_frames, OffscreenViewer};
 pub use plots::PlotSettings;
-pub use record::{Recorder, RECORD_DIR_DEFAULT};
-pub use recorded::{LogReplay, ACTUAL_JOINT_TOPICS, ACTUAL_POSE_TOPICS, PLANNED_POSE_TOPIC};
+pub use recorder::{Recorder, RECORD_DIR_DEFAULT};
 pub use state::{
     Drag, FrameStats, GustSettings, ProgramFile, Replay, ViewerModel, GRAB_RADIUS_PT,
     PULL_FORCE_MAX_N, PULL_STIFFNESS_N_PER_M,

@@ -137,9 +137,9 @@ pub struct ViewerModel {
     /// A gamepad has jogged the target since the last move was carried out.
     pub(crate) pad_jogged: bool,
     /// A recorded log being replayed (None: the session is shown).
-    pub log: Option<super::recorded::LogReplay>,
+    pub log: Option<super::log_replay::LogReplay>,
     /// The Record toggle and the recording it makes.
-    pub recorder: super::record::Recorder,
+    pub recorder: super::recorder::Recorder,
     /// The Record toggle's rectangle last frame, points.
     pub(crate) record_button_rect: Option<Rect>,
 }
@@ -257,7 +257,7 @@ impl ViewerModel {
             reset_button_rect: None,
             pad_jogged: false,
             log: None,
-            recorder: super::record::Recorder::default(),
+            recorder: super::recorder::Recorder::default(),
             press: None,
             record_button_rect: None,
         };
