@@ -17,13 +17,17 @@
 //! Run: `cargo bench --bench link`.
 #![allow(missing_docs, clippy::unwrap_used)] // criterion_group! makes an undocumented pub fn; a failed setup should stop the bench
 
-use acroboter::inputs::{PlantKind, Scene};
+use acroboter::inputs::{percentile, PlantKind, Scene};
 use acroboter::link::{
     joint_set, DiagnosticArray, Duration as RosDuration, Header, JointTrajectory,
     JointTrajectoryPoint, LinkConfig, Node, Time, TrajectoryExecutor, DIAGNOSTIC_ARRAY, HEADER,
     MAX_TRAJECTORY_POINTS,
 };
 use criterion::{criterion_group, criterion_main, Criterion};
+
+#[path = "../tests/common/robot.rs"]
+mod robot;
+use robot::RobotProcess;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -96,43 +100,9 @@ fn bench_link(c: &mut Criterion) {
     echo.join().unwrap();
 }
 
-/// The robot process: killed when dropped.
-struct Robot(std::process::Child);
-
-impl Drop for Robot {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-fn percentile(v: &mut [f64], p: f64) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[((v.len() - 1) as f64 * p).round() as usize]
-}
-
 fn bench_robot_process(_c: &mut Criterion) {
-    let port = std::net::TcpListener::bind("127.0.0.1:0")
-        .and_then(|l| l.local_addr())
-        .unwrap()
-        .port();
-    let endpoint = format!("tcp/127.0.0.1:{port}");
-    let _robot = Robot(
-        std::process::Command::new(env!("CARGO_BIN_EXE_acroboter"))
-            .args([
-                "robot",
-                "--plant",
-                "double",
-                "--exit-after",
-                "120",
-                "--listen",
-            ])
-            .arg(&endpoint)
-            .stdout(std::process::Stdio::null())
-            .stderr(std::process::Stdio::null())
-            .spawn()
-            .unwrap(),
-    );
+    let robot = RobotProcess::start(&["--plant", "double"]);
+    let endpoint = robot.endpoint.clone();
     let app = node(Vec::new(), vec![endpoint], "bench_app");
     let ping = app.publisher("ping", HEADER).unwrap();
     let pong = app.subscribe::<Header>("pong", HEADER, 256).unwrap();
@@ -171,15 +141,11 @@ fn bench_robot_process(_c: &mut Criterion) {
         }
     }
     let lost = 1000 - rtt_s.len();
-    let (p50, p99) = (percentile(&mut rtt_s, 0.5), percentile(&mut rtt_s, 0.99));
+    rtt_s.sort_by(f64::total_cmp);
+    let p = |q| percentile(&rtt_s, q).unwrap_or(f64::NAN);
+    let (p50, p99) = (p(0.5), p(0.99));
     let d = diagnostics.latest().expect("the robot's diagnostics").msg;
-    let value = |k: &str| {
-        d.status[0]
-            .values
-            .iter()
-            .find(|kv| kv.key == k)
-            .map_or("?".to_string(), |kv| kv.value.clone())
-    };
+    let value = |k: &str| d.value(k).unwrap_or("?").to_string();
     println!(
         "robot_process_round_trip: {} pings at 100 Hz, p50 {:.3} ms, p99 {:.3} ms, lost {lost}; \
          robot real-time margin: cycle work p99 {} ms against a {} ms step, {} overruns",

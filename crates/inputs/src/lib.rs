@@ -9,8 +9,9 @@
 //! column, the field, its value and the rule. One RON
 //! loader (`loader`, with the `locator` that finds each field's place in the
 //! text) serves them all, and one error type ([`LoadError`]) reports for them
-//! all; the rules they share live in `rules`. Nothing here
-//! plans, simulates or draws: later layers read these types.
+//! all; the rules they share live in `rules`. The one percentile the app's
+//! reports quote ([`percentile`]) lives here too, the lowest layer all of them
+//! read. Nothing here plans, simulates or draws: later layers read these types.
 
 mod atomic;
 mod bad;
@@ -24,6 +25,7 @@ mod program;
 mod ranges;
 mod rules;
 mod scene;
+mod stats;
 mod words;
 
 pub use atomic::{check_writable, write_atomic, write_json_atomic, Staged, WriteError};
@@ -46,4 +48,5 @@ pub use scene::{
     SimDefaults, SwingingUnit, DEFAULT_OUTCOME_MAX_ERR_M, DEFAULT_OUTCOME_RESIDUAL_SWING_M,
     PROTOTYPE_RON, SET_ALIASES,
 };
+pub use stats::percentile;
 pub use words::{counted, counted_as};

@@ -238,6 +238,17 @@ pub struct DiagnosticArray {
     pub status: Vec<DiagnosticStatus>,
 }
 
+impl DiagnosticArray {
+    /// The value of `key` in the first status (the robot's, as `acroboter
+    /// robot` sends it: `state`, `watchdog_trips`, `clamps`, …), if given.
+    pub fn value(&self, key: &str) -> Option<&str> {
+        self.status
+            .first()
+            .and_then(|s| s.values.iter().find(|kv| kv.key == key))
+            .map(|kv| kv.value.as_str())
+    }
+}
+
 /// [`Header`] for messages that compare exactly (no floats inside).
 #[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct HeaderEq {

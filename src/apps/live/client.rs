@@ -27,7 +27,7 @@
 
 use super::recording::{Recording, RecordingStatus};
 use super::ros2_control::Ros2ControlMap;
-use crate::inputs::Scene;
+use crate::inputs::{percentile, Scene};
 use crate::link::{
     Bool, DiagnosticArray, Empty, Header, JointState, JointTrajectory, LinkConfig, Node,
     PoseStamped, StringMsg, Time, BOOL, DIAGNOSTIC_ARRAY, EMPTY, HEADER, JOINT_STATE,
@@ -380,13 +380,6 @@ pub(super) struct Worker {
     pub(super) quit: Arc<AtomicBool>,
 }
 
-fn robot_value<'a>(d: &'a DiagnosticArray, key: &str) -> Option<&'a str> {
-    d.status
-        .first()
-        .and_then(|s| s.values.iter().find(|kv| kv.key == key))
-        .map(|kv| kv.value.as_str())
-}
-
 impl Worker {
     fn run(self, config: LinkConfig, requests: mpsc::Receiver<Request>) {
         // Opening fails only on a bad configuration (the endpoints are
@@ -534,13 +527,12 @@ impl Worker {
                 m
             });
             if let Some(d) = &diag {
-                st.robot_state = robot_value(d, "state").map(str::to_string);
-                st.watchdog_trips = robot_value(d, "watchdog_trips")
+                st.robot_state = d.value("state").map(str::to_string);
+                st.watchdog_trips = d
+                    .value("watchdog_trips")
                     .and_then(|v| v.parse().ok())
                     .unwrap_or(0);
-                st.clamps = robot_value(d, "clamps")
-                    .and_then(|v| v.parse().ok())
-                    .unwrap_or(0);
+                st.clamps = d.value("clamps").and_then(|v| v.parse().ok()).unwrap_or(0);
             }
             let answered: Vec<f64> = pings.iter().filter_map(|p| p.2).collect();
             st.rtt_last_s = pings.iter().rev().find_map(|p| p.2);
@@ -588,11 +580,8 @@ pub(super) fn session_metadata(st: &LinkStatus) -> BTreeMap<String, String> {
 }
 
 fn median(mut v: Vec<f64>) -> Option<f64> {
-    if v.is_empty() {
-        return None;
-    }
     v.sort_by(f64::total_cmp);
-    Some(v[v.len() / 2])
+    percentile(&v, 0.5)
 }
 
 fn measured_of(js: JointState) -> Measured {

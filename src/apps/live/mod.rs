@@ -43,7 +43,7 @@ pub use teleop::{
     TeleopReport,
 };
 
-use crate::inputs::Scene;
+use crate::inputs::{percentile, Scene};
 use crate::link::{
     Bool, Command, DiagnosticArray, Empty, Header, JointState, JointTrajectory, LinkConfig, Node,
     PoseStamped, RobotOptions, SimRobot, StringMsg, BOOL, DIAGNOSTIC_ARRAY, EMPTY, HEADER,
@@ -169,13 +169,11 @@ impl RateLimit {
     }
 }
 
-/// Percentile `q` (0 … 1) of `v`, 0 when empty.
-fn percentile(v: &VecDeque<f64>, q: f64) -> f64 {
+/// [`percentile`] `q` (0 … 1) of `v`, 0 when empty.
+fn percentile_of(v: &VecDeque<f64>, q: f64) -> f64 {
     let mut s: Vec<f64> = v.iter().copied().collect();
     s.sort_by(f64::total_cmp);
-    s.get(((s.len().max(1) - 1) as f64 * q).round() as usize)
-        .copied()
-        .unwrap_or(0.0)
+    percentile(&s, q).unwrap_or(0.0)
 }
 
 /// Run the simulated robot on the link until Ctrl+C or `exit_after_s`.
@@ -395,7 +393,7 @@ pub fn serve_robot(
                 kv("joint_states_hz".into(), state_sent.len().to_string());
                 kv(
                     "joint_states_period_ms_p99".into(),
-                    format!("{:.3}", percentile(&periods, 0.99) * 1e3),
+                    format!("{:.3}", percentile_of(&periods, 0.99) * 1e3),
                 );
                 kv("joint_states_skipped".into(), state_skipped.to_string());
                 for (topic, (dropped, bad)) in COMMAND_TOPIC_NAMES.iter().zip(subs) {
@@ -462,13 +460,13 @@ impl Margin {
     }
 
     fn report(&self, d: &mut DiagnosticArray, step_s: f64) {
-        let p99 = percentile(&self.recent_s, 0.99);
+        let p99 = percentile_of(&self.recent_s, 0.99);
         if let Some(s) = d.status.first_mut() {
             for (key, value) in [
                 ("cycle_work_ms_p99", format!("{:.3}", p99 * 1e3)),
                 (
                     "cycle_period_ms_p99",
-                    format!("{:.3}", percentile(&self.periods_s, 0.99) * 1e3),
+                    format!("{:.3}", percentile_of(&self.periods_s, 0.99) * 1e3),
                 ),
                 ("step_ms", format!("{:.3}", step_s * 1e3)),
                 ("overruns", self.overruns.to_string()),

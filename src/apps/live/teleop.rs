@@ -20,7 +20,7 @@
 
 use super::recording::{Recording, RecordingStatus};
 use crate::apps::rehearse::rehearse;
-use crate::inputs::{MoveProgram, PlantKind, Scene};
+use crate::inputs::{percentile, MoveProgram, PlantKind, Scene};
 use crate::link::{
     trajectory_from_plan, Bool, DiagnosticArray, Empty, Header, JointState, LinkConfig, Node,
     PoseStamped, StringMsg, Time, BOOL, DIAGNOSTIC_ARRAY, EMPTY, HEADER, JOINT_STATE,
@@ -225,21 +225,6 @@ pub fn su_peak_speed_mps(plan: &crate::planning::Plan) -> f64 {
         .fold(0.0, f64::max)
 }
 
-fn percentile(v: &mut [f64], p: f64) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    v[((v.len() - 1) as f64 * p).round() as usize]
-}
-
-fn robot_state(d: &DiagnosticArray) -> Option<String> {
-    d.status
-        .first()
-        .and_then(|s| s.values.iter().find(|kv| kv.key == "state"))
-        .map(|kv| kv.value.clone())
-}
-
 /// Send `plans` (from [`check_for_teleop`]) to the robot on `config`.
 pub fn teleop(
     scene: &Scene,
@@ -327,7 +312,10 @@ pub fn teleop(
     // Wait for the robot to say it is enabled (through the link's delay).
     let waited = Instant::now();
     loop {
-        if let Some(s) = diagnostics.latest().and_then(|d| robot_state(&d.msg)) {
+        if let Some(s) = diagnostics
+            .latest()
+            .and_then(|d| d.msg.value("state").map(str::to_string))
+        {
             if s == "enabled" {
                 break;
             }
@@ -403,7 +391,7 @@ pub fn teleop(
             last_pose = Some(p);
         }
         if let Some(d) = diags.last() {
-            if let Some(s) = robot_state(&d.msg) {
+            if let Some(s) = d.msg.value("state").map(str::to_string) {
                 state = s;
             }
             if sent > 0 && !matches!(state.as_str(), "enabled" | "moving") {
@@ -462,6 +450,7 @@ pub fn teleop(
         ((q.x - target[0]).powi(2) + (q.y - target[1]).powi(2) + (q.z - target[2]).powi(2)).sqrt()
     });
     let pings = rtts.len();
+    rtts.sort_by(f64::total_cmp);
     let recording = rec.map(|r| {
         let mut m = BTreeMap::new();
         m.insert("program".into(), program.name.clone());
@@ -482,8 +471,8 @@ pub fn teleop(
         moves_sent: sent,
         max_deviation_m: max_dev,
         final_error_m,
-        rtt_p50_s: percentile(&mut rtts, 0.5),
-        rtt_p99_s: percentile(&mut rtts, 0.99),
+        rtt_p50_s: percentile(&rtts, 0.5).unwrap_or(f64::NAN),
+        rtt_p99_s: percentile(&rtts, 0.99).unwrap_or(f64::NAN),
         pings,
         robot_state: state,
         aborted,

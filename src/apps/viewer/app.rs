@@ -10,16 +10,14 @@
 use super::view3d;
 use super::{save_color_image, DragBench, StateDump, ViewerOptions};
 use super::{Drag, ViewerModel};
+use crate::inputs::percentile;
 use crate::plant::Session;
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
-fn percentile(sorted: &[f64], p: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    let i = ((sorted.len() - 1) as f64 * p).round() as usize;
-    sorted[i.min(sorted.len() - 1)]
+/// [`percentile`] of `sorted`, NaN when empty.
+fn percentile_or_nan(sorted: &[f64], p: f64) -> f64 {
+    percentile(sorted, p).unwrap_or(f64::NAN)
 }
 
 /// The eframe app: the model and the automation's bookkeeping.
@@ -226,20 +224,20 @@ impl App {
         previews.sort_by(f64::total_cmp);
         let b = DragBench {
             previews: previews.len(),
-            preview_ms_median: percentile(&previews, 0.5),
-            preview_ms_p99: percentile(&previews, 0.99),
+            preview_ms_median: percentile_or_nan(&previews, 0.5),
+            preview_ms_p99: percentile_or_nan(&previews, 0.99),
             frames: f.len(),
             window_size_px: self.window_size_px,
             adapter: self.adapter.clone(),
-            frame_ms_median: percentile(&f, 0.5),
-            frame_ms_p99: percentile(&f, 0.99),
+            frame_ms_median: percentile_or_nan(&f, 0.5),
+            frame_ms_p99: percentile_or_nan(&f, 0.99),
             frame_ms_max: f.last().copied().unwrap_or(f64::NAN),
-            plan_ms_median: percentile(&p, 0.5),
-            plan_ms_p99: percentile(&p, 0.99),
-            app_ms_median: percentile(&a, 0.5),
-            app_ms_p99: percentile(&a, 0.99),
-            app_cpu_ms_median: percentile(&c, 0.5),
-            app_cpu_ms_p99: percentile(&c, 0.99),
+            plan_ms_median: percentile_or_nan(&p, 0.5),
+            plan_ms_p99: percentile_or_nan(&p, 0.99),
+            app_ms_median: percentile_or_nan(&a, 0.5),
+            app_ms_p99: percentile_or_nan(&a, 0.99),
+            app_cpu_ms_median: percentile_or_nan(&c, 0.5),
+            app_cpu_ms_p99: percentile_or_nan(&c, 0.99),
             plan_share: share,
         };
         match &self.opts.bench_out {
