@@ -184,6 +184,15 @@ pub struct Node {
     _token: zenoh::liveliness::LivelinessToken,
 }
 
+/// The liveliness token at `key` on `session`: what `ros2 node list` and
+/// `ros2 topic list` see of an entity while it is held.
+fn live_token(
+    session: &zenoh::Session,
+    key: String,
+) -> Result<zenoh::liveliness::LivelinessToken, LinkError> {
+    session.liveliness().declare_token(key).wait().map_err(zerr)
+}
+
 impl Node {
     /// Open the session and announce the node.
     pub fn open(config: LinkConfig) -> Result<Node, LinkError> {
@@ -209,11 +218,7 @@ impl Node {
             topic: None,
         }
         .key();
-        let token = session
-            .liveliness()
-            .declare_token(token_key)
-            .wait()
-            .map_err(zerr)?;
+        let token = live_token(&session, token_key)?;
         Ok(Node {
             session,
             config,
@@ -248,12 +253,7 @@ impl Node {
         let key = topic_key(self.config.domain, &fq, &ty);
         let token_key = self.token(Entity::Publisher, &fq, &ty);
         let gid = gid_of(&token_key);
-        let token = self
-            .session
-            .liveliness()
-            .declare_token(token_key)
-            .wait()
-            .map_err(zerr)?;
+        let token = live_token(&self.session, token_key)?;
         let inner = self
             .session
             .declare_publisher(key.clone())
@@ -279,12 +279,7 @@ impl Node {
         let fq = super::fully_qualified(&self.config.namespace, topic);
         let key = topic_key(self.config.domain, &fq, &ty);
         let token_key = self.token(Entity::Subscription, &fq, &ty);
-        let token = self
-            .session
-            .liveliness()
-            .declare_token(token_key)
-            .wait()
-            .map_err(zerr)?;
+        let token = live_token(&self.session, token_key)?;
         let shared = Arc::new(Shared {
             queue: Mutex::new(VecDeque::new()),
             bad: AtomicU64::new(0),
