@@ -182,8 +182,8 @@ pub struct Session {
 }
 
 impl Session {
-    /// This session's number, unique within the process: a viewer that
-    /// replaces its session (a restart, a new program) can tell.
+    /// A number unique to this `Session` within the process: a viewer that
+    /// replaces its `Session` (a restart, a new program) can tell.
     pub fn id(&self) -> u64 {
         self.id
     }
