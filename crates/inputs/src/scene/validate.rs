@@ -17,6 +17,18 @@ fn n(field: &str, v: f64) -> Result<(), Bad> {
     within(field, field, v)
 }
 
+/// Each `(field, value)` within its range, in order; the first that is not.
+fn each(fields: &[(&str, f64)]) -> Result<(), Bad> {
+    fields.iter().try_for_each(|&(field, v)| n(field, v))
+}
+
+/// A `lower`–`upper` pair of `(field, value)`: each within its range, and the
+/// lower value below the upper one.
+fn ordered(lower: (&str, f64), upper: (&str, f64)) -> Result<(), Bad> {
+    each(&[lower, upper])?;
+    less_than(lower.0, lower.1, upper.0, upper.1)
+}
+
 /// Most anchors a grid may have (count_x × count_y): what the gait's search
 /// and the renderer hold comfortably.
 pub const MAX_GRID_ANCHORS: u64 = 250_000;
@@ -121,12 +133,14 @@ impl Scene {
 
 /// The room: a finite corner, positive extents, the ceiling below its top.
 fn room(r: &Room) -> Result<(), Bad> {
-    n("room.min_xy_m.0", r.min_xy_m[0])?;
-    n("room.min_xy_m.1", r.min_xy_m[1])?;
-    n("room.size_x_m", r.size_x_m)?;
-    n("room.size_y_m", r.size_y_m)?;
-    n("room.height_m", r.height_m)?;
-    n("room.ceiling_offset_m", r.ceiling_offset_m)?;
+    each(&[
+        ("room.min_xy_m.0", r.min_xy_m[0]),
+        ("room.min_xy_m.1", r.min_xy_m[1]),
+        ("room.size_x_m", r.size_x_m),
+        ("room.size_y_m", r.size_y_m),
+        ("room.height_m", r.height_m),
+        ("room.ceiling_offset_m", r.ceiling_offset_m),
+    ])?;
     less_than(
         "room.ceiling_offset_m",
         r.ceiling_offset_m,
@@ -137,34 +151,32 @@ fn room(r: &Room) -> Result<(), Bad> {
 
 /// The crawler: an arm range wider than twice its margin, positive limits.
 fn crawler(c: &Crawler) -> Result<(), Bad> {
-    n("crawler.arm_min_m", c.arm_min_m)?;
-    n("crawler.arm_max_m", c.arm_max_m)?;
-    less_than(
-        "crawler.arm_min_m",
-        c.arm_min_m,
-        "crawler.arm_max_m",
-        c.arm_max_m,
+    ordered(
+        ("crawler.arm_min_m", c.arm_min_m),
+        ("crawler.arm_max_m", c.arm_max_m),
     )?;
-    n("crawler.mass_kg", c.mass_kg)?;
-    n("crawler.bar_speed_max_radps", c.bar_speed_max_radps)?;
-    n("crawler.bar_accel_max_radps2", c.bar_accel_max_radps2)?;
-    n(
-        "crawler.arm_turn_speed_max_radps",
-        c.arm_turn_speed_max_radps,
-    )?;
-    n(
-        "crawler.arm_turn_accel_max_radps2",
-        c.arm_turn_accel_max_radps2,
-    )?;
-    n(
-        "crawler.arm_extension_speed_max_mps",
-        c.arm_extension_speed_max_mps,
-    )?;
-    n(
-        "crawler.arm_extension_accel_max_mps2",
-        c.arm_extension_accel_max_mps2,
-    )?;
-    n("crawler.arm_margin_m", c.arm_margin_m)?;
+    each(&[
+        ("crawler.mass_kg", c.mass_kg),
+        ("crawler.bar_speed_max_radps", c.bar_speed_max_radps),
+        ("crawler.bar_accel_max_radps2", c.bar_accel_max_radps2),
+        (
+            "crawler.arm_turn_speed_max_radps",
+            c.arm_turn_speed_max_radps,
+        ),
+        (
+            "crawler.arm_turn_accel_max_radps2",
+            c.arm_turn_accel_max_radps2,
+        ),
+        (
+            "crawler.arm_extension_speed_max_mps",
+            c.arm_extension_speed_max_mps,
+        ),
+        (
+            "crawler.arm_extension_accel_max_mps2",
+            c.arm_extension_accel_max_mps2,
+        ),
+        ("crawler.arm_margin_m", c.arm_margin_m),
+    ])?;
     if 2.0 * c.arm_margin_m >= c.arm_max_m - c.arm_min_m {
         return Err(bad(
             "crawler.arm_margin_m",
@@ -180,23 +192,27 @@ fn crawler(c: &Crawler) -> Result<(), Bad> {
 
 /// The swinging unit: positive sizes, attachment points and rod ends on the plate.
 fn su(su: &SwingingUnit) -> Result<(), Bad> {
-    n("su.mass_kg", su.mass_kg)?;
-    n("su.plate_radius_m", su.plate_radius_m)?;
-    n("su.plate_thickness_m", su.plate_thickness_m)?;
-    n("su.attachment_radius_m", su.attachment_radius_m)?;
+    each(&[
+        ("su.mass_kg", su.mass_kg),
+        ("su.plate_radius_m", su.plate_radius_m),
+        ("su.plate_thickness_m", su.plate_thickness_m),
+        ("su.attachment_radius_m", su.attachment_radius_m),
+    ])?;
     on_plate(
         "su.attachment_radius_m",
         su.attachment_radius_m,
         su.plate_radius_m,
         "attachment points must lie on the plate",
     )?;
-    n(
-        "su.attachment_first_angle_rad",
-        su.attachment_first_angle_rad,
-    )?;
-    n("su.attachment_height_m", su.attachment_height_m)?;
-    n("su.planar_a_m", su.planar_a_m)?;
-    n("su.planar_b_m", su.planar_b_m)?;
+    each(&[
+        (
+            "su.attachment_first_angle_rad",
+            su.attachment_first_angle_rad,
+        ),
+        ("su.attachment_height_m", su.attachment_height_m),
+        ("su.planar_a_m", su.planar_a_m),
+        ("su.planar_b_m", su.planar_b_m),
+    ])?;
     for (field, v) in [
         ("su.planar_a_m", su.planar_a_m),
         ("su.planar_b_m", su.planar_b_m),
@@ -228,16 +244,18 @@ fn fans(f: &Fans, plate_radius_m: f64) -> Result<(), Bad> {
 /// The limits: positive rates, a tension margin below gravity, a swing below
 /// the horizontal, a cable range.
 fn limits(l: &Limits, gravity_mps2: f64) -> Result<(), Bad> {
-    n("limits.cu_speed_max_mps", l.cu_speed_max_mps)?;
-    n("limits.outcome_max_err_m", l.outcome_max_err_m)?;
-    n(
-        "limits.outcome_residual_swing_m",
-        l.outcome_residual_swing_m,
-    )?;
-    n("limits.cu_accel_max_mps2", l.cu_accel_max_mps2)?;
-    n("limits.winch_speed_max_mps", l.winch_speed_max_mps)?;
-    n("limits.cable_tension_min_n", l.cable_tension_min_n)?;
-    n("limits.tension_margin_min_mps2", l.tension_margin_min_mps2)?;
+    each(&[
+        ("limits.cu_speed_max_mps", l.cu_speed_max_mps),
+        ("limits.outcome_max_err_m", l.outcome_max_err_m),
+        (
+            "limits.outcome_residual_swing_m",
+            l.outcome_residual_swing_m,
+        ),
+        ("limits.cu_accel_max_mps2", l.cu_accel_max_mps2),
+        ("limits.winch_speed_max_mps", l.winch_speed_max_mps),
+        ("limits.cable_tension_min_n", l.cable_tension_min_n),
+        ("limits.tension_margin_min_mps2", l.tension_margin_min_mps2),
+    ])?;
     if l.tension_margin_min_mps2 >= gravity_mps2 {
         return Err(bad(
             "limits.tension_margin_min_mps2",
@@ -256,13 +274,9 @@ fn limits(l: &Limits, gravity_mps2: f64) -> Result<(), Bad> {
             "must be less than π/2 (a cable cannot swing above horizontal)",
         ));
     }
-    n("limits.mc_length_min_m", l.mc_length_min_m)?;
-    n("limits.mc_length_max_m", l.mc_length_max_m)?;
-    less_than(
-        "limits.mc_length_min_m",
-        l.mc_length_min_m,
-        "limits.mc_length_max_m",
-        l.mc_length_max_m,
+    ordered(
+        ("limits.mc_length_min_m", l.mc_length_min_m),
+        ("limits.mc_length_max_m", l.mc_length_max_m),
     )?;
     n("limits.clearance_min_m", l.clearance_min_m)
 }
@@ -270,33 +284,31 @@ fn limits(l: &Limits, gravity_mps2: f64) -> Result<(), Bad> {
 /// The planner: a positive rate and an automatic-duration range.
 fn planner(p: &PlannerDefaults) -> Result<(), Bad> {
     n("planner.rate_hz", p.rate_hz)?;
-    n("planner.auto_duration_min_s", p.auto_duration_min_s)?;
-    n("planner.auto_duration_max_s", p.auto_duration_max_s)?;
-    less_than(
-        "planner.auto_duration_min_s",
-        p.auto_duration_min_s,
-        "planner.auto_duration_max_s",
-        p.auto_duration_max_s,
+    ordered(
+        ("planner.auto_duration_min_s", p.auto_duration_min_s),
+        ("planner.auto_duration_max_s", p.auto_duration_max_s),
     )
 }
 
 /// The simulation: a step of at most 0.1 s, non-negative gains, a solver iteration.
 fn sim(sd: &SimDefaults) -> Result<(), Bad> {
-    n("sim.step_s", sd.step_s)?;
-    n("sim.settle_window_s", sd.settle_window_s)?;
-    n("sim.settle_tol_m", sd.settle_tol_m)?;
-    n("sim.kp_n_per_m", sd.kp_n_per_m)?;
-    n("sim.kd_ns_per_m", sd.kd_ns_per_m)?;
-    n("sim.kp_yaw_nm_per_rad", sd.kp_yaw_nm_per_rad)?;
-    n("sim.kd_yaw_nms_per_rad", sd.kd_yaw_nms_per_rad)?;
-    n(
-        "sim.rapier_solver_iterations",
-        f64::from(sd.rapier_solver_iterations),
-    )?;
-    n(
-        "sim.rapier_winch_motor_factor",
-        sd.rapier_winch_motor_factor,
-    )
+    each(&[
+        ("sim.step_s", sd.step_s),
+        ("sim.settle_window_s", sd.settle_window_s),
+        ("sim.settle_tol_m", sd.settle_tol_m),
+        ("sim.kp_n_per_m", sd.kp_n_per_m),
+        ("sim.kd_ns_per_m", sd.kd_ns_per_m),
+        ("sim.kp_yaw_nm_per_rad", sd.kp_yaw_nm_per_rad),
+        ("sim.kd_yaw_nms_per_rad", sd.kd_yaw_nms_per_rad),
+        (
+            "sim.rapier_solver_iterations",
+            f64::from(sd.rapier_solver_iterations),
+        ),
+        (
+            "sim.rapier_winch_motor_factor",
+            sd.rapier_winch_motor_factor,
+        ),
+    ])
 }
 
 /// The obstacles: finite boxes with each lower corner below the upper one.
