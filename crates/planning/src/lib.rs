@@ -42,9 +42,8 @@ pub use jet::{Jet, FACTORIAL, INV_FACTORIAL};
 pub use lengthen::{lengthen_until_feasible, lengthened_s, LENGTHEN_FACTOR, LENGTHEN_MAX_STEPS};
 pub use plan::{
     add_samples, check_grid, check_plan_samples, effective_smoothness, evaluate_path,
-    evaluate_path_from, evaluate_path_reusing, evaluate_verdict_from, plan, plan_reusing,
-    DurationOverride, JoinReport, Plan, PlanOptions, SegmentReport, GRID_BYTES_PER_CELL,
-    PLAN_BYTES_PER_SAMPLE,
+    evaluate_path_from, evaluate_path_reusing, plan, plan_reusing, DurationOverride, JoinReport,
+    Plan, PlanOptions, SegmentReport, GRID_BYTES_PER_CELL, PLAN_BYTES_PER_SAMPLE,
 };
 pub use trajectory::{
     paper_fit_coefficients, rest_to_rest_coefficients, Derivs, Path, Segment, SegmentKind,

@@ -251,46 +251,30 @@ pub fn evaluate_path_reusing(
 }
 
 /// [`evaluate_path`] for a crawler that takes over where `gait_start` says (see
-/// [`Gait::plan_from`]).
+/// [`Gait::plan_from`]). Without `with_samples`, the verdict only (the output
+/// samples and the joins left empty, `stats.samples` 0): for a plan that may
+/// yet be made again with other durations; [`add_samples`] adds them.
 pub fn evaluate_path_from(
     scene: &Scene,
     path: Path,
     (model, smoothness, rate_hz): (Model, usize, f64),
     budget: &Budget,
     gait_start: Option<&crate::GaitStart>,
+    with_samples: bool,
 ) -> Result<Plan, PlanError> {
     evaluate_path_with(
         scene,
         path,
         (model, smoothness, rate_hz),
         budget,
-        Some(Vec::new()),
-        gait_start,
-    )
-}
-
-/// [`evaluate_path_from`] without the output samples and the joins (left
-/// empty, `stats.samples` 0): the verdict only, for a plan that may yet be
-/// made again with other durations; [`add_samples`] adds them.
-pub fn evaluate_verdict_from(
-    scene: &Scene,
-    path: Path,
-    (model, smoothness, rate_hz): (Model, usize, f64),
-    budget: &Budget,
-    gait_start: Option<&crate::GaitStart>,
-) -> Result<Plan, PlanError> {
-    evaluate_path_with(
-        scene,
-        path,
-        (model, smoothness, rate_hz),
-        budget,
-        None,
+        with_samples.then(Vec::new),
         gait_start,
     )
 }
 
 /// The output samples (in `buffer`'s memory) and the joins of a plan made by
-/// [`evaluate_verdict_from`]: then it is the plan [`evaluate_path_from`] makes.
+/// [`evaluate_path_from`] without samples: then it is the plan
+/// [`evaluate_path_from`] makes with them.
 pub fn add_samples(scene: &Scene, plan: &mut Plan, buffer: Vec<Sample>) {
     let (samples, joins) = sample_path(scene, &plan.path, plan.model, plan.rate_hz, buffer);
     plan.stats.samples = samples.len();
@@ -506,12 +490,13 @@ pub fn plan_reusing(
             check_plan_samples(&opts.budget, total, rate_hz)?;
             let (path, reports) = build_path(moves, opts, k, durations)?;
             let mut plan = if any_auto {
-                let mut p = evaluate_verdict_from(
+                let mut p = evaluate_path_from(
                     scene,
                     path,
                     (opts.model, k, rate_hz),
                     &opts.budget,
                     None,
+                    false,
                 )?;
                 p.samples = buffer;
                 p

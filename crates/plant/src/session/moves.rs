@@ -283,11 +283,7 @@ pub fn plan_from(
             let how = (config.model, k, rate_hz);
             let (budget, start) = (&config.budget, gait_start.as_ref());
             sampled = !(auto && replaced.is_some());
-            if !sampled {
-                acroboter_planning::evaluate_verdict_from(scene, path, how, budget, start)
-            } else {
-                acroboter_planning::evaluate_path_from(scene, path, how, budget, start)
-            }
+            acroboter_planning::evaluate_path_from(scene, path, how, budget, start, sampled)
         },
         |dur, plan| {
             let slower_helps =
