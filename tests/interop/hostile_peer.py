@@ -37,12 +37,11 @@ import time
 try:
     import numpy as np
     import zenoh
-    from rosbags.typesys import Stores, get_typestore
+    from ros2_interop import TS, key
 except ImportError as e:  # the CI installs them (.ci/run)
     print(f"missing Python package: {e}; pip install eclipse-zenoh==1.10.2 rosbags==0.11.0", file=sys.stderr)
     sys.exit(2)
 
-TS = get_typestore(Stores.ROS2_JAZZY)
 T = TS.types
 JS, TRAJ, BOOL, EMPTY, STRING, HEADER, DIAG = (
     "sensor_msgs/msg/JointState",
@@ -53,11 +52,6 @@ JS, TRAJ, BOOL, EMPTY, STRING, HEADER, DIAG = (
     "std_msgs/msg/Header",
     "diagnostic_msgs/msg/DiagnosticArray",
 )
-
-
-def key(topic, t, ns="acroboter", domain=0):
-    pkg, kind, name = t.split("/")
-    return f"{domain}/{ns}/{topic}/{pkg}::{kind}::dds_::{name}_/{TS.hash_rihs01(t)}"
 
 
 class Peer:

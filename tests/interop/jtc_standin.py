@@ -46,36 +46,12 @@ import threading
 import time
 
 try:
-    from rosbags.typesys import Stores, get_typestore
+    from ros2_interop import write_definitions
 except ImportError as e:  # the CI installs them (.ci/run)
     print(f"missing Python package: {e}; pip install zenoh-ros2-sdk==0.1.8", file=sys.stderr)
     sys.exit(2)
 
-TYPES = [
-    "sensor_msgs/msg/JointState",
-    "trajectory_msgs/msg/JointTrajectory",
-    "trajectory_msgs/msg/JointTrajectoryPoint",
-    "std_msgs/msg/Header",
-    "std_msgs/msg/Bool",
-    "builtin_interfaces/msg/Time",
-    "builtin_interfaces/msg/Duration",
-]
-SEPARATOR = "=" * 80
 FLOAT_EPSILON = 1.1920928955078125e-07  # std::numeric_limits<float>::epsilon()
-
-
-def write_definitions(folder):
-    """Each type's own .msg text (the first section of rosbags' msgdef) as
-    <folder>/<pkg>/msg/<Name>.msg, the layout the SDK's registry reads."""
-    ts = get_typestore(Stores.ROS2_JAZZY)
-    for t in TYPES:
-        text, _ = ts.generate_msgdef(t, ros_version=2)
-        own = text.split(SEPARATOR)[0].strip() + "\n"
-        pkg, _, name = t.split("/")
-        path = os.path.join(folder, pkg, "msg")
-        os.makedirs(path, exist_ok=True)
-        with open(os.path.join(path, f"{name}.msg"), "w") as f:
-            f.write(own)
 
 
 def say(**event):

@@ -22,12 +22,11 @@ import time
 
 try:
     import zenoh
-    from rosbags.typesys import Stores, get_typestore
+    from ros2_interop import TS, key
 except ImportError as e:  # the CI installs them (.ci/run)
     print(f"missing Python package: {e}; pip install eclipse-zenoh==1.10.2 rosbags==0.11.0", file=sys.stderr)
     sys.exit(2)
 
-TS = get_typestore(Stores.ROS2_JAZZY)
 TYPES = [
     "sensor_msgs/msg/JointState",
     "trajectory_msgs/msg/JointTrajectory",
@@ -38,15 +37,6 @@ TYPES = [
     "geometry_msgs/msg/PoseStamped",
     "diagnostic_msgs/msg/DiagnosticArray",
 ]
-
-
-def dds(t):
-    pkg, kind, name = t.split("/")
-    return f"{pkg}::{kind}::dds_::{name}_"
-
-
-def key(topic, t, ns="acroboter", domain=0):
-    return f"{domain}/{ns}/{topic}/{dds(t)}/{TS.hash_rihs01(t)}"
 
 
 def attachment(seq, gid=b"\x42" * 16):
