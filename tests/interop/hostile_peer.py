@@ -37,21 +37,13 @@ import time
 try:
     import numpy as np
     import zenoh
-    from ros2_interop import TS, key
+    from ros2_interop import LINK_TYPES, TS, key
 except ImportError as e:  # the CI installs them (.ci/run)
     print(f"missing Python package: {e}; pip install eclipse-zenoh==1.10.2 rosbags==0.11.0", file=sys.stderr)
     sys.exit(2)
 
 T = TS.types
-JS, TRAJ, BOOL, EMPTY, STRING, HEADER, DIAG = (
-    "sensor_msgs/msg/JointState",
-    "trajectory_msgs/msg/JointTrajectory",
-    "std_msgs/msg/Bool",
-    "std_msgs/msg/Empty",
-    "std_msgs/msg/String",
-    "std_msgs/msg/Header",
-    "diagnostic_msgs/msg/DiagnosticArray",
-)
+JS, TRAJ, BOOL, EMPTY, STRING, HEADER, _POSE_STAMPED, DIAG = LINK_TYPES
 
 
 class Peer:

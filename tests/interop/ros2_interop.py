@@ -1,5 +1,6 @@
-"""What the interop peers share: rosbags' Jazzy typestore, the rmw_zenoh key
-of a topic, and the .msg files zenoh-ros2-sdk's registry reads.
+"""What the interop peers share: rosbags' Jazzy typestore, the link's
+message types, the rmw_zenoh key of a topic, and the .msg files
+zenoh-ros2-sdk's registry reads.
 
 Imported by the peers beside it (a script's own folder is on Python's path);
 importing it needs rosbags, so the peers import it where they check their
@@ -11,6 +12,18 @@ import os
 from rosbags.typesys import Stores, get_typestore
 
 TS = get_typestore(Stores.ROS2_JAZZY)
+
+# The link's message types (the robot's `MESSAGE_TYPES`, in its order).
+LINK_TYPES = [
+    "sensor_msgs/msg/JointState",
+    "trajectory_msgs/msg/JointTrajectory",
+    "std_msgs/msg/Bool",
+    "std_msgs/msg/Empty",
+    "std_msgs/msg/String",
+    "std_msgs/msg/Header",
+    "geometry_msgs/msg/PoseStamped",
+    "diagnostic_msgs/msg/DiagnosticArray",
+]
 
 # The types zenoh-ros2-sdk's peers declare, each with the types it holds.
 SDK_TYPES = [

@@ -22,21 +22,10 @@ import time
 
 try:
     import zenoh
-    from ros2_interop import TS, key
+    from ros2_interop import LINK_TYPES, TS, key
 except ImportError as e:  # the CI installs them (.ci/run)
     print(f"missing Python package: {e}; pip install eclipse-zenoh==1.10.2 rosbags==0.11.0", file=sys.stderr)
     sys.exit(2)
-
-TYPES = [
-    "sensor_msgs/msg/JointState",
-    "trajectory_msgs/msg/JointTrajectory",
-    "std_msgs/msg/Bool",
-    "std_msgs/msg/Empty",
-    "std_msgs/msg/String",
-    "std_msgs/msg/Header",
-    "geometry_msgs/msg/PoseStamped",
-    "diagnostic_msgs/msg/DiagnosticArray",
-]
 
 
 def attachment(seq, gid=b"\x42" * 16):
@@ -138,7 +127,7 @@ def main():
     p.add_argument("--enable", action="store_true")
     a = p.parse_args()
     if a.mode == "hashes":
-        print(json.dumps({t: TS.hash_rihs01(t) for t in TYPES}))
+        print(json.dumps({t: TS.hash_rihs01(t) for t in LINK_TYPES}))
     elif a.mode == "listen":
         listen(a)
     else:
