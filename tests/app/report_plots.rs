@@ -1,16 +1,18 @@
 //! The rehearsal's plots: after a real `acroboter
 //! rehearse`, every plot `report.md` links exists; each SVG parses as XML and
-//! holds its panels, curves, labelled axes and ticks at 1, 2 or 5 × 10ᵏ; its
-//! simulated curves are `sim.csv`'s values (read back through the SVG's own
-//! axes, within a pixel); each PNG decodes at the SVG's size and is not
-//! blank; `report.html` is self-contained with one figure per move; a plan's
-//! violation is shaded at its time; two runs give the same bytes; an older
-//! run's plots are removed; and hostile series (a zero-length span, one
-//! sample, NaN) neither panic nor print NaN.
+//! holds its title, its panels' headings, legends, labelled axes and ticks at
+//! 1, 2 or 5 × 10ᵏ; its simulated curves are `sim.csv`'s values (read back
+//! through the SVG's own tick labels, within two pixels); each PNG decodes at
+//! the SVG's size and is not blank; `report.html` is self-contained with one
+//! figure per move; a plan's violation is shaded at its time; two runs give
+//! the same bytes; an older run's plots are removed; and hostile series (a
+//! zero-length span, one sample, NaN) neither panic nor print NaN.
 #![allow(clippy::unwrap_used)]
 
-use acroboter::apps::rehearse::plots::chart::{layout, Figure, Panel, Series, Span, SpanKind};
-use acroboter::apps::rehearse::plots::raster::png_bytes;
+use acroboter::apps::rehearse::plots::chart::{
+    png_bytes, size_px, svg, Figure, Panel, Series, Span, SpanKind,
+};
+use acroboter::apps::rehearse::plots::series::PANELS;
 use std::path::{Path, PathBuf};
 
 use crate::common;
@@ -60,72 +62,121 @@ fn attr(n: roxmltree::Node, name: &str) -> f64 {
         .unwrap_or_else(|e| panic!("{name} of {n:?}: {e}"))
 }
 
-fn data(n: roxmltree::Node, name: &str) -> f64 {
-    attr(n, &format!("data-{name}"))
+/// A text of the SVG: what it says, where, and its anchor.
+struct Text {
+    text: String,
+    x: f64,
+    y: f64,
+    anchor: String,
 }
 
-fn class_is(n: &roxmltree::Node, class: &str) -> bool {
-    n.attribute("class") == Some(class)
+fn texts(doc: &roxmltree::Document) -> Vec<Text> {
+    doc.descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .map(|n| Text {
+            text: n.text().unwrap_or_default().to_string(),
+            x: attr(n, "x"),
+            y: attr(n, "y"),
+            anchor: n.attribute("text-anchor").unwrap_or("start").to_string(),
+        })
+        .collect()
 }
 
-/// A panel's mapping between pixels and values.
+/// A panel's band of the figure (from its heading to the next one's), px.
+fn band(doc: &roxmltree::Document, id: &str) -> (f64, f64) {
+    let ts = texts(doc);
+    let tops: Vec<f64> = PANELS
+        .iter()
+        .map(|p| {
+            ts.iter()
+                .find(|t| t.text == p.title)
+                .unwrap_or_else(|| panic!("no heading {:?}", p.title))
+                .y
+        })
+        .collect();
+    let k = PANELS.iter().position(|p| p.id == id).unwrap();
+    (tops[k], tops.get(k + 1).copied().unwrap_or(f64::INFINITY))
+}
+
+/// A linear map between pixels and values, fitted to tick labels
+/// (value, pixel): value of pixel, and value units per pixel.
+struct Fit {
+    v0: f64,
+    p0: f64,
+    per_px: f64,
+}
+
+impl Fit {
+    fn of(ticks: &[(f64, f64)]) -> Fit {
+        let (a, b) = (ticks[0], ticks[ticks.len() - 1]);
+        Fit {
+            v0: a.0,
+            p0: a.1,
+            per_px: (b.0 - a.0) / (b.1 - a.1),
+        }
+    }
+    fn v(&self, p: f64) -> f64 {
+        self.v0 + (p - self.p0) * self.per_px
+    }
+}
+
+/// A panel's mapping read from its tick labels: time on x, value on y.
 struct Axes {
-    t0_s: f64,
-    t1_s: f64,
-    y0: f64,
-    y1: f64,
-    /// The plot area: x, y, width, height, px.
-    area: [f64; 4],
+    t: Fit,
+    v: Fit,
+    /// The tick values, x then y.
+    ticks: (Vec<f64>, Vec<f64>),
 }
 
 impl Axes {
-    fn of(panel: roxmltree::Node) -> Axes {
-        let area = panel
-            .descendants()
-            .find(|n| class_is(n, "area"))
-            .expect("a plot area");
+    fn of(doc: &roxmltree::Document, id: &str) -> Axes {
+        let (top, bottom) = band(doc, id);
+        let numeric = |t: &Text, anchor: &str| {
+            (t.anchor == anchor && t.y > top && t.y < bottom)
+                .then(|| t.text.parse::<f64>().ok())
+                .flatten()
+        };
+        let ts = texts(doc);
+        let x: Vec<(f64, f64)> = ts
+            .iter()
+            .filter_map(|t| numeric(t, "middle").map(|v| (v, t.x)))
+            .collect();
+        let y: Vec<(f64, f64)> = ts
+            .iter()
+            .filter_map(|t| numeric(t, "end").map(|v| (v, t.y)))
+            .collect();
+        assert!(x.len() >= 3 && y.len() >= 3, "{id}: ticks {x:?} {y:?}");
         Axes {
-            t0_s: data(panel, "t0-s"),
-            t1_s: data(panel, "t1-s"),
-            y0: data(panel, "y0"),
-            y1: data(panel, "y1"),
-            area: [
-                attr(area, "x"),
-                attr(area, "y"),
-                attr(area, "width"),
-                attr(area, "height"),
-            ],
+            t: Fit::of(&x),
+            v: Fit::of(&y),
+            ticks: (
+                x.iter().map(|p| p.0).collect(),
+                y.iter().map(|p| p.0).collect(),
+            ),
         }
-    }
-    fn t_of(&self, x: f64) -> f64 {
-        self.t0_s + (x - self.area[0]) / self.area[2] * (self.t1_s - self.t0_s)
-    }
-    fn v_of(&self, y: f64) -> f64 {
-        self.y1 - (y - self.area[1]) / self.area[3] * (self.y1 - self.y0)
     }
     /// Seconds and value units per pixel.
     fn px(&self) -> (f64, f64) {
-        (
-            (self.t1_s - self.t0_s) / self.area[2],
-            (self.y1 - self.y0) / self.area[3],
-        )
+        (self.t.per_px.abs(), self.v.per_px.abs())
     }
 }
 
-/// The points of a series group (its paths' vertices and its dots), px.
-fn series_points(series: roxmltree::Node) -> Vec<[f64; 2]> {
+/// The points of the polylines and dots of colour `color` (`#RRGGBB`) in
+/// panel `id`'s band, px.
+fn curve_points(doc: &roxmltree::Document, id: &str, color: &str) -> Vec<[f64; 2]> {
+    let (top, bottom) = band(doc, id);
     let mut pts = Vec::new();
-    for n in series.descendants() {
-        if n.has_tag_name("path") {
-            let d = n.attribute("d").unwrap();
-            for p in d.split(['M', 'L']).filter(|s| !s.is_empty()) {
+    for n in doc.descendants() {
+        if n.has_tag_name("polyline") && n.attribute("stroke") == Some(color) {
+            for p in n.attribute("points").unwrap().split_whitespace() {
                 let (x, y) = p.split_once(',').unwrap();
                 pts.push([x.parse().unwrap(), y.parse().unwrap()]);
             }
-        } else if n.has_tag_name("circle") {
+        } else if n.has_tag_name("circle") && n.attribute("fill") == Some(color) {
             pts.push([attr(n, "cx"), attr(n, "cy")]);
         }
     }
+    pts.retain(|p| p[1] > top && p[1] < bottom);
     pts
 }
 
@@ -133,25 +184,6 @@ fn assert_no_nan(svg: &str, what: &str) {
     for bad in ["NaN", "inf"] {
         assert!(!svg.contains(bad), "{what} holds {bad}");
     }
-}
-
-/// The figure's panels by quantity.
-fn panels<'a>(doc: &'a roxmltree::Document<'a>) -> Vec<roxmltree::Node<'a, 'a>> {
-    doc.descendants().filter(|n| class_is(n, "panel")).collect()
-}
-
-fn panel<'a>(doc: &'a roxmltree::Document<'a>, id: &str) -> roxmltree::Node<'a, 'a> {
-    panels(doc)
-        .into_iter()
-        .find(|p| p.attribute("data-quantity") == Some(id))
-        .unwrap_or_else(|| panic!("no panel {id}"))
-}
-
-fn series<'a>(panel: roxmltree::Node<'a, 'a>, name: &str) -> roxmltree::Node<'a, 'a> {
-    panel
-        .descendants()
-        .find(|n| class_is(n, "series") && n.attribute("data-name") == Some(name))
-        .unwrap_or_else(|| panic!("no series {name}"))
 }
 
 /// Every point of `series` maps back to a value of `column` (scaled by
@@ -164,11 +196,12 @@ fn assert_matches_csv(axes: &Axes, pts: &[[f64; 2]], csv: &Csv, column: &str, sc
         .map(|r| (r[t].parse().unwrap(), r[c].parse::<f64>().unwrap() * scale))
         .collect();
     let (dt, dv) = axes.px();
+    let (dt, dv) = (2.0 * dt, 2.0 * dv);
     assert!(pts.len() > 20, "{column}: {} points", pts.len());
     // Every point, and no more than ~2000 of them (decimated).
     assert!(pts.len() <= 2100, "{column}: {} points", pts.len());
     for (k, p) in pts.iter().enumerate() {
-        let (ts, v) = (axes.t_of(p[0]), axes.v_of(p[1]));
+        let (ts, v) = (axes.t.v(p[0]), axes.v.v(p[1]));
         let near: Vec<f64> = rows
             .iter()
             .filter(|(rt, _)| (rt - ts).abs() <= dt)
@@ -231,100 +264,81 @@ fn the_demo_gets_a_figure_per_move_drawn_from_sim_csv() {
             .unwrap_or_else(|e| panic!("{svg_path} is not XML: {e}"));
         let root = doc.root_element();
         assert!(root.has_tag_name("svg"));
-        let title = doc
-            .descendants()
-            .find(|n| class_is(n, "title"))
-            .and_then(|n| n.text())
-            .unwrap();
-        assert!(title.contains(m["name"].as_str().unwrap()), "{title}");
-        let ids: Vec<&str> = panels(&doc)
+        let ts = texts(&doc);
+        let said = |what: &str| ts.iter().any(|t| t.text == what);
+        let title = format!("Move {} of 4: ", i + 1);
+        assert!(
+            ts.iter().any(|t| t.text.starts_with(&title)
+                && t.text.contains(m["name"].as_str().unwrap())),
+            "no title {title}"
+        );
+        // Headings, legends and axes labelled with units, in order.
+        let headings: Vec<f64> = PANELS
             .iter()
-            .filter_map(|p| p.attribute("data-quantity"))
+            .map(|p| ts.iter().find(|t| t.text == p.title).unwrap().y)
             .collect();
-        assert_eq!(
-            ids,
-            ["position", "error", "swing", "mc_length", "tension", "fans"]
-        );
-        // Labelled axes with units; legends; the time axis is the move's span.
-        let labels: Vec<&str> = doc
-            .descendants()
-            .filter(|n| class_is(n, "ylabel"))
-            .filter_map(|n| n.text())
-            .collect();
-        for unit in ["(m)", "(mm)", "(°)", "(N)"] {
-            assert!(labels.iter().any(|l| l.ends_with(unit)), "{labels:?}");
+        assert!(headings.windows(2).all(|w| w[0] < w[1]), "{headings:?}");
+        for name in [
+            "x",
+            "x planned",
+            "y",
+            "y planned",
+            "z",
+            "z planned",
+            "|SU − plan|",
+        ] {
+            assert!(said(name), "no legend {name}");
         }
-        assert!(doc
-            .descendants()
-            .any(|n| class_is(&n, "xlabel") && n.text().is_some_and(|t| t.contains("(s)"))));
-        let pos = panel(&doc, "position");
-        let curves: Vec<&str> = pos
-            .children()
-            .filter(|n| class_is(n, "series"))
-            .filter_map(|n| n.attribute("data-name"))
-            .collect();
-        assert_eq!(
-            curves,
-            ["x", "x planned", "y", "y planned", "z", "z planned"]
-        );
-        let fans = panel(&doc, "fans")
-            .children()
-            .filter(|n| class_is(n, "series"))
-            .count();
-        assert_eq!(fans, 6, "the prototype has six fans");
-        let axes = Axes::of(pos);
+        for k in 1..=6 {
+            assert!(said(&format!("fan {k}")), "the prototype has six fans");
+        }
+        for label in [
+            "SU position (m)",
+            "error (mm)",
+            "swing (°)",
+            "MC length (m)",
+            "tension (N)",
+            "thrust (N)",
+        ] {
+            assert!(said(label), "no axis {label}");
+        }
+        assert!(said("time on the session clock (s)"));
+        // Ticks: 1, 2 or 5 × 10ᵏ apart; the time axis within the move's span.
         let start = m["start_s"].as_f64().unwrap();
         let end = moves
             .get(i + 1)
             .map_or(report["totals"]["simulated_s"].as_f64().unwrap(), |n| {
                 n["start_s"].as_f64().unwrap()
             });
-        assert!((axes.t0_s - start).abs() < 1e-9 && (axes.t1_s - end).abs() < 1e-9);
-        // Ticks: 1, 2 or 5 × 10ᵏ apart, each label where its value maps.
-        for p in panels(&doc) {
-            let axes = Axes::of(p);
-            let ticks: Vec<(f64, f64)> = p
-                .descendants()
-                .filter(|n| class_is(n, "ytick"))
-                .map(|n| {
-                    (
-                        n.text().unwrap().parse::<f64>().unwrap(),
-                        attr(n, "y") - 4.0,
-                    )
-                })
-                .collect();
-            assert!(ticks.len() >= 3, "{ticks:?}");
-            let step = ticks[1].0 - ticks[0].0;
-            assert!(is_nice(step.abs()), "y step {step}");
-            for (v, y) in &ticks {
-                assert!(
-                    (axes.v_of(*y) - v).abs() <= axes.px().1 * 1.01,
-                    "tick {v} at {y}"
-                );
-            }
-            let xt: Vec<f64> = p
-                .descendants()
-                .filter(|n| class_is(n, "xtick"))
-                .map(|n| n.text().unwrap().parse::<f64>().unwrap())
-                .collect();
-            assert!(xt.len() >= 3 && is_nice(xt[1] - xt[0]), "{xt:?}");
+        for p in &PANELS {
+            let axes = Axes::of(&doc, p.id);
+            let (xt, yt) = &axes.ticks;
+            assert!(is_nice((yt[1] - yt[0]).abs()), "{}: y ticks {yt:?}", p.id);
+            assert!(is_nice(xt[1] - xt[0]), "{}: x ticks {xt:?}", p.id);
+            assert!(xt[0] >= start - 1e-9 && xt[xt.len() - 1] <= end + 1e-9);
+            // The time axis spans the move: its first tick is within a step
+            // of the start, its last within a step of the end.
+            assert!(xt[0] - start <= xt[1] - xt[0] + 1e-9, "{xt:?} from {start}");
+            assert!(
+                end - xt[xt.len() - 1] <= xt[1] - xt[0] + 1e-9,
+                "{xt:?} to {end}"
+            );
         }
         // The simulated curves are sim.csv's values.
-        for (name, col) in [
-            ("x", "su_x"),
-            ("y", "su_y"),
-            ("z", "su_z"),
-            ("x planned", "su_des_x"),
+        let pos = Axes::of(&doc, "position");
+        for (color, col) in [
+            ("#E65050", "su_x"),
+            ("#50B450", "su_y"),
+            ("#5078F0", "su_z"),
+            ("#FFAAAA", "su_des_x"),
         ] {
-            let pts = series_points(series(pos, name));
-            assert_matches_csv(&axes, &pts, &csv, col, 1.0);
+            let pts = curve_points(&doc, "position", color);
+            assert_matches_csv(&pos, &pts, &csv, col, 1.0);
         }
-        let err = panel(&doc, "error");
-        let pts = series_points(series(err, "|SU − plan|"));
-        assert_matches_csv(&Axes::of(err), &pts, &csv, "err", 1e3);
-        let fan = panel(&doc, "fans");
-        let pts = series_points(series(fan, "fan 2"));
-        assert_matches_csv(&Axes::of(fan), &pts, &csv, "fan2", 1.0);
+        let pts = curve_points(&doc, "error", "#F0A028");
+        assert_matches_csv(&Axes::of(&doc, "error"), &pts, &csv, "err", 1e3);
+        let pts = curve_points(&doc, "fans", "#50B450");
+        assert_matches_csv(&Axes::of(&doc, "fans"), &pts, &csv, "fan2", 1.0);
         // The PNG: the SVG's size, and drawn (many colours, the x curve's red).
         let png = out.join(svg_path.replace(".svg", ".png"));
         let (w, h, px) = read_png(&png);
@@ -367,46 +381,43 @@ fn a_violation_is_shaded_at_its_time_and_the_bytes_repeat() {
     assert!(!violations.is_empty());
     let text = read_text(&a.join("plots/move-02-dash.svg"));
     let doc = roxmltree::Document::parse(&text).unwrap();
-    for p in panels(&doc) {
-        let axes = Axes::of(p);
-        let rects: Vec<roxmltree::Node> = p
-            .descendants()
-            .filter(|n| class_is(n, "violation"))
+    assert!(texts(&doc).iter().any(|t| t.text == "plan violation"));
+    let shaded: Vec<roxmltree::Node> = doc
+        .descendants()
+        .filter(|n| {
+            n.has_tag_name("rect")
+                && n.attribute("fill") == Some("#E63C3C")
+                && n.attribute("opacity") == Some("0.22")
+        })
+        .collect();
+    for p in &PANELS {
+        let axes = Axes::of(&doc, p.id);
+        let (top, bottom) = band(&doc, p.id);
+        let rects: Vec<&roxmltree::Node> = shaded
+            .iter()
+            .filter(|r| attr(**r, "y") > top && attr(**r, "y") < bottom)
             .collect();
-        assert_eq!(rects.len(), violations.len());
+        assert_eq!(rects.len(), violations.len(), "{}", p.id);
+        let dt = 2.0 * axes.px().0;
         for v in violations {
             let (first, last) = (
                 v["first_t_s"].as_f64().unwrap(),
                 v["last_t_s"].as_f64().unwrap(),
             );
-            let r = rects
-                .iter()
-                .find(|r| r.attribute("data-label") == v["rule"].as_str())
-                .unwrap_or_else(|| panic!("no span for {v}"));
-            let (x, w) = (attr(*r, "x"), attr(*r, "width"));
-            let dt = axes.px().0;
-            let fill = r.attribute("fill-opacity").unwrap().parse::<f64>().unwrap();
-            assert!(fill > 0.0 && fill < 1.0, "translucent");
-            if (last - first) / dt >= 2.0 {
-                assert!(
-                    (axes.t_of(x) - first).abs() <= dt,
-                    "{v}: from {}",
-                    axes.t_of(x)
-                );
-                assert!(
-                    (axes.t_of(x + w) - last).abs() <= dt,
-                    "{v}: to {}",
-                    axes.t_of(x + w)
-                );
-            } else {
-                let mid = axes.t_of(x + w / 2.0);
-                assert!((mid - (first + last) / 2.0).abs() <= dt, "{v}: at {mid}");
-            }
+            let found = rects.iter().any(|r| {
+                let (x, w) = (attr(**r, "x"), attr(**r, "width"));
+                if (last - first) / dt >= 1.0 {
+                    (axes.t.v(x) - first).abs() <= dt && (axes.t.v(x + w) - last).abs() <= dt
+                } else {
+                    (axes.t.v(x + w / 2.0) - (first + last) / 2.0).abs() <= dt
+                }
+            });
+            assert!(found, "{}: no span for {v}", p.id);
         }
     }
     // The step's figure has none.
     let step = read_text(&a.join("plots/move-01-step.svg"));
-    assert!(!step.contains("class=\"violation\""));
+    assert!(!step.contains("#E63C3C"));
     // Two runs: the same plots and page, byte for byte.
     let mut names: Vec<String> = std::fs::read_dir(a.join("plots"))
         .unwrap()
@@ -526,18 +537,21 @@ fn hostile_series_neither_panic_nor_print_nan() {
         ),
     ];
     for (what, fig) in cases {
-        let d = layout(&fig);
-        let svg = d.svg(true);
+        let svg = svg(&fig).unwrap_or_else(|e| panic!("{what}: {e}"));
         assert_no_nan(&svg, what);
         let doc = roxmltree::Document::parse(&svg).unwrap_or_else(|e| panic!("{what}: {e}"));
-        assert!(doc.descendants().any(|n| class_is(&n, "area")), "{what}");
-        let png = png_bytes(&d).unwrap_or_else(|e| panic!("{what}: {e}"));
+        assert!(
+            texts(&doc).iter().any(|t| t.text == fig.title),
+            "{what}: the title"
+        );
+        assert!(doc.descendants().any(|n| n.has_tag_name("rect")), "{what}");
+        let png = png_bytes(&fig).unwrap_or_else(|e| panic!("{what}: {e}"));
         let info = png::Decoder::new(std::io::Cursor::new(png))
             .read_info()
             .unwrap();
         assert_eq!(
             (info.info().width, info.info().height),
-            (d.width_px, d.height_px),
+            size_px(&fig),
             "{what}"
         );
     }

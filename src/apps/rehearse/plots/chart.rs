@@ -1,17 +1,25 @@
-//! A move's figure laid out: a title, then one panel per quantity stacked
-//! over a shared time axis, each with its legend above it, a y axis labelled
-//! with its quantity and unit, ticks at 1, 2 or 5 × 10ᵏ, and the plan's
-//! violations and the session's warnings shaded as translucent spans across
-//! every panel.
+//! A move's figure drawn with `plotters`: a title, then one panel per
+//! quantity stacked over a shared time axis, each with its legend on its
+//! title's line, a y axis labelled with its quantity and unit, ticks at 1, 2
+//! or 5 × 10ᵏ, and the plan's violations and the session's warnings shaded
+//! as translucent spans across every panel.
 //!
-//! How it works: [`layout`] maps each panel's data to pixels (time on x over
-//! the move's span, exactly; values on y over the data's range padded by 5%
-//! and never narrower than the quantity's smallest span, as the viewer's
-//! plots) and gives a [`Drawing`]. Each panel's group carries the mapping as
-//! `data-` attributes (`t0-s`, `t1-s`, `y0`, `y1`) and its plot area as a
-//! rect of class `area`, so a reader can turn pixels back into values.
+//! How it works: [`svg`] and [`png_bytes`] draw the same [`Figure`] on
+//! plotters' SVG backend and on its bitmap backend (encoded as 8-bit RGB PNG
+//! with the `png` crate). Time runs on x over the move's span exactly; values
+//! on y over the data's range padded by 5% and never narrower than the
+//! quantity's smallest span, as the viewer's plots. Text is measured and, in
+//! the PNG, drawn from the bundled Ubuntu Light (`assets/fonts`), so neither
+//! output depends on a system font; the SVG keeps its text as text. Non-finite
+//! values are gaps, never coordinates, so the SVG never holds `NaN`, and the
+//! same figure gives the same bytes.
 
-use super::draw::{finite_runs, Anchor, Drawing, Rgb, Shape};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+/// An sRGB colour, 0 … 255 per channel (as egui's `Color32::from_rgb`).
+pub type Rgb = [u8; 3];
 
 /// One curve of a panel: its legend name, colour, dashing and points
 /// (time s, value in the panel's unit; `None`: a gap).
@@ -30,7 +38,7 @@ pub struct Series {
 /// One panel: a quantity over the move.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Panel {
-    /// Its id (`position`, `error`, …; the SVG group's `data-quantity`).
+    /// Its id (`position`, `error`, …).
     pub id: &'static str,
     /// The heading above it.
     pub title: &'static str,
@@ -85,27 +93,40 @@ pub struct Figure {
 
 /// Figure width, px.
 pub const WIDTH_PX: u32 = 960;
-const LEFT_PX: f64 = 78.0;
-const RIGHT_PX: f64 = 24.0;
-const HEADER_PX: f64 = 62.0;
-const PANEL_TITLE_PX: f64 = 26.0;
+const LEFT_PX: i32 = 78;
+const RIGHT_PX: i32 = 24;
+const HEADER_PX: i32 = 62;
+const PANEL_TITLE_PX: i32 = 26;
 /// Height of a panel's plot area, px.
-pub const PLOT_PX: f64 = 132.0;
-const TICKS_PX: f64 = 30.0;
-const FOOTER_PX: f64 = 22.0;
+pub const PLOT_PX: i32 = 132;
+const TICKS_PX: i32 = 30;
+const FOOTER_PX: i32 = 22;
 
 const INK: Rgb = [30, 30, 36];
 const FAINT: Rgb = [110, 110, 118];
 const GRID: Rgb = [226, 228, 234];
 const FRAME: Rgb = [150, 152, 160];
+const BACKGROUND: Rgb = [248, 249, 251];
 /// The plan's violations (the viewer's error red).
 pub const VIOLATION: Rgb = [230, 60, 60];
 /// Session warnings (the timeline's gust orange).
 pub const WARNING: Rgb = [245, 150, 20];
 
+/// The font text is measured and rasterised with (Ubuntu Light, the font
+/// egui ships; its licence beside it).
+const FONT: &[u8] = include_bytes!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/assets/fonts/Ubuntu-Light.ttf"
+));
+
 /// The figure's height for `panels` panels, px.
 pub fn height_px(panels: usize) -> u32 {
-    (HEADER_PX + panels as f64 * (PANEL_TITLE_PX + PLOT_PX + TICKS_PX) + FOOTER_PX) as u32
+    (HEADER_PX + panels as i32 * (PANEL_TITLE_PX + PLOT_PX + TICKS_PX) + FOOTER_PX) as u32
+}
+
+/// The size of `fig`'s images, px.
+pub fn size_px(fig: &Figure) -> (u32, u32) {
+    (WIDTH_PX, height_px(fig.panels.len()))
 }
 
 /// Ticks over `[lo, hi]`, about `target` of them: the step (1, 2 or 5 × 10ᵏ)
@@ -180,251 +201,226 @@ pub fn time_range(fig: &Figure) -> (f64, f64) {
     }
 }
 
-fn text(
-    at: [f64; 2],
-    s: String,
-    size: f64,
-    color: Rgb,
-    anchor: Anchor,
-    class: &'static str,
-) -> Shape {
-    Shape::Text {
-        at_px: at,
-        text: s,
-        size_px: size,
-        color,
-        anchor,
-        vertical: false,
-        class,
+/// The points of `points` split at the gaps (`None` or a non-finite
+/// coordinate): the runs a curve draws.
+pub fn finite_runs(points: impl IntoIterator<Item = Option<[f64; 2]>>) -> Vec<Vec<[f64; 2]>> {
+    let mut runs: Vec<Vec<[f64; 2]>> = vec![Vec::new()];
+    for p in points {
+        match p {
+            Some(p) if p[0].is_finite() && p[1].is_finite() => {
+                if let Some(r) = runs.last_mut() {
+                    r.push(p);
+                }
+            }
+            _ => {
+                if runs.last().is_some_and(|r| !r.is_empty()) {
+                    runs.push(Vec::new());
+                }
+            }
+        }
     }
+    runs.retain(|r| !r.is_empty());
+    runs
 }
 
-fn line(a: [f64; 2], b: [f64; 2], color: Rgb, width: f64, class: &'static str) -> Shape {
-    Shape::Path {
-        runs: vec![vec![a, b]],
-        color,
-        width_px: width,
-        dash_px: None,
-        class,
-    }
+/// The bundled font as plotters' sans-serif (once per process).
+fn register_font() -> Result<(), String> {
+    static DONE: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
+    DONE.get_or_init(|| {
+        plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
+            .map_err(|_| "the bundled font assets/fonts/Ubuntu-Light.ttf does not load".to_string())
+    })
+    .clone()
 }
 
-/// A legend entry's width at 12 px, px (an estimate that fits both renderings).
-fn legend_width(name: &str) -> f64 {
-    30.0 + 6.4 * name.chars().count() as f64 + 16.0
+fn rgb(c: Rgb) -> RGBColor {
+    RGBColor(c[0], c[1], c[2])
 }
 
-/// Lay `fig` out (see the module notes).
-pub fn layout(fig: &Figure) -> Drawing {
-    let w = WIDTH_PX as f64;
-    let mut sh = Vec::new();
+fn font(size_px: f64, c: Rgb) -> TextStyle<'static> {
+    ("sans-serif", size_px).into_font().color(&rgb(c))
+}
+
+/// `fig` drawn on `root` (see the module notes).
+fn draw<DB: DrawingBackend>(
+    fig: &Figure,
+    root: &DrawingArea<DB, Shift>,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    root.fill(&rgb(BACKGROUND))?;
     let (t0, t1) = time_range(fig);
-    let (ax0, ax1) = (LEFT_PX, w - RIGHT_PX);
-    let x_of = |t: f64| ax0 + (t - t0) / (t1 - t0) * (ax1 - ax0);
-    sh.push(text(
-        [LEFT_PX - 60.0, 26.0],
-        fig.title.clone(),
-        19.0,
-        INK,
-        Anchor::Start,
-        "title",
-    ));
-    sh.push(text(
-        [LEFT_PX - 60.0, 46.0],
-        fig.subtitle.clone(),
-        12.5,
-        FAINT,
-        Anchor::Start,
-        "subtitle",
-    ));
-    // The spans' legend, at the right of the header, when there are spans.
-    let mut lx = ax1;
+    let right = WIDTH_PX as i32 - RIGHT_PX;
+    root.draw_text(&fig.title, &font(22.0, INK), (LEFT_PX - 60, 8))?;
+    root.draw_text(&fig.subtitle, &font(15.0, FAINT), (LEFT_PX - 60, 36))?;
+    // A legend entry: a swatch (solid, dashed or a shaded box) and its name,
+    // right-aligned at `x`; the entry's left edge.
+    let legend = |area: &DrawingArea<DB, Shift>,
+                  x: i32,
+                  y: i32,
+                  name: &str,
+                  swatch: &dyn Fn(i32) -> Vec<DynElement<'static, DB, (i32, i32)>>|
+     -> Result<i32, DrawingAreaErrorKind<DB::ErrorType>> {
+        let style = font(14.0, INK);
+        let (w, _) = area.estimate_text_size(name, &style)?;
+        let lx = x - 28 - w as i32 - 16;
+        for e in swatch(lx) {
+            area.draw(&e)?;
+        }
+        area.draw_text(name, &style, (lx + 28, y))?;
+        Ok(lx)
+    };
+    let mut lx = right;
     for (kind, name, color) in [
         (SpanKind::Warning, "warning", WARNING),
         (SpanKind::Violation, "plan violation", VIOLATION),
     ] {
         if fig.spans.iter().any(|s| s.kind == kind) {
-            lx -= legend_width(name);
-            sh.push(Shape::Rect {
-                xywh_px: [lx, 15.0, 22.0, 13.0],
-                fill: Some((color, 0.35)),
-                stroke: None,
-                class: "legend-span",
-                data: vec![("name", name.to_string())],
-            });
-            sh.push(text(
-                [lx + 28.0, 26.0],
-                name.to_string(),
-                12.0,
-                INK,
-                Anchor::Start,
-                "legend",
-            ));
+            let boxed = move |x: i32| {
+                vec![
+                    Rectangle::new([(x, 14), (x + 22, 27)], rgb(color).mix(0.35).filled())
+                        .into_dyn(),
+                ]
+            };
+            lx = legend(root, lx, 12, name, &boxed)?;
         }
     }
     let (x_step, x_ticks) = nice_ticks(t0, t1, 10.0);
     let n = fig.panels.len();
+    let (_, mut rest) = root.split_vertically(HEADER_PX);
     for (k, panel) in fig.panels.iter().enumerate() {
-        let top = HEADER_PX + k as f64 * (PANEL_TITLE_PX + PLOT_PX + TICKS_PX);
-        let (ay0, ay1) = (top + PANEL_TITLE_PX, top + PANEL_TITLE_PX + PLOT_PX);
-        let (y0, y1) = y_range(panel);
-        let y_of = |v: f64| ay1 - (v - y0) / (y1 - y0) * (ay1 - ay0);
-        sh.push(Shape::Begin {
-            class: "panel",
-            data: vec![
-                ("quantity", panel.id.to_string()),
-                ("unit", panel.unit.to_string()),
-                ("t0-s", format!("{t0}")),
-                ("t1-s", format!("{t1}")),
-                ("y0", format!("{y0}")),
-                ("y1", format!("{y1}")),
-            ],
-        });
-        sh.push(text(
-            [ax0, top + 18.0],
-            panel.title.to_string(),
-            14.0,
-            INK,
-            Anchor::Start,
-            "panel-title",
-        ));
-        // The legend, right-aligned on the title's line.
-        let mut lx = ax1;
+        let last = k + 1 == n;
+        let footer = if last { FOOTER_PX } else { 0 };
+        let (area, below) = rest.split_vertically(PANEL_TITLE_PX + PLOT_PX + TICKS_PX + footer);
+        rest = below;
+        area.draw_text(panel.title, &font(16.0, INK), (LEFT_PX, 6))?;
+        let mut lx = right;
         for s in panel.series.iter().rev() {
-            lx -= legend_width(&s.name);
-            let mid = top + 14.0;
-            sh.push(Shape::Path {
-                runs: vec![vec![[lx, mid], [lx + 22.0, mid]]],
-                color: s.color,
-                width_px: 2.5,
-                dash_px: s.dashed.then_some(5.0),
-                class: "legend-swatch",
-            });
-            sh.push(text(
-                [lx + 28.0, top + 18.0],
-                s.name.clone(),
-                12.0,
-                INK,
-                Anchor::Start,
-                "legend",
-            ));
+            let (color, dashed) = (rgb(s.color), s.dashed);
+            let line = move |x: i32| {
+                let style = color.stroke_width(3);
+                if dashed {
+                    [(x, x + 6), (x + 9, x + 14), (x + 17, x + 22)]
+                        .map(|(a, b)| PathElement::new(vec![(a, 14), (b, 14)], style).into_dyn())
+                        .into()
+                } else {
+                    vec![PathElement::new(vec![(x, 14), (x + 22, 14)], style).into_dyn()]
+                }
+            };
+            lx = legend(&area, lx, 6, &s.name, &line)?;
         }
-        sh.push(Shape::Rect {
-            xywh_px: [ax0, ay0, ax1 - ax0, ay1 - ay0],
-            fill: Some(([255, 255, 255], 1.0)),
-            stroke: None,
-            class: "area",
-            data: Vec::new(),
-        });
-        // Grid and ticks.
+        let (y0, y1) = y_range(panel);
         let (y_step, y_ticks) = nice_ticks(y0, y1, 5.0);
-        for &v in &y_ticks {
-            let y = y_of(v);
-            sh.push(line([ax0, y], [ax1, y], GRID, 1.0, "grid"));
-            sh.push(line([ax0 - 5.0, y], [ax0, y], FRAME, 1.0, "tick"));
-            sh.push(text(
-                [ax0 - 8.0, y + 4.0],
-                tick_label(v, y_step),
-                11.5,
-                INK,
-                Anchor::End,
-                "ytick",
-            ));
+        let mut chart = ChartBuilder::on(&area)
+            .margin_top(PANEL_TITLE_PX)
+            .margin_right(RIGHT_PX)
+            .x_label_area_size(TICKS_PX + footer)
+            .y_label_area_size(LEFT_PX)
+            .build_cartesian_2d(
+                (t0..t1).with_key_points(x_ticks.clone()),
+                (y0..y1).with_key_points(y_ticks.clone()),
+            )?;
+        chart.plotting_area().fill(&WHITE)?;
+        let x_fmt = |t: &f64| tick_label(*t, x_step);
+        let y_fmt = |v: &f64| tick_label(*v, y_step);
+        let y_desc = format!("{} ({})", panel.axis, panel.unit);
+        let mut mesh = chart.configure_mesh();
+        mesh.bold_line_style(rgb(GRID))
+            .light_line_style(TRANSPARENT)
+            .axis_style(rgb(FRAME))
+            .x_labels(x_ticks.len() + 1)
+            .y_labels(y_ticks.len() + 1)
+            .x_label_formatter(&x_fmt)
+            .y_label_formatter(&y_fmt)
+            .label_style(font(13.0, INK))
+            .axis_desc_style(font(14.0, INK))
+            .y_desc(y_desc);
+        if last {
+            mesh.x_desc("time on the session clock (s)");
         }
-        for &t in &x_ticks {
-            let x = x_of(t);
-            sh.push(line([x, ay0], [x, ay1], GRID, 1.0, "grid"));
-            sh.push(line([x, ay1], [x, ay1 + 5.0], FRAME, 1.0, "tick"));
-            sh.push(text(
-                [x, ay1 + 18.0],
-                tick_label(t, x_step),
-                11.5,
-                INK,
-                Anchor::Middle,
-                "xtick",
-            ));
-        }
-        // The spans, under the curves.
+        mesh.draw()?;
+        // The spans, under the curves, at least 2 px wide so an instant shows.
+        let s_per_px = (t1 - t0) / chart.plotting_area().get_pixel_range().0.len().max(1) as f64;
         for s in &fig.spans {
             if !(s.t0_s.is_finite() && s.t1_s.is_finite()) || s.t1_s < t0 || s.t0_s > t1 {
                 continue;
             }
-            let (a, b) = (x_of(s.t0_s.max(t0)), x_of(s.t1_s.min(t1)));
-            // At least 2 px wide, so an instant shows.
-            let (a, b) = if b - a < 2.0 {
+            let (a, b) = (s.t0_s.max(t0), s.t1_s.min(t1));
+            let (a, b) = if b - a < 2.0 * s_per_px {
                 let m = (a + b) / 2.0;
-                ((m - 1.0).max(ax0), (m + 1.0).min(ax1))
+                ((m - s_per_px).max(t0), (m + s_per_px).min(t1))
             } else {
                 (a, b)
             };
-            let (class, color, alpha) = match s.kind {
-                SpanKind::Violation => ("violation", VIOLATION, 0.22),
-                SpanKind::Warning => ("warning", WARNING, 0.18),
+            let (color, alpha) = match s.kind {
+                SpanKind::Violation => (VIOLATION, 0.22),
+                SpanKind::Warning => (WARNING, 0.18),
             };
-            sh.push(Shape::Rect {
-                xywh_px: [a, ay0, b - a, ay1 - ay0],
-                fill: Some((color, alpha)),
-                stroke: None,
-                class,
-                data: vec![
-                    ("label", s.label.clone()),
-                    ("t0-s", format!("{}", s.t0_s)),
-                    ("t1-s", format!("{}", s.t1_s)),
-                ],
-            });
+            chart.draw_series([Rectangle::new(
+                [(a, y0), (b, y1)],
+                rgb(color).mix(alpha).filled(),
+            )])?;
         }
+        // Far outside the axes is as good as at their edge (and finite).
+        let (ty, tt) = ((y1 - y0) * 10.0, (t1 - t0) * 10.0);
+        let clamp = |p: Option<[f64; 2]>| {
+            p.map(|[t, v]| [t.clamp(t0 - tt, t1 + tt), v.clamp(y0 - ty, y1 + ty)])
+        };
         for s in &panel.series {
-            // Far outside the figure is as good as at its edge (and finite).
-            let px = |[t, v]: [f64; 2]| [x_of(t).clamp(-1e4, 1e4), y_of(v).clamp(-1e4, 1e4)];
-            let runs = finite_runs(s.points.iter().map(|p| p.map(px)));
-            sh.push(Shape::Begin {
-                class: "series",
-                data: vec![("name", s.name.clone())],
-            });
-            sh.push(Shape::Path {
-                runs,
-                color: s.color,
-                width_px: if s.dashed { 1.6 } else { 1.8 },
-                dash_px: s.dashed.then_some(5.0),
-                class: "curve",
-            });
-            sh.push(Shape::End);
+            let style = rgb(s.color).stroke_width(2);
+            for run in finite_runs(s.points.iter().copied().map(clamp)) {
+                let pts = run.iter().map(|p| (p[0], p[1]));
+                match (run.len(), s.dashed) {
+                    (1, _) => {
+                        chart.draw_series([Circle::new(
+                            (run[0][0], run[0][1]),
+                            2,
+                            style.filled(),
+                        )])?;
+                    }
+                    (_, true) => {
+                        chart.draw_series(DashedLineSeries::new(pts, 5, 4, style))?;
+                    }
+                    (_, false) => {
+                        chart.draw_series(LineSeries::new(pts, style))?;
+                    }
+                }
+            }
         }
-        sh.push(Shape::Rect {
-            xywh_px: [ax0, ay0, ax1 - ax0, ay1 - ay0],
-            fill: None,
-            stroke: Some((FRAME, 1.0)),
-            class: "frame",
-            data: Vec::new(),
-        });
-        sh.push(Shape::Text {
-            at_px: [LEFT_PX - 56.0, (ay0 + ay1) / 2.0],
-            text: format!("{} ({})", panel.axis, panel.unit),
-            size_px: 12.0,
-            color: INK,
-            anchor: Anchor::Middle,
-            vertical: true,
-            class: "ylabel",
-        });
-        if k + 1 == n {
-            sh.push(text(
-                [(ax0 + ax1) / 2.0, ay1 + TICKS_PX + 8.0],
-                "time on the session clock (s)".to_string(),
-                12.5,
-                INK,
-                Anchor::Middle,
-                "xlabel",
-            ));
-        }
-        sh.push(Shape::End);
+        chart.draw_series([Rectangle::new(
+            [(t0, y0), (t1, y1)],
+            rgb(FRAME).stroke_width(1),
+        )])?;
     }
-    Drawing {
-        width_px: WIDTH_PX,
-        height_px: height_px(n),
-        background: [248, 249, 251],
-        title: fig.title.clone(),
-        shapes: sh,
+    root.present()
+}
+
+/// `fig` as a standalone SVG file's text.
+pub fn svg(fig: &Figure) -> Result<String, String> {
+    register_font()?;
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, size_px(fig)).into_drawing_area();
+        draw(fig, &root).map_err(|e| format!("the figure {:?} as SVG: {e}", fig.title))?;
     }
+    Ok(text)
+}
+
+/// `fig` as PNG bytes (8-bit RGB).
+pub fn png_bytes(fig: &Figure) -> Result<Vec<u8>, String> {
+    register_font()?;
+    let (w, h) = size_px(fig);
+    let mut rgb = vec![0u8; w as usize * h as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+        draw(fig, &root).map_err(|e| format!("the figure {:?} as PNG: {e}", fig.title))?;
+    }
+    let mut out = Vec::new();
+    let mut enc = png::Encoder::new(&mut out, w, h);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    let mut writer = enc.write_header().map_err(|e| e.to_string())?;
+    writer.write_image_data(&rgb).map_err(|e| e.to_string())?;
+    writer.finish().map_err(|e| e.to_string())?;
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -445,6 +441,24 @@ mod tests {
         assert_eq!(tick_label(20.0, 5.0), "20");
         assert!(nice_ticks(1.0, 1.0, 5.0).1.is_empty());
         assert!(nice_ticks(f64::NAN, 1.0, 5.0).1.is_empty());
+    }
+
+    #[test]
+    fn gaps_and_non_finite_points_split_the_runs() {
+        let runs = finite_runs([
+            Some([0.0, 1.0]),
+            Some([1.0, f64::NAN]),
+            Some([2.0, 2.0]),
+            None,
+            None,
+            Some([3.0, 3.0]),
+            Some([4.0, f64::INFINITY]),
+        ]);
+        assert_eq!(
+            runs,
+            vec![vec![[0.0, 1.0]], vec![[2.0, 2.0]], vec![[3.0, 3.0]]]
+        );
+        assert!(finite_runs([None, Some([f64::NAN, 0.0])]).is_empty());
     }
 
     #[test]

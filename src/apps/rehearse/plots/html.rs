@@ -3,7 +3,6 @@
 //! so it opens offline and can be mailed as one file.
 
 use super::super::report::{move_label, Report};
-use super::draw::escape;
 use super::FigureFiles;
 use std::io::{Read, Write};
 use std::path::PathBuf;
@@ -121,4 +120,21 @@ pub fn write_html(
     }
     writeln!(w, "</body>\n</html>")?;
     Ok(())
+}
+
+/// `text` with `&`, `<`, `>` and `"` escaped for HTML, control characters
+/// but tab as spaces.
+fn escape(text: &str) -> String {
+    let mut s = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => s.push_str("&amp;"),
+            '<' => s.push_str("&lt;"),
+            '>' => s.push_str("&gt;"),
+            '"' => s.push_str("&quot;"),
+            c if (c as u32) < 0x20 && c != '\t' => s.push(' '),
+            c => s.push(c),
+        }
+    }
+    s
 }

@@ -9,17 +9,14 @@
 //! staged `sim.csv` back once, in time order, gathering each move's samples
 //! over its span (its start to the next move's, the last to the run's end)
 //! into a [`MoveSeries`] of bounded size (min/max per time bucket), and when
-//! a span is over lays its figure out ([`chart::layout`]), writes the SVG
-//! ([`draw::Drawing::svg`]) and the PNG ([`raster::png_bytes`]) through the
-//! same [`Staged`] set as the other outputs, and drops it: memory holds one
-//! move at a time. `report.html` ([`html`]) then copies the staged SVGs in.
+//! a span is over draws its figure with plotters as SVG ([`chart::svg`]) and
+//! PNG ([`chart::png_bytes`]), writes both through the same [`Staged`] set as
+//! the other outputs, and drops it: memory holds one move at a time. `report.html` ([`html`]) then copies the staged SVGs in.
 //! Plot files of an earlier run that this one does not write are removed at
 //! the commit. Same export, same bytes.
 
 pub mod chart;
-pub mod draw;
 mod html;
-pub mod raster;
 pub mod series;
 
 pub use series::{CsvSamples, MoveSeries};
@@ -154,7 +151,7 @@ pub fn move_figure(report: &Report, i: usize, series: &MoveSeries) -> Figure {
     }
 }
 
-/// Lay out, write and stage one figure; its staged SVG's path.
+/// Draw, write and stage one figure; its staged SVG's path.
 fn stage_figure(
     report: &Report,
     i: usize,
@@ -164,17 +161,16 @@ fn stage_figure(
     out: &mut Vec<(FigureFiles, PathBuf)>,
 ) -> Result<(), RehearseError> {
     let fig = move_figure(report, i, series);
-    let drawing = chart::layout(&fig);
     let stem = figure_stem(i, &report.moves[i].name, report.moves.len());
     let (svg, png) = (
         format!("{PLOTS_DIR}/{stem}.svg"),
         format!("{PLOTS_DIR}/{stem}.png"),
     );
     let svg_tmp = outputs.file(&dir.join(&svg), |f| {
-        f.write_all(drawing.svg(true).as_bytes())
+        f.write_all(chart::svg(&fig).map_err(std::io::Error::other)?.as_bytes())
     })?;
     outputs.file(&dir.join(&png), |f| {
-        f.write_all(&raster::png_bytes(&drawing).map_err(std::io::Error::other)?)
+        f.write_all(&chart::png_bytes(&fig).map_err(std::io::Error::other)?)
     })?;
     out.push((
         FigureFiles {
@@ -182,7 +178,7 @@ fn stage_figure(
             title: fig.title,
             svg,
             png,
-            size_px: (drawing.width_px, drawing.height_px),
+            size_px: chart::size_px(&fig),
         },
         svg_tmp,
     ));

@@ -12,8 +12,7 @@
 //! the export, and the peaks are kept. [`PANELS`] lists the quantities with
 //! the viewer's names, units and colours (`src/apps/viewer/plots.rs`).
 
-use super::chart::{Panel, Series};
-use super::draw::Rgb;
+use super::chart::{Panel, Rgb, Series};
 use crate::plant::SimSample;
 use std::io::BufRead;
 
