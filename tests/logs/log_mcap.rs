@@ -543,17 +543,12 @@ fn an_independent_reader_decodes_the_log_with_its_own_schemas() {
     let log = demo_log();
     let dir = common::temp_dir();
     let json = dir.path().join("read.json");
-    let out = std::process::Command::new("python3")
-        .arg(common::repo_path("tests/interop/read_mcap.py"))
-        .arg(demo_out().join("run.mcap"))
-        .arg(&json)
-        .output()
-        .expect("python3 runs");
-    assert!(
-        out.status.success(),
-        "read_mcap.py: {}\n{}",
-        out.status,
-        String::from_utf8_lossy(&out.stderr)
+    succeeds(
+        "read_mcap.py",
+        std::process::Command::new("python3")
+            .arg(common::repo_path("tests/interop/read_mcap.py"))
+            .arg(demo_out().join("run.mcap"))
+            .arg(&json),
     );
     let theirs = common::read_json(&json);
     for c in log.channels() {
@@ -791,6 +786,18 @@ fn simulate_log() -> &'static Path {
     .1
 }
 
+/// The output of `cmd` (`name` in messages), which must run and exit 0.
+fn succeeds(name: &str, cmd: &mut std::process::Command) -> std::process::Output {
+    let out = cmd.output().unwrap_or_else(|e| panic!("{name} runs: {e}"));
+    assert!(
+        out.status.success(),
+        "{name}: {}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 /// tests/foxglove/check.mjs on `files`: what Foxglove's own libraries read
 /// (see the script's notes), keyed by file.
 fn foxglove(files: &[&Path]) -> serde_json::Value {
@@ -799,16 +806,11 @@ fn foxglove(files: &[&Path]) -> serde_json::Value {
         dir.join("node_modules/@mcap/core").is_dir() && dir.join("node_modules/@foxglove/rosmsg").is_dir(),
         "Foxglove's libraries are not installed: run `npm ci --prefix tests/foxglove` (.ci/run does)"
     );
-    let out = std::process::Command::new("node")
-        .arg(dir.join("check.mjs"))
-        .args(files)
-        .output()
-        .expect("node runs (Node 20)");
-    assert!(
-        out.status.success(),
-        "check.mjs: {}\n{}",
-        out.status,
-        String::from_utf8_lossy(&out.stderr)
+    let out = succeeds(
+        "check.mjs",
+        std::process::Command::new("node")
+            .arg(dir.join("check.mjs"))
+            .args(files),
     );
     serde_json::from_slice(&out.stdout).expect("check.mjs writes JSON")
 }

@@ -6,7 +6,10 @@ use crate::common;
 use acroboter::inputs::Scene;
 use acroboter::planning::Model;
 use acroboter::planning::{DurationOverride, Plan, PlanOptions};
-use acroboter::plant::{simulate, Disturbance, Integrator, PlantKind, SimOptions};
+use acroboter::plant::{
+    simulate, Disturbance, Integrator, PlantKind, SimOptions, CC_COLUMNS, LINK_TENSION_COLUMN,
+    SAMPLE_COLUMNS,
+};
 use common::{acroboter, read_json, temp_dir, waypoint_plan, Csv, RECTANGLE_PATH};
 
 /// The paper's rectangle planned with `model`, smoothness `k`.
@@ -230,11 +233,8 @@ fn disturbance_specs_are_checked() {
     assert!(e.contains("`x`"), "{e}");
 }
 
-#[test]
-fn simulate_command_writes_csv_and_summary() {
-    let dir = temp_dir();
-    let csv = dir.path().join("sim.csv");
-    let json = dir.path().join("sim.json");
+/// `acroboter simulate` of the rectangle on the double plant, k = 6.
+fn simulate_double_k6() -> common::Bin {
     acroboter([
         "simulate",
         "--path",
@@ -244,39 +244,32 @@ fn simulate_command_writes_csv_and_summary() {
         "--smoothness",
         "6",
     ])
-    .args([
-        "--stabilise",
-        "--disturb",
-        "t=3,dur=0.2,fx=5",
-        "--rate",
-        "100",
-    ])
-    .arg("--out")
-    .arg(&csv)
-    .arg("--summary")
-    .arg(&json)
-    .run()
-    .ok();
+}
+
+#[test]
+fn simulate_command_writes_csv_and_summary() {
+    let dir = temp_dir();
+    let csv = dir.path().join("sim.csv");
+    let json = dir.path().join("sim.json");
+    simulate_double_k6()
+        .args([
+            "--stabilise",
+            "--disturb",
+            "t=3,dur=0.2,fx=5",
+            "--rate",
+            "100",
+        ])
+        .arg("--out")
+        .arg(&csv)
+        .arg("--summary")
+        .arg(&json)
+        .run()
+        .ok();
     let table = Csv::read(&csv);
-    for c in [
-        "t",
-        "su_x",
-        "su_y",
-        "su_z",
-        "su_des_x",
-        "su_des_y",
-        "su_des_z",
-        "err",
-        "mc_tension",
-        "fan1",
-        "fan6",
-    ] {
-        assert!(
-            table.header.iter().any(|h| h == c),
-            "{c} in {:?}",
-            table.header
-        );
-    }
+    let mut columns = SAMPLE_COLUMNS.to_vec();
+    columns.extend(CC_COLUMNS);
+    columns.push(LINK_TENSION_COLUMN);
+    assert_eq!(table.header, columns, "the double plant's columns");
     assert_eq!(table.rows.len(), 1101, "11 s at 100 Hz, after the header");
     let s = read_json(&json);
     for k in [
@@ -341,21 +334,13 @@ fn plant_interface_steps_a_reference_plant_with_any_command_source() {
 fn compare_shows_open_loop_and_stabilised_side_by_side() {
     let dir = temp_dir();
     let json = dir.path().join("c.json");
-    let text = acroboter([
-        "simulate",
-        "--path",
-        RECTANGLE_PATH,
-        "--plant",
-        "double",
-        "--smoothness",
-        "6",
-    ])
-    .args(["--disturb", "t=3,dur=0.2,fx=6,fy=-3", "--compare"])
-    .arg("--summary")
-    .arg(&json)
-    .run()
-    .ok()
-    .stdout;
+    let text = simulate_double_k6()
+        .args(["--disturb", "t=3,dur=0.2,fx=6,fy=-3", "--compare"])
+        .arg("--summary")
+        .arg(&json)
+        .run()
+        .ok()
+        .stdout;
     assert!(
         text.contains("open loop")
             && text.contains("stabilised")

@@ -35,7 +35,7 @@ mod schema;
 mod topics;
 mod writer;
 
-pub use csv::{csv_file_name, write_topic_csv, CSV_TYPES};
+pub use self::csv::{csv_file_name, write_topic_csv, CSV_TYPES};
 pub use live_log::{
     dated_log_name, robot_event_level, trajectory_positions_at, LiveLog, LIVE_CLOCK,
     LIVE_METADATA_NAME,

@@ -109,18 +109,15 @@ fn row_values(plan: &Plan, s: &Sample, out: &mut Vec<f64>) {
 
 /// Write the plan's samples as CSV.
 pub fn write_csv(plan: &Plan, w: impl Write) -> std::io::Result<()> {
-    let mut w = std::io::BufWriter::new(w);
-    writeln!(w, "{}", csv_columns(plan.model).join(","))?;
+    let mut w = csv::Writer::from_writer(w);
+    w.write_record(csv_columns(plan.model))?;
     let mut vals = Vec::new();
+    let mut fields: Vec<String> = Vec::new();
     for s in &plan.samples {
         row_values(plan, s, &mut vals);
-        for (i, v) in vals.iter().enumerate() {
-            if i > 0 {
-                w.write_all(b",")?;
-            }
-            write!(w, "{v}")?;
-        }
-        w.write_all(b"\n")?;
+        fields.clear();
+        fields.extend(vals.iter().map(|v| v.to_string()));
+        w.write_record(&fields)?;
     }
     w.flush()
 }

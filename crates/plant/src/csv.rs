@@ -47,8 +47,7 @@ pub fn write_samples_csv<'s>(
     plant: PlantKind,
     w: impl std::io::Write,
 ) -> std::io::Result<()> {
-    use std::io::Write;
-    let mut w = std::io::BufWriter::new(w);
+    let mut w = ::csv::Writer::from_writer(w);
     let mut header = SAMPLE_COLUMNS.to_vec();
     if plant != PlantKind::Single {
         header.extend(CC_COLUMNS);
@@ -56,9 +55,12 @@ pub fn write_samples_csv<'s>(
     if plant == PlantKind::Double {
         header.push(LINK_TENSION_COLUMN);
     }
-    writeln!(w, "{}", header.join(","))?;
+    w.write_record(&header)?;
+    let mut v = Vec::with_capacity(header.len());
+    let mut line: Vec<String> = Vec::with_capacity(header.len());
     for s in samples {
-        let mut v = vec![
+        v.clear();
+        v.extend_from_slice(&[
             s.t_s,
             s.su_m[0],
             s.su_m[1],
@@ -71,7 +73,7 @@ pub fn write_samples_csv<'s>(
             s.cu_m[1],
             s.mc_length_m,
             s.mc_tension_n,
-        ];
+        ]);
         v.extend_from_slice(&s.fan_thrust_n);
         v.push(if s.fans_saturated { 1.0 } else { 0.0 });
         if plant != PlantKind::Single {
@@ -80,8 +82,9 @@ pub fn write_samples_csv<'s>(
         if plant == PlantKind::Double {
             v.push(s.link_tension_n);
         }
-        let line: Vec<String> = v.iter().map(|x| format!("{x}")).collect();
-        writeln!(w, "{}", line.join(","))?;
+        line.clear();
+        line.extend(v.iter().map(|x| x.to_string()));
+        w.write_record(&line)?;
     }
     w.flush()
 }

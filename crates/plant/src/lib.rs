@@ -31,9 +31,11 @@ mod reference;
 mod session;
 mod stabiliser;
 
+pub use self::csv::{
+    write_csv, write_samples_csv, CC_COLUMNS, LINK_TENSION_COLUMN, SAMPLE_COLUMNS,
+};
 pub(crate) use commands::CommandSolver;
 pub use commands::PlanCommands;
-pub use csv::{write_csv, write_samples_csv, CC_COLUMNS, LINK_TENSION_COLUMN, SAMPLE_COLUMNS};
 pub use driver::{new_plant, simulate, simulate_with_contacts};
 pub use fans::FanArray;
 pub use guard::{Divergence, Guard, GuardInput, ROOM_MARGIN_M, TENSION_FACTOR, TILT_MAX_RAD};
