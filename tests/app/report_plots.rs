@@ -74,7 +74,7 @@ fn texts(doc: &roxmltree::Document) -> Vec<Text> {
     doc.descendants()
         .filter(|n| n.has_tag_name("text"))
         .map(|n| Text {
-            text: n.text().unwrap_or_default().to_string(),
+            text: n.text().unwrap_or_default().trim().to_string(),
             x: attr(n, "x"),
             y: attr(n, "y"),
             anchor: n.attribute("text-anchor").unwrap_or("start").to_string(),

@@ -14,9 +14,10 @@
 //! values are gaps, never coordinates, so the SVG never holds `NaN`, and the
 //! same figure gives the same bytes.
 
+use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
+use std::ops::Range;
 
 /// An sRGB colour, 0 … 255 per channel (as egui's `Color32::from_rgb`).
 pub type Rgb = [u8; 3];
@@ -233,6 +234,33 @@ fn register_font() -> Result<(), String> {
     .clone()
 }
 
+/// A linear axis over `lo..hi` with its ticks at `ticks` (plotters' own
+/// choice of ticks replaced by [`nice_ticks`]'s).
+struct Axis {
+    lo: f64,
+    hi: f64,
+    ticks: Vec<f64>,
+}
+
+impl Ranged for Axis {
+    type FormatOption = DefaultFormatting;
+    type ValueType = f64;
+    fn map(&self, v: &f64, limit: (i32, i32)) -> i32 {
+        let f = (v - self.lo) / (self.hi - self.lo);
+        limit.0 + (f * f64::from(limit.1 - limit.0)).round() as i32
+    }
+    fn key_points<H: KeyPointHint>(&self, hint: H) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            Vec::new()
+        } else {
+            self.ticks.clone()
+        }
+    }
+    fn range(&self) -> Range<f64> {
+        self.lo..self.hi
+    }
+}
+
 fn rgb(c: Rgb) -> RGBColor {
     RGBColor(c[0], c[1], c[2])
 }
@@ -315,8 +343,16 @@ fn draw<DB: DrawingBackend>(
             .x_label_area_size(TICKS_PX + footer)
             .y_label_area_size(LEFT_PX)
             .build_cartesian_2d(
-                (t0..t1).with_key_points(x_ticks.clone()),
-                (y0..y1).with_key_points(y_ticks.clone()),
+                Axis {
+                    lo: t0,
+                    hi: t1,
+                    ticks: x_ticks.clone(),
+                },
+                Axis {
+                    lo: y0,
+                    hi: y1,
+                    ticks: y_ticks.clone(),
+                },
             )?;
         chart.plotting_area().fill(&WHITE)?;
         let x_fmt = |t: &f64| tick_label(*t, x_step);
