@@ -45,3 +45,22 @@ impl Drop for RobotProcess {
         let _ = self.child.wait();
     }
 }
+
+/// The first `joint_states` sample on `joints` (the robot's, waiting up to
+/// 15 s for it).
+#[allow(dead_code)] // Not every includer of this file waits for a robot.
+pub fn first_joint_state(
+    joints: &acroboter::link::Subscription<acroboter::link::JointState>,
+) -> acroboter::link::JointState {
+    let t = std::time::Instant::now();
+    loop {
+        if let Some(r) = joints.latest() {
+            return r.msg;
+        }
+        assert!(
+            t.elapsed() < std::time::Duration::from_secs(15),
+            "no joint_states from the robot"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}

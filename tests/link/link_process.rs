@@ -67,17 +67,7 @@ fn peer(port: u16) -> Peer {
 impl Peer {
     /// Wait until the robot's joint states arrive.
     fn wait_for_robot(&self) -> JointState {
-        let t = Instant::now();
-        loop {
-            if let Some(r) = self.joints.latest() {
-                return r.msg;
-            }
-            assert!(
-                t.elapsed() < Duration::from_secs(15),
-                "no joint_states from the robot"
-            );
-            std::thread::sleep(Duration::from_millis(20));
-        }
+        crate::common::robot::first_joint_state(&self.joints)
     }
 
     /// The robot's state from its newest diagnostics (waiting for one).
@@ -125,6 +115,19 @@ fn a_move() -> JointTrajectory {
     m.waypoints[0].duration = acroboter::inputs::Duration::Seconds(3.0);
     let plan = planning::plan(&scene, &m, &PlanOptions::new(Model::Double)).unwrap();
     trajectory_from_plan(&scene, &plan, PlantKind::Double, 100.0)
+}
+
+/// A robot and a peer that held enable 0.2 s, sent [`a_move`] and held
+/// enable `held_s` more into it.
+fn moving(held_s: f64) -> (RobotProcess, Peer) {
+    let port = free_port();
+    let r = robot(port, &[]);
+    let p = peer(port);
+    let _ = p.wait_for_robot();
+    p.hold(0.2);
+    p.trajectory.put(&a_move()).unwrap();
+    p.hold(held_s);
+    (r, p)
 }
 
 fn value(js: &JointState, name: &str) -> (f64, f64) {
@@ -182,13 +185,7 @@ fn a_move_with_enable_held_is_carried_out_and_without_enable_nothing_moves() {
 
 #[test]
 fn cutting_enable_mid_move_stops_within_the_watchdog_and_the_deceleration() {
-    let port = free_port();
-    let _robot = robot(port, &[]);
-    let p = peer(port);
-    let _ = p.wait_for_robot();
-    p.hold(0.2);
-    p.trajectory.put(&a_move()).unwrap();
-    p.hold(1.2); // mid-move: the CU is at speed
+    let (_robot, p) = moving(1.2); // mid-move: the CU is at speed
     let cut = Instant::now();
     let after = p.watch(1.5);
     let moving: Vec<f64> = after
@@ -218,13 +215,7 @@ fn cutting_enable_mid_move_stops_within_the_watchdog_and_the_deceleration() {
 
 #[test]
 fn stop_is_latched_until_reset() {
-    let port = free_port();
-    let _robot = robot(port, &[]);
-    let p = peer(port);
-    let _ = p.wait_for_robot();
-    p.hold(0.2);
-    p.trajectory.put(&a_move()).unwrap();
-    p.hold(0.5);
+    let (_robot, p) = moving(0.5);
     p.stop.put(&Empty::default()).unwrap();
     p.hold(0.6);
     assert_eq!(p.state(), "stopped");

@@ -124,17 +124,7 @@ fn raw_session(pki: &Pki, port: u16, who: &str) -> zenoh::Session {
 impl Peer {
     /// Wait until the robot's joint states arrive.
     fn wait_for_robot(&self) -> JointState {
-        let t = Instant::now();
-        loop {
-            if let Some(r) = self.joints.latest() {
-                return r.msg;
-            }
-            assert!(
-                t.elapsed() < Duration::from_secs(15),
-                "no joint_states from the robot"
-            );
-            std::thread::sleep(Duration::from_millis(20));
-        }
+        crate::common::robot::first_joint_state(&self.joints)
     }
 
     /// The robot's newest diagnostics as (key, value) pairs, waiting for one.

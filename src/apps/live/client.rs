@@ -199,7 +199,30 @@ pub(super) enum Request {
     Stop,
     Reset,
     Trajectory(Box<JointTrajectory>, Option<Box<SuPath>>),
-    Record(Option<(PathBuf, Option<Box<Scene>>)>),
+    Record(RecordRequest),
+    Tap(mpsc::Sender<Heard>),
+}
+
+/// What the client's thread is asked about the session's recording.
+pub(super) enum RecordRequest {
+    /// Start one into the file (of the scene's room), or none.
+    Start(Option<(PathBuf, Option<Box<Scene>>)>),
+    /// Carry on one the caller opened; its operator entries are the caller's.
+    Into(Box<Recording>),
+    /// An operator entry from the caller.
+    Note(LogLevel, String),
+    /// Hand the one under way back (unfinished).
+    Take(mpsc::Sender<Option<Recording>>),
+}
+
+/// What the link heard, message by message, for a caller that checks every
+/// one ([`RobotClient::tap`]).
+#[derive(Clone, Debug)]
+pub enum Heard {
+    /// A `joint_states` sample, the plant's joint names.
+    JointState(JointState),
+    /// A ping's round trip (the pong's receipt less the ping's send), s.
+    RoundTrip(f64),
 }
 
 /// The app's end of the link. See the module notes.
@@ -230,9 +253,35 @@ impl RobotClient {
 
     /// Start the client's thread for the node `config` driving `interface`.
     pub fn start_with(config: LinkConfig, interface: Interface) -> RobotClient {
-        let mut endpoints = config.connect.clone();
-        endpoints.extend(config.listen.iter().map(|l| format!("listening on {l}")));
-        let status = Arc::new(Mutex::new(LinkStatus::new(endpoints.join(", "))));
+        let i = interface.clone();
+        let endpoint = endpoint_of(&config);
+        RobotClient::spawn(endpoint, interface, move |worker, rx| match i {
+            Interface::Acroboter => worker.run(config, rx),
+            Interface::Ros2Control(map) => {
+                super::ros2_control::run_client(worker, config, &map, rx)
+            }
+        })
+    }
+
+    /// Open the node `config` on the calling thread (an error is returned,
+    /// not shown in the status), then start the client's thread on it,
+    /// driving a robot on the acroboter topics.
+    pub fn connect(config: LinkConfig) -> Result<RobotClient, crate::link::LinkError> {
+        let endpoint = endpoint_of(&config);
+        let link = Link::open(config)?;
+        Ok(RobotClient::spawn(
+            endpoint,
+            Interface::Acroboter,
+            move |worker, rx| worker.serve(link, rx),
+        ))
+    }
+
+    fn spawn(
+        endpoint: String,
+        interface: Interface,
+        run: impl FnOnce(Worker, mpsc::Receiver<Request>) + Send + 'static,
+    ) -> RobotClient {
+        let status = Arc::new(Mutex::new(LinkStatus::new(endpoint)));
         let hold = Arc::new(AtomicBool::new(false));
         let latched = Arc::new(AtomicBool::new(false));
         let quit = Arc::new(AtomicBool::new(false));
@@ -243,15 +292,9 @@ impl RobotClient {
             latched: latched.clone(),
             quit: quit.clone(),
         };
-        let i = interface.clone();
         let thread = std::thread::Builder::new()
             .name("robot-link".into())
-            .spawn(move || match i {
-                Interface::Acroboter => worker.run(config, rx),
-                Interface::Ros2Control(map) => {
-                    super::ros2_control::run_client(worker, config, &map, rx)
-                }
-            })
+            .spawn(move || run(worker, rx))
             .ok();
         RobotClient {
             status,
@@ -357,10 +400,137 @@ impl RobotClient {
     /// one under way is finished first), or stop (None). The outcome shows
     /// in [`LinkStatus::recording`].
     pub fn record(&self, to: Option<(PathBuf, Option<Scene>)>) {
+        let to = to.map(|(p, s)| (p, s.map(Box::new)));
         let _ = self
             .requests
-            .send(Request::Record(to.map(|(p, s)| (p, s.map(Box::new)))));
+            .send(Request::Record(RecordRequest::Start(to)));
     }
+
+    /// Carry on recording into `rec` (opened by the caller; one under way is
+    /// finished first). Its operator entries are the caller's
+    /// ([`RobotClient::note`]): the client writes none of its own into it.
+    pub fn record_into(&self, rec: Recording) {
+        let into = RecordRequest::Into(Box::new(rec));
+        let _ = self.requests.send(Request::Record(into));
+    }
+
+    /// An operator entry into the recording, in order with what the client
+    /// sends and logs.
+    pub fn note(&self, level: LogLevel, msg: String) {
+        let _ = self
+            .requests
+            .send(Request::Record(RecordRequest::Note(level, msg)));
+    }
+
+    /// The recording under way, handed back unfinished (for the caller to
+    /// close with its own metadata); None if there is none or the client's
+    /// thread is gone.
+    pub fn take_recording(&self) -> Option<Recording> {
+        let (tx, rx) = mpsc::channel();
+        let _ = self.requests.send(Request::Record(RecordRequest::Take(tx)));
+        rx.recv_timeout(Duration::from_secs(5)).ok().flatten()
+    }
+
+    /// Every `joint_states` sample and every ping's round trip from now on,
+    /// in the order heard (for a caller that checks each one: the status
+    /// keeps only the newest).
+    pub fn tap(&self) -> mpsc::Receiver<Heard> {
+        let (tx, rx) = mpsc::channel();
+        let _ = self.requests.send(Request::Tap(tx));
+        rx
+    }
+}
+
+/// The session's recording as a client's thread keeps it: the one under way
+/// or the outcome of the last, and whether its operator entries are the
+/// caller's ([`RobotClient::record_into`]) rather than the thread's own.
+#[derive(Default)]
+pub(super) struct SessionLog {
+    rec: Option<Recording>,
+    last: Option<RecordingStatus>,
+    callers_notes: bool,
+}
+
+impl SessionLog {
+    /// Carry out `r`; a recording finished here gets the metadata of `status`.
+    pub(super) fn apply(&mut self, r: RecordRequest, status: &Mutex<LinkStatus>) {
+        match r {
+            RecordRequest::Start(to) => {
+                self.finish(status);
+                if let Some((path, scene)) = to {
+                    match Recording::create(&path, scene.as_deref()) {
+                        Ok(r) => self.rec = Some(r),
+                        Err(e) => {
+                            self.last = Some(RecordingStatus {
+                                path,
+                                error: Some(e.to_string()),
+                                ..RecordingStatus::default()
+                            })
+                        }
+                    }
+                }
+            }
+            RecordRequest::Into(r) => {
+                self.finish(status);
+                self.rec = Some(*r);
+                self.callers_notes = true;
+            }
+            RecordRequest::Note(level, msg) => {
+                if let Some(r) = &mut self.rec {
+                    r.operator(level, msg);
+                }
+            }
+            RecordRequest::Take(reply) => {
+                self.callers_notes = false;
+                let _ = reply.send(self.rec.take());
+            }
+        }
+    }
+
+    /// Finish the recording under way with the metadata of `status`.
+    fn finish(&mut self, status: &Mutex<LinkStatus>) {
+        if let Some(r) = self.rec.take() {
+            self.last = Some(r.finish(session_metadata(&lock(status))));
+        }
+        self.callers_notes = false;
+    }
+
+    /// The recording under way, to log what was heard or sent.
+    pub(super) fn rec(&mut self) -> Option<&mut Recording> {
+        self.rec.as_mut()
+    }
+
+    /// The client's own operator entry (none while they are the caller's).
+    pub(super) fn operator(&mut self, level: LogLevel, msg: &str) {
+        if let (Some(r), false) = (&mut self.rec, self.callers_notes) {
+            r.operator(level, msg.to_string());
+        }
+    }
+
+    /// The status of the recording under way, or of the last one.
+    pub(super) fn status(&self) -> Option<RecordingStatus> {
+        self.rec
+            .as_ref()
+            .map(|r| r.status().clone())
+            .or(self.last.clone())
+    }
+
+    /// Close the recording as the client's thread ends.
+    pub(super) fn close(mut self, status: &Mutex<LinkStatus>) {
+        if self.rec.is_some() {
+            self.finish(status);
+            lock(status).recording = self.last;
+        }
+    }
+}
+
+/// Add `event` to the events the status keeps (the oldest dropped past
+/// [`EVENTS_KEPT`]).
+pub(super) fn push_event(st: &mut LinkStatus, event: String) {
+    if st.events.len() >= EVENTS_KEPT {
+        st.events.pop_front();
+    }
+    st.events.push_back(event);
 }
 
 impl Drop for RobotClient {
@@ -384,15 +554,16 @@ impl Worker {
     fn run(self, config: LinkConfig, requests: mpsc::Receiver<Request>) {
         // Opening fails only on a bad configuration (the endpoints are
         // retried by Zenoh); that is shown, and the window goes on.
-        let link = match Link::open(config) {
-            Ok(l) => l,
-            Err(e) => {
-                lock(&self.status).error = Some(e.to_string());
-                return;
-            }
-        };
+        match Link::open(config) {
+            Ok(link) => self.serve(link, requests),
+            Err(e) => lock(&self.status).error = Some(e.to_string()),
+        }
+    }
+
+    fn serve(self, link: Link, requests: mpsc::Receiver<Request>) {
         let started = Instant::now();
-        let mut pings: VecDeque<(u64, f64, Option<f64>)> = VecDeque::new();
+        // Number, send time (s since start; ns since the Unix epoch), round trip.
+        let mut pings: VecDeque<(u64, f64, i64, Option<f64>)> = VecDeque::new();
         let (mut next_ping_s, mut next_enable_s) = (0.0, 0.0);
         let mut ping_no = 0u64;
         let mut was_held = false;
@@ -400,8 +571,8 @@ impl Worker {
         let mut su: Option<([f64; 3], [f64; 4])> = None;
         let mut diag: Option<DiagnosticArray> = None;
         let mut sent = 0u64;
-        let mut rec: Option<Recording> = None;
-        let mut rec_error: Option<RecordingStatus> = None;
+        let mut log = SessionLog::default();
+        let mut tap: Option<mpsc::Sender<Heard>> = None;
         while !self.quit.load(Ordering::SeqCst) {
             let now_s = started.elapsed().as_secs_f64();
             // The operator's enable: 50 Hz while held, one false on release.
@@ -413,53 +584,34 @@ impl Worker {
             if was_held && !held {
                 let _ = link.enable.put(&Bool { data: false });
             }
-            if let (Some(r), true) = (&mut rec, was_held != held) {
+            if was_held != held {
                 let what = if held { "held" } else { "released" };
-                r.operator(LogLevel::Info, format!("enable {what}"));
+                log.operator(LogLevel::Info, &format!("enable {what}"));
             }
             was_held = held;
             for r in requests.try_iter() {
                 match r {
                     Request::Stop => {
                         let _ = link.stop.put(&Empty::default());
-                        if let Some(r) = &mut rec {
-                            r.operator(LogLevel::Warn, "stop sent (latched until reset)".into());
-                        }
+                        log.operator(LogLevel::Warn, "stop sent (latched until reset)");
                     }
                     Request::Reset => {
                         let _ = link.reset.put(&Empty::default());
                         // Reset goes only while enable is released: say so
                         // after it, so the robot's next press is a fresh one.
                         let _ = link.enable.put(&Bool { data: false });
-                        if let Some(r) = &mut rec {
-                            r.operator(LogLevel::Info, "reset sent".into());
-                        }
+                        log.operator(LogLevel::Info, "reset sent");
                     }
                     Request::Trajectory(t, su_path) => {
                         if link.trajectory.put(t.as_ref()).is_ok() {
                             sent += 1;
-                            if let Some(r) = &mut rec {
+                            if let Some(r) = log.rec() {
                                 r.sent(&t, su_path.as_deref());
                             }
                         }
                     }
-                    Request::Record(to) => {
-                        if let Some(r) = rec.take() {
-                            rec_error = Some(r.finish(session_metadata(&lock(&self.status))));
-                        }
-                        if let Some((path, scene)) = to {
-                            match Recording::create(&path, scene.as_deref()) {
-                                Ok(r) => rec = Some(r),
-                                Err(e) => {
-                                    rec_error = Some(RecordingStatus {
-                                        path,
-                                        error: Some(e.to_string()),
-                                        ..RecordingStatus::default()
-                                    })
-                                }
-                            }
-                        }
-                    }
+                    Request::Record(r) => log.apply(r, &self.status),
+                    Request::Tap(to) => tap = Some(to),
                 }
             }
             if now_s >= next_ping_s {
@@ -468,7 +620,7 @@ impl Worker {
                     stamp: Time::from_s(now_s),
                     frame_id: ping_no.to_string(),
                 });
-                pings.push_back((ping_no, now_s, None));
+                pings.push_back((ping_no, now_s, crate::link::unix_now_ns(), None));
                 if pings.len() > PINGS_KEPT {
                     pings.pop_front();
                 }
@@ -476,19 +628,28 @@ impl Worker {
             }
             for r in link.pong.take() {
                 let no = r.msg.frame_id.parse::<u64>().ok();
-                if let Some(p) = pings.iter_mut().find(|p| Some(p.0) == no) {
-                    p.2.get_or_insert(now_s - p.1);
+                if let Some(p) = pings.iter_mut().find(|p| Some(p.0) == no && p.3.is_none()) {
+                    let rtt_s = (r.received_ns - p.2) as f64 * 1e-9;
+                    p.3 = Some(rtt_s);
+                    if let Some(t) = &tap {
+                        let _ = t.send(Heard::RoundTrip(rtt_s));
+                    }
                 }
             }
             let joint_states = link.joint_states.take();
             let su_poses = link.su_pose.take();
             let diagnostics = link.diagnostics.take();
             let events = link.events.take();
-            if let Some(r) = &mut rec {
+            if let Some(r) = log.rec() {
                 joint_states.iter().for_each(|m| r.joint_states(&m.msg));
                 su_poses.iter().for_each(|m| r.su_pose(&m.msg));
                 diagnostics.iter().for_each(|m| r.diagnostics(&m.msg));
                 events.iter().for_each(|m| r.robot_event(&m.msg.data));
+            }
+            if let Some(t) = &tap {
+                for js in &joint_states {
+                    let _ = t.send(Heard::JointState(js.msg.clone()));
+                }
             }
             if let Some(js) = joint_states.into_iter().last() {
                 last_state = Some((Instant::now(), measured_of(js.msg)));
@@ -503,15 +664,9 @@ impl Worker {
             let alive = link.watch.alive();
             let mut st = lock(&self.status);
             for e in events {
-                if st.events.len() >= EVENTS_KEPT {
-                    st.events.pop_front();
-                }
-                st.events.push_back(e.msg.data);
+                push_event(&mut st, e.msg.data);
             }
-            st.recording = rec
-                .as_ref()
-                .map(|r| r.status().clone())
-                .or(rec_error.clone());
+            st.recording = log.status();
             st.enable_held = held;
             st.stop_latched = self.latched.load(Ordering::SeqCst);
             st.trajectories_sent = sent;
@@ -534,8 +689,8 @@ impl Worker {
                     .unwrap_or(0);
                 st.clamps = d.value("clamps").and_then(|v| v.parse().ok()).unwrap_or(0);
             }
-            let answered: Vec<f64> = pings.iter().filter_map(|p| p.2).collect();
-            st.rtt_last_s = pings.iter().rev().find_map(|p| p.2);
+            let answered: Vec<f64> = pings.iter().filter_map(|p| p.3).collect();
+            st.rtt_last_s = pings.iter().rev().find_map(|p| p.3);
             st.rtt_p50_s = median(answered);
             let due: Vec<_> = pings
                 .iter()
@@ -544,7 +699,7 @@ impl Worker {
             st.loss = if due.is_empty() {
                 0.0
             } else {
-                due.iter().filter(|p| p.2.is_none()).count() as f64 / due.len() as f64
+                due.iter().filter(|p| p.3.is_none()).count() as f64 / due.len() as f64
             };
             st.state = derive_state(alive, st.state_age_s, st.stop_latched, &st.robot_state);
             drop(st);
@@ -555,11 +710,15 @@ impl Worker {
         if was_held {
             let _ = link.enable.put(&Bool { data: false });
         }
-        if let Some(r) = rec.take() {
-            let done = r.finish(session_metadata(&lock(&self.status)));
-            lock(&self.status).recording = Some(done);
-        }
+        log.close(&self.status);
     }
+}
+
+/// The endpoints `config` connects to or listens on, as the status shows them.
+fn endpoint_of(config: &LinkConfig) -> String {
+    let mut endpoints = config.connect.clone();
+    endpoints.extend(config.listen.iter().map(|l| format!("listening on {l}")));
+    endpoints.join(", ")
 }
 
 /// The metadata of a live session's log from the link's status.

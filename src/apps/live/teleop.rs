@@ -5,9 +5,10 @@
 //! How it works: [`teleop`] rehearses the program on the robot's plant kind
 //! (the plan and the simulated outcome must pass: nothing is sent otherwise),
 //! refuses moves faster than the live speed limit (the SU's peak speed, 0.25
-//! m/s by default, as teach pendants reduce speed), opens a node, waits for
-//! the robot's liveliness token, holds enable at 50 Hz on its own thread and
-//! pings at 10 Hz. Each carried plan of the rehearsal becomes a
+//! m/s by default, as teach pendants reduce speed), and drives the robot
+//! through a [`RobotClient`] (the viewer's client: its thread holds enable at
+//! 50 Hz, pings at 10 Hz, sends, and records), waiting for the robot's
+//! liveliness token and its SU at the program's start. Each carried plan of the rehearsal becomes a
 //! `joint_trajectory` ([`crate::link::trajectory_from_plan`]) sent at the
 //! plan's start on the rehearsal's clock. While it runs, every `joint_states`
 //! is compared with the trajectory at the same time since it was sent; a
@@ -18,20 +19,15 @@
 //! [`Recording`]): every message measured, every trajectory sent with its
 //! plan's SU, the operator's actions and the robot's events.
 
+use super::client::{Heard, LinkState, LinkStatus, RobotClient};
 use super::recording::{Recording, RecordingStatus};
 use crate::apps::rehearse::rehearse;
 use crate::inputs::{percentile, MoveProgram, PlantKind, Scene};
-use crate::link::{
-    trajectory_from_plan, Bool, DiagnosticArray, Empty, Header, JointState, LinkConfig, Node,
-    PoseStamped, StringMsg, Time, BOOL, DIAGNOSTIC_ARRAY, EMPTY, HEADER, JOINT_STATE,
-    JOINT_TRAJECTORY, POSE_STAMPED, STRING,
-};
+use crate::link::{trajectory_from_plan, JointState, LinkConfig};
 use crate::log::{trajectory_positions_at, LogLevel};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// How a teleoperated run goes.
@@ -225,7 +221,9 @@ pub fn su_peak_speed_mps(plan: &crate::planning::Plan) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Send `plans` (from [`check_for_teleop`]) to the robot on `config`.
+/// Send `plans` (from [`check_for_teleop`]) to the robot on `config`,
+/// through a [`RobotClient`]: it holds enable, pings, sends and records;
+/// this watches what it hears against the plans.
 pub fn teleop(
     scene: &Scene,
     program: &MoveProgram,
@@ -236,51 +234,30 @@ pub fn teleop(
     if let super::client::Interface::Ros2Control(map) = &opts.interface {
         return super::ros2_control::teleop(scene, program, plans, config, map, opts);
     }
-    let node = Node::open(config)?;
-    let watch = node.watch("robot")?;
-    let joint_states = node.subscribe::<JointState>("joint_states", JOINT_STATE, 512)?;
-    let su_pose = node.subscribe::<PoseStamped>("su_pose", POSE_STAMPED, 512)?;
-    let diagnostics = node.subscribe::<DiagnosticArray>("diagnostics", DIAGNOSTIC_ARRAY, 64)?;
-    let events = node.subscribe::<StringMsg>("events", STRING, 64)?;
-    let pong = node.subscribe::<Header>("pong", HEADER, 256)?;
-    let trajectory = node.publisher("joint_trajectory", JOINT_TRAJECTORY)?;
-    let stop = node.publisher("stop", EMPTY)?;
-    let ping = node.publisher("ping", HEADER)?;
+    let namespace = config.namespace.clone();
+    let client = RobotClient::connect(config)?;
+    let heard = client.tap();
     let waited = Instant::now();
-    while !watch.alive() || su_pose.latest().is_none() {
+    // The robot on the link with its SU heard: the program must start there.
+    let su_m = |st: &LinkStatus| st.measured.as_ref().and_then(|m| m.su_m);
+    loop {
+        let st = client.status();
+        if st.state != LinkState::Disconnected && su_m(&st).is_some() {
+            break;
+        }
         if waited.elapsed().as_secs_f64() > opts.connect_timeout_s {
             return Err(TeleopError::NoRobot {
-                namespace: node.config().namespace.clone(),
+                namespace,
                 timeout_s: opts.connect_timeout_s,
             });
         }
         std::thread::sleep(Duration::from_millis(20));
     }
-    // Where the robot is: the program must start there.
     std::thread::sleep(Duration::from_millis(50));
-    if let Some(p) = su_pose.latest() {
-        let at = [
-            p.msg.pose.position.x,
-            p.msg.pose.position.y,
-            p.msg.pose.position.z,
-        ];
-        let d = ((at[0] - program.start_m[0]).powi(2)
-            + (at[1] - program.start_m[1]).powi(2)
-            + (at[2] - program.start_m[2]).powi(2))
-        .sqrt();
-        if d > 0.03 {
-            return Err(TeleopError::NotAtStart {
-                at_m: at,
-                distance_m: d,
-            });
-        }
+    if let Some(at) = su_m(&client.status()) {
+        check_at_start(at, program)?;
     }
-    let mut rec = match &opts.record {
-        Some(path) => Some(
-            Recording::create(path, Some(scene)).map_err(|e| TeleopError::Record(e.to_string()))?,
-        ),
-        None => None,
-    };
+    let mut rec = open_recording(scene, opts)?;
     if let Some(r) = &mut rec {
         r.start_metadata(BTreeMap::from([
             ("program".to_string(), program.name.clone()),
@@ -298,38 +275,28 @@ pub fn teleop(
             ),
         );
     }
-    // Enable held on its own thread, 50 Hz; one `false` on release.
-    let hold = Arc::new(AtomicBool::new(true));
-    let enable = node.publisher("enable", BOOL)?;
-    let h = hold.clone();
-    let enabler = std::thread::spawn(move || {
-        while h.load(Ordering::SeqCst) {
-            let _ = enable.put(&Bool { data: true });
-            std::thread::sleep(Duration::from_millis(20));
-        }
-        let _ = enable.put(&Bool { data: false });
-    });
+    client.set_enable(true);
     // Wait for the robot to say it is enabled (through the link's delay).
     let waited = Instant::now();
     loop {
-        if let Some(s) = diagnostics
-            .latest()
-            .and_then(|d| d.msg.value("state").map(str::to_string))
-        {
+        if let Some(s) = client.status().robot_state {
             if s == "enabled" {
                 break;
             }
             if waited.elapsed().as_secs_f64() > 3.0 {
-                hold.store(false, Ordering::SeqCst);
-                let _ = enabler.join();
+                client.set_enable(false);
                 return Err(TeleopError::NotEnabled { state: s });
             }
         }
         std::thread::sleep(Duration::from_millis(10));
     }
+    if let Some(r) = rec {
+        client.record_into(r);
+    }
+    // Round trips from the run's start on.
+    while heard.try_recv().is_ok() {}
     let started = Instant::now();
     let mut rtts = Vec::new();
-    let mut next_ping_s = 0.0;
     let (mut max_dev, mut aborted) = (0.0f64, None);
     let mut state = String::from("unknown");
     let mut sent = 0usize;
@@ -347,7 +314,6 @@ pub fn teleop(
         })
         .collect();
     let mut current: Option<(f64, &crate::link::JointTrajectory)> = None;
-    let mut last_pose = None;
     let names = crate::link::joint_names(opts.plant);
     while aborted.is_none() {
         let now_s = started.elapsed().as_secs_f64();
@@ -356,55 +322,37 @@ pub fn teleop(
         }
         if let Some((t0, traj, su_path)) = trajs.get(sent) {
             if now_s >= *t0 {
-                trajectory.put(traj)?;
-                current = Some((now_s, traj));
-                sent += 1;
-                if let Some(r) = &mut rec {
-                    r.sent(traj, Some(su_path));
+                match client.send(traj.clone(), Some((*su_path).clone())) {
+                    Ok(()) => {
+                        current = Some((now_s, traj));
+                        sent += 1;
+                    }
+                    Err(e) => aborted = Some(format!("the trajectory was refused: {e}")),
                 }
             }
         }
-        if now_s >= next_ping_s {
-            let _ = ping.put(&Header {
-                stamp: Time::from_s(crate::link::unix_now_ns() as f64 * 1e-9),
-                frame_id: String::new(),
-            });
-            next_ping_s = now_s + 0.1;
-        }
-        for r in pong.take() {
-            let rtt = r.received_ns as f64 * 1e-9 - r.msg.stamp.as_s();
-            if rtt.is_finite() && rtt >= 0.0 {
-                rtts.push(rtt);
+        let mut measured = Vec::new();
+        for h in heard.try_iter() {
+            match h {
+                Heard::RoundTrip(rtt) if rtt.is_finite() && rtt >= 0.0 => rtts.push(rtt),
+                Heard::RoundTrip(_) => {}
+                Heard::JointState(js) => measured.push(js),
             }
         }
-        let diags = diagnostics.take();
-        let measured = joint_states.take();
-        let poses = su_pose.take();
-        let said = events.take();
-        if let Some(r) = &mut rec {
-            diags.iter().for_each(|d| r.diagnostics(&d.msg));
-            measured.iter().for_each(|m| r.joint_states(&m.msg));
-            poses.iter().for_each(|m| r.su_pose(&m.msg));
-            said.iter().for_each(|m| r.robot_event(&m.msg.data));
-        }
-        if let Some(p) = poses.into_iter().last() {
-            last_pose = Some(p);
-        }
-        if let Some(d) = diags.last() {
-            if let Some(s) = d.msg.value("state").map(str::to_string) {
-                state = s;
-            }
+        let st = client.status();
+        if let Some(s) = st.robot_state {
+            state = s;
             if sent > 0 && !matches!(state.as_str(), "enabled" | "moving") {
                 aborted = Some(format!("the robot is {state}"));
             }
         }
-        if !watch.alive() {
+        if st.state == LinkState::Disconnected {
             aborted = Some("the robot left the link".into());
         }
         if let Some((sent_s, traj)) = current {
             let t = now_s - sent_s;
             for js in &measured {
-                if let Some(dev) = deviation(&js.msg, traj, t, names) {
+                if let Some(dev) = deviation(js, traj, t, names) {
                     max_dev = max_dev.max(dev);
                     if dev > opts.tolerance_m {
                         aborted = Some(format!(
@@ -418,51 +366,24 @@ pub fn teleop(
         std::thread::sleep(Duration::from_millis(5));
     }
     if let Some(why) = &aborted {
-        let _ = stop.put(&Empty::default());
-        if let Some(r) = &mut rec {
-            r.operator(LogLevel::Error, format!("stop sent: {why}"));
-        }
+        client.stop();
+        client.note(LogLevel::Error, format!("stop sent: {why}"));
     }
-    hold.store(false, Ordering::SeqCst);
-    let _ = enabler.join();
-    if let Some(r) = &mut rec {
-        r.operator(LogLevel::Info, "enable released".into());
-    }
-    let target = program.moves.last().map_or(program.start_m, |m| m.target_m);
+    client.set_enable(false);
+    client.note(LogLevel::Info, "enable released".into());
     // The last poses (and what else came since) into the log, the newest
     // for the final error.
     std::thread::sleep(Duration::from_millis(30));
-    let poses = su_pose.take();
-    if let Some(r) = &mut rec {
-        joint_states
-            .take()
-            .iter()
-            .for_each(|m| r.joint_states(&m.msg));
-        poses.iter().for_each(|m| r.su_pose(&m.msg));
-        events
-            .take()
-            .iter()
-            .for_each(|m| r.robot_event(&m.msg.data));
-    }
-    let last_pose = poses.into_iter().last().or(last_pose);
-    let final_error_m = last_pose.map_or(f64::NAN, |p| {
-        let q = p.msg.pose.position;
-        ((q.x - target[0]).powi(2) + (q.y - target[1]).powi(2) + (q.z - target[2]).powi(2)).sqrt()
-    });
+    let target = program.moves.last().map_or(program.start_m, |m| m.target_m);
+    let final_error_m = su_m(&client.status()).map_or(f64::NAN, |su| distance_m(su, target));
     let pings = rtts.len();
     rtts.sort_by(f64::total_cmp);
-    let recording = rec.map(|r| {
+    let recording = client.take_recording().map(|r| {
         let mut m = BTreeMap::new();
         m.insert("program".into(), program.name.clone());
         m.insert("moves_sent".into(), sent.to_string());
         m.insert("max_deviation_m".into(), format!("{max_dev:.6}"));
-        m.insert(
-            "verdict".into(),
-            match &aborted {
-                None => "passed".into(),
-                Some(why) => format!("stopped: {why}"),
-            },
-        );
+        m.insert("verdict".into(), verdict(&aborted));
         m.insert("robot_state_at_end".into(), state.clone());
         r.finish(m)
     });
@@ -480,6 +401,44 @@ pub fn teleop(
         interface: "acroboter".into(),
         stop: None,
     })
+}
+
+/// The distance between two points, m.
+pub(super) fn distance_m(a: [f64; 3], b: [f64; 3]) -> f64 {
+    (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt()
+}
+
+/// Refused unless the SU at `at_m` is within 3 cm of `program`'s start (an
+/// SU not known, NaN, is not there).
+pub(super) fn check_at_start(at_m: [f64; 3], program: &MoveProgram) -> Result<(), TeleopError> {
+    let d = distance_m(at_m, program.start_m);
+    if d.is_nan() || d > 0.03 {
+        return Err(TeleopError::NotAtStart {
+            at_m,
+            distance_m: d,
+        });
+    }
+    Ok(())
+}
+
+/// The session's recording, if `opts` asks for one.
+pub(super) fn open_recording(
+    scene: &Scene,
+    opts: &TeleopOptions,
+) -> Result<Option<Recording>, TeleopError> {
+    opts.record
+        .as_ref()
+        .map(|path| Recording::create(path, Some(scene)))
+        .transpose()
+        .map_err(|e| TeleopError::Record(e.to_string()))
+}
+
+/// A run's verdict for its log: `passed`, or why it stopped.
+pub(super) fn verdict(aborted: &Option<String>) -> String {
+    match aborted {
+        None => "passed".into(),
+        Some(why) => format!("stopped: {why}"),
+    }
 }
 
 /// The largest distance of a measured joint (by name) from `traj` at `t_s`

@@ -4,9 +4,8 @@
 use super::link::{received, Braking, Joints, Ros2Link};
 use super::{interrupted, watch_ctrl_c, Ros2ControlMap, REST_SPEED_MPS};
 use crate::apps::live::client::{
-    lock, session_metadata, Request, Ros2ControlStatus, Worker, EVENTS_KEPT,
+    lock, push_event, Heard, Request, Ros2ControlStatus, SessionLog, Worker,
 };
-use crate::apps::live::recording::{Recording, RecordingStatus};
 use crate::link::{Bool, LinkConfig};
 use crate::log::LogLevel;
 use std::sync::atomic::Ordering;
@@ -42,15 +41,21 @@ pub(in crate::apps::live) fn run_client(
     let mut braking: Option<Braking> = None;
     let mut sent = 0u64;
     let mut own_events: Vec<String> = Vec::new();
-    let mut rec: Option<Recording> = None;
-    let mut rec_error: Option<RecordingStatus> = None;
+    let mut log = SessionLog::default();
+    let mut tap: Option<mpsc::Sender<Heard>> = None;
     loop {
         let leaving = w.quit.load(Ordering::SeqCst) || interrupted();
         let now = Instant::now();
         for r in link.joint_states.take() {
             if let Some(j) = received(map, &r, last.as_ref()) {
-                if let Some(rc) = &mut rec {
-                    rc.joint_states(&map.plant_joint_state(j.stamp, &j.p, &j.v));
+                if log.rec().is_some() || tap.is_some() {
+                    let js = map.plant_joint_state(j.stamp, &j.p, &j.v);
+                    if let Some(rc) = log.rec() {
+                        rc.joint_states(&js);
+                    }
+                    if let Some(t) = &tap {
+                        let _ = t.send(Heard::JointState(js));
+                    }
                 }
                 last = Some(j);
             }
@@ -68,31 +73,23 @@ pub(in crate::apps::live) fn run_client(
         if was_held && !held {
             let _ = link.enable.put(&Bool { data: false });
             stop_why = Some("enable released");
-            if let Some(r) = &mut rec {
-                r.operator(LogLevel::Info, "enable released".into());
-            }
+            log.operator(LogLevel::Info, "enable released");
         } else if !was_held && held {
-            if let Some(r) = &mut rec {
-                r.operator(LogLevel::Info, "enable held".into());
-            }
+            log.operator(LogLevel::Info, "enable held");
         }
         was_held = held;
         for r in requests.try_iter() {
             match r {
                 Request::Stop => {
                     stop_why = Some("STOP");
-                    if let Some(r) = &mut rec {
-                        r.operator(LogLevel::Warn, "stop (latched until reset)".into());
-                    }
+                    log.operator(LogLevel::Warn, "stop (latched until reset)");
                 }
                 Request::Reset => {
                     own_events.push(
                         "reset: the stop is cleared here (a stock controller has none to reset)"
                             .into(),
                     );
-                    if let Some(r) = &mut rec {
-                        r.operator(LogLevel::Info, "reset".into());
-                    }
+                    log.operator(LogLevel::Info, "reset");
                 }
                 Request::Trajectory(t, su_path) => {
                     // Checked against the controller's rules by `send`; the
@@ -102,30 +99,15 @@ pub(in crate::apps::live) fn run_client(
                         sent += 1;
                         commanded = true;
                         braking = None;
-                        if let Some(r) = &mut rec {
+                        if let Some(r) = log.rec() {
                             r.sent(&t, su_path.as_deref());
                         }
                     } else {
                         own_events.push("a trajectory was dropped: enable or the joint states went before it could go".into());
                     }
                 }
-                Request::Record(to) => {
-                    if let Some(r) = rec.take() {
-                        rec_error = Some(r.finish(session_metadata(&lock(&w.status))));
-                    }
-                    if let Some((path, scene)) = to {
-                        match Recording::create(&path, scene.as_deref()) {
-                            Ok(r) => rec = Some(r),
-                            Err(e) => {
-                                rec_error = Some(RecordingStatus {
-                                    path,
-                                    error: Some(e.to_string()),
-                                    ..RecordingStatus::default()
-                                })
-                            }
-                        }
-                    }
-                }
+                Request::Record(r) => log.apply(r, &w.status),
+                Request::Tap(to) => tap = Some(to),
             }
         }
         // The link lost (joint states stale) while the robot may move.
@@ -158,10 +140,10 @@ pub(in crate::apps::live) fn run_client(
                         "stop trajectory sent ({why}): {:.1} ms after, braking over {dur:.3} s",
                         after_s * 1e3
                     ));
-                    if let Some(r) = &mut rec {
+                    if let Some(r) = log.rec() {
                         r.sent(&t, None);
-                        r.operator(LogLevel::Warn, format!("stop trajectory sent: {why}"));
                     }
+                    log.operator(LogLevel::Warn, &format!("stop trajectory sent: {why}"));
                     commanded = false;
                     braking = Some(Braking {
                         cause_at: now,
@@ -187,18 +169,12 @@ pub(in crate::apps::live) fn run_client(
         {
             let mut st = lock(&w.status);
             for e in own_events.drain(..) {
-                if st.events.len() >= EVENTS_KEPT {
-                    st.events.pop_front();
-                }
-                if let Some(r) = &mut rec {
+                if let Some(r) = log.rec() {
                     r.robot_event(&e);
                 }
-                st.events.push_back(e);
+                push_event(&mut st, e);
             }
-            st.recording = rec
-                .as_ref()
-                .map(|r| r.status().clone())
-                .or(rec_error.clone());
+            st.recording = log.status();
             st.enable_held = held;
             st.stop_latched = w.latched.load(Ordering::SeqCst);
             st.trajectories_sent = sent;
@@ -235,10 +211,7 @@ pub(in crate::apps::live) fn run_client(
         }
         std::thread::sleep(std::time::Duration::from_millis(2));
     }
-    if let Some(r) = rec.take() {
-        let done = r.finish(session_metadata(&lock(&w.status)));
-        lock(&w.status).recording = Some(done);
-    }
+    log.close(&w.status);
     if interrupted() {
         eprintln!("interrupted: stop trajectory sent, enable released");
         std::process::exit(130);

@@ -3,7 +3,7 @@
 use super::link::{received, Joints, Ros2Link};
 use super::{interrupted, watch_ctrl_c, Ros2ControlMap, INTERRUPTED_AT_NS, REST_SPEED_MPS};
 use crate::apps::live::recording::Recording;
-use crate::apps::live::teleop::deviation;
+use crate::apps::live::teleop::{check_at_start, deviation, distance_m, open_recording, verdict};
 use crate::apps::live::{StopFigures, TeleopError, TeleopOptions, TeleopReport};
 use crate::inputs::{MoveProgram, Scene};
 use crate::link::{Bool, JointTrajectory, LinkConfig};
@@ -67,24 +67,12 @@ pub fn teleop(
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
     if let Some(j) = &last {
-        let at = map.measured(&j.p, &j.v).su_m.unwrap_or([f64::NAN; 3]);
-        let d = (0..3)
-            .map(|k| (at[k] - program.start_m[k]).powi(2))
-            .sum::<f64>()
-            .sqrt();
-        if d.is_nan() || d > 0.03 {
-            return Err(TeleopError::NotAtStart {
-                at_m: at,
-                distance_m: d,
-            });
-        }
+        check_at_start(
+            map.measured(&j.p, &j.v).su_m.unwrap_or([f64::NAN; 3]),
+            program,
+        )?;
     }
-    let mut rec = match &opts.record {
-        Some(path) => Some(
-            Recording::create(path, Some(scene)).map_err(|e| TeleopError::Record(e.to_string()))?,
-        ),
-        None => None,
-    };
+    let mut rec = open_recording(scene, opts)?;
     // Every trajectory mapped and checked before anything moves.
     let mut trajs = Vec::new();
     for (i, a) in plans.iter().enumerate().skip(1) {
@@ -214,11 +202,10 @@ pub fn teleop(
     }
     let target = program.moves.last().map_or(program.start_m, |m| m.target_m);
     let final_error_m = last.as_ref().map_or(f64::NAN, |k| {
-        let su = map.measured(&k.p, &k.v).su_m.unwrap_or([f64::NAN; 3]);
-        (0..3)
-            .map(|i| (su[i] - target[i]).powi(2))
-            .sum::<f64>()
-            .sqrt()
+        distance_m(
+            map.measured(&k.p, &k.v).su_m.unwrap_or([f64::NAN; 3]),
+            target,
+        )
     });
     let state = match &time_to_rest_ms {
         Some(_) => "at rest",
@@ -237,13 +224,7 @@ pub fn teleop(
         if let Some(t) = time_to_rest_ms {
             m.insert("time_to_rest_ms".into(), format!("{t:.1}"));
         }
-        m.insert(
-            "verdict".into(),
-            match &aborted {
-                None => "passed".into(),
-                Some(why) => format!("stopped: {why}"),
-            },
-        );
+        m.insert("verdict".into(), verdict(&aborted));
         r.finish(m)
     });
     Ok(TeleopReport {
