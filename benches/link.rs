@@ -19,9 +19,8 @@
 
 use acroboter::inputs::{percentile, PlantKind, Scene};
 use acroboter::link::{
-    joint_set, DiagnosticArray, Duration as RosDuration, Header, JointTrajectory,
-    JointTrajectoryPoint, LinkConfig, Node, Time, TrajectoryExecutor, DIAGNOSTIC_ARRAY, HEADER,
-    MAX_TRAJECTORY_POINTS,
+    joint_set, DiagnosticArray, Header, LinkConfig, Node, Time, TrajectoryExecutor,
+    DIAGNOSTIC_ARRAY, HEADER,
 };
 use criterion::{criterion_group, criterion_main, Criterion};
 
@@ -158,38 +157,10 @@ fn bench_robot_process(_c: &mut Criterion) {
     );
 }
 
-/// Four periods of a slow wave over `MAX_TRAJECTORY_POINTS` points at 100 Hz
-/// on `cu_x`, `cu_y` and `mc`, near no limit, ending at rest.
-fn largest_wave() -> JointTrajectory {
-    let n = MAX_TRAJECTORY_POINTS;
-    let omega = 8.0 * std::f64::consts::PI / (n as f64 * 0.01);
-    let mut points: Vec<JointTrajectoryPoint> = (1..=n)
-        .map(|k| {
-            let t = k as f64 * 0.01;
-            let w = 0.2 * (1.0 - (omega * t).cos());
-            let v = 0.2 * omega * (omega * t).sin();
-            JointTrajectoryPoint {
-                positions: vec![w, w, 0.9 + 0.5 * w],
-                velocities: vec![v, v, 0.5 * v],
-                time_from_start: RosDuration::from_s(t),
-                ..Default::default()
-            }
-        })
-        .collect();
-    if let Some(last) = points.last_mut() {
-        last.velocities = vec![0.0; 3];
-    }
-    JointTrajectory {
-        joint_names: ["cu_x", "cu_y", "mc"].map(String::from).to_vec(),
-        points,
-        ..Default::default()
-    }
-}
-
 fn bench_executor_check(c: &mut Criterion) {
     let scene = Scene::prototype();
     let joints = joint_set(&scene, PlantKind::Single);
-    let traj = largest_wave();
+    let traj = TrajectoryExecutor::largest_wave();
     let mut group = c.benchmark_group("executor_check");
     group.sample_size(10);
     group.bench_function("largest_trajectory_65536_points_3_joints", |b| {

@@ -87,6 +87,37 @@ pub struct TrajectoryExecutor {
 }
 
 impl TrajectoryExecutor {
+    /// The largest trajectory an executor takes: four periods of a slow wave
+    /// over [`MAX_TRAJECTORY_POINTS`] points at 100 Hz on `cu_x`, `cu_y` and
+    /// `mc`, near no limit of the prototype scene's single plant, ending at
+    /// rest. What the executor's check is measured on (`cargo bench --bench
+    /// link -- executor_check`).
+    pub fn largest_wave() -> JointTrajectory {
+        let n = MAX_TRAJECTORY_POINTS;
+        let omega = 8.0 * std::f64::consts::PI / (n as f64 * 0.01);
+        let mut points: Vec<crate::JointTrajectoryPoint> = (1..=n)
+            .map(|k| {
+                let t = k as f64 * 0.01;
+                let w = 0.2 * (1.0 - (omega * t).cos());
+                let v = 0.2 * omega * (omega * t).sin();
+                crate::JointTrajectoryPoint {
+                    positions: vec![w, w, 0.9 + 0.5 * w],
+                    velocities: vec![v, v, 0.5 * v],
+                    time_from_start: crate::Duration::from_s(t),
+                    ..Default::default()
+                }
+            })
+            .collect();
+        if let Some(last) = points.last_mut() {
+            last.velocities = vec![0.0; 3];
+        }
+        JointTrajectory {
+            joint_names: ["cu_x", "cu_y", "mc"].map(String::from).to_vec(),
+            points,
+            ..Default::default()
+        }
+    }
+
     /// An executor for the `joints` of a plant of `kind`, holding at
     /// `positions` (wire order; missing ones at 0), each clamped to its limits.
     pub fn new(kind: PlantKind, joints: Vec<JointSpec>, positions: &[f64]) -> TrajectoryExecutor {

@@ -133,31 +133,21 @@ impl Track {
 pub(super) fn hermite(a: [f64; 4], b: [f64; 4], t: f64, quintic: bool) -> [f64; 3] {
     let h = b[0] - a[0];
     let s = ((t - a[0]) / h).clamp(0.0, 1.0);
-    let (p0, v0, p1, v1) = (a[1], a[2] * h, b[1], b[2] * h);
-    if quintic {
-        let (a0, a1) = (a[3] * h * h, b[3] * h * h);
-        // p(s) = c0 + c1 s + … + c5 s⁵ matching p, p', p'' at both ends.
-        let d = p1 - p0;
-        let c = [
-            p0,
-            v0,
-            0.5 * a0,
-            10.0 * d - 6.0 * v0 - 4.0 * v1 - 1.5 * a0 + 0.5 * a1,
-            -15.0 * d + 8.0 * v0 + 7.0 * v1 + 1.5 * a0 - a1,
-            6.0 * d - 3.0 * (v0 + v1) - 0.5 * a0 + 0.5 * a1,
-        ];
-        let p = c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))));
-        let dp = c[1] + s * (2.0 * c[2] + s * (3.0 * c[3] + s * (4.0 * c[4] + s * 5.0 * c[5])));
-        let ddp = 2.0 * c[2] + s * (6.0 * c[3] + s * (12.0 * c[4] + s * 20.0 * c[5]));
-        [p, dp / h, ddp / (h * h)]
+    let c = poly(a, b, quintic);
+    let (p, dp, ddp) = if quintic {
+        (
+            c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5])))),
+            c[1] + s * (2.0 * c[2] + s * (3.0 * c[3] + s * (4.0 * c[4] + s * 5.0 * c[5]))),
+            2.0 * c[2] + s * (6.0 * c[3] + s * (12.0 * c[4] + s * 20.0 * c[5])),
+        )
     } else {
-        let d = p1 - p0;
-        let c = [p0, v0, 3.0 * d - 2.0 * v0 - v1, -2.0 * d + v0 + v1];
-        let p = c[0] + s * (c[1] + s * (c[2] + s * c[3]));
-        let dp = c[1] + s * (2.0 * c[2] + s * 3.0 * c[3]);
-        let ddp = 2.0 * c[2] + s * 6.0 * c[3];
-        [p, dp / h, ddp / (h * h)]
-    }
+        (
+            c[0] + s * (c[1] + s * (c[2] + s * c[3])),
+            c[1] + s * (2.0 * c[2] + s * 3.0 * c[3]),
+            2.0 * c[2] + s * 6.0 * c[3],
+        )
+    };
+    [p, dp / h, ddp / (h * h)]
 }
 
 /// The largest values of one polynomial piece: position range, largest |speed|
@@ -242,7 +232,8 @@ pub(super) fn extremes(
 }
 
 /// The Hermite piece from knot `a` to knot `b` as a polynomial in s = (t -
-/// t_a) / h, power basis (degree 5; a cubic's top two are zero).
+/// t_a) / h, power basis (degree 5; a cubic's top two are zero): p(s) = c0 +
+/// c1 s + … + c5 s⁵ matching p, p' (and p'' for a quintic) at both ends.
 pub(super) fn poly(a: [f64; 4], b: [f64; 4], quintic: bool) -> [f64; 6] {
     let h = b[0] - a[0];
     let (p0, v0, p1, v1) = (a[1], a[2] * h, b[1], b[2] * h);
@@ -357,27 +348,31 @@ pub(super) fn piece_within(
             ));
         }
     }
-    if e.v_abs.0 > slack(j.speed_max_mps) {
-        return Err(refuse(
+    for (kind, quantity, (peak, t), limit, unit) in [
+        (
             RefusalKind::SpeedLimit,
-            format!(
-                "joint `{name}`: speed {:.4} m/s at {:.4} s ({what}) over its limit {:.4} m/s",
-                e.v_abs.0,
-                e.v_abs.1 - start_s,
-                j.speed_max_mps
-            ),
-        ));
-    }
-    if e.a_abs.0 > slack(j.accel_max_mps2) {
-        return Err(refuse(
+            "speed",
+            e.v_abs,
+            j.speed_max_mps,
+            "m/s",
+        ),
+        (
             RefusalKind::AccelLimit,
-            format!(
-                "joint `{name}`: acceleration {:.4} m/s² at {:.4} s ({what}) over its limit {:.4} m/s²",
-                e.a_abs.0,
-                e.a_abs.1 - start_s,
-                j.accel_max_mps2
-            ),
-        ));
+            "acceleration",
+            e.a_abs,
+            j.accel_max_mps2,
+            "m/s²",
+        ),
+    ] {
+        if peak > slack(limit) {
+            return Err(refuse(
+                kind,
+                format!(
+                    "joint `{name}`: {quantity} {peak:.4} {unit} at {:.4} s ({what}) over its limit {limit:.4} {unit}",
+                    t - start_s
+                ),
+            ));
+        }
     }
     Ok(())
 }

@@ -107,30 +107,12 @@ fn the_largest_trajectory_is_accepted_when_it_is_near_no_limit() {
     // A slow wave on every joint, 65 536 points at 100 Hz, near no limit,
     // ending at rest. How long the check takes is measured by
     // `cargo bench --bench link -- executor_check`.
-    e.accept(&largest_wave(), 0.0, None).unwrap();
+    e.accept(&TrajectoryExecutor::largest_wave(), 0.0, None)
+        .unwrap();
     let end_s = MAX_TRAJECTORY_POINTS as f64 * 0.01;
     let (worst_v, worst_a) = run_checked(&mut e, 0.0, 2.0);
     assert!(worst_v <= 1.0 && worst_a <= 1.0, "{worst_v} {worst_a}");
     assert!(e.state_at(end_s + 1.0)[1].iter().all(|v| v.abs() < 1e-9));
-}
-
-/// Four periods of a slow wave over `MAX_TRAJECTORY_POINTS` points at 100 Hz
-/// on `cu_x`, `cu_y` and `mc`, ending at rest.
-fn largest_wave() -> JointTrajectory {
-    let n = MAX_TRAJECTORY_POINTS;
-    let omega = 8.0 * std::f64::consts::PI / (n as f64 * 0.01);
-    let mut points: Vec<JointTrajectoryPoint> = (1..=n)
-        .map(|k| {
-            let t = k as f64 * 0.01;
-            let w = 0.2 * (1.0 - (omega * t).cos());
-            let v = 0.2 * omega * (omega * t).sin();
-            point(vec![w, w, 0.9 + 0.5 * w], vec![v, v, 0.5 * v], t)
-        })
-        .collect();
-    if let Some(last) = points.last_mut() {
-        last.velocities = vec![0.0; 3];
-    }
-    traj(&["cu_x", "cu_y", "mc"], points)
 }
 
 #[test]
