@@ -172,13 +172,14 @@ fn stage_figure(
     outputs.file(&dir.join(&png), |f| {
         f.write_all(&chart::png_bytes(&fig).map_err(std::io::Error::other)?)
     })?;
+    let size_px = chart::size_px(&fig);
     out.push((
         FigureFiles {
             index: i,
             title: fig.title,
             svg,
             png,
-            size_px: chart::size_px(&fig),
+            size_px,
         },
         svg_tmp,
     ));
