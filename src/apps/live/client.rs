@@ -14,7 +14,12 @@
 //! While recording ([`RobotClient::record`]), every message taken off the
 //! link, every trajectory sent and every operator action also goes into the
 //! session's log ([`Recording`]) on the same thread, so the window never
-//! waits on the disk either.
+//! waits on the disk either. Headless teleoperation drives the same client:
+//! it opens the node with [`RobotClient::connect`] (a bad configuration is
+//! an error there), checks every sample heard through [`RobotClient::tap`],
+//! and records through [`RobotClient::record_into`] with operator entries of
+//! its own ([`RobotClient::note`]), taking the file back to close it with
+//! its run's metadata ([`RobotClient::take_recording`]).
 //!
 //! The operator side of the rules (the robot enforces its own): Stop latches
 //! here too: while latched, enable is not sent and trajectories are refused,

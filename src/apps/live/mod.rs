@@ -34,8 +34,8 @@ pub mod ros2_control;
 mod teleop;
 
 pub use client::{
-    derive_state, Interface, LinkState, LinkStatus, Measured, RobotClient, Ros2ControlStatus,
-    SendRefused, EVENTS_KEPT, STALE_AFTER_S,
+    derive_state, Heard, Interface, LinkState, LinkStatus, Measured, RobotClient,
+    Ros2ControlStatus, SendRefused, EVENTS_KEPT, STALE_AFTER_S,
 };
 pub use recording::{commit_part, free_log_path, open_part, Recording, RecordingStatus};
 pub use teleop::{
