@@ -21,7 +21,7 @@ fn model() -> ViewerModel {
     let session = Session::new(Scene::prototype(), [0.6, 0.6, -0.82], cfg)
         .expect("a session at the start point");
     let mut m = ViewerModel::new(session);
-    m.show_3d = false;
+    m.view.set_show_3d(false);
     m
 }
 
@@ -29,18 +29,18 @@ fn model() -> ViewerModel {
 fn pause_button_pauses_and_step_advances_10_ms() {
     let mut h = Harness::new_ui_state(|ui, m: &mut ViewerModel| m.toolbar_ui(ui), model());
     h.run();
-    assert!(!h.state().paused);
+    assert!(!h.state().ctx.paused);
     h.get_by_label("Pause").click();
     h.run();
-    assert!(h.state().paused, "the Pause button did not pause");
-    let t0 = h.state().session.time_s();
+    assert!(h.state().ctx.paused, "the Pause button did not pause");
+    let t0 = h.state().ctx.session.time_s();
     h.get_by_label("Step").click();
     h.run();
-    let dt = h.state().session.time_s() - t0;
+    let dt = h.state().ctx.session.time_s() - t0;
     assert!((dt - 0.01).abs() < 1e-9, "Step advanced {dt} s");
     h.get_by_label("Run").click();
     h.run();
-    assert!(!h.state().paused, "the Run button did not resume");
+    assert!(!h.state().ctx.paused, "the Run button did not resume");
 }
 
 #[test]
@@ -50,14 +50,14 @@ fn stabiliser_gust_and_fan_failure_reach_the_session() {
     h.get_by_label("fan stabiliser").click();
     h.run();
     assert!(
-        !h.state().session.config().stabilise,
+        !h.state().ctx.session.config().stabilise,
         "the checkbox did not switch the stabiliser off"
     );
     h.get_by_label("Gust").click();
     h.run();
     h.get_by_label("3").click();
     h.run();
-    let s = &h.state().session;
+    let s = &h.state().ctx.session;
     assert_eq!(s.failed_fans(), vec![2], "fan 3's box did not fail fan 3");
     let kinds: Vec<&EventKind> = s.events().iter().map(|e| &e.kind).collect();
     assert!(
@@ -78,38 +78,38 @@ fn keyboard_jog_previews_and_enter_executes() {
         .with_size([1280.0, 800.0])
         .build_ui_state(|ui, m: &mut ViewerModel| m.ui(ui), model());
     h.run_steps(2);
-    let before = h.state().target_m;
+    let before = h.state().ctx.target_m;
     h.key_press(egui::Key::PageUp);
     h.run_steps(2);
     let m = h.state();
     assert!(
-        (m.target_m[2] - before[2] - m.jog_step_m).abs() < 1e-12,
+        (m.ctx.target_m[2] - before[2] - m.ctx.jog_step_m).abs() < 1e-12,
         "Page Up moved the target from {before:?} to {:?}",
-        m.target_m
+        m.ctx.target_m
     );
     assert!(
-        m.preview.is_some(),
+        m.ctx.preview.is_some(),
         "no preview after a jog: {:?}",
-        m.preview_error
+        m.ctx.preview_error
     );
     h.key_press(egui::Key::Enter);
     h.run_steps(2);
     let m = h.state();
     assert_eq!(m.moves_executed(), 1, "Enter did not execute the move");
     assert!(
-        m.session.moves()[0].jog,
+        m.ctx.session.moves()[0].jog,
         "the executed move is not marked as a jog"
     );
-    assert!(m.preview.is_none());
+    assert!(m.ctx.preview.is_none());
 }
 
 #[test]
 fn an_invalid_parameter_is_refused_with_its_field() {
     let mut m = model();
-    m.scene_edit.su.mass_kg = -1.0;
+    m.ctx.scene_edit.su.mass_kg = -1.0;
     let err = m
         .session
-        .set_scene(m.scene_edit.clone())
+        .set_scene(m.ctx.scene_edit.clone())
         .unwrap_err()
         .to_string();
     assert!(
@@ -117,7 +117,7 @@ fn an_invalid_parameter_is_refused_with_its_field() {
         "error does not name the field: {err}"
     );
     assert!(
-        m.session.scene().su.mass_kg > 0.0,
+        m.ctx.session.scene().su.mass_kg > 0.0,
         "the bad value reached the session"
     );
 }
@@ -125,11 +125,12 @@ fn an_invalid_parameter_is_refused_with_its_field() {
 #[test]
 fn panels_snapshot() {
     let mut m = model();
-    m.session.advance(0.3);
-    m.session
+    m.ctx.session.advance(0.3);
+    m.ctx
+        .session
         .execute("A", [0.9, 0.7, -0.8], Duration::Auto, false)
         .unwrap();
-    m.session.advance(1.0);
+    m.ctx.session.advance(1.0);
     let mut h = Harness::builder()
         .with_size([560.0, 720.0])
         .wgpu()
@@ -149,8 +150,8 @@ fn panels_snapshot() {
 #[test]
 fn a_recording_saved_from_the_viewer_loads_back_as_the_same_program() {
     let mut m = model();
-    m.session.advance(0.2);
-    m.target_m = [0.9, 0.6, -0.8];
+    m.ctx.session.advance(0.2);
+    m.ctx.target_m = [0.9, 0.6, -0.8];
     m.execute_target(false);
     m.tick(0.05);
     m.gust();
@@ -161,8 +162,8 @@ fn a_recording_saved_from_the_viewer_loads_back_as_the_same_program() {
     let path = dir.path().join("rec.ron");
     assert_eq!(m.save_recording(&path).unwrap(), 2);
     m.load_program(&path).unwrap();
-    let loaded = m.program.clone().unwrap();
-    let recorded = acroboter::inputs::MoveProgram::from_session(&m.session);
+    let loaded = m.editor.program().cloned().unwrap();
+    let recorded = acroboter::inputs::MoveProgram::from_session(&m.ctx.session);
     assert_eq!(loaded, recorded.clone().starting_at_first_action());
     // The recording starts at the first action: the 0.2 s of rest before it are cut.
     assert_eq!(loaded.moves[0].at_s, Some(0.0));
@@ -182,7 +183,7 @@ fn a_recording_saved_from_the_viewer_loads_back_as_the_same_program() {
 fn a_program_replayed_in_the_viewer_matches_the_headless_run() {
     let mut m = model();
     m.load_program(std::path::Path::new(DEMO_PATH)).unwrap();
-    m.program.as_mut().unwrap().plant = Some(PlantKind::Double);
+    m.editor.program_mut().unwrap().plant = Some(PlantKind::Double);
     m.start_replay().unwrap();
     // Uneven frame times, as a window gives them.
     let mut frames = 0;
@@ -194,10 +195,10 @@ fn a_program_replayed_in_the_viewer_matches_the_headless_run() {
         m.replay_done(),
         "the replay did not finish in {frames} frames"
     );
-    let p = m.program.clone().unwrap();
+    let p = m.editor.program().cloned().unwrap();
     let mut headless = p.start_session(Scene::prototype(), None).unwrap();
     let schedule = p.replay_into(&mut headless).unwrap();
-    let (a, b) = (m.session.history(), headless.history());
+    let (a, b) = (m.ctx.session.history(), headless.history());
     let n = b.iter().filter(|s| s.t_s <= schedule.end_s).count();
     assert!(
         n > 100 && a.len() >= n,
@@ -212,7 +213,7 @@ fn a_program_replayed_in_the_viewer_matches_the_headless_run() {
             x.t_s
         );
     }
-    assert_eq!(m.session.moves().len(), p.moves.len());
+    assert_eq!(m.ctx.session.moves().len(), p.moves.len());
 }
 
 #[test]
@@ -234,8 +235,8 @@ fn ctrl_drag_pulls(ppp: f32) {
         .build_ui_state(|ui, m: &mut ViewerModel| m.ui(ui), model());
     // Let the panels settle (egui sizes them from the previous frames).
     h.run_steps(8);
-    let su = h.state().session.state().su_m;
-    let p = h.state().to_window_pt(su).expect("the SU is in view");
+    let su = h.state().ctx.session.state().su_m;
+    let p = h.state().view.to_window_pt(su).expect("the SU is in view");
     let ctrl = egui::Modifiers::CTRL;
     // Ctrl held down through the press and the drag.
     h.event(egui::Event::ModifiersChanged(ctrl));
@@ -254,11 +255,11 @@ fn ctrl_drag_pulls(ppp: f32) {
         h.run_steps(1);
     }
     assert!(
-        matches!(h.state().drag, Drag::Pull { .. }),
+        matches!(h.state().view.drag(), Drag::Pull { .. }),
         "drag is {:?}",
-        h.state().drag
+        h.state().view.drag()
     );
-    let f = h.state().session.force_n();
+    let f = h.state().ctx.session.force_n();
     assert!(f[0].hypot(f[1]) > 0.5, "the pull's force is only {f:?} N");
     let q = p + egui::vec2(80.0, 0.0);
     h.event(egui::Event::PointerButton {
@@ -270,7 +271,7 @@ fn ctrl_drag_pulls(ppp: f32) {
     h.event(egui::Event::ModifiersChanged(egui::Modifiers::default()));
     h.run_steps(2);
     assert_eq!(
-        h.state().session.force_n(),
+        h.state().ctx.session.force_n(),
         [0.0; 3],
         "the force stayed after the release"
     );
@@ -286,7 +287,7 @@ fn ctrl_drag_pulls(ppp: f32) {
         "the pull was not recorded ({pulls} force events)"
     );
     assert_eq!(h.state().moves_executed(), 0, "a pull executed a move");
-    assert_eq!(h.state().pixels_per_point, ppp);
+    assert_eq!(h.state().view.pixels_per_point(), ppp);
 }
 
 #[test]
@@ -296,8 +297,8 @@ fn a_gamepad_jogs_the_target_relative_to_the_camera_and_letting_go_carries_the_m
     let cfg = GamepadConfig::default();
     for yaw in [0.0f64, 1.3, -2.2] {
         let mut m = model();
-        m.camera.yaw_rad = yaw as f32;
-        let t0 = m.target_m;
+        m.view.camera_mut().yaw_rad = yaw as f32;
+        let t0 = m.ctx.target_m;
         let mut mapper = PadMapper::new();
         let held = PadState {
             connected: true,
@@ -308,11 +309,11 @@ fn a_gamepad_jogs_the_target_relative_to_the_camera_and_letting_go_carries_the_m
         };
         // Half a second of full stick at 20 frames/s, enable held.
         for _ in 0..10 {
-            let cmd = mapper.update(&held, &cfg, m.camera.yaw_rad as f64, 0.05);
+            let cmd = mapper.update(&held, &cfg, m.view.camera().yaw_rad as f64, 0.05);
             m.apply_pad(&cmd);
         }
-        let want = stick_to_world([0.0, 1.0], m.camera.yaw_rad as f64);
-        let moved = [m.target_m[0] - t0[0], m.target_m[1] - t0[1]];
+        let want = stick_to_world([0.0, 1.0], m.view.camera().yaw_rad as f64);
+        let moved = [m.ctx.target_m[0] - t0[0], m.ctx.target_m[1] - t0[1]];
         for k in 0..2 {
             let expect = want[k] * cfg.jog_speed_mps * 0.5;
             assert!(
@@ -320,7 +321,7 @@ fn a_gamepad_jogs_the_target_relative_to_the_camera_and_letting_go_carries_the_m
                 "yaw {yaw}: moved {moved:?}, expected {expect} on axis {k}"
             );
         }
-        assert!(m.preview.is_some(), "no preview while jogging");
+        assert!(m.ctx.preview.is_some(), "no preview while jogging");
         assert_eq!(m.moves_executed(), 0, "moved before the stick was let go");
         // Let go: the move is carried out once.
         let released = PadState {
@@ -328,7 +329,7 @@ fn a_gamepad_jogs_the_target_relative_to_the_camera_and_letting_go_carries_the_m
             ..held
         };
         for _ in 0..3 {
-            let cmd = mapper.update(&released, &cfg, m.camera.yaw_rad as f64, 0.05);
+            let cmd = mapper.update(&released, &cfg, m.view.camera().yaw_rad as f64, 0.05);
             m.apply_pad(&cmd);
         }
         assert_eq!(m.moves_executed(), 1, "yaw {yaw}");
@@ -337,24 +338,24 @@ fn a_gamepad_jogs_the_target_relative_to_the_camera_and_letting_go_carries_the_m
             buttons: PadButtons::of(&[PadButton::LeftShoulder, PadButton::RightShoulder]),
             ..released
         };
-        let cmd = mapper.update(&stop, &cfg, m.camera.yaw_rad as f64, 0.05);
+        let cmd = mapper.update(&stop, &cfg, m.view.camera().yaw_rad as f64, 0.05);
         assert!(cmd.stop_pressed);
         m.apply_pad(&cmd);
-        assert!(m.paused, "the stop button did not pause");
+        assert!(m.ctx.paused, "the stop button did not pause");
     }
 }
 
 #[test]
 fn a_click_in_a_plot_moves_the_timeline_cursor_and_a_legend_name_hides_its_curve() {
     let mut m = model();
-    m.session.advance(4.0);
+    m.ctx.session.advance(4.0);
     // One plot over the strip: the SU's.
     m.plots.maximised = Some(0);
     let mut h = Harness::builder()
         .with_size([900.0, 320.0])
         .build_ui_state(|ui, m: &mut ViewerModel| m.plots_ui(ui), m);
     h.run_steps(2);
-    assert_eq!(h.state().scrub_t_s, None);
+    assert_eq!(h.state().ctx.scrub_t_s, None);
     // The legend is outside the data, one clickable name per curve.
     h.get_by_label("— y desired").click();
     h.run_steps(2);
@@ -381,7 +382,7 @@ fn a_click_in_a_plot_moves_the_timeline_cursor_and_a_legend_name_hides_its_curve
         .scrub_t_s
         .expect("the click did not move the cursor");
     assert!((0.5..3.9).contains(&t), "the cursor went to {t} s of 4 s");
-    assert!(h.state().paused);
+    assert!(h.state().ctx.paused);
     // The maximise button goes back to the grid.
     h.get_by_label("grid").click();
     h.run();
@@ -392,18 +393,18 @@ fn a_click_in_a_plot_moves_the_timeline_cursor_and_a_legend_name_hides_its_curve
 fn the_program_editor_adds_duplicates_reorders_deletes_and_badges_each_move() {
     let mut m = model();
     m.load_program(std::path::Path::new(DEMO_PATH)).unwrap();
-    m.program.as_mut().unwrap().plant = Some(PlantKind::Double);
-    let n0 = m.program.as_ref().unwrap().moves.len();
+    m.editor.program_mut().unwrap().plant = Some(PlantKind::Double);
+    let n0 = m.editor.program().unwrap().moves.len();
     assert!(n0 >= 2);
-    let first = m.program.as_ref().unwrap().moves[0].name.clone();
-    let second = m.program.as_ref().unwrap().moves[1].name.clone();
+    let first = m.editor.program().unwrap().moves[0].name.clone();
+    let second = m.editor.program().unwrap().moves[1].name.clone();
     let mut h = Harness::builder()
         .with_size([1000.0, 700.0])
         .build_ui_state(|ui, m: &mut ViewerModel| m.program_editor_ui(ui), m);
     h.run_steps(2);
     // Badges: every move of the demo is planned and feasible.
     h.state_mut().update_program_checks();
-    let checks = h.state().program_checks.checks.clone();
+    let checks = h.state().editor.checks().checks.clone();
     assert_eq!(checks.len(), n0);
     assert!(checks.iter().all(|c| c.feasible()), "{checks:?}");
     h.run_steps(2);
@@ -417,8 +418,8 @@ fn the_program_editor_adds_duplicates_reorders_deletes_and_badges_each_move() {
     h.run_steps(2);
     let names: Vec<String> = h
         .state()
-        .program
-        .as_ref()
+        .editor
+        .program()
         .unwrap()
         .moves
         .iter()
@@ -431,20 +432,20 @@ fn the_program_editor_adds_duplicates_reorders_deletes_and_badges_each_move() {
     // Duplicate the (new) first, then delete the copy.
     h.get_all_by_label("copy").next().unwrap().click();
     h.run_steps(2);
-    let p = h.state().program.clone().unwrap();
+    let p = h.state().editor.program().cloned().unwrap();
     assert_eq!(p.moves.len(), n0 + 1);
     assert_eq!(p.moves[1].target_m, p.moves[0].target_m);
     assert!(p.moves[1].name.ends_with("(copy)"));
     h.get_all_by_label("delete").nth(1).unwrap().click();
     h.run_steps(2);
-    assert_eq!(h.state().program.as_ref().unwrap().moves.len(), n0);
+    assert_eq!(h.state().editor.program().unwrap().moves.len(), n0);
     // Add a move at the gizmo: out of reach, so its badge says it fails.
-    h.state_mut().target_m = [40.0, 0.5, -0.8];
+    h.state_mut().ctx.target_m = [40.0, 0.5, -0.8];
     h.get_by_label("Add move").click();
     h.run_steps(2);
-    assert_eq!(h.state().program.as_ref().unwrap().moves.len(), n0 + 1);
+    assert_eq!(h.state().editor.program().unwrap().moves.len(), n0 + 1);
     h.state_mut().update_program_checks();
-    let last = h.state().program_checks.checks.last().cloned().unwrap();
+    let last = h.state().editor.checks().checks.last().cloned().unwrap();
     assert!(
         !last.feasible(),
         "a move out of the room is feasible: {last:?}"
@@ -455,16 +456,16 @@ fn the_program_editor_adds_duplicates_reorders_deletes_and_badges_each_move() {
     h.get_all_by_label("auto").next().unwrap().click();
     h.run_steps(2);
     assert_eq!(
-        h.state().program.as_ref().unwrap().moves[0].duration,
+        h.state().editor.program().unwrap().moves[0].duration,
         Duration::Seconds(3.0)
     );
     // Disturbances in their own list: add a gust and a fan failure, delete the gust.
-    let nd = h.state().program.as_ref().unwrap().disturbances.len();
+    let nd = h.state().editor.program().unwrap().disturbances.len();
     h.get_by_label("Add gust").click();
     h.run_steps(2);
     h.get_by_label("Add fan failure").click();
     h.run_steps(2);
-    let d = h.state().program.as_ref().unwrap().disturbances.clone();
+    let d = h.state().editor.program().unwrap().disturbances.clone();
     assert_eq!(d.len(), nd + 2);
     assert!(matches!(
         d[nd],
@@ -490,22 +491,22 @@ fn a_click_on_a_moves_number_jumps_the_timeline_to_it() {
     idle.load_program(std::path::Path::new(DEMO_PATH)).unwrap();
     idle.update_program_checks();
     idle.jump_to_move(1);
-    assert_eq!(idle.scrub_t_s, None);
-    let said = idle.program_file.status.clone().unwrap_or_default();
+    assert_eq!(idle.ctx.scrub_t_s, None);
+    let said = idle.editor.file().status.clone().unwrap_or_default();
     assert!(
         said.contains("move 2 has not been carried out") && said.contains("starts at"),
         "{said}"
     );
     let mut m = model();
     m.load_program(std::path::Path::new(DEMO_PATH)).unwrap();
-    m.program.as_mut().unwrap().plant = Some(PlantKind::Double);
+    m.editor.program_mut().unwrap().plant = Some(PlantKind::Double);
     m.start_replay().unwrap();
     let mut frames = 0;
     while !m.replay_done() && frames < 5000 {
         m.tick(0.05);
         frames += 1;
     }
-    let starts: Vec<f64> = m.session.moves().iter().map(|r| r.t0_s).collect();
+    let starts: Vec<f64> = m.ctx.session.moves().iter().map(|r| r.t0_s).collect();
     assert!(starts.len() >= 2);
     let mut h = Harness::builder()
         .with_size([400.0, 700.0])
@@ -513,9 +514,9 @@ fn a_click_on_a_moves_number_jumps_the_timeline_to_it() {
     h.run_steps(2);
     h.get_by_label("2").click();
     h.run_steps(2);
-    assert_eq!(h.state().scrub_t_s, Some(starts[1]));
-    assert!(h.state().paused);
+    assert_eq!(h.state().ctx.scrub_t_s, Some(starts[1]));
+    assert!(h.state().ctx.paused);
     h.get_by_label("1").click();
     h.run_steps(2);
-    assert_eq!(h.state().scrub_t_s, Some(starts[0]));
+    assert_eq!(h.state().ctx.scrub_t_s, Some(starts[0]));
 }

@@ -9,7 +9,7 @@
 
 use super::view3d;
 use super::{save_color_image, DragBench, StateDump, ViewerOptions};
-use super::{Drag, ViewerModel};
+use super::{Drag, View3d, ViewerModel};
 use crate::inputs::percentile;
 use crate::plant::Session;
 use std::sync::{Arc, Mutex};
@@ -56,7 +56,7 @@ pub(crate) struct App {
 impl App {
     fn dump(&self) -> StateDump {
         let m = &self.model;
-        let ppp = m.pixels_per_point;
+        let ppp = m.view.pixels_per_point;
         let px = |p: egui::Pos2| [p.x * ppp, p.y * ppp];
         let recent: Vec<f64> = self.frame_ms.iter().rev().take(60).copied().collect();
         let fps = if recent.is_empty() {
@@ -64,26 +64,30 @@ impl App {
         } else {
             1e3 * recent.len() as f64 / recent.iter().sum::<f64>().max(1e-9)
         };
-        let s = m.session.state();
+        let s = m.ctx.session.state();
         StateDump {
             wall_s: self.started.elapsed().as_secs_f64(),
-            sim_t_s: m.session.time_s(),
-            frames: m.stats.frames,
+            sim_t_s: m.ctx.session.time_s(),
+            frames: m.ctx.stats.frames,
             frames_3d: self.frames_3d,
             fps,
             window_size_px: self.window_size_px,
             pixels_per_point: ppp,
             view_rect_px: [
-                m.view_rect.min.x * ppp,
-                m.view_rect.min.y * ppp,
-                m.view_rect.width() * ppp,
-                m.view_rect.height() * ppp,
+                m.view.view_rect.min.x * ppp,
+                m.view.view_rect.min.y * ppp,
+                m.view.view_rect.width() * ppp,
+                m.view.view_rect.height() * ppp,
             ],
-            target_m: m.target_m,
-            target_window_px: m.to_window_pt(m.target_m).map(px),
-            height_handle_window_px: m.to_window_pt(m.height_handle_m()).map(px),
-            orthographic: m.camera.orthographic,
+            target_m: m.ctx.target_m,
+            target_window_px: m.view.to_window_pt(m.ctx.target_m).map(px),
+            height_handle_window_px: m
+                .view
+                .to_window_pt(View3d::height_handle_m(m.ctx.target_m))
+                .map(px),
+            orthographic: m.view.camera.orthographic,
             pulls: m
+                .ctx
                 .session
                 .events()
                 .iter()
@@ -92,38 +96,40 @@ impl App {
                 })
                 .count(),
             su_m: s.su_m,
-            su_window_px: m.to_window_pt(s.su_m).map(px),
+            su_window_px: m.view.to_window_pt(s.su_m).map(px),
             tracking_error_m: s.err_m,
-            plans_made: m.session.plans_made(),
+            plans_made: m.ctx.session.plans_made(),
             moves_executed: m.moves_executed(),
-            moving: m.session.moving(),
-            paused: m.paused,
-            speed: m.speed,
+            moving: m.ctx.session.moving(),
+            paused: m.ctx.paused,
+            speed: m.ctx.speed,
             warnings: m
+                .ctx
                 .session
                 .warnings()
                 .iter()
                 .map(|w| format!("[{}] {}", w.kind, w.summary()))
                 .collect(),
-            model: m.session.config().model.name().to_string(),
-            smoothness: m.session.config().k(),
+            model: m.ctx.session.config().model.name().to_string(),
+            smoothness: m.ctx.session.config().k(),
             plan_warnings: m
+                .ctx
                 .session
                 .plans()
                 .last()
                 .map(|a| a.plan.warnings())
                 .unwrap_or_default(),
-            plant: format!("{:?}", m.session.config().plant).to_lowercase(),
+            plant: format!("{:?}", m.ctx.session.config().plant).to_lowercase(),
             adapter: self.adapter.clone(),
             camera: [
-                m.camera.target.x,
-                m.camera.target.y,
-                m.camera.target.z,
-                m.camera.distance,
-                m.camera.yaw_rad,
-                m.camera.pitch_rad,
+                m.view.camera.target.x,
+                m.view.camera.target.y,
+                m.view.camera.target.z,
+                m.view.camera.distance,
+                m.view.camera.yaw_rad,
+                m.view.camera.pitch_rad,
             ],
-            drag: format!("{:?}", m.drag),
+            drag: format!("{:?}", m.view.drag),
             link: m.live.as_ref().map(|l| {
                 let st = &l.status;
                 let centre = |r: Option<egui::Rect>| r.map(|r| px(r.center()));
@@ -147,16 +153,16 @@ impl App {
                     }),
                     syncs: l.syncs,
                     message: l.message.clone(),
-                    error: m.last_error.clone(),
+                    error: m.ctx.last_error.clone(),
                     ros2_control_stops: st.ros2_control.as_ref().map(|r| r.stops_sent),
                     ros2_control_last_stop: st
                         .ros2_control
                         .as_ref()
                         .and_then(|r| r.last_stop.as_ref())
                         .map(|(why, after_s, _)| (why.clone(), after_s * 1e3)),
-                    stop_button_px: centre(m.stop_button_rect),
-                    enable_button_px: centre(m.enable_button_rect),
-                    reset_button_px: centre(m.reset_button_rect),
+                    stop_button_px: centre(l.stop_button_rect),
+                    enable_button_px: centre(l.enable_button_rect),
+                    reset_button_px: centre(l.reset_button_rect),
                 }
             }),
             recording: m.recording_status().map(|r| super::RecordDump {
@@ -166,7 +172,7 @@ impl App {
                 active: r.active,
                 error: r.error,
             }),
-            record_button_px: m.record_button_rect.map(|r| px(r.center())),
+            record_button_px: m.recorder.button_rect.map(|r| px(r.center())),
             log: m.log.as_ref().map(|l| {
                 let at = l.at_cursor();
                 super::LogDump {
@@ -218,6 +224,7 @@ impl App {
         p.sort_by(f64::total_cmp);
         let mut previews = self
             .model
+            .ctx
             .planner
             .as_ref()
             .map_or_else(Vec::new, |p| p.plan_ms.clone());
@@ -270,7 +277,7 @@ impl App {
         if let Some(last) = self.last_frame {
             self.frame_ms
                 .push(now.duration_since(last).as_secs_f64() * 1e3);
-            self.plan_ms.push(self.model.stats.plan_ms_this_frame);
+            self.plan_ms.push(self.model.ctx.stats.plan_ms_this_frame);
         }
         self.last_frame = Some(now);
         self.window_size_px = ctx.input(|i| {
@@ -291,14 +298,14 @@ impl App {
         if self.bench_frame < n {
             let a = self.bench_frame as f64 * 0.05;
             let c = self.bench_centre;
-            self.model.target_m = [c[0] + 0.3 * a.cos(), c[1] + 0.3 * a.sin(), c[2]];
-            self.model.drag = Drag::Target {
+            self.model.ctx.target_m = [c[0] + 0.3 * a.cos(), c[1] + 0.3 * a.sin(), c[2]];
+            self.model.view.drag = Drag::Target {
                 offset: [0.0; 2],
                 height: false,
             };
             self.bench_frame += 1;
         } else if !self.closing {
-            self.model.drag = Drag::None;
+            self.model.view.drag = Drag::None;
             self.write_bench();
             self.closing = true;
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
@@ -359,12 +366,14 @@ impl eframe::App for App {
         if let Some((pad, mapper, cfg)) = &mut self.pad {
             let dt_s = ui.input(|i| i.unstable_dt) as f64;
             let state = pad.poll();
-            let cmd = mapper.update(&state, cfg, self.model.camera.yaw_rad as f64, dt_s);
+            let cmd = mapper.update(&state, cfg, self.model.view.camera.yaw_rad as f64, dt_s);
             self.model.apply_pad(&cmd);
         }
         self.model.ui(ui);
-        if self.opts.bench_drag_frames.is_some() && matches!(self.model.drag, Drag::Target { .. }) {
-            self.model.replan_preview();
+        if self.opts.bench_drag_frames.is_some()
+            && matches!(self.model.view.drag, Drag::Target { .. })
+        {
+            self.model.ctx.replan_preview();
         }
         self.app_ms.push(now.elapsed().as_secs_f64() * 1e3);
         self.app_cpu_ms.push(cpu.elapsed().as_secs_f64() * 1e3);
@@ -422,7 +431,7 @@ impl App {
         rs.renderer.write().callback_resources.insert(res);
         let mut model = ViewerModel::new(session);
         // Previews are planned on their own thread: a slow plan never holds a frame.
-        model.planner = super::preview::PreviewPlanner::spawn().ok();
+        model.ctx.planner = super::preview::PreviewPlanner::spawn().ok();
         model.live = opts.live.clone().map(super::Live::new);
         model.log = log;
         model.recorder = super::Recorder::new(opts.record_dir.clone());
@@ -430,15 +439,15 @@ impl App {
             model.set_recording(true);
         }
         if let Some(p) = program {
-            model.program = Some(p);
+            model.editor.program = Some(p);
             if let Err(e) = model.start_replay() {
-                model.program_file.status = Some(e);
+                model.editor.file.status = Some(e);
             }
         }
-        model.orthographic = opts.orthographic;
+        model.view.orthographic = opts.orthographic;
         model.fit_camera(opts.camera);
-        model.refit = Some(opts.camera);
-        let bench_centre = model.session.target_m();
+        model.view.refit = Some(opts.camera);
+        let bench_centre = model.ctx.session.target_m();
         #[cfg(feature = "gamepad")]
         let pad =
             opts.gamepad

@@ -14,8 +14,10 @@
 //! the pull drops the force. Arrows jog in the floor plane relative to the
 //! camera (up is away from it), Page Up/Down in height, Enter executes, Escape cancels.
 
+use super::context::ViewerContext;
 use super::orbit::{self, Ray};
-use super::state::{Drag, Press, ViewerModel, GRAB_RADIUS_PT};
+use super::panels::View3d;
+use super::state::{Drag, Press, GRAB_RADIUS_PT};
 
 /// A press that travels no further than this is a click, not a drag, points.
 pub const CLICK_TRAVEL_PT: f32 = 3.0;
@@ -31,15 +33,18 @@ fn v2(p: egui::Pos2) -> glam::Vec2 {
     glam::Vec2::new(p.x, p.y)
 }
 
-impl ViewerModel {
-    /// Step the gizmo by `d` (world frame, m) and preview the move.
-    pub fn jog(&mut self, d: [f64; 3]) {
-        for k in 0..3 {
-            self.target_m[k] += d[k];
-        }
-        self.replan_preview();
-    }
+/// What the keyboard asked for this frame, in the order it is carried out.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct KeyAction {
+    /// Jog the gizmo by this (world frame, m; zero: no jog).
+    pub jog_m: [f64; 3],
+    /// Enter: execute the move to the gizmo.
+    pub execute: bool,
+    /// Escape: cancel the pending target.
+    pub cancel: bool,
+}
 
+impl View3d {
     /// Where a world point is in window points (None when behind the camera).
     pub fn to_window_pt(&self, world: [f64; 3]) -> Option<egui::Pos2> {
         let size = v2(self.view_rect.size().to_pos2());
@@ -52,9 +57,9 @@ impl ViewerModel {
         orbit::ray(&self.camera, size, v2((pos - self.view_rect.min).to_pos2()))
     }
 
-    /// Where the gizmo's height handle (its knob) is, world frame, m.
-    pub fn height_handle_m(&self) -> [f64; 3] {
-        let t = self.target_m;
+    /// Where the height handle (its knob) of the gizmo at `target_m` is, world frame, m.
+    pub fn height_handle_m(target_m: [f64; 3]) -> [f64; 3] {
+        let t = target_m;
         [t[0], t[1], t[2] + crate::draw::GIZMO_HEIGHT_HANDLE_M]
     }
 
@@ -63,13 +68,14 @@ impl ViewerModel {
             .is_some_and(|p| p.distance(pos) <= GRAB_RADIUS_PT)
     }
 
-    /// The keyboard: arrows and Page Up/Down jog, Enter executes, Escape cancels.
-    pub(crate) fn keyboard(&mut self, ui: &mut egui::Ui) {
+    /// The keyboard: arrows and Page Up/Down jog (by `jog_step_m`, relative
+    /// to the camera), Enter executes, Escape cancels.
+    pub(crate) fn keyboard(&self, ui: &mut egui::Ui, jog_step_m: f64) -> KeyAction {
         use egui::Key;
         let yaw = self.camera.yaw_rad as f64;
         let fwd = [-yaw.cos(), -yaw.sin()];
         let right = [fwd[1], -fwd[0]];
-        let s = self.jog_step_m;
+        let s = jog_step_m;
         let mut d = [0.0; 3];
         let mut enter = false;
         let mut escape = false;
@@ -89,30 +95,33 @@ impl ViewerModel {
             enter = i.key_pressed(Key::Enter);
             escape = i.key_pressed(Key::Escape);
         });
-        if d != [0.0; 3] {
-            self.jog(d);
-        }
-        if enter {
-            self.execute_target(true);
-        }
-        if escape {
-            self.cancel_target();
+        KeyAction {
+            jog_m: d,
+            execute: enter,
+            cancel: escape,
         }
     }
 
     /// The 3D view's pointer: what a press grabs, the drag, the release, the
     /// wheel. Read from the frame's raw pointer events in their order, so a
     /// press, its moves and its release that all land between two frames
-    /// (a flick on a slow GPU) are one drag, grabbed at the press.
-    pub(crate) fn view_input(&mut self, ui: &mut egui::Ui, resp: &egui::Response) {
+    /// (a flick on a slow GPU) are one drag, grabbed at the press. A target
+    /// let go after a drag is executed with `execute`, at its event.
+    pub(crate) fn input(
+        &mut self,
+        ui: &mut egui::Ui,
+        resp: &egui::Response,
+        ctx: &mut ViewerContext,
+        execute: &mut dyn FnMut(&mut ViewerContext),
+    ) {
         use egui::Event;
         let shift = ui.input(|i| i.modifiers.shift);
-        self.hover_target = resp
-            .hover_pos()
-            .is_some_and(|p| self.near(self.target_m, p) || self.near(self.height_handle_m(), p));
+        self.hover_target = resp.hover_pos().is_some_and(|p| {
+            self.near(ctx.target_m, p) || self.near(Self::height_handle_m(ctx.target_m), p)
+        });
         let events = ui.input(|i| i.events.clone());
-        let (rect, layer, ctx) = (self.view_rect, ui.layer_id(), ui.ctx().clone());
-        let ours = |pos: egui::Pos2| rect.contains(pos) && ctx.layer_id_at(pos) == Some(layer);
+        let (rect, layer, egui_ctx) = (self.view_rect, ui.layer_id(), ui.ctx().clone());
+        let ours = |pos: egui::Pos2| rect.contains(pos) && egui_ctx.layer_id_at(pos) == Some(layer);
         for e in events {
             match e {
                 Event::PointerButton {
@@ -127,14 +136,14 @@ impl ViewerModel {
                         last: pos,
                         travel_pt: 0.0,
                     });
-                    self.drag = self.grab(button, pos, modifiers.ctrl || modifiers.command);
+                    self.drag = self.grab(ctx, button, pos, modifiers.ctrl || modifiers.command);
                 }
                 Event::PointerMoved(pos) => {
                     if let Some(p) = &mut self.press {
                         let delta = pos - p.last;
                         p.last = pos;
                         p.travel_pt = p.travel_pt.max(pos.distance(p.at));
-                        self.drag_to(delta, Some(pos), shift);
+                        self.drag_to(ctx, delta, Some(pos), shift);
                     }
                 }
                 Event::PointerButton {
@@ -147,11 +156,11 @@ impl ViewerModel {
                         p.last = pos;
                         p.travel_pt = p.travel_pt.max(pos.distance(p.at));
                     }
-                    self.release(pos, shift);
+                    self.release(ctx, execute, pos, shift);
                 }
                 Event::PointerGone | Event::WindowFocused(false) => {
                     if let Some(p) = self.press {
-                        self.release(p.last, shift);
+                        self.release(ctx, execute, p.last, shift);
                     }
                 }
                 _ => {}
@@ -165,15 +174,21 @@ impl ViewerModel {
     /// The end of a press: the target moved there is executed (unless the
     /// pointer never left the press: a click moves nothing), the pull's
     /// force dropped.
-    fn release(&mut self, pos: egui::Pos2, shift: bool) {
+    fn release(
+        &mut self,
+        ctx: &mut ViewerContext,
+        execute: &mut dyn FnMut(&mut ViewerContext),
+        pos: egui::Pos2,
+        shift: bool,
+    ) {
         let moved = self.press.is_some_and(|p| p.travel_pt > CLICK_TRAVEL_PT);
         match self.drag {
             Drag::Target { .. } if moved => {
-                self.drag_to(egui::Vec2::ZERO, Some(pos), shift);
-                self.execute_target(false);
+                self.drag_to(ctx, egui::Vec2::ZERO, Some(pos), shift);
+                execute(ctx);
             }
             Drag::Target { .. } => {}
-            Drag::Pull { .. } => self.session.set_force([0.0; 3]),
+            Drag::Pull { .. } => ctx.session.set_force([0.0; 3]),
             _ => {}
         }
         self.drag = Drag::None;
@@ -183,24 +198,30 @@ impl ViewerModel {
     /// What a press of `button` at `press` starts: pan (middle or right
     /// button), the pull (Ctrl on the SU), the target drag (on the gizmo),
     /// else orbit.
-    fn grab(&self, button: PointerButton, press: egui::Pos2, ctrl: bool) -> Drag {
-        let su = self.session.state().su_m;
+    fn grab(
+        &self,
+        ctx: &ViewerContext,
+        button: PointerButton,
+        press: egui::Pos2,
+        ctrl: bool,
+    ) -> Drag {
+        let su = ctx.session.state().su_m;
         if matches!(button, PointerButton::Middle | PointerButton::Secondary) {
             Drag::Pan
         } else if ctrl && self.near(su, press) {
             Drag::Pull { to_m: su }
-        } else if self.near(self.target_m, press) {
+        } else if self.near(ctx.target_m, press) {
             let hit = self
                 .ray_at(press)
-                .hit_horizontal(self.target_m[2] as f32)
+                .hit_horizontal(ctx.target_m[2] as f32)
                 .map_or([0.0; 2], |h| {
-                    [self.target_m[0] - h.x as f64, self.target_m[1] - h.y as f64]
+                    [ctx.target_m[0] - h.x as f64, ctx.target_m[1] - h.y as f64]
                 });
             Drag::Target {
                 offset: hit,
                 height: false,
             }
-        } else if self.near(self.height_handle_m(), press) {
+        } else if self.near(Self::height_handle_m(ctx.target_m), press) {
             Drag::Target {
                 offset: [0.0; 2],
                 height: true,
@@ -212,7 +233,13 @@ impl ViewerModel {
 
     /// One frame of the drag: turn or pan the camera, move the target (and
     /// preview the move), or move the pull's end.
-    fn drag_to(&mut self, delta: egui::Vec2, pos: Option<egui::Pos2>, shift: bool) {
+    fn drag_to(
+        &mut self,
+        ctx: &mut ViewerContext,
+        delta: egui::Vec2,
+        pos: Option<egui::Pos2>,
+        shift: bool,
+    ) {
         let size = v2(self.view_rect.size().to_pos2());
         match self.drag {
             Drag::Orbit => orbit::orbit(&mut self.camera, glam::Vec2::new(delta.x, delta.y)),
@@ -221,18 +248,18 @@ impl ViewerModel {
                 if let Some(pos) = pos {
                     let r = self.ray_at(pos);
                     if shift || height {
-                        let z = r.closest_z_on_vertical(f3(self.target_m));
-                        self.target_m[2] = z as f64;
-                    } else if let Some(h) = r.hit_horizontal(self.target_m[2] as f32) {
-                        self.target_m[0] = h.x as f64 + offset[0];
-                        self.target_m[1] = h.y as f64 + offset[1];
+                        let z = r.closest_z_on_vertical(f3(ctx.target_m));
+                        ctx.target_m[2] = z as f64;
+                    } else if let Some(h) = r.hit_horizontal(ctx.target_m[2] as f32) {
+                        ctx.target_m[0] = h.x as f64 + offset[0];
+                        ctx.target_m[1] = h.y as f64 + offset[1];
                     }
-                    self.replan_preview();
+                    ctx.replan_preview();
                 }
             }
             Drag::Pull { .. } => {
                 if let Some(pos) = pos {
-                    let su = f3(self.session.state().su_m);
+                    let su = f3(ctx.session.state().su_m);
                     let normal = (self.camera.eye() - su).normalize_or(Vec3::Z);
                     if let Some(h) = self.ray_at(pos).hit_plane(su, normal) {
                         self.drag = Drag::Pull {

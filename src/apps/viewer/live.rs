@@ -26,7 +26,7 @@
 //! messages that say a stop is latched go when the robot reports it is no
 //! longer stopped.
 
-use super::state::ViewerModel;
+use super::context::ViewerContext;
 use crate::apps::live::{
     check_for_teleop, su_peak_speed_mps, Interface, LinkState, LinkStatus, RobotClient,
     TeleopOptions,
@@ -89,6 +89,12 @@ pub struct Live {
     pub moves_sent: usize,
     /// Times the ghost was moved to the robot.
     pub syncs: usize,
+    /// The Stop button's rectangle last frame, points.
+    pub(crate) stop_button_rect: Option<egui::Rect>,
+    /// The Enable button's rectangle last frame, points.
+    pub(crate) enable_button_rect: Option<egui::Rect>,
+    /// The Reset button's rectangle last frame, points.
+    pub(crate) reset_button_rect: Option<egui::Rect>,
 }
 
 impl Live {
@@ -107,6 +113,9 @@ impl Live {
             message: None,
             moves_sent: 0,
             syncs: 0,
+            stop_button_rect: None,
+            enable_button_rect: None,
+            reset_button_rect: None,
         }
     }
 
@@ -172,14 +181,13 @@ impl Live {
     }
 }
 
-impl ViewerModel {
+impl Live {
     /// Once a frame in live mode: the link's snapshot, enable from its
     /// controls, the ghost moved to the robot when both rest apart, the
-    /// measured history.
-    pub(crate) fn live_tick(&mut self) {
-        let Some(live) = &mut self.live else {
-            return;
-        };
+    /// measured history; true when the ghost first moved to the robot (the
+    /// view then frames it there).
+    pub(crate) fn tick(&mut self, ctx: &mut ViewerContext) -> bool {
+        let live = self;
         live.client.set_enable(live.enable_wanted());
         live.status = live.client.status();
         // The latched-stop messages stand until the stop is cleared here and
@@ -191,18 +199,18 @@ impl ViewerModel {
             if live.message.as_deref().is_some_and(is_latched_message) {
                 live.message = None;
             }
-            if self.last_error.as_deref().is_some_and(is_latched_message) {
-                self.last_error = None;
+            if ctx.last_error.as_deref().is_some_and(is_latched_message) {
+                ctx.last_error = None;
             }
         }
         // The ghost runs in real time.
-        self.speed = 1.0;
-        self.paused = false;
-        self.scrub_t_s = None;
-        let t_s = self.session.time_s();
-        let planned = *self.session.state();
+        ctx.speed = 1.0;
+        ctx.paused = false;
+        ctx.scrub_t_s = None;
+        let t_s = ctx.session.time_s();
+        let planned = *ctx.session.state();
         let Some(measured) = live.measured_sample(t_s, &planned) else {
-            return;
+            return false;
         };
         if live.history.back().is_none_or(|s| t_s >= s.t_s + 0.01) {
             if live.history.len() >= HISTORY_KEPT {
@@ -214,48 +222,45 @@ impl ViewerModel {
             .map(|k| (measured.su_m[k] - planned.su_m[k]).powi(2))
             .sum::<f64>()
             .sqrt();
-        let resting = live.robot_at_rest() && !self.session.moving();
+        let resting = live.robot_at_rest() && !ctx.session.moving();
         if resting && apart > SYNC_DISTANCE_M && measured.su_m.iter().all(|x| x.is_finite()) {
-            match Session::new(self.scene_edit.clone(), measured.su_m, self.pending.clone()) {
+            match Session::new(ctx.scene_edit.clone(), measured.su_m, ctx.pending.clone()) {
                 Ok(s) => {
-                    self.session = s;
-                    self.target_m = measured.su_m;
-                    self.preview = None;
-                    if let Some(p) = &mut self.planner {
+                    ctx.session = s;
+                    ctx.target_m = measured.su_m;
+                    ctx.preview = None;
+                    if let Some(p) = &mut ctx.planner {
                         p.invalidate();
                     }
                     live.syncs += 1;
-                    if live.syncs == 1 {
-                        // First seen: frame the robot where it is.
-                        self.refit = Some(self.camera_preset);
-                    }
                     live.history.clear();
+                    // First seen: frame the robot where it is.
+                    return live.syncs == 1;
                 }
                 Err(e) => live.message = Some(format!("the ghost cannot start at the robot: {e}")),
             }
         }
+        false
     }
 
     /// Send the move to the gizmo to the robot (live mode's Execute): see the
     /// module notes for what must hold. Runs the same plan in the ghost.
-    pub(crate) fn live_execute(&mut self) {
-        let result = self.live_send();
-        self.clear_preview();
-        if let Some(live) = &mut self.live {
-            live.message = Some(match &result {
-                Ok(text) => text.clone(),
-                Err(e) => format!("not sent: {e}"),
-            });
-        }
+    pub(crate) fn execute(&mut self, ctx: &mut ViewerContext) {
+        let result = self.send(ctx);
+        ctx.clear_preview();
+        self.message = Some(match &result {
+            Ok(text) => text.clone(),
+            Err(e) => format!("not sent: {e}"),
+        });
         if let Err(e) = result {
-            self.last_error = Some(e);
+            ctx.last_error = Some(e);
         } else {
-            self.last_error = None;
+            ctx.last_error = None;
         }
     }
 
-    fn live_send(&mut self) -> Result<String, String> {
-        let live = self.live.as_ref().ok_or("not live")?;
+    fn send(&mut self, ctx: &mut ViewerContext) -> Result<String, String> {
+        let live = &*self;
         let limit = live.speed_max_mps;
         let kind = live
             .robot_kind()
@@ -268,13 +273,13 @@ impl ViewerModel {
         if !live.enable_wanted() {
             return Err("hold enable (Space, or the Enable button) to send a move".into());
         }
-        if self.session.moving() {
+        if ctx.session.moving() {
             return Err("a move is under way: wait for it to end".into());
         }
         // The plan, slowed down to the live speed limit.
-        let target = self.target_m;
+        let target = ctx.target_m;
         let mut duration = Duration::Auto;
-        let mut plan = self
+        let mut plan = ctx
             .session
             .plan_move(target, duration)
             .map_err(|e| e.to_string())?;
@@ -285,7 +290,7 @@ impl ViewerModel {
             }
             let t = plan.path.duration_s() * (v / limit) * 1.02;
             duration = Duration::Seconds(t);
-            plan = self
+            plan = ctx
                 .session
                 .plan_move(target, duration)
                 .map_err(|e| e.to_string())?;
@@ -304,21 +309,21 @@ impl ViewerModel {
         }
         // The simulated outcome decides too: the move rehearsed from where the
         // SU rests, on the robot's plant kind, must pass as `teleop` requires.
-        let program = self.live_program(target, duration, kind);
+        let program = Self::program(ctx, target, duration, kind);
         let opts = TeleopOptions {
             plant: kind,
             speed_max_mps: limit * (1.0 + 1e-6),
             ..TeleopOptions::default()
         };
-        check_for_teleop(self.session.scene(), &program, &opts).map_err(|e| e.to_string())?;
-        let traj = trajectory_from_plan(self.session.scene(), &plan, kind, 100.0);
-        let live = self.live.as_mut().ok_or("not live")?;
+        check_for_teleop(ctx.session.scene(), &program, &opts).map_err(|e| e.to_string())?;
+        let traj = trajectory_from_plan(ctx.session.scene(), &plan, kind, 100.0);
+        let live = self;
         live.client
             .send(traj, Some(plan.path.clone()))
             .map_err(|e| e.to_string())?;
         live.moves_sent += 1;
         let name = format!("live move {}", live.moves_sent);
-        self.session
+        ctx.session
             .execute(&name, target, duration, false)
             .map_err(|e| format!("sent, but the ghost could not follow: {e}"))?;
         Ok(format!(
@@ -329,12 +334,17 @@ impl ViewerModel {
 
     /// The move to `target_m` from where the SU rests now, as a one-move
     /// program for the rehearsal's check.
-    fn live_program(&self, target_m: [f64; 3], duration: Duration, kind: PlantKind) -> MoveProgram {
-        let c = self.session.config();
+    fn program(
+        ctx: &ViewerContext,
+        target_m: [f64; 3],
+        duration: Duration,
+        kind: PlantKind,
+    ) -> MoveProgram {
+        let c = ctx.session.config();
         MoveProgram {
             name: "live move".into(),
             notes: String::new(),
-            start_m: self.session.state().su_m,
+            start_m: ctx.session.state().su_m,
             model: c.model,
             plant: Some(kind),
             stabilise: c.stabilise,
@@ -358,29 +368,25 @@ impl ViewerModel {
     }
 
     /// Stop: latched until Reset (here and on the robot).
-    pub fn live_stop(&mut self) {
-        if let Some(live) = &mut self.live {
-            live.client.stop();
-            live.key_held = false;
-            live.button_held = false;
-            live.message = Some(format!(
-                "stop sent: {STOP_LATCHED_TEXT} until Reset (release enable, then Reset)"
-            ));
-        }
+    pub fn stop(&mut self) {
+        self.client.stop();
+        self.key_held = false;
+        self.button_held = false;
+        self.message = Some(format!(
+            "stop sent: {STOP_LATCHED_TEXT} until Reset (release enable, then Reset)"
+        ));
     }
 
     /// Reset a latched stop (enable must be released).
-    pub fn live_reset(&mut self) {
-        if let Some(live) = &mut self.live {
-            live.message = Some(match live.client.reset() {
-                Ok(()) => "reset sent: release enable and press it again to move".into(),
-                Err(e) => format!("reset refused: {e}; {STOP_LATCHED_TEXT}"),
-            });
-        }
+    pub fn reset(&mut self) {
+        self.message = Some(match self.client.reset() {
+            Ok(()) => "reset sent: release enable and press it again to move".into(),
+            Err(e) => format!("reset refused: {e}; {STOP_LATCHED_TEXT}"),
+        });
     }
 
-    /// The link's state now (None: not live).
-    pub fn link_state(&self) -> Option<LinkState> {
-        self.live.as_ref().map(|l| l.status.state)
+    /// The link's state now.
+    pub fn link_state(&self) -> LinkState {
+        self.status.state
     }
 }

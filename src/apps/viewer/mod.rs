@@ -21,6 +21,7 @@
 //! camera's math.
 
 mod app;
+mod context;
 mod controller;
 mod input;
 mod live;
@@ -35,14 +36,16 @@ mod recorder;
 mod state;
 mod view3d;
 
+pub use context::ViewerContext;
 pub use live::{Live, LiveOptions, LIVE_SPEED_DEFAULT_MPS, LIVE_SPEED_MAX_MPS, SYNC_DISTANCE_M};
 pub use log_replay::{LogReplay, ACTUAL_JOINT_TOPICS, ACTUAL_POSE_TOPICS, PLANNED_POSE_TOPIC};
 pub use offscreen::{render_rehearsal_ui_frames, OffscreenViewer};
+pub use panels::{ProgramEditor, View3d};
 pub use plots::PlotSettings;
 pub use recorder::{Recorder, RECORD_DIR_DEFAULT};
 pub use state::{
-    Drag, FrameStats, GustSettings, ProgramFile, Replay, ViewerModel, GRAB_RADIUS_PT,
-    PULL_FORCE_MAX_N, PULL_STIFFNESS_N_PER_M,
+    Drag, FrameStats, GustSettings, ProgramChecks, ProgramFile, Replay, ViewerModel,
+    GRAB_RADIUS_PT, PULL_FORCE_MAX_N, PULL_STIFFNESS_N_PER_M,
 };
 
 use crate::plant::{Session, SessionConfig};

@@ -188,19 +188,20 @@ pub fn render_rehearsal_ui_frames(
     let adapter = window.adapter.clone();
     let end_s = session.time_s();
     let mut model = super::ViewerModel::new(session);
-    model.paused = true;
-    model.scrub_t_s = Some(0.0);
+    model.ctx.paused = true;
+    model.ctx.scrub_t_s = Some(0.0);
     model.fit_camera(opts.camera);
     write_frames(end_s, opts, (dir, outputs), adapter, |t| {
-        model.scrub_t_s = Some(t);
-        model.target_m = model
+        model.ctx.scrub_t_s = Some(t);
+        model.ctx.target_m = model
+            .ctx
             .session
             .active_at(t)
             .plan
             .path
             .segments
             .last()
-            .map_or(model.target_m, |s| s.end_m);
+            .map_or(model.ctx.target_m, |s| s.end_m);
         window.render(&mut model, 1.0 / opts.fps)
     })
 }

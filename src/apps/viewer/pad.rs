@@ -18,15 +18,15 @@ impl ViewerModel {
             live.pad_held = cmd.enable_held;
         }
         if cmd.stop_pressed {
-            if self.live.is_some() {
-                self.live_stop();
+            if let Some(live) = &mut self.live {
+                live.stop();
             } else {
-                self.paused = true;
+                self.ctx.paused = true;
             }
         }
         let jogging = cmd.jog_step_m.iter().any(|d| *d != 0.0);
         if jogging {
-            self.jog(cmd.jog_step_m);
+            self.ctx.jog(cmd.jog_step_m);
             self.pad_jogged = true;
         } else if self.pad_jogged {
             // The stick let go: carry the jogged move out (as Enter does).

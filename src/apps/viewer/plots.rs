@@ -15,7 +15,8 @@
 //! the timeline's cursor is a vertical line on all of them, and a click in a
 //! plot moves the timeline's cursor there.
 
-use super::state::ViewerModel;
+use super::context::ViewerContext;
+use super::LogReplay;
 use crate::plant::SimSample;
 use egui::Color32;
 use egui_plot::{uniform_grid_spacer, AxisHints, Line, Plot, VLine};
@@ -253,71 +254,79 @@ pub fn y_range(values: impl Iterator<Item = f64>, min_span: f64) -> Option<(f64,
     Some((mid - half, mid + half))
 }
 
-impl ViewerModel {
-    /// The plots of the last `plots.window_s` of history (desired against simulated).
-    pub fn plots_ui(&mut self, ui: &mut egui::Ui) {
-        self.plot_toggles(ui);
-        // Live: the measured robot against the plan.
-        // A log: its samples up to the cursor.
-        let (h, log_end) = match (&self.log, &self.live) {
+impl PlotSettings {
+    /// The plots of the last `window_s` of history (desired against
+    /// simulated): of the log up to its cursor when one is replayed, else of
+    /// `live_history` (the measured robot against the plan) when live, else
+    /// of the session.
+    pub(crate) fn ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        ctx: &mut ViewerContext,
+        mut log: Option<&mut LogReplay>,
+        live_history: Option<&std::collections::VecDeque<SimSample>>,
+    ) {
+        self.toggles(ui);
+        let (h, log_end) = match (&log, live_history) {
             (Some(l), _) => (&l.samples, Some(l.cursor_s)),
-            (None, Some(l)) => (&l.history, None),
-            (None, None) => (self.session.history(), None),
+            (None, Some(l)) => (l, None),
+            (None, None) => (ctx.session.history(), None),
         };
         let end_s = log_end
-            .or(self.scrub_t_s)
+            .or(ctx.scrub_t_s)
             .unwrap_or_else(|| h.back().map_or(0.0, |s| s.t_s));
         let span = Span {
-            start_s: end_s - self.plots.window_s,
+            start_s: end_s - self.window_s,
             end_s,
-            cursor_s: self.scrub_t_s.or(log_end),
+            cursor_s: ctx.scrub_t_s.or(log_end),
         };
         let i0 = h.partition_point(|s| s.t_s < span.start_s);
         let i1 = h.partition_point(|s| s.t_s <= end_s + 1e-9);
         // About one point per pixel of a plot: more only costs tessellation.
         let stride = (i1.saturating_sub(i0) / 250).max(1);
         let pts: Vec<&SimSample> = h.range(i0..i1).step_by(stride).collect();
-        let fans = (self.session.scene().fans.count as usize).min(6);
-        let groups: Vec<usize> = match self.plots.maximised {
-            Some(k) if self.plots.shown[k] => vec![k],
-            _ => (0..PLOTS.len()).filter(|&k| self.plots.shown[k]).collect(),
+        let fans = (ctx.session.scene().fans.count as usize).min(6);
+        let groups: Vec<usize> = match self.maximised {
+            Some(k) if self.shown[k] => vec![k],
+            _ => (0..PLOTS.len()).filter(|&k| self.shown[k]).collect(),
         };
         if groups.is_empty() {
             return;
         }
-        let actions = plot_grid(ui, &groups, &pts, fans, span, &self.plots);
+        let actions = plot_grid(ui, &groups, &pts, fans, span, self);
         if let Some(t) = actions.scrub_to_s {
-            match &mut self.log {
+            match &mut log {
                 Some(l) => {
                     l.cursor_s = t.clamp(0.0, l.duration_s);
                     l.playing = false;
                 }
-                None if self.live.is_none() => {
-                    let now = self.session.time_s();
-                    self.scrub_t_s = Some(t.clamp(0.0, now));
-                    self.paused = true;
+                None if live_history.is_none() => {
+                    let now = ctx.session.time_s();
+                    ctx.scrub_t_s = Some(t.clamp(0.0, now));
+                    ctx.paused = true;
                 }
                 None => {}
             }
         }
         if let Some((g, c)) = actions.toggle_curve {
-            self.plots.hidden[g] ^= 1 << c;
+            self.hidden[g] ^= 1 << c;
         }
         if let Some(g) = actions.toggle_maximised {
-            self.plots.maximised = match self.plots.maximised {
+            self.maximised = match self.maximised {
                 Some(k) if k == g => None,
                 _ => Some(g),
             };
         }
     }
 
-    fn plot_toggles(&mut self, ui: &mut egui::Ui) {
+    /// A toggle per plot and the window's length.
+    fn toggles(&mut self, ui: &mut egui::Ui) {
         ui.horizontal_wrapped(|ui| {
-            for (g, shown) in PLOTS.iter().zip(self.plots.shown.iter_mut()) {
+            for (g, shown) in PLOTS.iter().zip(self.shown.iter_mut()) {
                 ui.toggle_value(shown, g.toggle);
             }
             ui.add(
-                egui::DragValue::new(&mut self.plots.window_s)
+                egui::DragValue::new(&mut self.window_s)
                     .range(1.0..=600.0)
                     .prefix("window ")
                     .suffix(" s"),

@@ -42,6 +42,8 @@ pub struct Recorder {
     sim: Option<SimRecording>,
     /// Without a robot: the last recording closed (or failed).
     last: Option<RecordingStatus>,
+    /// The Record toggle's rectangle last frame, points.
+    pub(crate) button_rect: Option<egui::Rect>,
 }
 
 impl Recorder {
@@ -52,6 +54,7 @@ impl Recorder {
             dir,
             sim: None,
             last: None,
+            button_rect: None,
         }
     }
 }
@@ -85,7 +88,7 @@ impl ViewerModel {
             let to = on.then(|| {
                 (
                     free_log_path(&self.recorder.dir, "live"),
-                    Some(self.session.scene().clone()),
+                    Some(self.ctx.session.scene().clone()),
                 )
             });
             live.client.record(to);
@@ -93,7 +96,7 @@ impl ViewerModel {
         }
         if !on {
             if let Some(rec) = self.recorder.sim.take() {
-                self.recorder.last = Some(close(rec, &self.session));
+                self.recorder.last = Some(close(rec, &self.ctx.session));
             }
         }
     }
@@ -104,13 +107,13 @@ impl ViewerModel {
         if self.live.is_some() || !self.recorder.on || self.log.is_some() {
             return;
         }
-        let id = self.session.id();
+        let id = self.ctx.session.id();
         if let Some(rec) = self.recorder.sim.take_if(|r| r.session_id != id) {
-            self.recorder.last = Some(close(rec, &self.session));
+            self.recorder.last = Some(close(rec, &self.ctx.session));
         }
         if self.recorder.sim.is_none() {
             let path = free_log_path(&self.recorder.dir, "session");
-            let s = &self.session;
+            let s = &self.ctx.session;
             let started = open_part(&path)
                 .and_then(|w| RunLog::new(w, s.scene(), s.config().plant, s.time_s()));
             match started {
@@ -142,10 +145,10 @@ impl ViewerModel {
             return;
         };
         let since = rec.last_t_s;
-        let new = self.session.history().iter().filter(|s| s.t_s > since);
-        match rec.log.record_session(&self.session, new, false) {
+        let new = self.ctx.session.history().iter().filter(|s| s.t_s > since);
+        match rec.log.record_session(&self.ctx.session, new, false) {
             Ok(()) => {
-                rec.last_t_s = self.session.state().t_s.max(rec.last_t_s);
+                rec.last_t_s = self.ctx.session.state().t_s.max(rec.last_t_s);
                 rec.status.messages = rec.log.messages();
             }
             Err(e) => {
@@ -176,7 +179,7 @@ impl ViewerModel {
     /// client closes a live one when it is dropped).
     pub(crate) fn finish_recording(&mut self) {
         if let Some(rec) = self.recorder.sim.take() {
-            self.recorder.last = Some(close(rec, &self.session));
+            self.recorder.last = Some(close(rec, &self.ctx.session));
         }
     }
 
@@ -209,7 +212,7 @@ impl ViewerModel {
             ),
         };
         let resp = ui.add(button).on_hover_text(hover);
-        self.record_button_rect = Some(resp.rect);
+        self.recorder.button_rect = Some(resp.rect);
         if resp.clicked() {
             self.set_recording(!on);
         }

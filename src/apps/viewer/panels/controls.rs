@@ -15,7 +15,7 @@ impl ViewerModel {
         self.model_section(ui);
         ui.separator();
         self.disturbance_section(ui);
-        if let Some(e) = &self.last_error {
+        if let Some(e) = &self.ctx.last_error {
             ui.colored_label(ERROR_RED, e);
         }
     }
@@ -28,13 +28,13 @@ impl ViewerModel {
             for k in 0..3 {
                 if ui
                     .add(
-                        egui::DragValue::new(&mut self.target_m[k])
+                        egui::DragValue::new(&mut self.ctx.target_m[k])
                             .speed(0.01)
                             .suffix(" m"),
                     )
                     .changed()
                 {
-                    self.replan_preview();
+                    self.ctx.replan_preview();
                 }
             }
         });
@@ -47,7 +47,7 @@ impl ViewerModel {
             }
         });
         ui.add(
-            egui::DragValue::new(&mut self.jog_step_m)
+            egui::DragValue::new(&mut self.ctx.jog_step_m)
                 .speed(0.005)
                 .range(0.001..=1.0)
                 .prefix("jog step ")
@@ -59,35 +59,35 @@ impl ViewerModel {
     fn model_section(&mut self, ui: &mut egui::Ui) {
         ui.heading("Model and plant");
         egui::ComboBox::from_label("plan model")
-            .selected_text(self.pending.model.name())
+            .selected_text(self.ctx.pending.model.name())
             .show_ui(ui, |ui| {
                 for m in [Model::Single, Model::Double, Model::Planar, Model::Spatial] {
-                    ui.selectable_value(&mut self.pending.model, m, m.name());
+                    ui.selectable_value(&mut self.ctx.pending.model, m, m.name());
                 }
             });
         egui::ComboBox::from_label("plant")
-            .selected_text(format!("{:?}", self.pending.plant).to_lowercase())
+            .selected_text(format!("{:?}", self.ctx.pending.plant).to_lowercase())
             .show_ui(ui, |ui| {
                 for p in [PlantKind::Single, PlantKind::Double, PlantKind::Rapier] {
                     ui.selectable_value(
-                        &mut self.pending.plant,
+                        &mut self.ctx.pending.plant,
                         p,
                         format!("{p:?}").to_lowercase(),
                     );
                 }
             });
-        let differs = self.pending.model != self.session.config().model
-            || self.pending.plant != self.session.config().plant;
+        let differs = self.ctx.pending.model != self.ctx.session.config().model
+            || self.ctx.pending.plant != self.ctx.session.config().plant;
         if ui
             .add_enabled(differs, egui::Button::new("Apply (restarts at the target)"))
             .clicked()
         {
-            self.restart(false);
+            self.ctx.restart(false);
         }
-        let mut stab = self.session.config().stabilise;
+        let mut stab = self.ctx.session.config().stabilise;
         if ui.checkbox(&mut stab, "fan stabiliser").changed() {
-            self.session.set_stabilise(stab);
-            self.pending.stabilise = stab;
+            self.ctx.session.set_stabilise(stab);
+            self.ctx.pending.stabilise = stab;
         }
     }
 
@@ -121,12 +121,12 @@ impl ViewerModel {
         }
         ui.label("failed fans:");
         ui.horizontal_wrapped(|ui| {
-            let failed = self.session.failed_fans();
-            for i in 0..self.session.scene().fans.count as usize {
+            let failed = self.ctx.session.failed_fans();
+            for i in 0..self.ctx.session.scene().fans.count as usize {
                 let mut f = failed.contains(&i);
                 if ui.checkbox(&mut f, format!("{}", i + 1)).changed() {
-                    if let Err(e) = self.session.set_fan_failed(i, f) {
-                        self.last_error = Some(e.to_string());
+                    if let Err(e) = self.ctx.session.set_fan_failed(i, f) {
+                        self.ctx.last_error = Some(e.to_string());
                     }
                 }
             }

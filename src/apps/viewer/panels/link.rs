@@ -8,7 +8,7 @@
 use super::{ERROR_RED, OK_GREEN};
 use crate::apps::live::LinkState;
 use crate::apps::viewer::live::LIVE_SPEED_MAX_MPS;
-use crate::apps::viewer::ViewerModel;
+use crate::apps::viewer::Live;
 use egui::{Color32, RichText};
 
 fn state_color(s: LinkState) -> Color32 {
@@ -36,12 +36,10 @@ fn ms(s: Option<f64>) -> String {
     s.map_or("–".into(), |s| format!("{:.1} ms", s * 1e3))
 }
 
-impl ViewerModel {
-    /// The link panel (nothing when not live).
-    pub fn link_ui(&mut self, ui: &mut egui::Ui) {
-        let Some(live) = &mut self.live else {
-            return;
-        };
+impl Live {
+    /// The link panel.
+    pub fn ui(&mut self, ui: &mut egui::Ui) {
+        let live = self;
         let st = &live.status;
         ui.heading("Robot link");
         ui.label(format!("endpoint {}", st.endpoint));
@@ -145,7 +143,7 @@ impl ViewerModel {
         .min_size(egui::vec2(ui.available_width(), 34.0));
         let resp = ui.add(button);
         live.button_held = resp.is_pointer_button_down_on();
-        self.enable_button_rect = Some(resp.rect);
+        live.enable_button_rect = Some(resp.rect);
         ui.small("or hold Space; releasing stops the robot");
         ui.add(
             egui::Slider::new(&mut live.speed_max_mps, 0.05..=LIVE_SPEED_MAX_MPS)
@@ -167,10 +165,7 @@ impl ViewerModel {
 
     /// Stop (always shown in live mode) and Reset, for the toolbar.
     pub(crate) fn stop_buttons(&mut self, ui: &mut egui::Ui) {
-        if self.live.is_none() {
-            return;
-        }
-        let latched = self.live.as_ref().is_some_and(|l| l.client.stop_latched());
+        let latched = self.client.stop_latched();
         let stop = egui::Button::new(
             RichText::new(if latched { "STOPPED" } else { "STOP" })
                 .strong()
@@ -184,14 +179,14 @@ impl ViewerModel {
         self.stop_button_rect = Some(resp.rect);
         // Acts on the press, not the release.
         if (resp.is_pointer_button_down_on() && !latched) || resp.clicked() {
-            self.live_stop();
+            self.stop();
         }
         let reset = ui
             .add_enabled(latched, egui::Button::new("Reset"))
             .on_hover_text("clear the latched stop (release enable first)");
         self.reset_button_rect = Some(reset.rect);
         if reset.clicked() {
-            self.live_reset();
+            self.reset();
         }
         ui.separator();
     }

@@ -2,14 +2,12 @@
 //! the robot, what is missing or broken; play, pause and scrub the log.
 
 use super::ERROR_RED;
-use crate::apps::viewer::ViewerModel;
+use crate::apps::viewer::LogReplay;
 
-impl ViewerModel {
-    /// The log panel (nothing when not replaying a log).
-    pub fn log_ui(&mut self, ui: &mut egui::Ui) {
-        let Some(log) = &self.log else {
-            return;
-        };
+impl LogReplay {
+    /// The log panel.
+    pub fn ui(&self, ui: &mut egui::Ui) {
+        let log = self;
         ui.heading("Recorded log");
         ui.label(&log.path);
         ui.label(format!(
@@ -37,10 +35,8 @@ impl ViewerModel {
     }
 
     /// The log's timeline: Play/Pause and a cursor over the whole log.
-    pub(crate) fn log_timeline_ui(&mut self, ui: &mut egui::Ui) {
-        let Some(log) = &mut self.log else {
-            return;
-        };
+    pub(crate) fn timeline_ui(&mut self, ui: &mut egui::Ui) {
+        let log = self;
         ui.horizontal(|ui| {
             let label = if log.playing { "Pause" } else { "Play" };
             if ui.button(label).clicked() {

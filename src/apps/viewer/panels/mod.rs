@@ -5,6 +5,11 @@
 //! right, the timeline and the plots at the bottom (all in proportion to the
 //! window, so the 3D view keeps most of it) and the 3D view in the centre. The
 //! panels are separate `_ui` functions so the tests drive them one by one.
+//! The panels of the session (toolbar, controls, scene, status, timeline)
+//! draw from the model; the parts with state of their own draw themselves
+//! with the context passed in: the 3D view ([`View3d`], `view.rs`), the
+//! Program panel and its editor ([`ProgramEditor`], `program.rs`), the link
+//! panel (`Live`, `link.rs`) and the log panel (`LogReplay`, `log.rs`).
 
 mod controls;
 mod link;
@@ -15,6 +20,11 @@ mod status;
 mod timeline;
 mod toolbar;
 mod view;
+
+pub(crate) use program::save_recording;
+pub use program::ProgramEditor;
+pub(crate) use view::SceneSources;
+pub use view::View3d;
 
 use super::state::ViewerModel;
 use egui::Color32;
@@ -27,15 +37,24 @@ pub(crate) const OK_GREEN: Color32 = Color32::from_rgb(60, 170, 60);
 impl ViewerModel {
     /// The whole window: toolbar, panels, plots, timeline, 3D view.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
-        self.stats.frames += 1;
-        self.stats.plan_ms_this_frame = 0.0;
-        self.pixels_per_point = ui.ctx().pixels_per_point();
+        self.ctx.stats.frames += 1;
+        self.ctx.stats.plan_ms_this_frame = 0.0;
+        self.view.pixels_per_point = ui.ctx().pixels_per_point();
         let dt = ui.input(|i| i.unstable_dt) as f64;
         self.tick(dt);
-        self.poll_preview();
+        self.ctx.poll_preview();
         let typing = ui.ctx().egui_wants_keyboard_input();
         if !typing {
-            self.keyboard(ui);
+            let keys = self.view.keyboard(ui, self.ctx.jog_step_m);
+            if keys.jog_m != [0.0; 3] {
+                self.ctx.jog(keys.jog_m);
+            }
+            if keys.execute {
+                self.execute_target(true);
+            }
+            if keys.cancel {
+                self.cancel_target();
+            }
         }
         if let Some(live) = &mut self.live {
             // Space is enable while held (not while typing in a field).
@@ -45,8 +64,8 @@ impl ViewerModel {
         self.record_tick();
         if let Some(log) = &mut self.log {
             // Replaying: the log's cursor moves, the session rests.
-            log.advance(dt * self.speed);
-            self.paused = true;
+            log.advance(dt * self.ctx.speed);
+            self.ctx.paused = true;
         }
         egui::Panel::top("toolbar").show(ui, |ui| self.toolbar_ui(ui));
         // Panels in proportion to the window, so the 3D view keeps most of it.
@@ -71,8 +90,12 @@ impl ViewerModel {
             .max_size((0.3 * w).max(150.0))
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
-                    self.log_ui(ui);
-                    self.link_ui(ui);
+                    if let Some(log) = &self.log {
+                        log.ui(ui);
+                    }
+                    if let Some(live) = &mut self.live {
+                        live.ui(ui);
+                    }
                     self.status_ui(ui)
                 })
             });
@@ -85,14 +108,74 @@ impl ViewerModel {
         egui::CentralPanel::default()
             .frame(egui::Frame::NONE)
             .show(ui, |ui| self.view_ui(ui));
-        if self.program_editor_open {
+        if self.editor.editor_open {
             let mut open = true;
             egui::Window::new("Program editor")
                 .open(&mut open)
                 .default_width(760.0)
                 .show(ui.ctx(), |ui| self.program_editor_ui(ui));
-            self.program_editor_open &= open;
+            self.editor.editor_open &= open;
         }
         ui.ctx().request_repaint();
+    }
+
+    /// Once a frame in live mode: the link's snapshot and the ghost (see
+    /// `Live::tick`); the view frames the robot when the ghost first moved to it.
+    pub(crate) fn live_tick(&mut self) {
+        if let Some(live) = &mut self.live {
+            if live.tick(&mut self.ctx) {
+                self.view.refit_later();
+            }
+        }
+    }
+
+    /// The Program panel.
+    pub fn program_ui(&mut self, ui: &mut egui::Ui) {
+        if self.editor.ui(ui, &mut self.ctx) {
+            // The program starts where it says: frame the robot there.
+            self.view.refit_later();
+        }
+    }
+
+    /// Move the timeline's cursor to where move `i` started, when the
+    /// session has carried it out in a replay of the program; else say
+    /// when it will start and that a replay shows it.
+    pub fn jump_to_move(&mut self, i: usize) {
+        self.editor.jump_to_move(&mut self.ctx, i);
+    }
+
+    /// The program editor (a window of its own).
+    pub fn program_editor_ui(&mut self, ui: &mut egui::Ui) {
+        self.editor.editor_ui(ui, &mut self.ctx);
+    }
+
+    /// Re-plan the program's moves in the edited scene when it differs from
+    /// the one last checked.
+    pub fn update_program_checks(&mut self) {
+        self.editor.update_checks(&self.ctx.scene_edit);
+    }
+
+    /// The plots (of the log, the link or the session).
+    pub fn plots_ui(&mut self, ui: &mut egui::Ui) {
+        let live_history = self.live.as_ref().map(|l| &l.history);
+        self.plots
+            .ui(ui, &mut self.ctx, self.log.as_mut(), live_history);
+    }
+
+    /// The 3D view and its input.
+    pub fn view_ui(&mut self, ui: &mut egui::Ui) {
+        let rect = ui.available_rect_before_wrap();
+        let resp = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+        self.view.view_rect = rect;
+        let live = &mut self.live;
+        self.view.input(ui, &resp, &mut self.ctx, &mut |ctx| {
+            super::controller::execute_target(ctx, live.as_mut(), false)
+        });
+        let src = SceneSources {
+            log: self.log.as_ref(),
+            live: self.live.as_ref(),
+            program: self.editor.program.as_ref(),
+        };
+        self.view.paint(ui, rect, &self.ctx, &src);
     }
 }

@@ -5,10 +5,12 @@
 //! whenever the program changes (not while a value is being dragged); a click
 //! on a move's number jumps the timeline to where the replay carried it out.
 
-use crate::apps::viewer::state::ProgramChecks;
-use crate::apps::viewer::ViewerModel;
-use crate::inputs::{counted, Duration, Model, MoveProgram, ProgramDisturbance, ProgramMove};
-use crate::plant::ProgramSchedule;
+use crate::apps::viewer::context::ViewerContext;
+use crate::apps::viewer::state::{ProgramChecks, ProgramFile, Replay};
+use crate::inputs::{
+    counted, Duration, Model, MoveProgram, ProgramDisturbance, ProgramMove, Scene,
+};
+use crate::plant::{ProgramSchedule, Session};
 
 use super::{ERROR_RED, OK_GREEN};
 
@@ -22,19 +24,144 @@ enum RowAction {
     Jump(usize),
 }
 
-impl ViewerModel {
+/// The Program panel's state: the program loaded, its file, its moves'
+/// badges, the editor's window, and the replay under way.
+pub struct ProgramEditor {
+    /// The loaded program (its moves editable in the list).
+    pub(crate) program: Option<MoveProgram>,
+    /// The move-program file the panel saves to and loads from.
+    pub(crate) file: ProgramFile,
+    /// Each move's feasibility, planned for the program as last checked.
+    checks: ProgramChecks,
+    /// The editor's window is open.
+    pub(crate) editor_open: bool,
+    /// A program being replayed: its events on the session clock and the next one.
+    replay: Option<Replay>,
+}
+
+impl Default for ProgramEditor {
+    fn default() -> ProgramEditor {
+        ProgramEditor {
+            program: None,
+            file: ProgramFile {
+                path: "session.ron".into(),
+                status: None,
+            },
+            checks: ProgramChecks::default(),
+            editor_open: false,
+            replay: None,
+        }
+    }
+}
+
+/// Save what was done so far in `session` (moves, jogs, disturbances) as a
+/// move program; the number of moves saved.
+pub(crate) fn save_recording(session: &Session, path: &std::path::Path) -> Result<usize, String> {
+    let p = MoveProgram::from_session(session).starting_at_first_action();
+    p.save(path).map_err(|e| e.to_string())?;
+    Ok(p.moves.len())
+}
+
+impl ProgramEditor {
+    /// The loaded program.
+    pub fn program(&self) -> Option<&MoveProgram> {
+        self.program.as_ref()
+    }
+
+    /// The loaded program, to edit it.
+    pub fn program_mut(&mut self) -> Option<&mut MoveProgram> {
+        self.program.as_mut()
+    }
+
+    /// The file the panel saves to and loads from, and what it last said.
+    pub fn file(&self) -> &ProgramFile {
+        &self.file
+    }
+
+    /// Each move's feasibility, planned for the program as last checked.
+    pub fn checks(&self) -> &ProgramChecks {
+        &self.checks
+    }
+
+    /// The replay under way, or the last one (None: none started).
+    pub fn replay(&self) -> Option<&Replay> {
+        self.replay.as_ref()
+    }
+
+    /// Load a move program into the list (not yet replayed).
+    pub fn load_program(&mut self, path: &std::path::Path) -> Result<(), String> {
+        let p = MoveProgram::load(path).map_err(|e| e.to_string())?;
+        self.program = Some(p);
+        Ok(())
+    }
+
+    /// Restart at the loaded program's start and replay it (as edited in the
+    /// list); the caller frames the robot there.
+    pub(crate) fn start_replay(&mut self, ctx: &mut ViewerContext) -> Result<(), String> {
+        let p = self.program.clone().ok_or("no program loaded")?;
+        let session = p
+            .start_session(ctx.scene_edit.clone(), None)
+            .map_err(|e| e.to_string())?;
+        let schedule = p.schedule(&session).map_err(|e| e.to_string())?;
+        ctx.pending = session.config().clone();
+        ctx.session = session;
+        ctx.target_m = p.moves.last().map_or(p.start_m, |m| m.target_m);
+        ctx.clear_preview();
+        ctx.scrub_t_s = None;
+        ctx.paused = false;
+        self.replay = Some(Replay {
+            events: schedule.events,
+            next: 0,
+            end_s: schedule.end_s,
+        });
+        Ok(())
+    }
+
+    /// Whether a replay has applied all its events and reached its end.
+    pub fn replay_done(&self, session: &Session) -> bool {
+        self.replay
+            .as_ref()
+            .is_none_or(|r| r.next >= r.events.len() && session.time_s() >= r.end_s - 1e-9)
+    }
+
+    /// Advance the session by `dt` simulated seconds: with the replayed
+    /// program's events applied at their steps, or plainly without a replay.
+    pub(crate) fn advance(&mut self, ctx: &mut ViewerContext, dt: f64) {
+        match &mut self.replay {
+            Some(r) => {
+                let until = ctx.session.time_s() + dt;
+                let k = r.next
+                    + r.events[r.next..]
+                        .iter()
+                        .take_while(|e| ctx.session.step_of(e.t_s) <= ctx.session.step_of(until))
+                        .count();
+                let batch = r.events[r.next..k].to_vec();
+                r.next = k;
+                if let Err(e) = ctx.session.replay_events(&batch, until) {
+                    self.file.status = Some(format!("replay stopped: {e}"));
+                    self.replay = None;
+                }
+            }
+            None => {
+                ctx.session.advance(dt);
+            }
+        }
+    }
+
     /// The Program panel: the file, New/Save/Load, each move with its badge
-    /// (its number jumps the timeline), the editor's toggle, Replay.
-    pub fn program_ui(&mut self, ui: &mut egui::Ui) {
+    /// (its number jumps the timeline), the editor's toggle, Replay; true
+    /// when a replay started (the view frames the robot at its start).
+    pub(crate) fn ui(&mut self, ui: &mut egui::Ui, ctx: &mut ViewerContext) -> bool {
+        let mut started = false;
         ui.heading("Program");
         ui.horizontal(|ui| {
             let file = ui.label("file").id;
-            ui.text_edit_singleline(&mut self.program_file.path)
+            ui.text_edit_singleline(&mut self.file.path)
                 .labelled_by(file);
         });
-        self.save_load_buttons(ui);
+        self.save_load_buttons(ui, ctx);
         if !ui.ctx().egui_is_using_pointer() {
-            self.update_program_checks();
+            self.update_checks(&ctx.scene_edit);
         }
         let mut replay = false;
         let mut action = None;
@@ -51,12 +178,12 @@ impl ViewerModel {
                             action = Some(RowAction::Jump(i));
                         }
                         ui.label(&m.name);
-                        badge(ui, self.program_checks.checks.get(i));
+                        badge(ui, self.checks.checks.get(i));
                         ui.end_row();
                     }
                 });
             ui.horizontal(|ui| {
-                ui.toggle_value(&mut self.program_editor_open, "Edit")
+                ui.toggle_value(&mut self.editor_open, "Edit")
                     .on_hover_text(
                         "the program editor: targets, durations, dwell, models, disturbances",
                     );
@@ -67,11 +194,12 @@ impl ViewerModel {
             });
         }
         if let Some(a) = action {
-            self.apply_row_action(a);
+            self.apply_row_action(ctx, a);
         }
         if replay {
-            if let Err(e) = self.start_replay() {
-                self.program_file.status = Some(e);
+            match self.start_replay(ctx) {
+                Ok(()) => started = true,
+                Err(e) => self.file.status = Some(e),
             }
         }
         if let Some(r) = &self.replay {
@@ -82,24 +210,25 @@ impl ViewerModel {
                 r.end_s
             ));
         }
-        if let Some(s) = &self.program_file.status {
+        if let Some(s) = &self.file.status {
             ui.label(s);
         }
+        started
     }
 
     /// The program editor (a window of its own): every move's fields, the
     /// row actions, Add move, the disturbances. See the module notes.
-    pub fn program_editor_ui(&mut self, ui: &mut egui::Ui) {
-        let now_s = self.scrub_t_s.unwrap_or(self.session.time_s());
-        let fans = self.session.scene().fans.count as usize;
-        let target_m = self.target_m;
+    pub(crate) fn editor_ui(&mut self, ui: &mut egui::Ui, ctx: &mut ViewerContext) {
+        let now_s = ctx.scrub_t_s.unwrap_or(ctx.session.time_s());
+        let fans = ctx.session.scene().fans.count as usize;
+        let target_m = ctx.target_m;
         let Some(p) = &mut self.program else {
             ui.label("no program: New or Load one");
             return;
         };
         let action = egui::ScrollArea::both()
             .max_height(360.0)
-            .show(ui, |ui| moves_table(ui, p, &self.program_checks))
+            .show(ui, |ui| moves_table(ui, p, &self.checks))
             .inner;
         if ui
             .button("Add move")
@@ -119,23 +248,24 @@ impl ViewerModel {
         }
         disturbances_list(ui, p, now_s, fans);
         if let Some(a) = action {
-            self.apply_row_action(a);
+            self.apply_row_action(ctx, a);
         }
     }
 
-    /// Re-plan the program's moves when it differs from the one last checked.
-    pub fn update_program_checks(&mut self) {
+    /// Re-plan the program's moves in `scene` when it differs from the one
+    /// last checked.
+    pub fn update_checks(&mut self, scene: &Scene) {
         let Some(p) = &self.program else {
-            self.program_checks = ProgramChecks::default();
+            self.checks = ProgramChecks::default();
             return;
         };
-        if self.program_checks.for_program.as_ref() == Some(p) {
+        if self.checks.for_program.as_ref() == Some(p) {
             return;
         }
         // The session at the program's start with its configuration: each
         // move gets its own badge (one bad move does not hide the others'),
         // what is wrong with the program as a whole is said above them.
-        let scene = self.scene_edit.clone();
+        let scene = scene.clone();
         let whole = p
             .validate(None)
             .and_then(|()| p.check_in_scene(&scene))
@@ -146,14 +276,14 @@ impl ViewerModel {
                 Ok(session) => (p.plan_each_move(&session), whole),
                 Err(e) => (Vec::new(), Some(e.to_string())),
             };
-        self.program_checks = ProgramChecks {
+        self.checks = ProgramChecks {
             for_program: Some(p.clone()),
             checks,
             error,
         };
     }
 
-    fn apply_row_action(&mut self, a: RowAction) {
+    fn apply_row_action(&mut self, ctx: &mut ViewerContext, a: RowAction) {
         let Some(p) = &mut self.program else {
             return;
         };
@@ -170,7 +300,7 @@ impl ViewerModel {
             RowAction::Delete(i) if i < n => {
                 p.moves.remove(i);
             }
-            RowAction::Jump(i) => self.jump_to_move(i),
+            RowAction::Jump(i) => self.jump_to_move(ctx, i),
             _ => {}
         }
     }
@@ -178,26 +308,22 @@ impl ViewerModel {
     /// Move the timeline's cursor to where move `i` started, when the
     /// session has carried it out in a replay of the program; else say
     /// when it will start and that a replay shows it.
-    pub fn jump_to_move(&mut self, i: usize) {
+    pub(crate) fn jump_to_move(&mut self, ctx: &mut ViewerContext, i: usize) {
         let done = self
             .replay
             .as_ref()
-            .and_then(|_| self.session.moves().get(i))
+            .and_then(|_| ctx.session.moves().get(i))
             .map(|m| m.t0_s);
         match done {
             Some(t) => {
-                self.scrub_t_s = Some(t);
-                self.paused = true;
+                ctx.scrub_t_s = Some(t);
+                ctx.paused = true;
             }
             None => {
-                let when = self
-                    .program_checks
-                    .checks
-                    .get(i)
-                    .map_or(String::new(), |c| {
-                        format!(" (it starts at {:.2} s)", c.start_s)
-                    });
-                self.program_file.status = Some(format!(
+                let when = self.checks.checks.get(i).map_or(String::new(), |c| {
+                    format!(" (it starts at {:.2} s)", c.start_s)
+                });
+                self.file.status = Some(format!(
                     "move {} has not been carried out{when}: Replay from the start shows it",
                     i + 1
                 ));
@@ -206,15 +332,15 @@ impl ViewerModel {
     }
 
     /// New, save the recording, load.
-    fn save_load_buttons(&mut self, ui: &mut egui::Ui) {
-        let path = std::path::PathBuf::from(&self.program_file.path);
+    fn save_load_buttons(&mut self, ui: &mut egui::Ui, ctx: &ViewerContext) {
+        let path = std::path::PathBuf::from(&self.file.path);
         ui.horizontal(|ui| {
             if ui
                 .button("New")
                 .on_hover_text("an empty program from where the SU starts, to add moves to")
                 .clicked()
             {
-                let mut p = MoveProgram::from_session(&self.session);
+                let mut p = MoveProgram::from_session(&ctx.session);
                 p.name = "new program".into();
                 p.notes = String::new();
                 p.moves.clear();
@@ -229,20 +355,20 @@ impl ViewerModel {
                 )
                 .clicked()
             {
-                self.program_file.status = Some(match self.save_recording(&path) {
+                self.file.status = Some(match save_recording(&ctx.session, &path) {
                     Ok(n) => format!("saved {} to {}", counted(n as u64, "move"), path.display()),
                     Err(e) => e,
                 });
             }
             if self.program.is_some() && ui.button("Save program").clicked() {
-                self.program_file.status = Some(match self.program.as_ref().map(|p| p.save(&path)) {
+                self.file.status = Some(match self.program.as_ref().map(|p| p.save(&path)) {
                     Some(Ok(())) => format!("saved the program to {}", path.display()),
                     Some(Err(e)) => e.to_string(),
                     None => "no program".into(),
                 });
             }
             if ui.button("Load").clicked() {
-                self.program_file.status = Some(match self.load_program(&path) {
+                self.file.status = Some(match self.load_program(&path) {
                     Ok(()) => format!("loaded {}", path.display()),
                     Err(e) => e,
                 });

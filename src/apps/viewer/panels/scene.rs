@@ -103,7 +103,7 @@ impl ViewerModel {
                     for r in rows {
                         ui.horizontal(|ui| {
                             ui.label(r.label);
-                            let v = (r.field)(&mut self.scene_edit);
+                            let v = (r.field)(&mut self.ctx.scene_edit);
                             changed |= ui
                                 .add(egui::DragValue::new(v).speed(r.speed).suffix(r.unit))
                                 .changed();
@@ -112,7 +112,7 @@ impl ViewerModel {
                 });
         }
         if changed {
-            match self.session.set_scene(self.scene_edit.clone()) {
+            match self.ctx.session.set_scene(self.ctx.scene_edit.clone()) {
                 Ok(()) => self.scene_error = None,
                 Err(e) => self.scene_error = Some(e.to_string()),
             }
@@ -125,7 +125,7 @@ impl ViewerModel {
             .on_hover_text("the plant keeps its masses until restarted")
             .clicked()
         {
-            self.restart(false);
+            self.ctx.restart(false);
         }
     }
 }

@@ -17,10 +17,11 @@ impl ViewerModel {
         self.preview_status(ui);
         ui.separator();
         ui.heading("Warnings");
-        let w = self.session.warnings();
+        let w = self.ctx.session.warnings();
         // The plan in force: smoothness below what its model needs shows as
         // jumps of the CU at the joins (as `acroboter plan` warns).
         let plan_warnings = self
+            .ctx
             .session
             .plans()
             .last()
@@ -62,20 +63,23 @@ impl ViewerModel {
 
     /// The grid of name–value rows, for the shown sample.
     fn status_grid(&self, ui: &mut egui::Ui) {
-        let s = self.shown_sample();
+        let s = self.ctx.shown_sample();
         let mut row = |name: &str, value: String| {
             ui.label(name);
             ui.label(value);
             ui.end_row();
         };
-        row("frame rate", format!("{:.0} Hz", self.stats.fps));
-        row("simulated time", format!("{:.2} s", self.session.time_s()));
-        if let Some(t) = self.scrub_t_s {
+        row("frame rate", format!("{:.0} Hz", self.ctx.stats.fps));
+        row(
+            "simulated time",
+            format!("{:.2} s", self.ctx.session.time_s()),
+        );
+        if let Some(t) = self.ctx.scrub_t_s {
             row("inspecting", format!("{t:.2} s"));
         }
-        let state = if self.paused {
+        let state = if self.ctx.paused {
             "paused"
-        } else if self.session.moving() {
+        } else if self.ctx.session.moving() {
             "moving"
         } else {
             "holding"
@@ -93,20 +97,27 @@ impl ViewerModel {
         );
         row(
             "plans / moves",
-            format!("{} / {}", self.session.plans_made(), self.moves_executed()),
+            format!(
+                "{} / {}",
+                self.ctx.session.plans_made(),
+                self.moves_executed()
+            ),
         );
-        row("last plan", format!("{:.1} ms", self.stats.last_plan_ms));
+        row(
+            "last plan",
+            format!("{:.1} ms", self.ctx.stats.last_plan_ms),
+        );
     }
 
     /// The previewed move: its duration and target, feasible or the rules it breaks.
     fn preview_status(&self, ui: &mut egui::Ui) {
-        if let Some(p) = &self.preview {
+        if let Some(p) = &self.ctx.preview {
             ui.label(format!(
                 "preview: {:.2} s to {:.2}, {:.2}, {:.2}",
                 p.path.duration_s(),
-                self.target_m[0],
-                self.target_m[1],
-                self.target_m[2]
+                self.ctx.target_m[0],
+                self.ctx.target_m[1],
+                self.ctx.target_m[2]
             ));
             if p.feasible() {
                 ui.colored_label(OK_GREEN, "feasible");
@@ -123,7 +134,7 @@ impl ViewerModel {
                 }
             }
         }
-        if let Some(e) = &self.preview_error {
+        if let Some(e) = &self.ctx.preview_error {
             ui.colored_label(ERROR_RED, e);
         }
     }

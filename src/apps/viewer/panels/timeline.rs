@@ -11,19 +11,19 @@ impl ViewerModel {
     /// The timeline: the recorded history with a marker per move; click or
     /// drag to inspect a past instant (pauses), "Live" to return.
     pub fn timeline_ui(&mut self, ui: &mut egui::Ui) {
-        if self.log.is_some() {
-            return self.log_timeline_ui(ui);
+        if let Some(log) = &mut self.log {
+            return log.timeline_ui(ui);
         }
         ui.horizontal(|ui| {
-            let h = self.session.history();
+            let h = self.ctx.session.history();
             let (t0, t1) = (
                 h.front().map_or(0.0, |s| s.t_s),
                 h.back().map_or(0.0, |s| s.t_s).max(1e-3),
             );
-            let live = self.scrub_t_s.is_none();
+            let live = self.ctx.scrub_t_s.is_none();
             if ui.selectable_label(live, "Live").clicked() {
-                self.scrub_t_s = None;
-                self.paused = false;
+                self.ctx.scrub_t_s = None;
+                self.ctx.paused = false;
             }
             let width = (ui.available_width() - 8.0).max(50.0);
             let (rect, resp) =
@@ -32,8 +32,8 @@ impl ViewerModel {
             if let Some(pos) = resp.interact_pointer_pos() {
                 if resp.clicked() || resp.dragged() {
                     let f = ((pos.x - rect.left()) / rect.width()).clamp(0.0, 1.0) as f64;
-                    self.scrub_t_s = Some(t0 + f * (t1 - t0));
-                    self.paused = true;
+                    self.ctx.scrub_t_s = Some(t0 + f * (t1 - t0));
+                    self.ctx.paused = true;
                 }
             }
         });
@@ -46,7 +46,7 @@ impl ViewerModel {
         let x_of = |t: f64| {
             rect.left() + ((t - t0) / (t1 - t0).max(1e-9)).clamp(0.0, 1.0) as f32 * rect.width()
         };
-        for m in self.session.moves() {
+        for m in self.ctx.session.moves() {
             let x = x_of(m.t0_s);
             let color = if m.violations.is_empty() {
                 OK_GREEN
@@ -59,7 +59,7 @@ impl ViewerModel {
             );
         }
         let low = rect.center().y;
-        for e in self.session.events() {
+        for e in self.ctx.session.events() {
             match &e.kind {
                 crate::plant::EventKind::Gust { duration_s, .. } => {
                     let (a, b) = (x_of(e.t_s), x_of(e.t_s + duration_s));
@@ -82,7 +82,7 @@ impl ViewerModel {
                 _ => {}
             }
         }
-        let cursor = self.scrub_t_s.unwrap_or(t1);
+        let cursor = self.ctx.scrub_t_s.unwrap_or(t1);
         let x = x_of(cursor);
         p.line_segment(
             [egui::pos2(x, rect.top()), egui::pos2(x, rect.bottom())],

@@ -10,7 +10,9 @@ impl ViewerModel {
         ui.horizontal(|ui| {
             ui.strong("acroboter");
             ui.separator();
-            self.stop_buttons(ui);
+            if let Some(live) = &mut self.live {
+                live.stop_buttons(ui);
+            }
             if self.log.is_none() {
                 self.record_button(ui);
                 ui.separator();
@@ -19,7 +21,7 @@ impl ViewerModel {
             ui.separator();
             self.run_buttons(ui);
             ui.add(
-                egui::Slider::new(&mut self.speed, 0.1..=10.0)
+                egui::Slider::new(&mut self.ctx.speed, 0.1..=10.0)
                     .logarithmic(true)
                     .text("× speed"),
             );
@@ -46,16 +48,16 @@ impl ViewerModel {
         {
             self.fit_robot();
         }
-        let mut ortho = self.orthographic;
+        let mut ortho = self.view.orthographic;
         if ui
             .toggle_value(&mut ortho, "Ortho")
             .on_hover_text("orthographic projection; the presets become axis-aligned")
             .changed()
         {
-            self.set_orthographic(ortho);
+            self.view.set_orthographic(ortho);
         }
         ui.menu_button("Show", |ui| {
-            for (name, on) in self.layers.entries() {
+            for (name, on) in self.view.layers.entries() {
                 ui.checkbox(on, name);
             }
         });
@@ -63,11 +65,11 @@ impl ViewerModel {
 
     /// Run/Pause (Run also leaves the timeline's past), Step 10 ms, Reset.
     fn run_buttons(&mut self, ui: &mut egui::Ui) {
-        let label = if self.paused { "Run" } else { "Pause" };
+        let label = if self.ctx.paused { "Run" } else { "Pause" };
         if ui.button(label).clicked() {
-            self.paused = !self.paused;
-            if !self.paused {
-                self.scrub_t_s = None;
+            self.ctx.paused = !self.ctx.paused;
+            if !self.ctx.paused {
+                self.ctx.scrub_t_s = None;
             }
         }
         if ui
@@ -75,16 +77,16 @@ impl ViewerModel {
             .on_hover_text("advance 10 ms (paused)")
             .clicked()
         {
-            self.paused = true;
-            self.scrub_t_s = None;
-            self.session.advance(0.01);
+            self.ctx.paused = true;
+            self.ctx.scrub_t_s = None;
+            self.ctx.session.advance(0.01);
         }
         if ui
             .button("Reset")
             .on_hover_text("restart at the start, at rest")
             .clicked()
         {
-            self.restart(true);
+            self.ctx.restart(true);
         }
     }
 }
