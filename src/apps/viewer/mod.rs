@@ -12,7 +12,8 @@
 
 //!
 //! `app.rs` is the eframe app around the model (the automation options);
-//! the model is split by concern: `state.rs` (what the viewer holds),
+//! the model is split by concern: `state.rs` (the composition of parts),
+//! `context.rs` (the [`ViewerContext`] every part is handed),
 //! `controller.rs` (the operator's actions), `input.rs` (pointer and
 //! keyboard), `panels/` (one file per panel, and the window's layout),
 //! `plots.rs` (the plots as a table of curves), `preview.rs` (the thread that
