@@ -108,6 +108,7 @@ fn an_invalid_parameter_is_refused_with_its_field() {
     let mut m = model();
     m.ctx.scene_edit.su.mass_kg = -1.0;
     let err = m
+        .ctx
         .session
         .set_scene(m.ctx.scene_edit.clone())
         .unwrap_err()
@@ -179,18 +180,25 @@ fn a_recording_saved_from_the_viewer_loads_back_as_the_same_program() {
     assert!(loaded.moves[1].jog, "the jog was not recorded as one");
 }
 
-#[test]
-fn a_program_replayed_in_the_viewer_matches_the_headless_run() {
+/// The demo program on the double plant, replayed to its end (at most 5000
+/// frames of `frame_s(frame)` seconds each); the model and the frames taken.
+fn replayed_demo(frame_s: impl Fn(usize) -> f64) -> (ViewerModel, usize) {
     let mut m = model();
     m.load_program(std::path::Path::new(DEMO_PATH)).unwrap();
     m.editor.program_mut().unwrap().plant = Some(PlantKind::Double);
     m.start_replay().unwrap();
-    // Uneven frame times, as a window gives them.
     let mut frames = 0;
     while !m.replay_done() && frames < 5000 {
-        m.tick(0.030 + (frames % 3) as f64 * 0.011);
+        m.tick(frame_s(frames));
         frames += 1;
     }
+    (m, frames)
+}
+
+#[test]
+fn a_program_replayed_in_the_viewer_matches_the_headless_run() {
+    // Uneven frame times, as a window gives them.
+    let (m, frames) = replayed_demo(|frame| 0.030 + (frame % 3) as f64 * 0.011);
     assert!(
         m.replay_done(),
         "the replay did not finish in {frames} frames"
@@ -277,6 +285,7 @@ fn ctrl_drag_pulls(ppp: f32) {
     );
     let pulls = h
         .state()
+        .ctx
         .session
         .events()
         .iter()
@@ -379,6 +388,7 @@ fn a_click_in_a_plot_moves_the_timeline_cursor_and_a_legend_name_hides_its_curve
     h.run_steps(2);
     let t = h
         .state()
+        .ctx
         .scrub_t_s
         .expect("the click did not move the cursor");
     assert!((0.5..3.9).contains(&t), "the cursor went to {t} s of 4 s");
@@ -497,15 +507,7 @@ fn a_click_on_a_moves_number_jumps_the_timeline_to_it() {
         said.contains("move 2 has not been carried out") && said.contains("starts at"),
         "{said}"
     );
-    let mut m = model();
-    m.load_program(std::path::Path::new(DEMO_PATH)).unwrap();
-    m.editor.program_mut().unwrap().plant = Some(PlantKind::Double);
-    m.start_replay().unwrap();
-    let mut frames = 0;
-    while !m.replay_done() && frames < 5000 {
-        m.tick(0.05);
-        frames += 1;
-    }
+    let (m, _) = replayed_demo(|_| 0.05);
     let starts: Vec<f64> = m.ctx.session.moves().iter().map(|r| r.t0_s).collect();
     assert!(starts.len() >= 2);
     let mut h = Harness::builder()

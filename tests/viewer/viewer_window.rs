@@ -8,7 +8,19 @@ use std::time::Duration;
 
 use crate::common;
 use common::window::{f, viewer, wait_for, Display, ONE_AT_A_TIME};
-use common::{read_png, temp_dir};
+use common::{read_png, temp_dir, Spawned};
+
+/// The viewer's state once it has drawn 3D frames with `shown` (a dump key
+/// in window pixels) on screen and 1.5 s more have passed: a settled window
+/// to press on.
+fn settled_state(dir: &std::path::Path, child: &mut Spawned, shown: &str) -> serde_json::Value {
+    let first = wait_for(dir, child, 90, "3D frames drawn", |s| {
+        f(s, "frames_3d") >= 3.0 && s[shown].is_array()
+    });
+    wait_for(dir, child, 30, "a settled state", |s| {
+        f(s, "wall_s") >= f(&first, "wall_s") + 1.5
+    })
+}
 
 #[test]
 fn dragging_the_target_in_a_real_window_executes_a_move() {
@@ -168,12 +180,7 @@ fn a_flick_on_the_target_grabs_it_at_any_frame_rate() {
     let display = Display::start();
     let dir = temp_dir();
     let mut child = viewer(&display, dir.path(), &["--exit-after", "60"]);
-    let first = wait_for(dir.path(), &mut child, 90, "3D frames drawn", |s| {
-        f(s, "frames_3d") >= 3.0 && s["target_window_px"].is_array()
-    });
-    let s0 = wait_for(dir.path(), &mut child, 30, "a settled state", |s| {
-        f(s, "wall_s") >= f(&first, "wall_s") + 1.5
-    });
+    let s0 = settled_state(dir.path(), &mut child, "target_window_px");
     let px = &s0["target_window_px"];
     let (x, y) = (px[0].as_f64().unwrap(), px[1].as_f64().unwrap());
     let t0: Vec<f64> = (0..3)
@@ -219,12 +226,7 @@ fn the_height_handle_and_a_quick_ctrl_pull_grab_what_was_under_the_press() {
     let display = Display::start();
     let dir = temp_dir();
     let mut child = viewer(&display, dir.path(), &["--exit-after", "80"]);
-    let first = wait_for(dir.path(), &mut child, 90, "3D frames drawn", |s| {
-        f(s, "frames_3d") >= 3.0 && s["height_handle_window_px"].is_array()
-    });
-    let s0 = wait_for(dir.path(), &mut child, 30, "a settled state", |s| {
-        f(s, "wall_s") >= f(&first, "wall_s") + 1.5
-    });
+    let s0 = settled_state(dir.path(), &mut child, "height_handle_window_px");
     // The height handle: press on its knob and flick straight up, release at once.
     let px = &s0["height_handle_window_px"];
     let (x0, y0) = (
