@@ -1,16 +1,12 @@
 //! Plans the paper's rectangle (spatial, 1 kHz) in a loop; for profiling with perf.
 #![allow(clippy::unwrap_used)] // a benchmark or example that fails should stop with the error
-use acroboter::inputs::MovePath;
-use acroboter::inputs::Scene;
-use acroboter::planning::Model;
-use acroboter::planning::{plan, plan_reusing, PlanOptions};
+use acroboter::planning::{plan, plan_reusing};
+
+#[path = "common/mod.rs"]
+mod common;
 
 fn main() {
-    let scene = Scene::prototype();
-    let moves =
-        MovePath::from_ron_str(include_str!("../assets/moves/paper_rectangle.ron"), "r").unwrap();
-    let mut opts = PlanOptions::new(Model::Spatial);
-    opts.smoothness = Some(6);
+    let (scene, moves, mut opts) = common::paper_rectangle();
     opts.rate_hz = Some(1000.0);
     let n: usize = std::env::args()
         .nth(1)
@@ -21,10 +17,7 @@ fn main() {
     for _ in 0..n {
         acc += plan(&scene, &moves, &opts).unwrap().stats.max_cu_speed_mps;
     }
-    println!(
-        "{:.1} µs per plan, fresh ({acc})",
-        t.elapsed().as_secs_f64() / n as f64 * 1e6
-    );
+    common::print_per_pass(t, n, &format!("plan, fresh ({acc})"));
     let mut buf = Vec::new();
     let t = std::time::Instant::now();
     for _ in 0..n {
@@ -32,8 +25,5 @@ fn main() {
         acc += p.stats.max_cu_speed_mps;
         buf = p.samples;
     }
-    println!(
-        "{:.1} µs per plan, reused buffer ({acc})",
-        t.elapsed().as_secs_f64() / n as f64 * 1e6
-    );
+    common::print_per_pass(t, n, &format!("plan, reused buffer ({acc})"));
 }

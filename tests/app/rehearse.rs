@@ -12,19 +12,7 @@ use acroboter::plant::ProgramSchedule;
 use acroboter::plant::Session;
 
 use crate::common;
-use common::{acroboter, demo, read_json, read_png, session_config, temp_dir, Csv};
-
-/// A short program: one fine move, one far too fast ("dash").
-const SHORT: &str = r#"MoveProgram(
-    name: "short",
-    start_m: (1.2, 1.2, -1.0),
-    moves: [
-        (name: "step", target_m: (1.35, 1.2, -1.0), duration: Seconds(2.0)),
-        (name: "dash", target_m: (1.85, 1.3, -1.0), duration: Seconds(0.35), dwell_s: 0.2),
-    ],
-    settle_s: 0.3,
-)
-"#;
+use common::{acroboter, demo, read_json, read_png, session_config, temp_dir, Csv, SHORT_PROGRAM};
 
 fn every_kind_of_program() -> MoveProgram {
     MoveProgram {
@@ -167,15 +155,7 @@ fn a_recorded_session_replays_bit_identically_from_its_program() {
         .expect("the recorded program starts");
     program.replay_into(&mut b).unwrap();
     assert_eq!(a.time_s(), b.time_s());
-    assert_eq!(a.history().len(), b.history().len());
-    for (x, y) in a.history().iter().zip(b.history()) {
-        assert_eq!(
-            format!("{x:?}"),
-            format!("{y:?}"),
-            "replay differs at t = {} s",
-            x.t_s
-        );
-    }
+    common::assert_same_history(&a, &b);
     assert_eq!(a.moves(), b.moves());
     assert_eq!(a.plans().len(), b.plans().len());
     for (p, q) in a.plans().iter().zip(b.plans()) {
@@ -275,7 +255,7 @@ fn the_exported_joints_reproduce_the_planned_winch_path_and_are_continuous() {
 fn an_infeasible_move_is_reported_with_its_name_and_time_and_exit_code_3() {
     let dir = temp_dir();
     let program = dir.path().join("short.ron");
-    std::fs::write(&program, SHORT).unwrap();
+    std::fs::write(&program, SHORT_PROGRAM).unwrap();
     let out = dir.path().join("out");
     let stdout = acroboter(["rehearse", "--plant", "double", "--rate", "250", "--out"])
         .arg(&out)
@@ -347,7 +327,7 @@ fn an_infeasible_move_is_reported_with_its_name_and_time_and_exit_code_3() {
 
 #[test]
 fn a_move_may_name_its_own_plan_model() {
-    let text = SHORT.replace(
+    let text = SHORT_PROGRAM.replace(
         "duration: Seconds(2.0))",
         "duration: Seconds(2.0), model: Some(single))",
     );
@@ -381,7 +361,7 @@ fn position_of(text: &str, needle: &str) -> (usize, usize) {
 fn a_malformed_program_names_file_line_column_and_field() {
     // a value that breaks a rule, through the command line: one line, exit 1
     let dir = temp_dir();
-    let bad = SHORT.replace("dwell_s: 0.2", "dwell_s: -0.2");
+    let bad = SHORT_PROGRAM.replace("dwell_s: 0.2", "dwell_s: -0.2");
     let path = dir.path().join("bad.ron");
     std::fs::write(&path, &bad).unwrap();
     let err = acroboter(["rehearse"])
@@ -402,7 +382,7 @@ fn a_malformed_program_names_file_line_column_and_field() {
     assert!(!dir.path().join("out").exists(), "nothing is written");
 
     // a misspelt field: RON's position and the field read
-    let typo = SHORT.replace("dwell_s: 0.2", "dwel_s: 0.2");
+    let typo = SHORT_PROGRAM.replace("dwell_s: 0.2", "dwel_s: 0.2");
     match MoveProgram::from_ron_str(&typo, "typo.ron").unwrap_err() {
         LoadError::Syntax {
             line,
@@ -419,7 +399,7 @@ fn a_malformed_program_names_file_line_column_and_field() {
         e => panic!("expected a syntax error, got {e}"),
     }
     // a wrong type: the field is named
-    let wrong = SHORT.replace("Seconds(0.35)", "0.35");
+    let wrong = SHORT_PROGRAM.replace("Seconds(0.35)", "0.35");
     let e = MoveProgram::from_ron_str(&wrong, "wrong.ron").unwrap_err();
     let msg = e.to_string();
     let (line, _) = position_of(&wrong, "duration: 0.35");
@@ -428,7 +408,7 @@ fn a_malformed_program_names_file_line_column_and_field() {
         "{msg}"
     );
     // a start above the winch exit
-    let up = SHORT.replace("start_m: (1.2, 1.2, -1.0)", "start_m: (1.2, 1.2, 0.5)");
+    let up = SHORT_PROGRAM.replace("start_m: (1.2, 1.2, -1.0)", "start_m: (1.2, 1.2, 0.5)");
     let msg = MoveProgram::from_ron_str(&up, "up.ron")
         .unwrap_err()
         .to_string();
@@ -444,7 +424,7 @@ fn a_malformed_program_names_file_line_column_and_field() {
 fn frames_are_rendered_and_not_blank() {
     let dir = temp_dir();
     let program = dir.path().join("short.ron");
-    std::fs::write(&program, SHORT.replace("Seconds(0.35)", "Auto")).unwrap();
+    std::fs::write(&program, SHORT_PROGRAM.replace("Seconds(0.35)", "Auto")).unwrap();
     let out = dir.path().join("out");
     acroboter([
         "rehearse", "--frames", "--no-ui", "--size", "160x90", "--fps", "2",
@@ -478,7 +458,7 @@ fn frames_are_rendered_and_not_blank() {
 fn frames_show_the_viewer_window_with_its_panels_and_the_3d_view() {
     let dir = temp_dir();
     let program = dir.path().join("short.ron");
-    std::fs::write(&program, SHORT.replace("Seconds(0.35)", "Auto")).unwrap();
+    std::fs::write(&program, SHORT_PROGRAM.replace("Seconds(0.35)", "Auto")).unwrap();
     let out = dir.path().join("out");
     // Twice: the same program renders the same frames, byte for byte.
     let again = dir.path().join("again");

@@ -17,8 +17,8 @@ pub mod robot;
 pub mod window;
 
 use acroboter::inputs::{MovePath, MoveProgram, Scene};
-use acroboter::planning::{plan, Model, Plan, PlanOptions};
-use acroboter::plant::{PlantKind, SessionConfig};
+use acroboter::planning::{plan, Model, Plan, PlanOptions, Segment};
+use acroboter::plant::{PlantKind, Session, SessionConfig};
 use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
@@ -48,6 +48,12 @@ impl Bin {
     pub fn arg(mut self, arg: impl AsRef<OsStr>) -> Bin {
         self.cmd.arg(arg);
         self
+    }
+
+    /// `--out csv --summary json`: where `plan` and `simulate` write their
+    /// samples and their summary.
+    pub fn outputs(self, csv: &Path, json: &Path) -> Bin {
+        self.arg("--out").arg(csv).arg("--summary").arg(json)
     }
 
     /// More arguments.
@@ -329,6 +335,16 @@ pub fn rectangle_plan_default_rate(model: Model, k: usize) -> Plan {
     rectangle_plan_with(&opts)
 }
 
+/// `args` run to success with `--out stem.csv --summary stem.json` in a fresh
+/// folder: the folder (kept while it lives), the CSV's path and the summary's.
+pub fn run_with_outputs(args: &[&str], stem: &str) -> (tempfile::TempDir, PathBuf, PathBuf) {
+    let dir = temp_dir();
+    let csv = dir.path().join(format!("{stem}.csv"));
+    let json = dir.path().join(format!("{stem}.json"));
+    acroboter(args).outputs(&csv, &json).run().ok();
+    (dir, csv, json)
+}
+
 /// The demo program, relative to the package root.
 pub const DEMO_PATH: &str = "assets/programs/demo.ron";
 
@@ -338,6 +354,45 @@ pub const DEMO: &str = include_str!("../../assets/programs/demo.ron");
 /// The demo program.
 pub fn demo() -> MoveProgram {
     MoveProgram::from_ron_str(DEMO, "demo.ron").expect("the shipped demo parses")
+}
+
+/// A short program: one fine move, one far too fast ("dash": its plan breaks
+/// limits).
+pub const SHORT_PROGRAM: &str = r#"MoveProgram(
+    name: "short",
+    start_m: (1.2, 1.2, -1.0),
+    moves: [
+        (name: "step", target_m: (1.35, 1.2, -1.0), duration: Seconds(2.0)),
+        (name: "dash", target_m: (1.85, 1.3, -1.0), duration: Seconds(0.35), dwell_s: 0.2),
+    ],
+    settle_s: 0.3,
+)
+"#;
+
+/// `a` and `b` have the same history, sample for sample (to the last bit of
+/// each number, as `Debug` prints it).
+pub fn assert_same_history(a: &Session, b: &Session) {
+    assert_eq!(a.history().len(), b.history().len());
+    for (x, y) in a.history().iter().zip(b.history()) {
+        assert_eq!(
+            format!("{x:?}"),
+            format!("{y:?}"),
+            "replay differs at t = {} s",
+            x.t_s
+        );
+    }
+}
+
+/// The `steps + 1` instants the checker samples `seg` at, s: `steps` equal
+/// parts of it, and its end exactly.
+pub fn check_instants(seg: &Segment, steps: usize) -> impl Iterator<Item = f64> + '_ {
+    (0..=steps).map(move |i| {
+        if i == steps {
+            seg.t0_s + seg.duration_s
+        } else {
+            seg.t0_s + seg.duration_s * (i as f64 / steps as f64)
+        }
+    })
 }
 
 /// `waypoints` (`x,y,z;x,y,z;…`, metres) planned in `scene` with `opts`.

@@ -1,28 +1,22 @@
 //! `acroboter plan` end to end: files written, columns, exit codes, one-line errors.
 
 use crate::common;
-use common::{acroboter, read_json, read_text, temp_dir, Csv, RECTANGLE_PATH};
+use common::{acroboter, read_json, read_text, run_with_outputs, temp_dir, Csv, RECTANGLE_PATH};
 
 #[test]
 fn plan_writes_csv_and_summary_for_the_paper_rectangle() {
-    let dir = temp_dir();
-    let csv = dir.path().join("plan.csv");
-    let json = dir.path().join("plan.json");
-    acroboter([
+    let (_dir, csv, json) = run_with_outputs(
+        &[
+            "plan",
+            "--path",
+            RECTANGLE_PATH,
+            "--model",
+            "spatial",
+            "--rate",
+            "100",
+        ],
         "plan",
-        "--path",
-        RECTANGLE_PATH,
-        "--model",
-        "spatial",
-        "--rate",
-        "100",
-    ])
-    .arg("--out")
-    .arg(&csv)
-    .arg("--summary")
-    .arg(&json)
-    .run()
-    .ok();
+    );
     let table = Csv::read(&csv);
     let (header, rows) = (&table.header, table.numbers());
     for col in [
@@ -122,42 +116,54 @@ fn one_line_error(args: &[&str]) -> String {
     err
 }
 
+/// Each case's `args` end in a one-line error holding every one of its `wants`.
+fn one_line_errors_hold(cases: &[(&[&str], &[&str])]) {
+    for (args, wants) in cases {
+        let e = one_line_error(args);
+        for want in *wants {
+            assert!(e.contains(want), "{args:?}: {want}: {e}");
+        }
+    }
+}
+
+const TWO_POINTS: &str = "0,0,-0.8;1,0,-0.8";
+
 #[test]
 fn bad_input_gives_one_line_errors_that_name_the_field() {
-    let e = one_line_error(&["plan", "--waypoints", "0,0,-0.8;1,x,-0.8"]);
-    assert!(e.contains("point 2 y") && e.contains("\"x\""), "{e}");
-    let e = one_line_error(&["plan", "--waypoints", "0,0,-0.8"]);
-    assert!(e.contains("at least two points"), "{e}");
-    let e = one_line_error(&["plan", "--waypoints", "0,0,-0.8;1,0,0.2"]);
-    assert!(e.contains("z must be < 0"), "{e}");
-    let e = one_line_error(&[
-        "plan",
-        "--waypoints",
-        "0,0,-0.8;1,0,-0.8",
-        "--set",
-        "su.mass_kg=-3",
+    one_line_errors_hold(&[
+        (
+            &["plan", "--waypoints", "0,0,-0.8;1,x,-0.8"],
+            &["point 2 y", "\"x\""],
+        ),
+        (
+            &["plan", "--waypoints", "0,0,-0.8"],
+            &["at least two points"],
+        ),
+        (
+            &["plan", "--waypoints", "0,0,-0.8;1,0,0.2"],
+            &["z must be < 0"],
+        ),
+        (
+            &["plan", "--waypoints", TWO_POINTS, "--set", "su.mass_kg=-3"],
+            &["su.mass_kg", "-3"],
+        ),
+        (
+            &["plan", "--waypoints", TWO_POINTS, "--set", "nonsense=1"],
+            &["nonsense"],
+        ),
+        (
+            &["plan", "--waypoints", TWO_POINTS, "--smoothness", "9"],
+            &["--smoothness 9"],
+        ),
+        (
+            &["plan", "--waypoints", TWO_POINTS, "--rate", "0"],
+            &["--rate 0"],
+        ),
+        (
+            &["plan", "--path", "/nonexistent/move.ron"],
+            &["/nonexistent/move.ron"],
+        ),
     ]);
-    assert!(e.contains("su.mass_kg") && e.contains("-3"), "{e}");
-    let e = one_line_error(&[
-        "plan",
-        "--waypoints",
-        "0,0,-0.8;1,0,-0.8",
-        "--set",
-        "nonsense=1",
-    ]);
-    assert!(e.contains("nonsense"), "{e}");
-    let e = one_line_error(&[
-        "plan",
-        "--waypoints",
-        "0,0,-0.8;1,0,-0.8",
-        "--smoothness",
-        "9",
-    ]);
-    assert!(e.contains("--smoothness 9"), "{e}");
-    let e = one_line_error(&["plan", "--waypoints", "0,0,-0.8;1,0,-0.8", "--rate", "0"]);
-    assert!(e.contains("--rate 0"), "{e}");
-    let e = one_line_error(&["plan", "--path", "/nonexistent/move.ron"]);
-    assert!(e.contains("/nonexistent/move.ron"), "{e}");
     let dir = temp_dir();
     let bad = dir.path().join("bad_scene.ron");
     std::fs::write(&bad, "Scene(\n  name: \"x\",\n  gravity_mps2: ,\n)").unwrap();
@@ -241,47 +247,48 @@ fn move_file_errors_name_line_column_and_field() {
 /// abort, produce NaN, or be silently ignored now give one-line errors.
 #[test]
 fn review_regressions_give_clear_errors() {
-    let e = one_line_error(&[
-        "plan",
-        "--waypoints",
-        "0,0,-0.8;1,0,-0.8",
-        "--segment-duration",
-        "2",
-        "--rate",
-        "1e12",
+    one_line_errors_hold(&[
+        (
+            &[
+                "plan",
+                "--waypoints",
+                TWO_POINTS,
+                "--segment-duration",
+                "2",
+                "--rate",
+                "1e12",
+            ],
+            &["1e12", "--rate"],
+        ),
+        (
+            &[
+                "simulate",
+                "--path",
+                RECTANGLE_PATH,
+                "--plant",
+                "single",
+                "--cable-bias",
+                "-2",
+            ],
+            &["--cable-bias -2", "from -1 to 1 m"],
+        ),
+        (
+            &[
+                "simulate",
+                "--path",
+                RECTANGLE_PATH,
+                "--plant",
+                "single",
+                "--duration",
+                "3",
+            ],
+            &["--duration 3", "8.000"],
+        ),
+        (
+            &["plan", "--waypoints", TWO_POINTS, "--set", "fans.count=8"],
+            &["fans.count", "8"],
+        ),
     ]);
-    assert!(e.contains("1e12") && e.contains("--rate"), "{e}");
-    let e = one_line_error(&[
-        "simulate",
-        "--path",
-        RECTANGLE_PATH,
-        "--plant",
-        "single",
-        "--cable-bias",
-        "-2",
-    ]);
-    assert!(
-        e.contains("--cable-bias -2") && e.contains("from -1 to 1 m"),
-        "{e}"
-    );
-    let e = one_line_error(&[
-        "simulate",
-        "--path",
-        RECTANGLE_PATH,
-        "--plant",
-        "single",
-        "--duration",
-        "3",
-    ]);
-    assert!(e.contains("--duration 3") && e.contains("8.000"), "{e}");
-    let e = one_line_error(&[
-        "plan",
-        "--waypoints",
-        "0,0,-0.8;1,0,-0.8",
-        "--set",
-        "fans.count=8",
-    ]);
-    assert!(e.contains("fans.count") && e.contains("8"), "{e}");
     let fields = acroboter(["scene", "--fields", "--set", "su.mass_kg=3.3"])
         .run()
         .stdout;

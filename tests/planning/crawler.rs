@@ -7,7 +7,7 @@ use acroboter::inputs::Scene;
 use acroboter::planning::Model;
 use acroboter::planning::{forward_kinematics, Gait};
 use acroboter::planning::{DurationOverride, Plan, PlanOptions, Subject};
-use common::{acroboter, read_json, temp_dir, waypoint_plan, Csv};
+use common::{read_json, run_with_outputs, waypoint_plan, Csv};
 
 /// A spatial plan of `w` in `scene`, each segment `seconds` long (`None`: automatic).
 fn plan_in(scene: &Scene, w: &str, seconds: Option<f64>) -> Plan {
@@ -271,22 +271,16 @@ fn a_path_off_the_grid_is_reported_not_a_panic() {
 
 #[test]
 fn the_csv_shows_joints_and_anchors_and_the_summary_lists_swaps() {
-    let dir = temp_dir();
-    let csv = dir.path().join("g.csv");
-    let json = dir.path().join("g.json");
-    acroboter([
-        "plan",
-        "--waypoints",
-        "0.3,1.2,-0.9;3.3,1.2,-0.9",
-        "--rate",
-        "100",
-    ])
-    .arg("--out")
-    .arg(&csv)
-    .arg("--summary")
-    .arg(&json)
-    .run()
-    .ok();
+    let (_dir, csv, json) = run_with_outputs(
+        &[
+            "plan",
+            "--waypoints",
+            "0.3,1.2,-0.9;3.3,1.2,-0.9",
+            "--rate",
+            "100",
+        ],
+        "g",
+    );
     let table = Csv::read(&csv);
     for c in ["cu_q1", "cu_q2", "cu_q3", "anchor_i", "anchor_j"] {
         assert!(table.header.iter().any(|h| h == c), "{c}");

@@ -189,10 +189,7 @@ fn the_binary_writes_no_non_finite_figure_for_a_millisecond_segment() {
         "--rate",
         "1000",
     ])
-    .arg("--out")
-    .arg(&csv)
-    .arg("--summary")
-    .arg(&json)
+    .outputs(&csv, &json)
     .run()
     .fails_with(3);
     let bad = |text: &str| {

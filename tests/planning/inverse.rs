@@ -280,25 +280,17 @@ fn analytic_rates_agree_with_finite_differences_of_positions() {
         let plan = rectangle_plan(model, k, 1000.0);
         let s = &plan.samples;
         let dt = 1e-3;
-        check_rates(s, dt, |s| s.cu_m[0], |s| s.cu_vel_mps[0], 2e-5, "cu_vx");
-        check_rates(s, dt, |s| s.cu_m[1], |s| s.cu_vel_mps[1], 2e-5, "cu_vy");
-        check_rates(
-            s,
-            dt,
-            |s| s.cu_vel_mps[0],
-            |s| s.cu_acc_mps2[0],
-            2e-4,
-            "cu_ax",
-        );
-        check_rates(
-            s,
-            dt,
-            |s| s.cu_vel_mps[1],
-            |s| s.cu_acc_mps2[1],
-            2e-4,
-            "cu_ay",
-        );
-        check_rates(s, dt, |s| s.mc_length_m, |s| s.mc_rate_mps, 2e-5, "mc_rate");
+        type Of = fn(&Sample) -> f64;
+        let cases: [(Of, Of, f64, &str); 5] = [
+            (|s| s.cu_m[0], |s| s.cu_vel_mps[0], 2e-5, "cu_vx"),
+            (|s| s.cu_m[1], |s| s.cu_vel_mps[1], 2e-5, "cu_vy"),
+            (|s| s.cu_vel_mps[0], |s| s.cu_acc_mps2[0], 2e-4, "cu_ax"),
+            (|s| s.cu_vel_mps[1], |s| s.cu_acc_mps2[1], 2e-4, "cu_ay"),
+            (|s| s.mc_length_m, |s| s.mc_rate_mps, 2e-5, "mc_rate"),
+        ];
+        for (pos, rate, tol, what) in cases {
+            check_rates(s, dt, pos, rate, tol, what);
+        }
         if model != Model::Single {
             // CC acceleration against a second difference of CC position
             for i in 1..s.len() - 1 {

@@ -67,12 +67,7 @@ fn parallel_feasibility_equals_a_sequential_pass() {
     let mut points = 0;
     for seg in &p.path.segments {
         let n = check_steps(seg.degree(), seg.duration_s, step);
-        for i in 0..=n {
-            let t = if i == n {
-                seg.t0_s + seg.duration_s
-            } else {
-                seg.t0_s + seg.duration_s * (i as f64 / n as f64)
-            };
+        for t in check_instants(seg, n) {
             c.see(&solve(Model::Spatial, &params, t, &seg.eval_upto(t, order)));
             points += 1;
         }

@@ -101,12 +101,7 @@ fn plain_check(scene: &Scene, model: Model, seg: &Segment) -> Option<String> {
     let mut checker = Checker::new(scene, model);
     let order = model.required_smoothness();
     let steps = check_steps(seg.degree(), seg.duration_s, CHECK_STEP_MAX_S);
-    for i in 0..=steps {
-        let t = if i == steps {
-            seg.t0_s + seg.duration_s
-        } else {
-            seg.t0_s + seg.duration_s * (i as f64 / steps as f64)
-        };
+    for (i, t) in common::check_instants(seg, steps).enumerate() {
         checker.see(&solve(model, &params, t, &seg.eval_upto(t, order)));
         if i % 16 == 15 && checker.any_time_scalable() {
             break;

@@ -99,15 +99,7 @@ fn replaying_the_event_log_is_bit_identical() {
 
     let mut b = Session::new(Scene::prototype(), START, cfg).unwrap();
     b.replay_events(a.events(), until).unwrap();
-    assert_eq!(a.history().len(), b.history().len());
-    for (x, y) in a.history().iter().zip(b.history()) {
-        assert_eq!(
-            format!("{x:?}"),
-            format!("{y:?}"),
-            "replay differs at t = {} s",
-            x.t_s
-        );
-    }
+    common::assert_same_history(&a, &b);
     assert_eq!(a.events(), b.events());
 }
 

@@ -32,6 +32,17 @@ fn pixel(rgba: &[u8], w: u32, x: u32, y: u32) -> [u8; 3] {
     [rgba[i], rgba[i + 1], rgba[i + 2]]
 }
 
+/// The background colour as the frame's sRGB bytes.
+fn background_srgb() -> [u8; 3] {
+    [0, 1, 2].map(|k| srgb_byte(palette::BACKGROUND[k]))
+}
+
+/// Whether `px`'s colour channels are each within 1 of the background's.
+fn near_background(px: &[u8]) -> bool {
+    let bg = background_srgb();
+    (0..3).all(|k| (px[k] as i32 - bg[k] as i32).abs() <= 1)
+}
+
 #[test]
 fn the_su_is_where_the_camera_projects_it_and_the_background_elsewhere() {
     let scene = Scene::prototype();
@@ -87,18 +98,12 @@ fn the_su_is_where_the_camera_projects_it_and_the_background_elsewhere() {
         );
         // A pixel far from every object: the top-left corner in the iso view shows the background.
         if preset == CameraPreset::Iso {
-            let bg = [
-                srgb_byte(palette::BACKGROUND[0]),
-                srgb_byte(palette::BACKGROUND[1]),
-                srgb_byte(palette::BACKGROUND[2]),
-            ];
             let corner = pixel(&rgba, w, 2, 2);
-            for k in 0..3 {
-                assert!(
-                    (corner[k] as i32 - bg[k] as i32).abs() <= 1,
-                    "background {corner:?}, expected {bg:?}"
-                );
-            }
+            assert!(
+                near_background(&corner),
+                "background {corner:?}, expected {:?}",
+                background_srgb()
+            );
         }
     }
 }
@@ -355,6 +360,28 @@ fn the_gizmo_is_drawn_in_front_of_the_plate_it_sits_in() {
     }
 }
 
+/// `render` of the rectangle (smoothness 6) as a still at 3 s with `extra`,
+/// into `name` in `dir` (its runtime folder there too): the still's path.
+fn rectangle_still(dir: &std::path::Path, name: &str, extra: &[&str]) -> std::path::PathBuf {
+    let out = dir.join(name);
+    acroboter([
+        "render",
+        "--path",
+        RECTANGLE_PATH,
+        "--smoothness",
+        "6",
+        "--still",
+        "3.0",
+    ])
+    .args(extra)
+    .arg("--out")
+    .arg(&out)
+    .runtime_dir_in(dir)
+    .run()
+    .ok();
+    out
+}
+
 /// The PNG's iTXt chunks, keyword and text.
 fn png_text(path: &std::path::Path) -> Vec<(String, String)> {
     let file = std::fs::File::open(path).expect("the still");
@@ -372,25 +399,7 @@ fn png_text(path: &std::path::Path) -> Vec<(String, String)> {
 #[test]
 fn a_still_at_4k_has_its_size_its_text_and_the_same_bytes_from_a_fixed_shot() {
     let dir = temp_dir();
-    let still = |name: &str, extra: &[&str]| {
-        let out = dir.path().join(name);
-        acroboter([
-            "render",
-            "--path",
-            RECTANGLE_PATH,
-            "--smoothness",
-            "6",
-            "--still",
-            "3.0",
-        ])
-        .args(extra)
-        .arg("--out")
-        .arg(&out)
-        .runtime_dir_in(dir.path())
-        .run()
-        .ok();
-        out
-    };
+    let still = |name: &str, extra: &[&str]| rectangle_still(dir.path(), name, extra);
     let big = still("big.png", &["--size", "3840x2160"]);
     let (w, h, rgba) = read_png(&big);
     assert_eq!((w, h), (3840, 2160));
@@ -452,19 +461,9 @@ fn a_transparent_frame_has_alpha_0_where_nothing_is_drawn_and_255_on_the_robot()
     assert_eq!(clear[i + 3], 255, "the robot is not opaque at ({x}, {y})");
     assert_eq!(clear[i..i + 3], opaque[i..i + 3]);
     // Where alpha is 0, nothing was drawn: the opaque frame has the background there.
-    let bg = [
-        srgb_byte(palette::BACKGROUND[0]),
-        srgb_byte(palette::BACKGROUND[1]),
-        srgb_byte(palette::BACKGROUND[2]),
-    ];
     for (t, o) in clear.chunks(4).zip(opaque.chunks(4)) {
         if t[3] == 0 {
-            for k in 0..3 {
-                assert!(
-                    (o[k] as i32 - bg[k] as i32).abs() <= 1,
-                    "{o:?} behind a transparent pixel"
-                );
-            }
+            assert!(near_background(o), "{o:?} behind a transparent pixel");
         }
     }
 }
@@ -473,25 +472,12 @@ fn a_transparent_frame_has_alpha_0_where_nothing_is_drawn_and_255_on_the_robot()
 fn frames_carry_a_title_a_legend_and_labels_drawn_the_same_every_run_and_hide_leaves_them_out() {
     let dir = temp_dir();
     let still = |name: &str, extra: &[&str]| {
-        let out = dir.path().join(name);
-        acroboter([
-            "render",
-            "--path",
-            RECTANGLE_PATH,
-            "--smoothness",
-            "6",
-            "--still",
-            "3.0",
-            "--size",
-            "1280x720",
-        ])
-        .args(extra)
-        .arg("--out")
-        .arg(&out)
-        .runtime_dir_in(dir.path())
-        .run()
-        .ok();
-        read_png(&out).2
+        let args: Vec<&str> = ["--size", "1280x720"]
+            .iter()
+            .chain(extra)
+            .copied()
+            .collect();
+        read_png(&rectangle_still(dir.path(), name, &args)).2
     };
     let with = still("with.png", &[]);
     let again = still("again.png", &[]);

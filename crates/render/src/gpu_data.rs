@@ -1,4 +1,4 @@
-//! The data the renderer's passes share with the GPU: the frame's uniform
+//! What the renderer's passes share with the GPU: the pipeline shape, the frame's uniform
 //! block, the instance and segment layouts, and the growable vertex buffers
 //! (used by the main pass in `renderer.rs` and the shadow pass in
 //! `shadow.rs`).
@@ -6,6 +6,9 @@
 use super::meshes::{Vertex, SHAPES};
 use acroboter_draw::{LineSegment, MeshInstance};
 use std::ops::Range;
+
+/// The colour format the renderer draws into (sRGB output).
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 
 /// The depth attachments' format (the frame's and the shadow map's).
 pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -160,4 +163,59 @@ pub(super) fn instances_by_shape(
         ranges.push((si, start..instances.len() as u32));
     }
     ranges
+}
+
+/// One pipeline shape for meshes, lines and their shadows: the shader's
+/// `vs_entry`, depth-tested with `bias`, `samples` per pixel; with `fs_entry`,
+/// colour into the sRGB target, without, depth only (the shadow pass). Only
+/// the vertex buffers differ.
+pub(super) fn pipeline(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    (label, source, vs_entry, fs_entry): (&str, &str, &str, Option<&str>),
+    buffers: &[Option<wgpu::VertexBufferLayout>],
+    (samples, bias): (u32, wgpu::DepthBiasState),
+) -> wgpu::RenderPipeline {
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(label),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    });
+    let target = [Some(wgpu::ColorTargetState {
+        format: COLOR_FORMAT,
+        blend: Some(wgpu::BlendState::REPLACE),
+        write_mask: wgpu::ColorWrites::ALL,
+    })];
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(label),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some(vs_entry),
+            compilation_options: Default::default(),
+            buffers,
+        },
+        primitive: wgpu::PrimitiveState {
+            cull_mode: None,
+            ..Default::default()
+        },
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::LessEqual),
+            stencil: wgpu::StencilState::default(),
+            bias,
+        }),
+        multisample: wgpu::MultisampleState {
+            count: samples,
+            ..Default::default()
+        },
+        fragment: fs_entry.map(|fs_entry| wgpu::FragmentState {
+            module: &module,
+            entry_point: Some(fs_entry),
+            compilation_options: Default::default(),
+            targets: &target,
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
 }

@@ -17,7 +17,7 @@
 //! below) lights what the key light does not reach.
 
 use super::gpu_data::{
-    buffer, instances_by_shape, upload_vertices, FrameUniform, Segment, VertexLayouts,
+    buffer, instances_by_shape, pipeline, upload_vertices, FrameUniform, Segment, VertexLayouts,
 };
 use super::meshes::{mesh_vertices, Vertex, SHAPES};
 use super::shadow::{light_block, light_fit, sample_layout, shadow_params, ShadowMap};
@@ -72,8 +72,7 @@ const GROUND: [f32; 4] = [0.30, 0.28, 0.26, 0.0];
 
 /// The samples per pixel of the colour and depth attachments.
 pub const MSAA_SAMPLES: u32 = 4;
-/// The colour format the renderer draws into (sRGB output).
-pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+pub use super::gpu_data::COLOR_FORMAT;
 pub(crate) use super::gpu_data::DEPTH_FORMAT;
 
 /// The views a frame is drawn into.
@@ -144,60 +143,6 @@ fn frame_bind_group(
     (layout, bind_group)
 }
 
-/// One pipeline shape for meshes and lines: the shader's `vs_entry` and
-/// `fs_entry`, depth-tested, `samples` per pixel, into the sRGB target; only the
-/// vertex buffers differ.
-fn pipeline(
-    device: &wgpu::Device,
-    layout: &wgpu::PipelineLayout,
-    (label, source, vs_entry, fs_entry): (&str, &str, &str, &str),
-    buffers: &[Option<wgpu::VertexBufferLayout>],
-    samples: u32,
-) -> wgpu::RenderPipeline {
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some(label),
-        source: wgpu::ShaderSource::Wgsl(source.into()),
-    });
-    let target = [Some(wgpu::ColorTargetState {
-        format: COLOR_FORMAT,
-        blend: Some(wgpu::BlendState::REPLACE),
-        write_mask: wgpu::ColorWrites::ALL,
-    })];
-    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some(label),
-        layout: Some(layout),
-        vertex: wgpu::VertexState {
-            module: &module,
-            entry_point: Some(vs_entry),
-            compilation_options: Default::default(),
-            buffers,
-        },
-        primitive: wgpu::PrimitiveState {
-            cull_mode: None,
-            ..Default::default()
-        },
-        depth_stencil: Some(wgpu::DepthStencilState {
-            format: DEPTH_FORMAT,
-            depth_write_enabled: Some(true),
-            depth_compare: Some(wgpu::CompareFunction::LessEqual),
-            stencil: wgpu::StencilState::default(),
-            bias: wgpu::DepthBiasState::default(),
-        }),
-        multisample: wgpu::MultisampleState {
-            count: samples,
-            ..Default::default()
-        },
-        fragment: Some(wgpu::FragmentState {
-            module: &module,
-            entry_point: Some(fs_entry),
-            compilation_options: Default::default(),
-            targets: &target,
-        }),
-        multiview_mask: None,
-        cache: None,
-    })
-}
-
 /// The mesh pipeline (per-vertex position and normal, per-instance transform
 /// and colour) and the line pipeline (one instance per segment), each with
 /// `vs_entry` (`vs_main`, or `vs_on_top` for the overlays) and the mesh
@@ -218,10 +163,10 @@ fn pipelines(
             "mesh.wgsl",
             include_str!("../../../shaders/mesh.wgsl"),
             vs_entry,
-            mesh_fs,
+            Some(mesh_fs),
         ),
         &layouts.mesh(),
-        samples,
+        (samples, wgpu::DepthBiasState::default()),
     );
     let line = pipeline(
         device,
@@ -230,10 +175,10 @@ fn pipelines(
             "line.wgsl",
             include_str!("../../../shaders/line.wgsl"),
             vs_entry,
-            "fs_main",
+            Some("fs_main"),
         ),
         &layouts.line(),
-        samples,
+        (samples, wgpu::DepthBiasState::default()),
     );
     (mesh, line)
 }

@@ -19,6 +19,7 @@
 //! casters and light are the previous frame's (the viewer at rest while the
 //! camera orbits) keeps the map and skips the pass.
 
+use super::gpu_data::pipeline;
 use super::meshes::SHAPES;
 use acroboter_draw::{DrawScene, MeshInstance};
 use glam::{Mat4, Vec3, Vec4};
@@ -119,49 +120,12 @@ pub fn light_fit(scene: &DrawScene) -> Option<LightFit> {
     })
 }
 
-/// The depth-only pipeline of the shadow pass for one shader (meshes or
-/// lines): `vs_main` with the light's uniform block, no fragment stage,
-/// biased against acne.
-fn shadow_pipeline(
-    device: &wgpu::Device,
-    layout: &wgpu::PipelineLayout,
-    (label, source): (&str, &str),
-    buffers: &[Option<wgpu::VertexBufferLayout>],
-) -> wgpu::RenderPipeline {
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some(label),
-        source: wgpu::ShaderSource::Wgsl(source.into()),
-    });
-    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some(label),
-        layout: Some(layout),
-        vertex: wgpu::VertexState {
-            module: &module,
-            entry_point: Some("vs_main"),
-            compilation_options: Default::default(),
-            buffers,
-        },
-        primitive: wgpu::PrimitiveState {
-            cull_mode: None,
-            ..Default::default()
-        },
-        depth_stencil: Some(wgpu::DepthStencilState {
-            format: super::gpu_data::DEPTH_FORMAT,
-            depth_write_enabled: Some(true),
-            depth_compare: Some(wgpu::CompareFunction::LessEqual),
-            stencil: wgpu::StencilState::default(),
-            bias: wgpu::DepthBiasState {
-                constant: 0,
-                slope_scale: 1.5,
-                clamp: 0.0,
-            },
-        }),
-        multisample: wgpu::MultisampleState::default(),
-        fragment: None,
-        multiview_mask: None,
-        cache: None,
-    })
-}
+/// The shadow pass's depth bias, against acne.
+const SHADOW_BIAS: wgpu::DepthBiasState = wgpu::DepthBiasState {
+    constant: 0,
+    slope_scale: 1.5,
+    clamp: 0.0,
+};
 
 /// The shadow map and what draws it and reads it.
 pub(super) struct ShadowMap {
@@ -274,23 +238,29 @@ impl ShadowMap {
             bind_group_layouts: &[Some(frame_layout)],
             immediate_size: 0,
         });
-        let mesh_pipeline = shadow_pipeline(
+        let mesh_pipeline = pipeline(
             device,
             &layout,
             (
                 "mesh.wgsl shadow",
                 include_str!("../../../shaders/mesh.wgsl"),
+                "vs_main",
+                None,
             ),
             &vertex_layouts.mesh(),
+            (1, SHADOW_BIAS),
         );
-        let line_pipeline = shadow_pipeline(
+        let line_pipeline = pipeline(
             device,
             &layout,
             (
                 "line.wgsl shadow",
                 include_str!("../../../shaders/line.wgsl"),
+                "vs_main",
+                None,
             ),
             &vertex_layouts.line(),
+            (1, SHADOW_BIAS),
         );
         let vertex = wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST;
         ShadowMap {

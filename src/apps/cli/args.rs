@@ -1,8 +1,8 @@
 //! Argument groups several commands share (`#[command(flatten)]`) and the
 //! value parsers that check a flag's value before any work starts.
 
-use crate::inputs::{Kind, MovePath, Scene};
-use crate::planning::DurationOverride;
+use crate::inputs::{Kind, Model, MovePath, Scene};
+use crate::planning::{DurationOverride, PlanOptions};
 use anyhow::{Context, Result};
 use clap::builder::TypedValueParser;
 use clap::Args;
@@ -77,6 +77,33 @@ impl SceneSource {
             scene.set(k.trim(), v.trim())?;
         }
         Ok(scene)
+    }
+}
+
+/// What a planning command (`plan`, `simulate`) reads: the scene, the move,
+/// the duration overrides and the memory budget.
+#[derive(Args, Debug)]
+pub struct PlanInputs {
+    #[command(flatten)]
+    pub(super) source: SceneSource,
+    #[command(flatten)]
+    pub(super) moves: MoveSource,
+    #[command(flatten)]
+    pub(super) durations: DurationArgs,
+    #[command(flatten)]
+    pub(super) budget: BudgetArgs,
+}
+
+impl PlanInputs {
+    /// The scene, the move, and the plan options for `model` with these
+    /// flags' durations and budget.
+    pub fn load(&self, model: Model) -> Result<(Scene, MovePath, PlanOptions)> {
+        let scene = self.source.load()?;
+        let moves = self.moves.load()?;
+        let mut opts = PlanOptions::new(model);
+        opts.durations = self.durations.overrides();
+        opts.budget = self.budget.budget();
+        Ok((scene, moves, opts))
     }
 }
 

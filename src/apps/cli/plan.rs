@@ -1,9 +1,9 @@
 //! `acroboter plan`: plan a move, write its CSV and summary, print the figures.
 
-use super::args::{kind, ranged, smoothness, BudgetArgs, DurationArgs, MoveSource, SceneSource};
+use super::args::{kind, ranged, smoothness, PlanInputs};
 use super::EXIT_INFEASIBLE;
 use crate::inputs::{Model, Staged};
-use crate::planning::{self, Plan, PlanOptions};
+use crate::planning::{self, Plan};
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
@@ -13,13 +13,7 @@ use std::process::ExitCode;
 #[derive(Args, Debug)]
 pub struct PlanArgs {
     #[command(flatten)]
-    source: SceneSource,
-    #[command(flatten)]
-    moves: MoveSource,
-    #[command(flatten)]
-    durations: DurationArgs,
-    #[command(flatten)]
-    budget: BudgetArgs,
+    inputs: PlanInputs,
     /// Inverse model.
     #[arg(long, value_parser = kind::<Model>(), default_value_t = Model::Spatial)]
     model: Model,
@@ -49,14 +43,10 @@ pub struct PlanArgs {
 
 /// Plan, write, print; [`EXIT_INFEASIBLE`] when a limit breaks.
 pub fn run(a: PlanArgs) -> Result<ExitCode> {
-    let scene = a.source.load()?;
-    let moves = a.moves.load()?;
-    let mut opts = PlanOptions::new(a.model);
+    let (scene, moves, mut opts) = a.inputs.load(a.model)?;
     opts.smoothness = a.smoothness;
     opts.rate_hz = a.rate;
     opts.paper_fit = a.paper_fit;
-    opts.durations = a.durations.overrides();
-    opts.budget = a.budget.budget();
     let started = std::time::Instant::now();
     let plan = planning::plan(&scene, &moves, &opts)?;
     let plan_time_s = started.elapsed().as_secs_f64();
@@ -70,7 +60,7 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
             "scene": scene.name,
             "move": moves.name,
             "paper_fit": a.paper_fit,
-            "overrides": a.source.set,
+            "overrides": a.inputs.source.set,
             "plan_time_s": plan_time_s,
         });
         outputs.json(path, &planning::summary_json(&plan, context))?;

@@ -2,9 +2,9 @@
 //! write the samples and the metrics, print them (open loop beside stabilised
 //! with `--compare`).
 
-use super::args::{kind, ranged, smoothness, BudgetArgs, DurationArgs, MoveSource, SceneSource};
+use super::args::{kind, ranged, smoothness, PlanInputs};
 use crate::inputs::{Integrator, Model, PlantKind, Staged};
-use crate::planning::{self, Plan, PlanOptions};
+use crate::planning::{self, Plan};
 use crate::plant::{self, ContactEvent, Disturbance, SimOptions, SimRun};
 use anyhow::Result;
 use clap::Args;
@@ -24,13 +24,7 @@ fn fan_number(text: &str) -> Result<usize, String> {
 #[derive(Args, Debug)]
 pub struct SimulateArgs {
     #[command(flatten)]
-    source: SceneSource,
-    #[command(flatten)]
-    moves: MoveSource,
-    #[command(flatten)]
-    durations: DurationArgs,
-    #[command(flatten)]
-    budget: BudgetArgs,
+    inputs: PlanInputs,
     /// The plant.
     #[arg(long, value_parser = kind::<PlantKind>(), default_value_t = PlantKind::Double)]
     plant: PlantKind,
@@ -99,7 +93,7 @@ impl SimulateArgs {
     /// The simulation options these flags ask for, for `plan`.
     fn sim_options(&self, scene: &crate::inputs::Scene, plan: &Plan) -> Result<SimOptions> {
         let mut so = SimOptions::new(scene, self.plant);
-        so.budget = self.budget.budget();
+        so.budget = self.inputs.budget.budget();
         so.integrator = self.integrator;
         if let Some(step) = self.step {
             so.step_s = step;
@@ -134,13 +128,9 @@ impl SimulateArgs {
 
 /// Plan, simulate (twice with `--compare`), write, print.
 pub fn run(a: SimulateArgs) -> Result<ExitCode> {
-    let scene = a.source.load()?;
-    let moves = a.moves.load()?;
     let model = a.plan_model.unwrap_or(a.plant.own_model());
-    let mut opts = PlanOptions::new(model);
+    let (scene, moves, mut opts) = a.inputs.load(model)?;
     opts.smoothness = a.smoothness;
-    opts.durations = a.durations.overrides();
-    opts.budget = a.budget.budget();
     let plan = planning::plan(&scene, &moves, &opts)?;
     let mut so = a.sim_options(&scene, &plan)?;
     let open_loop = if a.compare {
@@ -429,21 +419,22 @@ impl SimLog<'_> {
                 ),
             );
         }
-        for i in &self.run.slack {
-            log.event(
-                i.t0_s,
-                LogLevel::Warn,
-                "warning.slack",
-                format!("a cable went slack (t = {:.3}…{:.3} s)", i.t0_s, i.t1_s),
-            );
-        }
-        for i in &self.run.saturation {
-            log.event(
-                i.t0_s,
-                LogLevel::Warn,
+        for (intervals, code, what) in [
+            (&self.run.slack, "warning.slack", "a cable went slack"),
+            (
+                &self.run.saturation,
                 "warning.fan_saturation",
-                format!("the fans saturated (t = {:.3}…{:.3} s)", i.t0_s, i.t1_s),
-            );
+                "the fans saturated",
+            ),
+        ] {
+            for i in intervals {
+                log.event(
+                    i.t0_s,
+                    LogLevel::Warn,
+                    code,
+                    format!("{what} (t = {:.3}…{:.3} s)", i.t0_s, i.t1_s),
+                );
+            }
         }
         if let Some(d) = &self.run.divergence {
             log.event(

@@ -281,9 +281,24 @@ impl SuPose {
     }
 }
 
+/// The list a drawn thing goes into: `overlay` when it is drawn on top of
+/// everything, else `scene` (depth-tested).
+fn on_layer<'a, T>(on_top: bool, overlay: &'a mut Vec<T>, scene: &'a mut Vec<T>) -> &'a mut Vec<T> {
+    if on_top {
+        overlay
+    } else {
+        scene
+    }
+}
+
 impl DrawScene {
     fn shown(&self) -> bool {
         self.layers.shows(self.layer)
+    }
+
+    /// Whether what is drawn now casts a shadow (overlays never do).
+    fn casts_shadow(&self) -> bool {
+        self.casting && !self.on_top
     }
 
     fn mesh(&mut self, shape: Shape, world_from_local: Mat4, color: [f32; 4]) {
@@ -294,13 +309,9 @@ impl DrawScene {
             shape,
             world_from_local,
             color,
-            casts_shadow: self.casting && !self.on_top,
+            casts_shadow: self.casts_shadow(),
         };
-        if self.on_top {
-            self.overlay_meshes.push(m);
-        } else {
-            self.meshes.push(m);
-        }
+        on_layer(self.on_top, &mut self.overlay_meshes, &mut self.meshes).push(m);
     }
 
     fn line(&mut self, a: Vec3, b: Vec3, color: [f32; 4], width_px: f32) {
@@ -312,13 +323,9 @@ impl DrawScene {
             b: b.into(),
             color,
             width_px,
-            casts_shadow: self.casting && !self.on_top,
+            casts_shadow: self.casts_shadow(),
         };
-        if self.on_top {
-            self.overlay_lines.push(l);
-        } else {
-            self.lines.push(l);
-        }
+        on_layer(self.on_top, &mut self.overlay_lines, &mut self.lines).push(l);
     }
 
     fn strip(&mut self, pts: &[Vec3], color: [f32; 4], width_px: f32) {
