@@ -176,8 +176,31 @@ fn curve_points(doc: &roxmltree::Document, id: &str, color: &str) -> Vec<[f64; 2
             pts.push([attr(n, "cx"), attr(n, "cy")]);
         }
     }
-    pts.retain(|p| p[1] > top && p[1] < bottom);
+    // Inside the panel's plot area (its white rectangle), so the legend's
+    // swatches on the title line are not taken for data.
+    let area = plot_area(doc, top, bottom);
+    pts.retain(|p| {
+        (area[0]..=area[0] + area[2]).contains(&p[0])
+            && (area[1]..=area[1] + area[3]).contains(&p[1])
+    });
     pts
+}
+
+/// The plot area (x, y, width, height, px) of the panel between `top` and
+/// `bottom`: the white rectangle the curves are drawn on.
+fn plot_area(doc: &roxmltree::Document, top: f64, bottom: f64) -> [f64; 4] {
+    doc.descendants()
+        .filter(|n| n.has_tag_name("rect") && n.attribute("fill") == Some("#FFFFFF"))
+        .map(|n| {
+            [
+                attr(n, "x"),
+                attr(n, "y"),
+                attr(n, "width"),
+                attr(n, "height"),
+            ]
+        })
+        .find(|r| r[1] > top && r[1] < bottom)
+        .unwrap_or_else(|| panic!("no plot area between {top} and {bottom} px"))
 }
 
 fn assert_no_nan(svg: &str, what: &str) {

@@ -250,39 +250,45 @@ pub fn actuator_rows(session: &Session) -> Vec<ActuatorRow> {
 /// Write `rows` as CSV ([`ACTUATOR_COLUMNS`], without the fan columns unless
 /// `fans`; floats in shortest round-trip form).
 pub fn write_actuators_csv(rows: &[ActuatorRow], fans: bool, w: impl Write) -> std::io::Result<()> {
-    let mut w = std::io::BufWriter::new(w);
+    let mut w = csv::Writer::from_writer(w);
     let names: Vec<&str> = ACTUATOR_COLUMNS
         .iter()
         .map(|c| c.0)
         .filter(|n| fans || !is_fan_column(n))
         .collect();
-    writeln!(w, "{}", names.join(","))?;
+    w.write_record(&names)?;
+    let mut fields: Vec<String> = Vec::with_capacity(names.len());
     for r in rows {
-        write!(
-            w,
-            "{},{},{},{},{},{},{},{},{},{},{}",
-            r.t_s,
-            r.bar_heading_rad[0],
-            r.bar_heading_rad[1],
-            r.arm_angle_rad[0],
-            r.arm_angle_rad[1],
-            r.arm_length_m[0],
-            r.arm_length_m[1],
-            r.gripping_end,
-            r.anchor.0,
-            r.anchor.1,
-            r.gripper_event
-        )?;
-        write!(w, ",{},{}", r.mc_length_m[0], r.mc_length_m[1])?;
-        for v in r.oc_length_m.iter().chain(&r.oc_rate_mps) {
-            write!(w, ",{v}")?;
-        }
+        fields.clear();
+        fields.extend(
+            [
+                r.t_s,
+                r.bar_heading_rad[0],
+                r.bar_heading_rad[1],
+                r.arm_angle_rad[0],
+                r.arm_angle_rad[1],
+                r.arm_length_m[0],
+                r.arm_length_m[1],
+            ]
+            .iter()
+            .map(|v| v.to_string()),
+        );
+        fields.push(r.gripping_end.to_string());
+        fields.push(r.anchor.0.to_string());
+        fields.push(r.anchor.1.to_string());
+        fields.push(r.gripper_event.to_string());
+        fields.extend(r.mc_length_m.iter().map(|v| v.to_string()));
+        fields.extend(
+            r.oc_length_m
+                .iter()
+                .chain(&r.oc_rate_mps)
+                .map(|v| v.to_string()),
+        );
         if fans {
-            for v in &r.fan_feedforward_n {
-                write!(w, ",{v}")?;
-            }
+            fields.extend(r.fan_feedforward_n.iter().map(|v| v.to_string()));
         }
-        writeln!(w, ",{},{}", r.cu_m[0], r.cu_m[1])?;
+        fields.extend(r.cu_m.iter().map(|v| v.to_string()));
+        w.write_record(&fields)?;
     }
     w.flush()
 }

@@ -96,6 +96,7 @@ pub struct Figure {
 pub const WIDTH_PX: u32 = 960;
 const LEFT_PX: i32 = 78;
 const RIGHT_PX: i32 = 24;
+const DESC_PX: i32 = 16;
 const HEADER_PX: i32 = 62;
 const PANEL_TITLE_PX: i32 = 26;
 /// Height of a panel's plot area, px.
@@ -340,8 +341,10 @@ fn draw<DB: DrawingBackend>(
         let mut chart = ChartBuilder::on(&area)
             .margin_top(PANEL_TITLE_PX)
             .margin_right(RIGHT_PX)
+            // Room for the rotated axis name, whose glyphs reach left of its anchor.
+            .margin_left(DESC_PX)
             .x_label_area_size(TICKS_PX + footer)
-            .y_label_area_size(LEFT_PX)
+            .y_label_area_size(LEFT_PX - DESC_PX)
             .build_cartesian_2d(
                 Axis {
                     lo: t0,
