@@ -90,6 +90,8 @@ fn tension_error(scene: &Scene, p: &Plan, run: &SimRun, series: bool) -> f64 {
         let want = solve(p.model, &params, t, &d);
         worst = worst.max((s.mc_tension_n - want.mc_tension_n).abs());
         if series {
+            // The rapier plant has a CC; a plant without one prints NaN.
+            let cc = s.cc_m.unwrap_or([f64::NAN; 3]);
             let oc: Vec<String> = scene
                 .attachments_in_su_m()
                 .iter()
@@ -97,10 +99,10 @@ fn tension_error(scene: &Scene, p: &Plan, run: &SimRun, series: bool) -> f64 {
                 .map(|(k, a)| {
                     let r = rotate(s.su_attitude_xyzw, *a);
                     let at = std::array::from_fn(|i| s.su_m[i] + r[i]);
-                    format!("{:+.4}", (dist(at, s.cc_m) - want.oc_length_m[k]) * 1e3)
+                    format!("{:+.4}", (dist(at, cc) - want.oc_length_m[k]) * 1e3)
                 })
                 .collect();
-            let mc = dist([s.cu_m[0], s.cu_m[1], 0.0], s.cc_m) - s.mc_length_m;
+            let mc = dist([s.cu_m[0], s.cu_m[1], 0.0], cc) - s.mc_length_m;
             println!(
                 "  t {:.3} T {:.3} plan {:.3} N, SU error {:.4} mm ({:+.4} {:+.4} {:+.4}), \
                  CC error {:.4} mm, MC {:+.4} mm, OCs {} mm, yaw {:+.5}",
@@ -111,7 +113,7 @@ fn tension_error(scene: &Scene, p: &Plan, run: &SimRun, series: bool) -> f64 {
                 (s.su_m[0] - s.su_des_m[0]) * 1e3,
                 (s.su_m[1] - s.su_des_m[1]) * 1e3,
                 (s.su_m[2] - s.su_des_m[2]) * 1e3,
-                dist(s.cc_m, want.cc_m) * 1e3,
+                dist(cc, want.cc_m) * 1e3,
                 mc * 1e3,
                 oc.join(" "),
                 yaw_of(s)

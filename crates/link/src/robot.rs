@@ -195,9 +195,9 @@ impl SimRobot {
                 su_yaw_rad: 0.0,
                 su_yaw_rate_radps: 0.0,
                 su_attitude_xyzw: [0.0, 0.0, 0.0, 1.0],
-                cc_m: [f64::NAN; 3],
+                cc_m: None,
                 mc_tension_n: f64::NAN,
-                link_tension_n: f64::NAN,
+                link_tension_n: None,
                 slack: false,
             },
             noise: opts.noise.map(|n| {
@@ -502,7 +502,7 @@ impl SimRobot {
             .iter()
             .map(|n| match *n {
                 "mc" => self.last.mc_tension_n,
-                "link" => self.last.link_tension_n,
+                "link" => self.last.link_tension_n.unwrap_or(f64::NAN),
                 _ => f64::NAN,
             })
             .collect();

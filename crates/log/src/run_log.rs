@@ -383,8 +383,8 @@ impl<W: Write + Seek> RunLog<W> {
         };
         let level = [0.0, 0.0, 0.0, 1.0];
         let mut transforms = vec![tf("cu", [s.cu_m[0], s.cu_m[1], 0.0], level)];
-        if s.cc_m.iter().all(|x| x.is_finite()) {
-            transforms.push(tf("cc", s.cc_m, level));
+        if let Some(cc) = s.cc_m.filter(|c| c.iter().all(|x| x.is_finite())) {
+            transforms.push(tf("cc", cc, level));
         }
         transforms.push(tf("su", s.su_m, s.su_attitude_xyzw));
         if s.su_des_m.iter().all(|x| x.is_finite()) {
@@ -394,7 +394,8 @@ impl<W: Write + Seek> RunLog<W> {
         let (tn, te) = if kind == PlantKind::Double {
             (
                 names(&["mc", "link"]),
-                vec![s.mc_tension_n, s.link_tension_n],
+                // The message's effort is NaN where a tension is unknown (as ROS has it).
+                vec![s.mc_tension_n, s.link_tension_n.unwrap_or(f64::NAN)],
             )
         } else {
             (names(&["mc"]), vec![s.mc_tension_n])

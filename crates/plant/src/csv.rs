@@ -76,11 +76,12 @@ pub fn write_samples_csv<'s>(
         ]);
         v.extend_from_slice(&s.fan_thrust_n);
         v.push(if s.fans_saturated { 1.0 } else { 0.0 });
+        // The file writes NaN for a value the run does not have.
         if plant != PlantKind::Single {
-            v.extend_from_slice(&s.cc_m);
+            v.extend_from_slice(&s.cc_m.unwrap_or([f64::NAN; 3]));
         }
         if plant == PlantKind::Double {
-            v.push(s.link_tension_n);
+            v.push(s.link_tension_n.unwrap_or(f64::NAN));
         }
         line.clear();
         line.extend(v.iter().map(|x| x.to_string()));

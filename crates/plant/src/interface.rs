@@ -87,12 +87,13 @@ pub struct PlantState {
     pub su_yaw_rate_radps: f64,
     /// The SU's attitude, unit quaternion (x, y, z, w), world from SU.
     pub su_attitude_xyzw: [f64; 4],
-    /// The CC, m (NaN for `single`).
-    pub cc_m: [f64; 3],
+    /// The CC, m (`double`, `rapier`; `None` for `single`, which has none).
+    pub cc_m: Option<[f64; 3]>,
     /// The main cable's tension, N.
     pub mc_tension_n: f64,
-    /// The CC–SU link's tension, N (`double`; NaN otherwise).
-    pub link_tension_n: f64,
+    /// The CC–SU link's tension, N (`double`; `None` for the plants without a
+    /// tension-carrying link).
+    pub link_tension_n: Option<f64>,
     /// Whether a cable is (or, for a reference plant, would be) slack.
     pub slack: bool,
 }

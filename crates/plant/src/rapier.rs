@@ -478,17 +478,14 @@ impl RapierPlant {
     }
 }
 
-/// Tensions `T` with `Σ Tᵢ uᵢ = f` for three directions `u`, N (NaN when the
-/// directions are degenerate).
-fn tensions_along(u: [[f64; 3]; 3], f: [f64; 3]) -> [f64; 3] {
+/// Tensions `T` with `Σ Tᵢ uᵢ = f` for three directions `u`, N (`None` when
+/// the directions are degenerate: no such tensions).
+fn tensions_along(u: [[f64; 3]; 3], f: [f64; 3]) -> Option<[f64; 3]> {
     let m = nalgebra::Matrix3::from_fn(|r, c| u[c][r]);
-    match m.try_inverse() {
-        Some(inv) => {
-            let t = inv * nalgebra::Vector3::new(f[0], f[1], f[2]);
-            [t[0], t[1], t[2]]
-        }
-        None => [f64::NAN; 3],
-    }
+    m.try_inverse().map(|inv| {
+        let t = inv * nalgebra::Vector3::new(f[0], f[1], f[2]);
+        [t[0], t[1], t[2]]
+    })
 }
 
 impl Plant for RapierPlant {
@@ -514,7 +511,7 @@ impl Plant for RapierPlant {
         }
         if let Some([_, f_oc]) = forces {
             let u = std::array::from_fn(|k| unit(attach[k], cc_p));
-            slack |= tensions_along(u, f_oc).iter().any(|t| *t < 0.0);
+            slack |= tensions_along(u, f_oc).is_some_and(|t| t.iter().any(|t| *t < 0.0));
         }
         PlantState {
             su_m: su_p,
@@ -525,9 +522,10 @@ impl Plant for RapierPlant {
                 [q.x as f64, q.y as f64, q.z as f64, q.w as f64]
             },
             su_yaw_rate_radps: body.angvel().z as f64,
-            cc_m: cc_p,
+            cc_m: Some(cc_p),
             mc_tension_n: mc_t,
-            link_tension_n: f64::NAN,
+            // The CC hangs rigidly under the MC: the model has no link tension.
+            link_tension_n: None,
             slack,
         }
     }

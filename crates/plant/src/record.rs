@@ -27,16 +27,18 @@ pub struct SimSample {
     pub su_des_m: [f64; 3],
     /// Distance between the SU and where the plan wants it, m.
     pub err_m: f64,
-    /// Cable connector, m (`double`, `rapier`), NaN otherwise.
-    pub cc_m: [f64; 3],
+    /// Cable connector, m (`double`, `rapier`; `None` for `single`, and
+    /// until the plant is read).
+    pub cc_m: Option<[f64; 3]>,
     /// The commanded winch point (x, y), m.
     pub cu_m: [f64; 2],
     /// The commanded main cable length, m.
     pub mc_length_m: f64,
     /// The main cable's tension, N.
     pub mc_tension_n: f64,
-    /// CC–SU link tension (`double`), NaN otherwise.
-    pub link_tension_n: f64,
+    /// CC–SU link tension, N (`double`; `None` for the other plants, and
+    /// until the plant is read).
+    pub link_tension_n: Option<f64>,
     /// The fans' thrusts, N (0 for fans the scene does not have).
     pub fan_thrust_n: [f64; 6],
     /// Whether the stabiliser clipped a fan at its limit.
@@ -80,11 +82,7 @@ impl SimSample {
     /// The swing angle: the SU's hanging line (from the CC, else the winch)
     /// against the vertical, rad.
     pub fn swing_rad(&self) -> f64 {
-        let top = if self.cc_m[0].is_finite() {
-            self.cc_m
-        } else {
-            [self.cu_m[0], self.cu_m[1], 0.0]
-        };
+        let top = self.cc_m.unwrap_or([self.cu_m[0], self.cu_m[1], 0.0]);
         let h = ((self.su_m[0] - top[0]).powi(2) + (self.su_m[1] - top[1]).powi(2)).sqrt();
         h.atan2(top[2] - self.su_m[2])
     }
@@ -219,8 +217,8 @@ impl Recorder {
         self.sum2 += s.err_m * s.err_m;
         self.n += 1;
         self.peak_t = self.peak_t.max(s.mc_tension_n);
-        if s.link_tension_n.is_finite() {
-            self.peak_link = Some(self.peak_link.unwrap_or(0.0).max(s.link_tension_n));
+        if let Some(t) = s.link_tension_n.filter(|t| t.is_finite()) {
+            self.peak_link = Some(self.peak_link.unwrap_or(0.0).max(t));
         }
         track_interval(&mut self.slack, slack, t, dt);
         track_interval(&mut self.saturation, s.fans_saturated, t, dt);

@@ -146,7 +146,7 @@ impl Live {
         s.t_s = t_s;
         s.su_m = su;
         s.su_attitude_xyzw = m.su_attitude_xyzw;
-        s.cc_m = [f64::NAN; 3];
+        s.cc_m = None;
         s.err_m = ((su[0] - s.su_des_m[0]).powi(2)
             + (su[1] - s.su_des_m[1]).powi(2)
             + (su[2] - s.su_des_m[2]).powi(2))
@@ -168,7 +168,9 @@ impl Live {
                 .unwrap_or(f64::NAN)
         };
         s.mc_tension_n = effort("mc");
-        s.link_tension_n = effort("link");
+        // A JointState's effort is NaN where the tension is unknown (as ROS has it).
+        let link = effort("link");
+        s.link_tension_n = (!link.is_nan()).then_some(link);
         Some(s)
     }
 

@@ -79,6 +79,12 @@ fn effort(js: &JointState, name: &str) -> f64 {
         .unwrap_or(f64::NAN)
 }
 
+/// A logged value as known or not (a JointState writes NaN for an unknown
+/// effort, as ROS has it).
+fn known(v: f64) -> Option<f64> {
+    (!v.is_nan()).then_some(v)
+}
+
 fn joint(js: &JointState, name: &str) -> (f64, f64) {
     match js.name.iter().position(|n| n == name) {
         Some(i) => (
@@ -147,7 +153,7 @@ impl LogReplay {
                 .map(|k| (s.su_m[k] - s.su_des_m[k]).powi(2))
                 .sum::<f64>()
                 .sqrt();
-            s.cc_m = [f64::NAN; 3];
+            s.cc_m = None;
             s.su_vel_mps = [f64::NAN; 3];
             s.fan_thrust_n = [0.0; 6];
             if let Some(js) = nearest(&joints, *t_ns) {
@@ -159,14 +165,14 @@ impl LogReplay {
                 let (mc, tension) = joint(js, "mc");
                 s.mc_length_m = mc;
                 s.mc_tension_n = tension;
-                s.link_tension_n = joint(js, "link").1;
+                s.link_tension_n = known(joint(js, "link").1);
             }
             if let Some(ts) = nearest(&tensions, *t_ns) {
                 if !s.mc_tension_n.is_finite() {
                     s.mc_tension_n = effort(ts, "mc");
                 }
-                if !s.link_tension_n.is_finite() {
-                    s.link_tension_n = effort(ts, "link");
+                if !s.link_tension_n.is_some_and(f64::is_finite) {
+                    s.link_tension_n = known(effort(ts, "link"));
                 }
             }
             samples.push_back(s);

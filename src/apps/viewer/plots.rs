@@ -123,7 +123,7 @@ pub(crate) const PLOTS: [PlotGroup; 7] = [
         per_fan: false,
         curves: &[
             curve("MC", PURPLE, |s| s.mc_tension_n),
-            curve("CC–SU", TEAL, |s| s.link_tension_n),
+            curve("CC–SU", TEAL, |s| s.link_tension_n.unwrap_or(f64::NAN)),
         ],
     },
     PlotGroup {

@@ -258,10 +258,10 @@ struct SuPose {
 impl SuPose {
     fn new(scene: &Scene, planned: &Sample, state: Option<&SimSample>) -> SuPose {
         let centre = state.map_or(f3(planned.su_m), |s| f3(s.su_m));
-        let cc = match state {
-            Some(s) if s.cc_m[0].is_finite() => f3(s.cc_m),
-            _ if planned.cc_m[0].is_finite() => f3(planned.cc_m),
-            _ => centre,
+        let cc = match state.and_then(|s| s.cc_m).filter(|c| c[0].is_finite()) {
+            Some(c) => f3(c),
+            None if planned.cc_m[0].is_finite() => f3(planned.cc_m),
+            None => centre,
         };
         let attitude = state.map_or(Quat::from_rotation_z(scene.su.yaw_rad as f32), |s| {
             let q = s.su_attitude_xyzw;

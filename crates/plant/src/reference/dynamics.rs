@@ -121,13 +121,13 @@ pub(super) struct Dyn {
 }
 
 /// What a state shows (world frame): SU position m and velocity m/s, the CC
-/// (NaN for `single`), the MC and link tensions N (link NaN for `single`).
+/// (`None` for `single`), the MC and link tensions N (link `None` for `single`).
 pub(super) struct Out {
     pub(super) su: [f64; 3],
     pub(super) su_vel: [f64; 3],
-    pub(super) cc: [f64; 3],
+    pub(super) cc: Option<[f64; 3]>,
     pub(super) mc_tension: f64,
-    pub(super) link_tension: f64,
+    pub(super) link_tension: Option<f64>,
 }
 
 impl Dyn {
@@ -302,9 +302,9 @@ impl Dyn {
         Out {
             su,
             su_vel: v,
-            cc: [f64::NAN; 3],
+            cc: None,
             mc_tension: t,
-            link_tension: f64::NAN,
+            link_tension: None,
         }
     }
 
@@ -350,9 +350,9 @@ impl Dyn {
         Out {
             su,
             su_vel: v,
-            cc,
+            cc: Some(cc),
             mc_tension: dot(f_mc, d1.u),
-            link_tension: link_t,
+            link_tension: Some(link_t),
         }
     }
 }

@@ -137,7 +137,7 @@ impl Plant for ReferencePlant {
             cc_m: out.cc,
             mc_tension_n: out.mc_tension,
             link_tension_n: out.link_tension,
-            slack: out.mc_tension < 0.0 || out.link_tension < 0.0,
+            slack: out.mc_tension < 0.0 || out.link_tension.is_some_and(|t| t < 0.0),
         }
     }
 

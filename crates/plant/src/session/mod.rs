@@ -206,10 +206,16 @@ impl Session {
             &PlanCommands::new(&scene, &rest, &opts).at(0.0),
         )?;
         let n_fans = scene.fans.count as usize;
+        let mut stabiliser = Stabiliser::new(FanArray::from_scene(&scene, &[]), config.stabilise);
+        // The plant's reading at rest (time 0, no push): the first sample.
+        let (st0, first) = {
+            let cmds = Shifted::new(PlanCommands::new(&scene, &rest, &opts), 0.0);
+            stabiliser.sense(&scene, plant.as_ref(), &cmds.at(0.0), [0.0; 3])
+        };
         static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
         let mut s = Session {
             id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
-            stabiliser: Stabiliser::new(FanArray::from_scene(&scene, &[]), config.stabilise),
+            stabiliser,
             failed: vec![false; n_fans],
             opts,
             plant,
@@ -221,7 +227,7 @@ impl Session {
             step_index: 0,
             force_n: [0.0; 3],
             gusts: Vec::new(),
-            last: resting_sample(start_m),
+            last: first,
             history: Default::default(),
             history_cap: HISTORY_CAP,
             plans_carried: 0,
@@ -239,9 +245,7 @@ impl Session {
         };
         s.plans.push(s.active.clone());
         s.plans_carried = 1;
-        let plan = s.active.plan.clone();
-        let cmds = Shifted::new(PlanCommands::new(&s.scene, &plan, &s.opts), 0.0);
-        s.sense(&cmds, true);
+        s.take_reading(st0, first, true);
         Ok(s)
     }
 
@@ -446,25 +450,6 @@ fn finite3(field: &'static str, p: [f64; 3]) -> Result<(), SessionError> {
         }
     }
     Ok(())
-}
-
-/// The placeholder sample of an SU at rest at `at` (until the plant is read).
-fn resting_sample(at: [f64; 3]) -> SimSample {
-    SimSample {
-        t_s: 0.0,
-        su_m: at,
-        su_vel_mps: [0.0; 3],
-        su_des_m: at,
-        err_m: 0.0,
-        cc_m: [f64::NAN; 3],
-        cu_m: [at[0], at[1]],
-        mc_length_m: f64::NAN,
-        mc_tension_n: f64::NAN,
-        link_tension_n: f64::NAN,
-        fan_thrust_n: [0.0; 6],
-        fans_saturated: false,
-        su_attitude_xyzw: [0.0, 0.0, 0.0, 1.0],
-    }
 }
 
 /// A plan that holds the SU at rest at `at`.

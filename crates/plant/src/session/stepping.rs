@@ -12,7 +12,7 @@
 //! stops the plant there.
 
 use super::{Session, WarningKind};
-use crate::{ActuatorCommand, CommandSource, PlanCommands};
+use crate::{ActuatorCommand, CommandSource, PlanCommands, PlantState, SimSample};
 
 /// Commands of a plan whose time 0 is at `t0_s` on the session clock.
 pub(super) struct Shifted<'p> {
@@ -85,18 +85,26 @@ impl Session {
         }
         self.plant.step(cmds, t, dt, self.stabiliser.thrust(), push);
         self.step_index += 1;
-        self.sense(cmds, false);
+        self.sense(cmds);
     }
 
     /// Read the plant's state at the current step: the stabiliser's thrusts, the
     /// latest sample, the history, warnings.
-    pub(super) fn sense(&mut self, cmds: &Shifted, first: bool) {
+    fn sense(&mut self, cmds: &Shifted) {
         let t = self.time_s();
         let c = cmds.at(t);
         let push = self.push_now(t);
         let (st, sample) = self
             .stabiliser
             .sense(&self.scene, self.plant.as_ref(), &c, push);
+        self.take_reading(st, sample, false);
+    }
+
+    /// Take the plant's reading `st` (as `sample`) at the current step: the
+    /// latest sample, the history, warnings (`first`: the session's first
+    /// reading, always kept in the history).
+    pub(super) fn take_reading(&mut self, st: PlantState, sample: SimSample, first: bool) {
+        let t = self.time_s();
         self.last = sample;
         if st.slack {
             self.warn(t, WarningKind::Slack, "a cable went slack".into());

@@ -126,7 +126,9 @@ pub const PANELS: [PanelDef; 6] = [
         min_span: 2.0,
         curves: &[
             c("MC", PURPLE, false, |s| s.mc_tension_n),
-            c("CC–SU", TEAL, false, |s| s.link_tension_n),
+            c("CC–SU", TEAL, false, |s| {
+                s.link_tension_n.unwrap_or(f64::NAN)
+            }),
         ],
     },
     PanelDef {
@@ -329,8 +331,9 @@ impl<R: BufRead> Iterator for CsvSamples<R> {
             mc_tension_n: v[11],
             fan_thrust_n: [v[12], v[13], v[14], v[15], v[16], v[17]],
             fans_saturated: false,
-            cc_m: [v[18], v[19], v[20]],
-            link_tension_n: v[21],
+            // The file writes NaN (or leaves out the column) for a value the run does not have.
+            cc_m: v[18].is_finite().then_some([v[18], v[19], v[20]]),
+            link_tension_n: (!v[21].is_nan()).then_some(v[21]),
             su_attitude_xyzw: [0.0, 0.0, 0.0, 1.0],
         }))
     }
