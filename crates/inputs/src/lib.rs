@@ -49,4 +49,4 @@ pub use scene::{
     PROTOTYPE_RON, SET_ALIASES,
 };
 pub use stats::percentile;
-pub use words::{counted, counted_as};
+pub use words::{counted, counted_as, did_you_mean, nearest_names};

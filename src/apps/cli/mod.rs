@@ -223,7 +223,17 @@ pub fn parse_error(e: &clap::Error) -> (String, bool, ExitCode) {
                 .take_while(|l| !l.trim().is_empty() && !l.starts_with("Usage:"))
                 .map(str::trim)
                 .collect();
-            format!("{} (see --help)", head.join(" "))
+            let tip = [ContextKind::SuggestedSubcommand, ContextKind::SuggestedArg]
+                .into_iter()
+                .find_map(|k| match e.get(k) {
+                    Some(ContextValue::String(s)) => Some(s.clone()),
+                    Some(ContextValue::Strings(v)) => v.first().cloned(),
+                    _ => None,
+                });
+            match tip {
+                Some(t) => format!("{}: did you mean '{t}'? (see --help)", head.join(" ")),
+                None => format!("{} (see --help)", head.join(" ")),
+            }
         }
     };
     (line, true, ExitCode::from(1))
@@ -300,6 +310,26 @@ mod tests {
         }
         let (text, _, _) = line(&["acroboter", "plan"]);
         assert!(text.contains("--waypoints"), "{text}");
+        // A mistyped command or flag names the nearest one.
+        for (args, want) in [
+            (vec!["acroboter", "viwe"], "did you mean 'view'?"),
+            (vec!["acroboter", "rehears"], "did you mean 'rehearse'?"),
+            (
+                vec!["acroboter", "plan", "--path", r, "--smoothnes", "3"],
+                "did you mean '--smoothness'?",
+            ),
+            (
+                vec!["acroboter", "render", "--path", r, "--frame", "3"],
+                "did you mean '--frames'?",
+            ),
+        ] {
+            let (text, _, code) = line(&args);
+            assert!(
+                text.contains(want) && !text.contains('\n'),
+                "{args:?}: {text}"
+            );
+            assert_eq!(code, ExitCode::from(1));
+        }
         let (help, to_stderr, code) = line(&["acroboter", "--help"]);
         assert!(help.contains("Usage:") && !to_stderr && code == ExitCode::SUCCESS);
     }

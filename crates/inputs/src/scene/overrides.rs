@@ -70,15 +70,32 @@ fn leaf<'v>(tree: &'v mut serde_json::Value, path: &str) -> Option<&'v mut serde
     Some(node)
 }
 
-/// What an unknown key gets: the fields and aliases there are.
+/// What an unknown key gets: the nearest fields and aliases, and where the
+/// whole list is.
 fn unknown_field(path: &str) -> String {
+    let fields = Scene::field_names();
+    let known = fields
+        .iter()
+        .map(String::as_str)
+        .chain(SET_ALIASES.iter().map(|(a, _)| *a));
+    let near = crate::words::did_you_mean(&crate::words::nearest_names(path, known));
     format!(
-        "no scene field `{path}` (fields: {}; aliases: {})",
-        Scene::field_names().join(", "),
-        SET_ALIASES
-            .iter()
-            .map(|(a, p)| format!("{a}={p}"))
-            .collect::<Vec<_>>()
-            .join(", ")
+        "no scene field `{path}` ({}`acroboter scene --ranges` lists every field)",
+        near.map(|n| format!("{n} ")).unwrap_or_default()
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::Scene;
+
+    #[test]
+    fn an_unknown_key_names_the_nearest_fields_not_all_of_them() {
+        let mut scene = Scene::prototype();
+        let e = scene.set("su.mass", "3").unwrap_err().to_string();
+        assert!(e.contains("did you mean `su.mass_kg`"), "{e}");
+        assert!(e.len() < 200, "one short line: {e}");
+        let e = scene.set("room.size", "3").unwrap_err().to_string();
+        assert!(e.contains("`acroboter scene --ranges`"), "{e}");
+    }
 }
