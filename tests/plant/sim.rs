@@ -303,7 +303,7 @@ fn plant_interface_steps_a_reference_plant_with_any_command_source() {
                 s_vel: [0.3, 0.1, 0.0],
                 s_acc: [0.0; 3],
                 l1: [0.9, 0.0, 0.0],
-                l2: [f64::NAN; 3],
+                l2: None,
                 oc_length_m: [f64::NAN; 3],
                 oc_rate_mps: [f64::NAN; 3],
                 su_des: [0.3 * t, 0.1 * t, -0.9],
@@ -351,4 +351,14 @@ fn compare_shows_open_loop_and_stabilised_side_by_side() {
     let open = s["open_loop"]["residual_swing_m"].as_f64().unwrap();
     let closed = s["residual_swing_m"].as_f64().unwrap();
     assert!(closed * 100.0 < open, "open {open}, stabilised {closed}");
+    // Open loop never settles within the window: said in words, not as the
+    // window's length; the stabilised run settles.
+    let row = text
+        .lines()
+        .find(|l| l.contains("settle time after end"))
+        .unwrap_or_else(|| panic!("no settle row: {text}"));
+    let cells: Vec<&str> = row.split_whitespace().rev().take(2).collect();
+    assert_eq!(cells[1], "never", "{row}");
+    assert!(cells[0].parse::<f64>().is_ok(), "{row}");
+    assert_eq!(s["settled"], serde_json::json!(true), "{s}");
 }

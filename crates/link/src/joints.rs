@@ -99,7 +99,8 @@ pub fn joints_of_command(kind: PlantKind, c: &ActuatorCommand) -> [Vec<f64>; 3] 
         ]);
         match kind {
             PlantKind::Single => {}
-            PlantKind::Double => v.push(c.l2[d]),
+            // A command without a link writes NaN (a joint not commanded).
+            PlantKind::Double => v.push(c.l2.map_or(f64::NAN, |l| l[d])),
             PlantKind::Rapier => {
                 for k in 0..3 {
                     v.push([c.oc_length_m[k], c.oc_rate_mps[k], 0.0][d]);
@@ -123,10 +124,10 @@ pub fn command_of_joints(
 ) -> ActuatorCommand {
     let at = |x: &[f64], i: usize| x.get(i).copied().unwrap_or(0.0);
     let (l2, oc, oc_rate) = match kind {
-        PlantKind::Single => ([f64::NAN; 3], [0.0; 3], [0.0; 3]),
-        PlantKind::Double => ([at(p, 3), at(v, 3), at(a, 3)], [0.0; 3], [0.0; 3]),
+        PlantKind::Single => (None, [0.0; 3], [0.0; 3]),
+        PlantKind::Double => (Some([at(p, 3), at(v, 3), at(a, 3)]), [0.0; 3], [0.0; 3]),
         PlantKind::Rapier => (
-            [f64::NAN; 3],
+            None,
             [at(p, 3), at(p, 4), at(p, 5)],
             [at(v, 3), at(v, 4), at(v, 5)],
         ),

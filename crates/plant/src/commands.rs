@@ -121,7 +121,7 @@ impl CommandSolver<'_> {
                 let l = dot(w, w).sqrt();
                 let lr = dot(w, wd) / l;
                 let la = (dot(wd, wd) + dot(w, wdd) - lr * lr) / l;
-                ([l + self.bias_m, lr, la], [f64::NAN; 3])
+                ([l + self.bias_m, lr, la], None)
             }
             Some(h) => (
                 [
@@ -129,11 +129,11 @@ impl CommandSolver<'_> {
                     s.mc_rate_mps,
                     s.mc_acc_mps2,
                 ],
-                [h, 0.0, 0.0],
+                Some([h, 0.0, 0.0]),
             ),
             None => (
                 [s.mc_length_m + self.bias_m, s.mc_rate_mps, s.mc_acc_mps2],
-                [s.link_length_m, s.link_rate_mps, s.link_acc_mps2],
+                Some([s.link_length_m, s.link_rate_mps, s.link_acc_mps2]),
             ),
         };
         let after = |v: f64| if t_query >= self.end_s { 0.0 } else { v };

@@ -85,7 +85,7 @@ pub fn simulate_with_contacts(
     let c_end = cmds.at(plan.path.duration_s());
     let hang = match opts.plant {
         PlantKind::Single => c_end.l1[0],
-        PlantKind::Double => c_end.l1[0] + c_end.l2[0],
+        PlantKind::Double => c_end.l1[0] + c_end.l2.map_or(0.0, |l| l[0]),
         PlantKind::Rapier => c_end.l1[0] + plan.samples.last().map_or(0.0, |s| s.link_length_m),
     };
     let mut run = rec.finish(hang);

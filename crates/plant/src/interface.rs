@@ -24,8 +24,10 @@ pub struct ActuatorCommand {
     pub s_acc: [f64; 3],
     /// Main cable: length m, rate m/s, acceleration m/s².
     pub l1: [f64; 3],
-    /// CC to SU link: length, rate, acceleration (the `double` plant).
-    pub l2: [f64; 3],
+    /// CC to SU link: length, rate, acceleration (the `double` plant; `None`
+    /// where the commands have no link: the `single` plant's, whose SU hangs
+    /// at the main cable's end).
+    pub l2: Option<[f64; 3]>,
     /// Orienting cables' lengths, m (the `rapier` plant).
     pub oc_length_m: [f64; 3],
     /// Orienting cables' rates, m/s (the `rapier` plant; 0 after the plan's end).

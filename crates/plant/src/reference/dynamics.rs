@@ -210,7 +210,7 @@ impl Dyn {
         let (u1d, h1) = d1.rates(q1d[0], q1d[1]);
         let (u2d, h2) = d2.rates(q2d[0], q2d[1]);
         let [l1, l1r, l1a] = c.l1;
-        let [l2, l2r, l2a] = c.l2;
+        let [l2, l2r, l2a] = link_of(c);
         let mt = self.m_su + self.m_cc;
         let mut a_cc0 = [0.0; 3];
         let mut a2 = [0.0; 3];
@@ -323,7 +323,7 @@ impl Dyn {
         let (u1d, h1) = d1.rates(x[4], x[5]);
         let (u2d, h2) = d2.rates(x[6], x[7]);
         let [l1, l1r, l1a] = c.l1;
-        let [l2, l2r, l2a] = c.l2;
+        let [l2, l2r, l2a] = link_of(c);
         let mut cc = [0.0; 3];
         let mut su = [0.0; 3];
         let mut v = [0.0; 3];
@@ -355,6 +355,12 @@ impl Dyn {
             link_tension: Some(link_t),
         }
     }
+}
+
+/// The link's length, rate and acceleration in `c`: commands without a link
+/// hang the SU at the main cable's end (a link of length 0).
+fn link_of(c: &ActuatorCommand) -> [f64; 3] {
+    c.l2.unwrap_or([0.0; 3])
 }
 
 /// Solve `[A B; C D] [q̈₁; q̈₂] = [b₁; b₂]` for 2×2 blocks with `A`, `D` diagonal

@@ -50,13 +50,14 @@ struct DerivAt {
     f_su: [f64; 3],
     s_acc: [f64; 3],
     l1: [f64; 3],
-    l2: [f64; 3],
+    l2: Option<[f64; 3]>,
     dx: State,
 }
 
 impl DerivAt {
     /// Whether this is the derivative at `x` with `f_su` under `cmd`: every
-    /// input [`Dyn::deriv`] reads the same bit for bit (NaN fields too).
+    /// input [`Dyn::deriv`] reads the same bit for bit (NaN fields too; an
+    /// absent link in both).
     fn is_for(&self, x: &State, f_su: &[f64; 3], cmd: &ActuatorCommand) -> bool {
         fn same(a: &[f64], b: &[f64]) -> bool {
             a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits())
@@ -65,7 +66,10 @@ impl DerivAt {
             && same(&self.f_su, f_su)
             && same(&self.s_acc, &cmd.s_acc)
             && same(&self.l1, &cmd.l1)
-            && same(&self.l2, &cmd.l2)
+            && match (&self.l2, &cmd.l2) {
+                (Some(a), Some(b)) => same(a, b),
+                (a, b) => a.is_none() && b.is_none(),
+            }
     }
 }
 
