@@ -193,7 +193,7 @@ fn planar_satisfies_eq_8_to_10_at_every_sample() {
         );
         // cable lengths
         assert!((s.oc_length_m[0] - (xi * xi + h * h).sqrt()).abs() < 1e-12);
-        assert!(s.planar_residual_n.abs() < 1e-9);
+        assert!(s.planar_residual_n.is_some_and(|r| r.abs() < 1e-9));
     }
 }
 

@@ -103,7 +103,8 @@ fn row_values(plan: &Plan, s: &Sample, out: &mut Vec<f64>) {
         out.push(s.oc_tension_n[k]);
     }
     if model == Model::Planar {
-        out.push(s.planar_residual_n);
+        // The file writes NaN for a value the plan does not have.
+        out.push(s.planar_residual_n.unwrap_or(f64::NAN));
     }
 }
 

@@ -82,7 +82,8 @@ impl ModelParams {
 /// Everything the plan says at one instant. World frame, SI units.
 /// Fields a model does not have are `NaN` (the CC and the CC–SU distance in
 /// `single`, orienting cables in `single` and `double`, their rates outside
-/// `spatial`, the link's tension outside `double`).
+/// `spatial`, the link's tension outside `double`), or `None` (the planar
+/// residual outside `planar`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample {
     /// Time, s.
@@ -127,8 +128,9 @@ pub struct Sample {
     pub oc_rate_mps: [f64; 3],
     /// Orienting cable tensions, N.
     pub oc_tension_n: [f64; 3],
-    /// `planar`: out-of-plane force the rod's two cables cannot supply, N.
-    pub planar_residual_n: f64,
+    /// `planar`: out-of-plane force the rod's two cables cannot supply, N
+    /// (`None` for the other models, whose cables carry every direction).
+    pub planar_residual_n: Option<f64>,
 }
 
 const NAN3: [f64; 3] = [f64::NAN; 3];
@@ -256,7 +258,7 @@ fn solve_single(p: &ModelParams, t_s: f64, d: &Derivs) -> Sample {
         oc_length_m: NAN3,
         oc_rate_mps: NAN3,
         oc_tension_n: NAN3,
-        planar_residual_n: f64::NAN,
+        planar_residual_n: None,
     }
 }
 
@@ -362,7 +364,7 @@ fn solve_with_cc(model: Model, p: &ModelParams, t_s: f64, d: &Derivs) -> Sample 
         oc_length_m: NAN3,
         oc_rate_mps: NAN3,
         oc_tension_n: NAN3,
-        planar_residual_n: f64::NAN,
+        planar_residual_n: None,
     };
     // CC to SU distance (the rigid link in `double`), with its rate and acceleration.
     let ax3: Jet<3> = jet(dx, 2);
@@ -417,7 +419,7 @@ fn planar_cables(out: &mut Sample, p: &ModelParams, cc: [f64; 3], su: [f64; 3], 
     let t2 = (a11 * b2 - a21 * b1) / det;
     out.oc_tension_n[0] = t1;
     out.oc_tension_n[1] = t2;
-    out.planar_residual_n = dot(&load, &n) - t1 * dot(&u[0], &n) - t2 * dot(&u[1], &n);
+    out.planar_residual_n = Some(dot(&load, &n) - t1 * dot(&u[0], &n) - t2 * dot(&u[1], &n));
 }
 
 /// `spatial`: the three orienting cables' lengths, rates (from the CC's motion

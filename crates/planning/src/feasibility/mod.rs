@@ -256,9 +256,9 @@ impl Checker {
             .min(su[2] - ht - self.room_min[2])
             .min(self.room_max[2] - su[2] - ht);
         tr[Rule::RoomClearance].see(t, room, su);
-        match self.model {
-            Model::Double => tr[Rule::LinkTension].see(t, s.link_tension_n, su),
-            Model::Planar => tr[Rule::PlanarOutOfPlane].see(t, s.planar_residual_n.abs(), su),
+        match (self.model, s.planar_residual_n) {
+            (Model::Double, _) => tr[Rule::LinkTension].see(t, s.link_tension_n, su),
+            (Model::Planar, Some(r)) => tr[Rule::PlanarOutOfPlane].see(t, r.abs(), su),
             _ => {}
         }
         for (k, &rule) in Rule::OC_TENSION.iter().take(self.n_oc).enumerate() {
@@ -315,7 +315,8 @@ impl Checker {
             ),
             Model::Planar => flag(
                 Rule::PlanarOutOfPlane,
-                tr[Rule::PlanarOutOfPlane].breaks(s.planar_residual_n.abs()),
+                s.planar_residual_n
+                    .is_some_and(|r| tr[Rule::PlanarOutOfPlane].breaks(r.abs())),
             ),
             _ => {}
         }
