@@ -113,7 +113,9 @@ fn double_satisfies_its_equations_at_every_sample() {
         assert!((norm3(link) - s.link_length_m).abs() < 1e-12);
         let cr = cross3(link, ag);
         assert!(norm3(cr) < 1e-9, "link not along the load at t={}", s.t_s);
-        assert!((s.link_tension_n - m_su * norm3(ag)).abs() < 1e-9);
+        assert!(s
+            .link_tension_n
+            .is_some_and(|l| (l - m_su * norm3(ag)).abs() < 1e-9));
         // CC's own motion: m_CC (r̈_CC + g ẑ) = F_C − m_SU (r̈ + g ẑ)
         let f_c = [
             -s.mc_force_on_cu_n[0],

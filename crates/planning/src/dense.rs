@@ -408,7 +408,11 @@ impl Extremes {
         st.min_tension_margin_mps2 = st.min_tension_margin_mps2.min(s.tension_margin_mps2);
         match model {
             Model::Single => {}
-            Model::Double => self.cable_min = self.cable_min.min(s.link_tension_n),
+            Model::Double => {
+                if let Some(l) = s.link_tension_n {
+                    self.cable_min = self.cable_min.min(l);
+                }
+            }
             _ => {
                 for k in 0..model.orienting_cables() {
                     self.cable_min = self.cable_min.min(s.oc_tension_n[k]);

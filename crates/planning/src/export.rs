@@ -96,14 +96,14 @@ fn row_values(plan: &Plan, s: &Sample, out: &mut Vec<f64>) {
     }
     if model == Model::Double {
         out.push(s.link_length_m);
-        out.push(s.link_tension_n);
+        // The file writes NaN for a value the plan does not have.
+        out.push(s.link_tension_n.unwrap_or(f64::NAN));
     }
     for k in 0..model.orienting_cables() {
         out.push(s.oc_length_m[k]);
         out.push(s.oc_tension_n[k]);
     }
     if model == Model::Planar {
-        // The file writes NaN for a value the plan does not have.
         out.push(s.planar_residual_n.unwrap_or(f64::NAN));
     }
 }

@@ -82,7 +82,7 @@ impl ModelParams {
 /// Everything the plan says at one instant. World frame, SI units.
 /// Fields a model does not have are `NaN` (the CC and the CC–SU distance in
 /// `single`, orienting cables in `single` and `double`, their rates outside
-/// `spatial`, the link's tension outside `double`), or `None` (the planar
+/// `spatial`), or `None` (the link's tension outside `double`, the planar
 /// residual outside `planar`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample {
@@ -120,8 +120,9 @@ pub struct Sample {
     pub link_rate_mps: f64,
     /// Its acceleration, m/s².
     pub link_acc_mps2: f64,
-    /// The link's tension, N (`double` only).
-    pub link_tension_n: f64,
+    /// The link's tension, N (`double` only: `None` for the other models, whose
+    /// CC–SU distance is no tension-carrying link).
+    pub link_tension_n: Option<f64>,
     /// Orienting cables (planar: 2, spatial: 3), CC to attachment point.
     pub oc_length_m: [f64; 3],
     /// Orienting cable rates `d/dt` of their lengths, m/s (`spatial`).
@@ -254,7 +255,7 @@ fn solve_single(p: &ModelParams, t_s: f64, d: &Derivs) -> Sample {
         link_length_m: f64::NAN,
         link_rate_mps: f64::NAN,
         link_acc_mps2: f64::NAN,
-        link_tension_n: f64::NAN,
+        link_tension_n: None,
         oc_length_m: NAN3,
         oc_rate_mps: NAN3,
         oc_tension_n: NAN3,
@@ -360,7 +361,7 @@ fn solve_with_cc(model: Model, p: &ModelParams, t_s: f64, d: &Derivs) -> Sample 
         link_length_m: f64::NAN,
         link_rate_mps: f64::NAN,
         link_acc_mps2: f64::NAN,
-        link_tension_n: f64::NAN,
+        link_tension_n: None,
         oc_length_m: NAN3,
         oc_rate_mps: NAN3,
         oc_tension_n: NAN3,
@@ -379,7 +380,7 @@ fn solve_with_cc(model: Model, p: &ModelParams, t_s: f64, d: &Derivs) -> Sample 
     let load = [p.m_su_kg * ax, p.m_su_kg * ay, p.m_su_kg * w];
     match model {
         Model::Double => {
-            out.link_tension_n = p.m_su_kg * ag_mag;
+            out.link_tension_n = Some(p.m_su_kg * ag_mag);
         }
         Model::Planar => planar_cables(&mut out, p, cc, su, load),
         Model::Spatial => spatial_cables(&mut out, p, (cc, su, load), (c.qx, c.qy), c.he),

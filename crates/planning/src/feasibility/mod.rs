@@ -256,9 +256,9 @@ impl Checker {
             .min(su[2] - ht - self.room_min[2])
             .min(self.room_max[2] - su[2] - ht);
         tr[Rule::RoomClearance].see(t, room, su);
-        match (self.model, s.planar_residual_n) {
-            (Model::Double, _) => tr[Rule::LinkTension].see(t, s.link_tension_n, su),
-            (Model::Planar, Some(r)) => tr[Rule::PlanarOutOfPlane].see(t, r.abs(), su),
+        match (self.model, s.link_tension_n, s.planar_residual_n) {
+            (Model::Double, Some(l), _) => tr[Rule::LinkTension].see(t, l, su),
+            (Model::Planar, _, Some(r)) => tr[Rule::PlanarOutOfPlane].see(t, r.abs(), su),
             _ => {}
         }
         for (k, &rule) in Rule::OC_TENSION.iter().take(self.n_oc).enumerate() {
@@ -311,7 +311,8 @@ impl Checker {
         match self.model {
             Model::Double => flag(
                 Rule::LinkTension,
-                tr[Rule::LinkTension].breaks(s.link_tension_n),
+                s.link_tension_n
+                    .is_some_and(|l| tr[Rule::LinkTension].breaks(l)),
             ),
             Model::Planar => flag(
                 Rule::PlanarOutOfPlane,
