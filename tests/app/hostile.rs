@@ -864,6 +864,15 @@ fn cases() -> Vec<Case> {
             vec!["rehearse", DEMO, "--plant", "single", "--out", "/proc/nope"],
             vec!["/proc/nope"],
         ),
+        // One rule for output folders: the folder is made, not the ones above it.
+        (
+            vec!["rehearse", DEMO, "--plant", "single", "--out", "{dir}/a/b"],
+            vec!["a/b", "does not exist"],
+        ),
+        (
+            vec!["log", "{dir}/nope.mcap", "--csv", "{dir}/a/b"],
+            vec!["nope.mcap"],
+        ),
     ] {
         v.push(case(args.join(" "), &args, &wants));
     }
@@ -880,6 +889,22 @@ fn cases() -> Vec<Case> {
                 "2",
             ],
             &["/proc/nope"],
+        )
+        .gpu(),
+    );
+    v.push(
+        case(
+            "render --out into a missing folder",
+            &[
+                "render",
+                "--waypoints",
+                WP,
+                "--out",
+                "{dir}/a/frames",
+                "--frames",
+                "1",
+            ],
+            &["a/frames", "does not exist"],
         )
         .gpu(),
     );

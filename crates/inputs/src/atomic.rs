@@ -56,6 +56,28 @@ fn write_err(path: &Path) -> impl Fn(std::io::Error) -> WriteError + '_ {
     }
 }
 
+/// Make the output folder `dir` if it is missing, the one rule of every
+/// command that writes into a folder: the folder itself is made, the folders
+/// above it must exist (as `mkdir` without `-p`), so a mistyped path fails
+/// before anything runs instead of making a tree of folders.
+pub fn make_output_folder(dir: &Path) -> Result<(), WriteError> {
+    let err = write_err(dir);
+    if dir.is_dir() {
+        return Ok(());
+    }
+    if dir.exists() {
+        return Err(err(std::io::Error::other("is a file; give a folder")));
+    }
+    let parent = folder_of(dir);
+    if !parent.is_dir() {
+        return Err(err(std::io::Error::other(format!(
+            "its folder {} does not exist (an output folder is made, the folders above it are not)",
+            parent.display()
+        ))));
+    }
+    std::fs::create_dir(dir).map_err(err)
+}
+
 /// The folder `path` lies in (`.` for a bare name).
 fn folder_of(path: &Path) -> &Path {
     path.parent()
@@ -166,14 +188,12 @@ impl Staged {
         Ok(tmp)
     }
 
-    /// A staging folder for the files of folder `dir` (created if missing:
-    /// a new empty folder damages nothing); at commit its files move into `dir`.
+    /// A staging folder for the files of folder `dir` (made as
+    /// [`make_output_folder`] makes it: a new empty folder damages nothing); at
+    /// commit its files move into `dir`.
     pub fn folder(&mut self, dir: &Path) -> Result<PathBuf, WriteError> {
         let err = write_err(dir);
-        if dir.exists() && !dir.is_dir() {
-            return Err(err(std::io::Error::other("is a file; give a folder")));
-        }
-        std::fs::create_dir_all(dir).map_err(&err)?;
+        make_output_folder(dir)?;
         let staging = dir.join(format!(".staging.tmp{}", std::process::id()));
         if staging.exists() {
             std::fs::remove_dir_all(&staging).map_err(&err)?;

@@ -28,7 +28,9 @@ mod scene;
 mod stats;
 mod words;
 
-pub use atomic::{check_writable, write_atomic, write_json_atomic, Staged, WriteError};
+pub use atomic::{
+    check_writable, make_output_folder, write_atomic, write_json_atomic, Staged, WriteError,
+};
 pub use bad::{bad, fmt_num, Bad};
 pub use budget::{
     count_of, show_bytes, Budget, BudgetError, DEFAULT_BUDGET_MB, DEFAULT_MAX_FRAMES,

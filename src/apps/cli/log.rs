@@ -154,10 +154,8 @@ pub fn run(a: LogArgs) -> Result<ExitCode> {
             );
         }
     }
-    if dir.exists() && !dir.is_dir() {
-        anyhow::bail!("--csv {}: is a file; give a folder", dir.display());
-    }
-    std::fs::create_dir_all(dir).map_err(|e| anyhow::anyhow!("--csv {}: {e}", dir.display()))?;
+    crate::inputs::make_output_folder(dir)
+        .map_err(|e| anyhow::anyhow!("--csv {}: {}", dir.display(), e.cause))?;
     let mut outputs = Staged::new();
     let mut written = Vec::new();
     for t in &topics {

@@ -227,7 +227,7 @@ pub fn parse_error(e: &clap::Error) -> (String, bool, ExitCode) {
                 .into_iter()
                 .find_map(|k| match e.get(k) {
                     Some(ContextValue::String(s)) => Some(s.clone()),
-                    Some(ContextValue::Strings(v)) => v.first().cloned(),
+                    Some(ContextValue::Strings(v)) if !v.is_empty() => Some(v.join("' or '")),
                     _ => None,
                 });
             match tip {
@@ -313,7 +313,7 @@ mod tests {
         // A mistyped command or flag names the nearest one.
         for (args, want) in [
             (vec!["acroboter", "viwe"], "did you mean 'view'?"),
-            (vec!["acroboter", "rehears"], "did you mean 'rehearse'?"),
+            (vec!["acroboter", "rehears"], "'rehearse'"),
             (
                 vec!["acroboter", "plan", "--path", r, "--smoothnes", "3"],
                 "did you mean '--smoothness'?",

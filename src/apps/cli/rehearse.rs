@@ -85,6 +85,8 @@ pub struct RehearseArgs {
 pub fn run(a: RehearseArgs) -> Result<ExitCode> {
     let scene = a.source.load()?;
     let program = MoveProgram::load_for(&a.program, a.plant)?;
+    // The output folder before the run, so a missing parent fails at once.
+    crate::inputs::make_output_folder(&a.out)?;
     let frames = a.frames.then(|| FrameOptions {
         width: a.size.0,
         height: a.size.1,

@@ -168,6 +168,7 @@ pub fn run(a: SimulateArgs) -> Result<ExitCode> {
             "residual_swing_m": m.residual_swing_m,
             "residual_swing_deg": m.residual_swing_deg,
             "settle_s": m.settle_s,
+            "settled": so.settle_window_s <= 0.0 || m.settle_s < so.settle_window_s - 1e-9,
             "real_time_factor": m.real_time_factor,
             "slack": run.slack,
             "fan_saturation": run.saturation,
@@ -296,7 +297,18 @@ fn summary_text(
             ("settle time after end (s)", o.settle_s, m.settle_s),
             ("fans saturated (s)", o.fan_saturation_s, m.fan_saturation_s),
         ] {
-            let _ = writeln!(s, "  {what:<28}{x:>14.4}{y:>14.4}");
+            // A settle time at the window's end means it never settled in it.
+            let cell = |v: f64| {
+                let never = what.starts_with("settle")
+                    && h.settle_window_s > 0.0
+                    && v >= h.settle_window_s - 1e-9;
+                if never {
+                    "never".to_string()
+                } else {
+                    format!("{v:.4}")
+                }
+            };
+            let _ = writeln!(s, "  {what:<28}{:>14}{:>14}", cell(x), cell(y));
         }
     }
     for iv in &run.slack {

@@ -121,11 +121,9 @@ pub fn run(a: TeleopArgs) -> Result<ExitCode> {
     }
     let config = link.config("acroboter_teleop")?;
     if let Some(out) = &a.out {
-        crate::inputs::check_writable(&out.join("teleop.json")).or_else(|_| {
-            std::fs::create_dir_all(out)
-                .map_err(|e| anyhow::anyhow!("--out {}: {e}", out.display()))
-                .map(|_| ())
-        })?;
+        crate::inputs::make_output_folder(out)
+            .map_err(|e| anyhow::anyhow!("--out {}: {}", out.display(), e.cause))?;
+        crate::inputs::check_writable(&out.join("teleop.json"))?;
     }
     let plans = check_for_teleop(&scene, &program, &opts)?;
     let moves = plans.len().saturating_sub(1);

@@ -422,15 +422,9 @@ impl Rehearsal {
         opts: &ExportOptions,
         outputs: &mut Staged,
     ) -> Result<Written, RehearseError> {
-        if dir.exists() && !dir.is_dir() {
-            return Err(RehearseError::Io {
-                path: dir.display().to_string(),
-                cause: std::io::Error::other("is a file; --out takes a folder"),
-            });
-        }
-        std::fs::create_dir_all(dir).map_err(|cause| RehearseError::Io {
+        crate::inputs::make_output_folder(dir).map_err(|e| RehearseError::Io {
             path: dir.display().to_string(),
-            cause,
+            cause: e.cause,
         })?;
         let report = self.report();
         outputs.json(&dir.join("report.json"), &report)?;

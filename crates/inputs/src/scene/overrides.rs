@@ -78,7 +78,18 @@ fn unknown_field(path: &str) -> String {
         .iter()
         .map(String::as_str)
         .chain(SET_ALIASES.iter().map(|(a, _)| *a));
-    let near = crate::words::did_you_mean(&crate::words::nearest_names(path, known));
+    let mut near = crate::words::nearest_names(path, known);
+    if near.is_empty() {
+        // Nothing spelt alike: the fields of the same part (`su.` for `su.weight`).
+        let group = path.split('.').next().unwrap_or_default();
+        near = fields
+            .iter()
+            .map(String::as_str)
+            .filter(|f| f.split('.').next() == Some(group))
+            .take(8)
+            .collect();
+    }
+    let near = crate::words::did_you_mean(&near);
     format!(
         "no scene field `{path}` ({}`acroboter scene --ranges` lists every field)",
         near.map(|n| format!("{n} ")).unwrap_or_default()
