@@ -19,16 +19,7 @@ use crate::common;
 use common::{acroboter, read_json, read_png, read_text, temp_dir, Csv};
 
 /// One move fine, one far too fast ("dash": its plan breaks limits).
-const SHORT: &str = r#"MoveProgram(
-    name: "short",
-    start_m: (1.2, 1.2, -1.0),
-    moves: [
-        (name: "step", target_m: (1.35, 1.2, -1.0), duration: Seconds(2.0)),
-        (name: "dash", target_m: (1.85, 1.3, -1.0), duration: Seconds(0.35), dwell_s: 0.2),
-    ],
-    settle_s: 0.3,
-)
-"#;
+const SHORT: &str = common::SHORT_PROGRAM;
 
 /// Rehearse `program` (a path) into `out` with `extra` arguments; the exit code.
 fn rehearse(program: &Path, out: &Path, extra: &[&str]) -> Option<i32> {

@@ -455,3 +455,12 @@ pub fn seeded_unit(seed: u64) -> impl FnMut() -> f64 {
         (s >> 11) as f64 / (1u64 << 53) as f64
     }
 }
+
+/// A log's `/events` as "name: message" lines, in the order logged.
+pub fn log_events(log: &acroboter::log::Log) -> Vec<String> {
+    log.read::<acroboter::log::LogEntry>("/events")
+        .expect("the log has /events")
+        .into_iter()
+        .map(|(_, e)| format!("{}: {}", e.name, e.msg))
+        .collect()
+}

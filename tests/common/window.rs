@@ -134,6 +134,17 @@ pub fn wait_for(
 /// One viewer at a time: two software-rendered windows on two cores starve each other.
 pub static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
+/// What a window test starts with: its turn ([`ONE_AT_A_TIME`]), a display
+/// and a folder, dropped in the reverse order.
+pub fn one_window() -> (
+    std::sync::MutexGuard<'static, ()>,
+    Display,
+    tempfile::TempDir,
+) {
+    let one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    (one, Display::start(), super::temp_dir())
+}
+
 /// A number of the dump (NaN when missing).
 pub fn f(v: &serde_json::Value, k: &str) -> f64 {
     v[k].as_f64().unwrap_or(f64::NAN)

@@ -445,7 +445,7 @@ fn check_teleop_recording(path: &std::path::Path, end_m: [f64; 3]) {
 /// state reaching it, the operator's and the robot's events in order.
 fn check_live_recording(path: &std::path::Path, sent: &JointTrajectory, goal: f64) {
     use acroboter::link::PoseStamped;
-    use acroboter::log::{Log, LogEntry, TOPICS};
+    use acroboter::log::{Log, TOPICS};
     let log = Log::open(path).unwrap();
     assert!(log.broken().is_none(), "{:?}", log.broken());
     // No scene was given, nor the plan's SU (those are the viewer's and
@@ -500,12 +500,7 @@ fn check_live_recording(path: &std::path::Path, sent: &JointTrajectory, goal: f6
         .read::<DiagnosticArray>("/diagnostics")
         .unwrap()
         .is_empty());
-    let events: Vec<String> = log
-        .read::<LogEntry>("/events")
-        .unwrap()
-        .into_iter()
-        .map(|(_, e)| format!("{}: {}", e.name, e.msg))
-        .collect();
+    let events = common::log_events(&log);
     let mut at = 0;
     for want in [
         "operator: enable held",

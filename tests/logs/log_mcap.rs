@@ -667,18 +667,7 @@ fn acroboter_log_summarises_and_exports_topics_as_csv() {
 fn simulate_writes_its_run_as_mcap_too() {
     let dir = common::temp_dir();
     let path = dir.path().join("sim.mcap");
-    common::acroboter([
-        "simulate",
-        "--path",
-        "assets/moves/paper_rectangle.ron",
-        "--plant",
-        "single",
-        "--quiet",
-        "--mcap",
-    ])
-    .arg(&path)
-    .run()
-    .ok();
+    simulate_rectangle_into("single", &path);
     let log = Log::open(&path).expect("reads back");
     let meta = log.metadata_named("acroboter").expect("metadata");
     assert_eq!(meta["writer"], "acroboter simulate");
@@ -769,21 +758,26 @@ fn simulate_log() -> &'static Path {
     &LOG.get_or_init(|| {
         let dir = common::temp_dir();
         let path = dir.path().join("sim.mcap");
-        common::acroboter([
-            "simulate",
-            "--path",
-            "assets/moves/paper_rectangle.ron",
-            "--plant",
-            "double",
-            "--quiet",
-            "--mcap",
-        ])
-        .arg(&path)
-        .run()
-        .ok();
+        simulate_rectangle_into("double", &path);
         (dir, path)
     })
     .1
+}
+
+/// `acroboter simulate` of the paper's rectangle on `plant`, logged to `path`.
+fn simulate_rectangle_into(plant: &str, path: &Path) {
+    common::acroboter([
+        "simulate",
+        "--path",
+        "assets/moves/paper_rectangle.ron",
+        "--plant",
+        plant,
+        "--quiet",
+        "--mcap",
+    ])
+    .arg(path)
+    .run()
+    .ok();
 }
 
 /// The output of `cmd` (`name` in messages), which must run and exit 0.

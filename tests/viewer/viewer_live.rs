@@ -271,7 +271,7 @@ fn the_viewer_drives_a_robot_with_enable_held_stop_latched_and_the_link_lost_and
 /// from where it rested (`s0`) to the target, the plan's SU at the target.
 fn check_recorded(path: &std::path::Path, s0: &Value, target: &Value) {
     use acroboter::link::PoseStamped;
-    use acroboter::log::{Log, LogEntry};
+    use acroboter::log::Log;
     let log = Log::open(path).unwrap();
     assert!(log.broken().is_none(), "{:?}", log.broken());
     assert_eq!(
@@ -297,12 +297,7 @@ fn check_recorded(path: &std::path::Path, s0: &Value, target: &Value) {
         ) < 0.01,
         "the recording does not start where the robot rested"
     );
-    let events: Vec<String> = log
-        .read::<LogEntry>("/events")
-        .unwrap()
-        .into_iter()
-        .map(|(_, e)| format!("{}: {}", e.name, e.msg))
-        .collect();
+    let events = common::log_events(&log);
     for want in [
         "operator: enable held",
         "operator: trajectory 1 sent",

@@ -184,9 +184,10 @@ fn a_recording_saved_from_the_viewer_loads_back_as_the_same_program() {
 /// frames of `frame_s(frame)` seconds each); the model and the frames taken.
 fn replayed_demo(frame_s: impl Fn(usize) -> f64) -> (ViewerModel, usize) {
     let mut m = model();
-    m.load_program(std::path::Path::new(DEMO_PATH)).unwrap();
-    m.editor.program_mut().unwrap().plant = Some(PlantKind::Double);
-    m.start_replay().unwrap();
+    m.load_program(std::path::Path::new(DEMO_PATH))
+        .expect("the demo loads");
+    m.editor.program_mut().expect("a program is loaded").plant = Some(PlantKind::Double);
+    m.start_replay().expect("the replay starts");
     let mut frames = 0;
     while !m.replay_done() && frames < 5000 {
         m.tick(frame_s(frames));

@@ -7,8 +7,8 @@
 use std::time::Duration;
 
 use crate::common;
-use common::window::{f, viewer, wait_for, Display, ONE_AT_A_TIME};
-use common::{read_png, temp_dir, Spawned};
+use common::window::{f, one_window, viewer, wait_for};
+use common::{read_png, Spawned};
 
 /// The viewer's state once it has drawn 3D frames with `shown` (a dump key
 /// in window pixels) on screen and 1.5 s more have passed: a settled window
@@ -24,9 +24,7 @@ fn settled_state(dir: &std::path::Path, child: &mut Spawned, shown: &str) -> ser
 
 #[test]
 fn dragging_the_target_in_a_real_window_executes_a_move() {
-    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let display = Display::start();
-    let dir = temp_dir();
+    let (_one, display, dir) = one_window();
     let shot = dir.path().join("window.png");
     let mut child = viewer(
         &display,
@@ -107,9 +105,7 @@ fn dragging_the_target_in_a_real_window_executes_a_move() {
 
 #[test]
 fn the_window_survives_resizing_to_almost_nothing_and_back() {
-    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let display = Display::start();
-    let dir = temp_dir();
+    let (_one, display, dir) = one_window();
     let mut child = viewer(&display, dir.path(), &["--exit-after", "40"]);
     wait_for(dir.path(), &mut child, 90, "3D frames drawn", |s| {
         f(s, "frames_3d") >= 3.0
@@ -137,9 +133,7 @@ fn the_window_survives_resizing_to_almost_nothing_and_back() {
 
 #[test]
 fn the_viewers_flags_work_without_view_and_no_runtime_folder_is_complained_of() {
-    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let display = Display::start();
-    let dir = temp_dir();
+    let (_one, display, dir) = one_window();
     let shot = dir.path().join("s.png");
     // No XDG_RUNTIME_DIR: the app makes a private one under TMPDIR.
     let run = common::acroboter(["--exit-after", "3", "--screenshot"])
@@ -176,9 +170,7 @@ fn the_viewers_flags_work_without_view_and_no_runtime_folder_is_complained_of() 
 
 #[test]
 fn a_flick_on_the_target_grabs_it_at_any_frame_rate() {
-    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let display = Display::start();
-    let dir = temp_dir();
+    let (_one, display, dir) = one_window();
     let mut child = viewer(&display, dir.path(), &["--exit-after", "60"]);
     let s0 = settled_state(dir.path(), &mut child, "target_window_px");
     let px = &s0["target_window_px"];
@@ -222,9 +214,7 @@ fn a_flick_on_the_target_grabs_it_at_any_frame_rate() {
 
 #[test]
 fn the_height_handle_and_a_quick_ctrl_pull_grab_what_was_under_the_press() {
-    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let display = Display::start();
-    let dir = temp_dir();
+    let (_one, display, dir) = one_window();
     let mut child = viewer(&display, dir.path(), &["--exit-after", "80"]);
     let s0 = settled_state(dir.path(), &mut child, "height_handle_window_px");
     // The height handle: press on its knob and flick straight up, release at once.
@@ -314,9 +304,7 @@ fn the_height_handle_and_a_quick_ctrl_pull_grab_what_was_under_the_press() {
 
 #[test]
 fn the_drag_benchmark_drags_and_reports_the_frame_and_the_apps_share() {
-    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let display = Display::start();
-    let dir = temp_dir();
+    let (_one, display, dir) = one_window();
     let out = dir.path().join("bench.json");
     let mut child = viewer(
         &display,

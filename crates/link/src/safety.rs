@@ -314,6 +314,19 @@ mod tests {
         TickDone,
     }
 
+    impl Input {
+        const ALL: [Input; 8] = [
+            Input::EnableTrue,
+            Input::EnableFalse,
+            Input::Stop,
+            Input::Reset,
+            Input::Trajectory,
+            Input::TickFresh,
+            Input::TickStale,
+            Input::TickDone,
+        ];
+    }
+
     /// Apply `i` at t = 1.1 s (1.5 s for the stale tick): the new state, the
     /// action, whether a trajectory or reset was accepted.
     fn apply(s: &mut Safety, i: Input) -> (RobotState, Action, bool) {
@@ -388,16 +401,7 @@ mod tests {
             (Fault, true, TickDone, Fault, N, true),
         ];
         for st in RobotState::ALL {
-            for i in [
-                EnableTrue,
-                EnableFalse,
-                Stop,
-                Reset,
-                Trajectory,
-                TickFresh,
-                TickStale,
-                TickDone,
-            ] {
+            for i in Input::ALL {
                 assert!(
                     table
                         .iter()
