@@ -21,7 +21,7 @@ pub enum Origin {
     /// A file (or a text named like one), the place in it unknown.
     File(String),
     /// A place in a file: the value starts there (lines and columns from 1,
-    /// columns in bytes; a file is at most [`MAX_INPUT_BYTES`], so `u32`
+    /// columns in bytes; a file is at most `MAX_INPUT_BYTES`, so `u32`
     /// holds either, and every error of the inputs stays small to return).
     Place {
         /// The file's name as given.

@@ -3,7 +3,7 @@
 //! The link layer (the fourth of eight): what goes between the app and a robot, and a simulated robot
 //! that speaks it.
 //!
-//! How it works: [`messages`] holds the ROS 2 messages the link carries
+//! How it works: `messages` holds the ROS 2 messages the link carries
 //! (`sensor_msgs/JointState`, `trajectory_msgs/JointTrajectory`,
 //! `std_msgs/Bool` and `Empty`, `geometry_msgs/PoseStamped`,
 //! `diagnostic_msgs/DiagnosticArray`) as plain serde structs in the field

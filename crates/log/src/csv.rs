@@ -7,7 +7,7 @@
 //! comma, quote or line break.
 //!
 //! How it works: each message type's [`CsvForm`] gives its columns (from the
-//! channel's messages: the joints, the frames) and its rows; [`CSV_FORMS`]
+//! channel's messages: the joints, the frames) and its rows; `CSV_FORMS`
 //! maps a schema name to the writer of that type, which decodes the channel
 //! and writes the header and the rows.
 
@@ -17,7 +17,7 @@ use acroboter_link::{DiagnosticArray, JointState, JointTrajectory, PoseStamped, 
 use serde::de::DeserializeOwned;
 use std::io::Write;
 
-/// The message types [`write_topic_csv`] flattens (the names of [`CSV_FORMS`]).
+/// The message types [`write_topic_csv`] flattens (the names of `CSV_FORMS`).
 pub const CSV_TYPES: &[&str] = &[
     "sensor_msgs/msg/JointState",
     "geometry_msgs/msg/PoseStamped",

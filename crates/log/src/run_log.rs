@@ -573,7 +573,7 @@ impl<W: Write + Seek> RunLog<W> {
     }
 
     /// Write the queued events, the final metadata record [`METADATA_NAME`]
-    /// of `metadata` (after any [`RunLog::metadata`] of the start), and close
+    /// of `metadata` (after any `RunLog::metadata` of the start), and close
     /// the log.
     pub fn finish(mut self, metadata: BTreeMap<String, String>) -> Result<W, LogError> {
         self.flush_events_to(f64::INFINITY)?;

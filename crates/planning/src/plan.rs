@@ -251,7 +251,7 @@ pub fn evaluate_path_reusing(
 }
 
 /// [`evaluate_path`] for a crawler that takes over where `gait_start` says (see
-/// [`Gait::plan_from`]). Without `with_samples`, the verdict only (the output
+/// `Gait::plan_from`). Without `with_samples`, the verdict only (the output
 /// samples and the joins left empty, `stats.samples` 0): for a plan that may
 /// yet be made again with other durations; [`add_samples`] adds them.
 pub fn evaluate_path_from(

@@ -2,15 +2,15 @@
 //!
 //! The plant layer (the third of eight): the robot's state over time.
 //!
-//! How it works: a [`Plant`] ([`interface`]) is told the actuators' commands
+//! How it works: a [`Plant`] (`interface`) is told the actuators' commands
 //! (CU point, winch lengths, fan thrusts: [`PlanCommands`] solves them from a
-//! plan) and advances the physics one step: the [`reference`] plants integrate
-//! the exact pendulum equations in f64, the [`rapier`] platform simulates the
+//! plan) and advances the physics one step: the `reference` plants integrate
+//! the exact pendulum equations in f64, the `rapier` platform simulates the
 //! whole robot. [`new_plant`] builds the one the options name. [`simulate`]
-//! ([`driver`]) drives a plant along a plan with the fan [`stabiliser`] and
-//! disturbances ([`options`]), a reference plant's RK4 commands solved ahead
-//! on a second thread ([`ahead`]), and records the run ([`record`], [`csv`]); a
-//! [`Session`] ([`session`]) does the same live, with moves switched in while
+//! (`driver`) drives a plant along a plan with the fan `stabiliser` and
+//! disturbances (`options`), a reference plant's RK4 commands solved ahead
+//! on a second thread (`ahead`), and records the run (`record`, `csv`); a
+//! [`Session`] (`session`) does the same live, with moves switched in while
 //! others run, and records what happened as events a program can replay.
 //!
 //! Dependencies inside the layer run one way: the interface, the options and

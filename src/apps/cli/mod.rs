@@ -87,7 +87,7 @@ pub enum Command {
     Check(CheckArgs),
     /// The simulated robot on the ROS 2 link (Zenoh): a plant behind the robot's safety rules.
     Robot(RobotArgs),
-    /// A Zenoh router on tcp/[::]:7447 for machines without ROS 2 (a stand-in for rmw_zenohd).
+    /// A Zenoh router on `tcp/[::]:7447` for machines without ROS 2 (a stand-in for rmw_zenohd).
     Router(RouterArgs),
     /// Rehearse a program, then send it to a robot on the link with enable held.
     Teleop(TeleopArgs),

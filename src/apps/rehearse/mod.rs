@@ -14,7 +14,7 @@
 //! `sim.csv` is the history itself; `actuators.csv` evaluates, at each sample's
 //! time, the plan that was in force then ([`Session::plans`]: the plan and its
 //! start on the session clock) through the plant's own command path
-//! ([`PlanCommands`]) and the plan's crawler gait ([`crate::planning::Gait::joints_at`]),
+//! (`PlanCommands`) and the plan's crawler gait ([`crate::planning::Gait::joints_at`]),
 //! and takes the fans' thrusts from the sample (what the stabiliser commanded
 //! for the next step). Floats are printed in Rust's shortest round-trip form.
 //!

@@ -11,7 +11,7 @@
 //! into a [`MoveSeries`] of bounded size (min/max per time bucket), and when
 //! a span is over draws its figure with plotters as SVG ([`chart::svg`]) and
 //! PNG ([`chart::png_bytes`]), writes both through the same [`Staged`] set as
-//! the other outputs, and drops it: memory holds one move at a time. `report.html` ([`html`]) then copies the staged SVGs in.
+//! the other outputs, and drops it: memory holds one move at a time. `report.html` (`html`) then copies the staged SVGs in.
 //! Plot files of an earlier run that this one does not write are removed at
 //! the commit. Same export, same bytes.
 
