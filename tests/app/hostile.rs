@@ -892,6 +892,21 @@ fn cases() -> Vec<Case> {
         )
         .gpu(),
     );
+    v.push(case(
+        "render a frame larger than the budget",
+        &[
+            "render",
+            "--waypoints",
+            WP,
+            "--size",
+            "8192x8192",
+            "--frames",
+            "1",
+            "--out",
+            "{dir}/f",
+        ],
+        &["pixels a frame", "--size", "budget"],
+    ));
     v.push(
         case(
             "render --out into a missing folder",

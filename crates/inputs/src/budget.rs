@@ -97,6 +97,11 @@ fn show_count(n: f64) -> String {
     }
 }
 
+/// Bytes a rendered frame holds a pixel at once: the 4× multisampled colour
+/// and depth attachments (16 B + 16 B), the resolved frame and its read-back
+/// copy (4 B + 4 B), and up to six frames of RGBA on their way to PNG (24 B).
+pub const FRAME_BYTES_PER_PX: usize = 64;
+
 /// Bytes for people, in binary units (1.0 GiB = 2³⁰ B).
 pub fn show_bytes(b: f64) -> String {
     if !b.is_finite() {
@@ -196,6 +201,19 @@ impl Budget {
         }
     }
 
+    /// A rendered frame of `width_px` × `height_px` fits in the budget (its
+    /// memory on the GPU and in the read-back, [`FRAME_BYTES_PER_PX`] a pixel).
+    pub fn check_frame_size(
+        &self,
+        what: &str,
+        (width_px, height_px): (u32, u32),
+        hint: &str,
+    ) -> Result<(), BudgetError> {
+        let pixels = f64::from(width_px) * f64::from(height_px);
+        self.check(what, pixels, "pixels a frame", FRAME_BYTES_PER_PX, hint)
+            .map(|_| ())
+    }
+
     /// `count` plant steps for `what` fit in the budget (time): returns the count.
     pub fn check_steps(&self, what: &str, count: f64, hint: &str) -> Result<usize, BudgetError> {
         self.capped(count, self.steps, what, "plant steps", hint)
@@ -245,5 +263,21 @@ mod tests {
         assert_eq!(b.frames, 2.0 * DEFAULT_MAX_FRAMES);
         assert!(Budget::from_mb(0.0).is_err());
         assert!(Budget::from_mb(f64::NAN).is_err());
+    }
+
+    #[test]
+    fn a_frame_is_counted_by_its_pixels() {
+        let b = Budget::DEFAULT;
+        assert!(b.check_frame_size("render", (1280, 720), "").is_ok());
+        let e = b
+            .check_frame_size("render", (8192, 8192), "lower --size")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("render")
+                && e.contains("67108864 pixels a frame")
+                && e.contains("lower --size"),
+            "{e}"
+        );
     }
 }

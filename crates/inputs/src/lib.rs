@@ -34,7 +34,7 @@ pub use atomic::{
 pub use bad::{bad, fmt_num, Bad};
 pub use budget::{
     count_of, show_bytes, Budget, BudgetError, DEFAULT_BUDGET_MB, DEFAULT_MAX_FRAMES,
-    DEFAULT_MAX_STEPS,
+    DEFAULT_MAX_STEPS, FRAME_BYTES_PER_PX,
 };
 pub use gamepad::{GamepadConfig, PadButton};
 pub use kinds::{Integrator, Kind, KindError, Model, PlantKind};

@@ -86,6 +86,11 @@ pub fn run(a: RehearseArgs) -> Result<ExitCode> {
     let scene = a.source.load()?;
     let program = MoveProgram::load_for(&a.program, a.plant)?;
     // The output folder before the run, so a missing parent fails at once.
+    if a.frames {
+        a.budget
+            .budget()
+            .check_frame_size("rehearse --frames", a.size, "lower --size")?;
+    }
     crate::inputs::make_output_folder(&a.out)?;
     let frames = a.frames.then(|| FrameOptions {
         width: a.size.0,

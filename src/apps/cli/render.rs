@@ -140,6 +140,7 @@ pub fn run(a: RenderArgs) -> Result<ExitCode> {
     let frames = budget
         .check_frames("render", count, "lower --duration, --frames or --fps")?
         .max(1);
+    budget.check_frame_size("render", (w, h), "lower --size")?;
     if let Some(video) = &a.video {
         render::find_ffmpeg(video, &a.out)?;
     }
