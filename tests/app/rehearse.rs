@@ -16,6 +16,7 @@ use common::{acroboter, demo, read_json, read_png, session_config, temp_dir, Csv
 
 fn every_kind_of_program() -> MoveProgram {
     MoveProgram {
+        source: Default::default(),
         name: "all fields".into(),
         notes: "quotes \" and\nnewlines".into(),
         start_m: [0.6, 0.6, -0.9],

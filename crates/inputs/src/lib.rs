@@ -38,7 +38,7 @@ pub use budget::{
 };
 pub use gamepad::{GamepadConfig, PadButton};
 pub use kinds::{Integrator, Kind, KindError, Model, PlantKind};
-pub use loader::{FileKind, LoadError, Origin};
+pub use loader::{FileKind, LoadError, Origin, Source};
 pub use moves::{Duration, MovePath, Waypoint, MAX_SMOOTHNESS};
 pub use program::{
     MoveProgram, OutcomeTolerances, ProgramDisturbance, ProgramMove, DEFAULT_SETTLE_S,

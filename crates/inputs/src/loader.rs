@@ -53,6 +53,51 @@ impl Origin {
     }
 }
 
+/// The file a value was read from, its name and text, so that a rule checked
+/// later (a position against a scene's room) names its line and column too.
+/// Every source equals every other: where a value came from is not part of it.
+#[derive(Clone, Default)]
+pub struct Source(Option<std::sync::Arc<(String, String)>>);
+
+impl Source {
+    /// The file `file` whose text is `text`.
+    pub(crate) fn of(file: &str, text: &str) -> Source {
+        Source(Some(std::sync::Arc::new((
+            file.to_string(),
+            text.to_string(),
+        ))))
+    }
+
+    /// Whether the value was read from a file.
+    pub(crate) fn is_file(&self) -> bool {
+        self.0.is_some()
+    }
+
+    /// Where field `path` stands in the file, or `otherwise` for a value not
+    /// read from one.
+    pub(crate) fn origin(&self, path: &str, otherwise: Origin) -> Origin {
+        match &self.0 {
+            Some(source) => Origin::place(&source.0, &source.1, path),
+            None => otherwise,
+        }
+    }
+}
+
+impl PartialEq for Source {
+    fn eq(&self, _: &Source) -> bool {
+        true
+    }
+}
+
+impl fmt::Debug for Source {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match &self.0 {
+            Some(source) => write!(f, "Source({})", source.0),
+            None => write!(f, "Source(none)"),
+        }
+    }
+}
+
 impl fmt::Display for Origin {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {

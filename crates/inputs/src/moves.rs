@@ -10,7 +10,7 @@
 //! which the loader places at its line and column. A waypoint list has no file:
 //! its errors name the point (`point 2 y`).
 
-use super::loader::{parse, read_text, FileKind, LoadError, Origin};
+use super::loader::{parse, read_text, FileKind, LoadError, Origin, Source};
 use super::ranges::count_within;
 use super::rules::{bad, check_duration, check_position, check_rest, Bad};
 use serde::{Deserialize, Serialize};
@@ -79,14 +79,18 @@ pub struct MovePath {
     pub smoothness: Option<u32>,
     /// The targets in order, each reached by one segment.
     pub waypoints: Vec<Waypoint>,
+    /// The file it was read from (none when made in code).
+    #[serde(skip)]
+    pub source: Source,
 }
 
 impl MovePath {
     /// Parse and check a move file's text (`file` names it in errors).
     pub fn from_ron_str(text: &str, file: &str) -> Result<MovePath, LoadError> {
-        let m: MovePath = parse(text, "MovePath").map_err(|e| e.in_file(file))?;
+        let mut m: MovePath = parse(text, "MovePath").map_err(|e| e.in_file(file))?;
         m.check()
             .map_err(|b| invalid(Origin::place(file, text, &b.field), b))?;
+        m.source = Source::of(file, text);
         Ok(m)
     }
 
@@ -114,6 +118,7 @@ impl MovePath {
                     dwell_s: 0.0,
                 })
                 .collect(),
+            source: Source::default(),
         };
         m.check().map_err(|mut b| {
             b.field = list_field(&b.field);
@@ -140,18 +145,23 @@ impl MovePath {
             Origin::File(format!("move `{}`", self.name))
         };
         let start = if listed { "point 1" } else { "start" };
-        scene
-            .check_in_room(start, self.start)
-            .map_err(|b| invalid(origin.clone(), b))?;
+        let placed = |b: Bad| {
+            // `waypoints[1].position_m[0]`: the file's place of the whole position.
+            let position = b
+                .field
+                .rsplit_once('[')
+                .map_or(b.field.as_str(), |(p, _)| p);
+            let origin = self.source.origin(position, origin.clone());
+            invalid(origin, b)
+        };
+        scene.check_in_room(start, self.start).map_err(placed)?;
         for (i, w) in self.waypoints.iter().enumerate() {
             let field = if listed {
                 format!("point {}", i + 2)
             } else {
                 format!("waypoints[{i}].position_m")
             };
-            scene
-                .check_in_room(&field, w.position_m)
-                .map_err(|b| invalid(origin.clone(), b))?;
+            scene.check_in_room(&field, w.position_m).map_err(placed)?;
         }
         Ok(())
     }
@@ -243,4 +253,36 @@ fn waypoint_list(text: &str) -> Result<Vec<[f64; 3]>, Bad> {
 /// The broken rule `b` of a move, its value given at `origin`.
 fn invalid(origin: Origin, b: Bad) -> LoadError {
     LoadError::invalid(FileKind::Move, origin, b)
+}
+
+#[cfg(test)]
+mod room_tests {
+    use crate::{MovePath, MoveProgram, Scene};
+
+    #[test]
+    fn a_position_outside_the_room_is_named_at_its_line_and_column() {
+        let text = "MovePath(\n    start: (1.0, 1.0, -0.8),\n    waypoints: [\n        (name: \"far\",\n         position_m: (30.0, 1.0, -0.8), duration: Seconds(2.0)),\n    ],\n)\n";
+        let path = MovePath::from_ron_str(text, "far.ron").expect("parses and checks alone");
+        let e = path
+            .check_in_scene(&Scene::prototype())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("far.ron:5:22: `waypoints[0].position_m[0]` = 30: outside the room"),
+            "{e}"
+        );
+        let program = MoveProgram::from_ron_str(
+            "MoveProgram(\n    start_m: (1.0, 1.0, -0.8),\n    moves: [(name: \"far\", target_m: (1.0, 9.0, -0.8), duration: Auto)],\n)\n",
+            "p.ron",
+        )
+        .expect("parses and checks alone");
+        let e = program
+            .check_in_scene(&Scene::prototype())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("p.ron:3:37: ") && e.contains("moves[0].target_m[1]"),
+            "{e}"
+        );
+    }
 }

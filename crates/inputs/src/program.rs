@@ -15,7 +15,7 @@
 //! value and the rule: the file goes through the inputs' RON loader, which
 //! places RON's own errors and the rules checked after parsing alike.
 
-use super::loader::{parse, read_text, FileKind, LoadError, Origin};
+use super::loader::{parse, read_text, FileKind, LoadError, Origin, Source};
 use super::ranges::{count_within, within};
 use super::rules::{bad, check_duration, check_force, check_position, check_rest, check_time, Bad};
 use crate::{Duration, Model};
@@ -243,6 +243,9 @@ pub struct MoveProgram {
     /// How long to keep simulating after the last move when `end_s` is absent, s.
     #[serde(default = "settle_default")]
     pub settle_s: f64,
+    /// The file it was read from (none when made in code).
+    #[serde(skip)]
+    pub source: Source,
 }
 
 fn yes() -> bool {
@@ -309,11 +312,12 @@ impl MoveProgram {
         file: &str,
         plant: Option<PlantKind>,
     ) -> Result<MoveProgram, LoadError> {
-        let p: MoveProgram = parse(text, "MoveProgram").map_err(|e| e.in_file(file))?;
+        let mut p: MoveProgram = parse(text, "MoveProgram").map_err(|e| e.in_file(file))?;
         p.check(plant).map_err(|b| {
             let origin = Origin::place(file, text, &b.field);
             LoadError::invalid(FileKind::Program, origin, b)
         })?;
+        p.source = Source::of(file, text);
         Ok(p)
     }
 
@@ -370,9 +374,25 @@ impl MoveProgram {
     /// Whether the start and every move's target lie inside `scene`'s room
     /// (the first one outside is named by its index).
     pub fn check_in_scene(&self, scene: &crate::Scene) -> Result<(), LoadError> {
-        scene.check_in_room("start_m", self.start_m)?;
+        let placed = |b: Bad| {
+            if !self.source.is_file() {
+                return LoadError::from(b);
+            }
+            // `moves[1].target_m[0]`: the file's place of the whole position.
+            let position = b
+                .field
+                .rsplit_once('[')
+                .map_or(b.field.as_str(), |(p, _)| p);
+            let origin = self.source.origin(position, Origin::File(String::new()));
+            LoadError::invalid(FileKind::Program, origin, b)
+        };
+        scene
+            .check_in_room("start_m", self.start_m)
+            .map_err(placed)?;
         for (i, m) in self.moves.iter().enumerate() {
-            scene.check_in_room(&format!("moves[{i}].target_m"), m.target_m)?;
+            scene
+                .check_in_room(&format!("moves[{i}].target_m"), m.target_m)
+                .map_err(placed)?;
         }
         Ok(())
     }

@@ -344,6 +344,7 @@ impl Live {
     ) -> MoveProgram {
         let c = ctx.session.config();
         MoveProgram {
+            source: Default::default(),
             name: "live move".into(),
             notes: String::new(),
             start_m: ctx.session.state().su_m,

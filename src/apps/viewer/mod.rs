@@ -348,6 +348,7 @@ pub fn program_of_path(
     config: &SessionConfig,
 ) -> crate::inputs::MoveProgram {
     crate::inputs::MoveProgram {
+        source: Default::default(),
         name: m.name.clone(),
         notes: m.notes.clone(),
         start_m: m.start,

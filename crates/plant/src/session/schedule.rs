@@ -336,6 +336,7 @@ impl ProgramSchedule for MoveProgram {
             }
         }
         MoveProgram {
+            source: Default::default(),
             name: "recorded session".into(),
             notes: format!(
                 "recorded from a live session on scene `{}`, {} moves, to t = {} s",
