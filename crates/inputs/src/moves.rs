@@ -257,7 +257,7 @@ fn invalid(origin: Origin, b: Bad) -> LoadError {
 
 #[cfg(test)]
 mod room_tests {
-    use crate::{MovePath, MoveProgram, Scene};
+    use crate::{MovePath, Scene};
 
     #[test]
     fn a_position_outside_the_room_is_named_at_its_line_and_column() {
@@ -269,19 +269,6 @@ mod room_tests {
             .to_string();
         assert!(
             e.starts_with("far.ron:5:22: `waypoints[0].position_m[0]` = 30: outside the room"),
-            "{e}"
-        );
-        let program = MoveProgram::from_ron_str(
-            "MoveProgram(\n    start_m: (1.0, 1.0, -0.8),\n    moves: [(name: \"far\", target_m: (1.0, 9.0, -0.8), duration: Auto)],\n)\n",
-            "p.ron",
-        )
-        .expect("parses and checks alone");
-        let e = program
-            .check_in_scene(&Scene::prototype())
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.starts_with("p.ron:3:37: ") && e.contains("moves[0].target_m[1]"),
             "{e}"
         );
     }

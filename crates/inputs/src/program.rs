@@ -518,3 +518,25 @@ impl MoveProgram {
         check_rest("settle_s".into(), self.settle_s)
     }
 }
+
+#[cfg(test)]
+mod room_tests {
+    use crate::{MoveProgram, Scene};
+
+    #[test]
+    fn a_target_outside_the_room_is_named_at_its_line_and_column() {
+        let program = MoveProgram::from_ron_str(
+            "MoveProgram(\n    start_m: (1.0, 1.0, -0.8),\n    moves: [(name: \"far\", target_m: (1.0, 9.0, -0.8), duration: Auto)],\n)\n",
+            "p.ron",
+        )
+        .expect("parses and checks alone");
+        let e = program
+            .check_in_scene(&Scene::prototype())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("p.ron:3:37: ") && e.contains("moves[0].target_m[1]"),
+            "{e}"
+        );
+    }
+}
