@@ -30,7 +30,13 @@ fn derivs(pos: [f64; 3], rest: &[f64]) -> Derivs {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+    // Seeded, so CI runs the same cases every time.
+    #![proptest_config(ProptestConfig {
+        cases: 256,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(256),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
 
     /// In every model, `solve_cu` is `solve`'s CU, bit for bit (NaN where it is NaN).
     #[test]

@@ -213,7 +213,13 @@ fn paper_fit_reproduces_the_rectangle_and_shows_its_cost() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(24))]
+    // Seeded, so CI runs the same 24 paths every time.
+    #![proptest_config(ProptestConfig {
+        cases: 24,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(24),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
 
     /// Random waypoint paths in the room, automatic durations: every sample is
     /// finite, the CU is at rest above the SU at each waypoint, and the spatial

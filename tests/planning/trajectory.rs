@@ -177,7 +177,13 @@ fn point() -> impl Strategy<Value = [f64; 3]> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    // Seeded, so CI runs the same cases every time.
+    #![proptest_config(ProptestConfig {
+        cases: 64,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(64),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
 
     /// Random waypoints and durations: joins continuous to order k, derivatives exact.
     #[test]
