@@ -266,9 +266,14 @@ impl ProgramEditor {
         // move gets its own badge (one bad move does not hide the others'),
         // what is wrong with the program as a whole is said above them.
         let scene = scene.clone();
+        // The program as edited: its file's lines no longer say where a move is.
+        let edited = crate::inputs::MoveProgram {
+            source: Default::default(),
+            ..p.clone()
+        };
         let whole = p
             .validate(None)
-            .and_then(|()| p.check_in_scene(&scene))
+            .and_then(|()| edited.check_in_scene(&scene))
             .err()
             .map(|e| e.to_string());
         let (checks, error) =
