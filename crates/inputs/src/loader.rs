@@ -73,6 +73,13 @@ impl Source {
         self.0.is_some()
     }
 
+    /// Where the position whose component `field` is (`moves[1].target_m[0]`)
+    /// stands in the file, or `otherwise` for a value not read from one.
+    pub(crate) fn origin_of_position(&self, field: &str, otherwise: Origin) -> Origin {
+        let position = field.rsplit_once('[').map_or(field, |(p, _)| p);
+        self.origin(position, otherwise)
+    }
+
     /// Where field `path` stands in the file, or `otherwise` for a value not
     /// read from one.
     pub(crate) fn origin(&self, path: &str, otherwise: Origin) -> Origin {

@@ -146,12 +146,7 @@ impl MovePath {
         };
         let start = if listed { "point 1" } else { "start" };
         let placed = |b: Bad| {
-            // `waypoints[1].position_m[0]`: the file's place of the whole position.
-            let position = b
-                .field
-                .rsplit_once('[')
-                .map_or(b.field.as_str(), |(p, _)| p);
-            let origin = self.source.origin(position, origin.clone());
+            let origin = self.source.origin_of_position(&b.field, origin.clone());
             invalid(origin, b)
         };
         scene.check_in_room(start, self.start).map_err(placed)?;

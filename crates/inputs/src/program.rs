@@ -378,12 +378,9 @@ impl MoveProgram {
             if !self.source.is_file() {
                 return LoadError::from(b);
             }
-            // `moves[1].target_m[0]`: the file's place of the whole position.
-            let position = b
-                .field
-                .rsplit_once('[')
-                .map_or(b.field.as_str(), |(p, _)| p);
-            let origin = self.source.origin(position, Origin::File(String::new()));
+            let origin = self
+                .source
+                .origin_of_position(&b.field, Origin::File(String::new()));
             LoadError::invalid(FileKind::Program, origin, b)
         };
         scene
